@@ -1,7 +1,7 @@
 """ailc: adaptive iterative learning control of nonlinear time-delay systems.
 
 Importing the package points numba's on-disk cache at a folder keyed by a hash of the
-package's source files: numba does not notice when a function that a cached function calls
+package's compiled modules' sources: numba does not notice when a function that a cached function calls
 changes in another file, so a cache per source version is the only safe one.
 """
 
@@ -19,8 +19,10 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 def _source_hash() -> str:
     digest = hashlib.sha256()
     for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
+        text = path.read_bytes()
+        if b"numba" in text:  # only the compiled modules matter to the cache
+            digest.update(path.name.encode())
+            digest.update(text)
     return digest.hexdigest()[:16]
 
 

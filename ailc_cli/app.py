@@ -1,0 +1,153 @@
+"""The run function that Hydra (and any Hydra launcher) calls once per job, and the sweep table.
+
+:func:`run_job` takes a composed config and writes one run folder: ``traces.h5``,
+``summary.csv``, ``summary.md``, ``config.yaml`` (resolved) and ``run.json`` (status). It
+depends only on its config and its Hydra output folder, so the basic, joblib, submitit or Ray
+launcher can each run it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from hydra.experimental.callback import Callback
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from ailc_cli.config import check_values
+from ailc_cli.engine import DIVERGED, ClosedLoop, grid, run_iteration
+from ailc_cli.metrics import iteration_metrics, theorem_bounds
+from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
+from ailc_cli.traces import TraceWriter
+
+# Statuses of the runs finished in this process (the CLI's exit code reads them).
+STATUSES: list[str] = []
+
+SUMMARY_COLUMNS = ["k", "int_s2", "int_e1_sq", "max_abs_e1", "max_abs_v", "wall_s"]
+
+
+def build_loop(cfg: DictConfig) -> ClosedLoop:
+    """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``)."""
+    return importlib.import_module(f"ailc_cli.schemes.{cfg.scheme}").build(cfg)
+
+
+def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:
+    """The random factor "rand" of the book's disturbances, one value per step held over it:
+    uniform on [0, 1] (spec decision) or the fixed number ``rand``."""
+    shape = (n_steps + 1, max(n_noise, 1))
+    if rand == "uniform":
+        return rng.uniform(0.0, 1.0, size=shape)
+    return np.full(shape, float(rand))
+
+
+def initial_states(cfg: DictConfig, rng: np.random.Generator):
+    """x_k(0) for k = 1, 2, ...: fixed ``x0``, or uniform draws on ``x0_interval`` (seeded)."""
+    lo = np.array([p[0] for p in cfg.x0_interval], dtype=np.float64)
+    hi = np.array([p[1] for p in cfg.x0_interval], dtype=np.float64)
+    while True:
+        if cfg.x0 is not None:
+            yield np.array(list(cfg.x0), dtype=np.float64)
+        else:
+            yield rng.uniform(lo, hi)
+
+
+def run_job(cfg: DictConfig) -> str:
+    """Simulate ``cfg.iterations`` iterations into the job's output folder; return the status."""
+    check_values(cfg)
+    hc = HydraConfig.get()
+    out = Path(hc.runtime.output_dir)
+    multirun = hc.mode == RunMode.MULTIRUN
+    console = Console(stderr=False)
+    loop = build_loop(cfg)
+    x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
+    x0s = initial_states(cfg, np.random.default_rng(x0_seq))
+    noise_rng = np.random.default_rng(noise_seq)
+    _, n_steps = grid(cfg.T, cfg.dt)
+
+    resolved = OmegaConf.to_yaml(cfg, resolve=True)
+    write_atomic(out / "config.yaml", resolved)
+    overrides = list(hc.overrides.task)
+    meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
+            "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
+    writer = TraceWriter(out / "traces.h5", loop, meta)
+    rows: list[dict] = []
+    status, diverged = "complete", None
+    show_bar = console.is_terminal and not multirun
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TextColumn("{task.fields[last]}"), console=console,
+                  disable=not show_bar) as bar:  # fmt: skip
+        task = bar.add_task(f"{cfg.scheme} exp {cfg.experiment.number}", total=cfg.iterations,
+                            last="")  # fmt: skip
+        previous = None
+        for k in range(1, cfg.iterations + 1):
+            noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
+            it = run_iteration(loop, k, next(x0s), noise, previous, cfg.T, cfg.dt,
+                               cfg.diverge_bound)  # fmt: skip
+            metrics = iteration_metrics(loop, it)
+            writer.add(it, metrics)
+            rows.append(metrics)
+            if it.status == DIVERGED:
+                status, diverged = "diverged", (k, float(it.t[it.n_valid]))
+                break
+            previous = it
+            last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
+            bar.update(task, advance=1, last=last)
+    writer.close(status, diverged)
+    write_tables(out, "summary", rows)
+    record = {"status": status, "iterations_done": len(rows), "overrides": overrides,
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number}  # fmt: skip
+    if diverged:
+        record["diverged_k"], record["diverged_t"] = diverged
+    write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
+    STATUSES.append(status)
+    _report(console, out, rows, status, diverged, overrides, multirun, hc.job.num if multirun else 0)
+    return status
+
+
+def _report(console, out, rows, status, diverged, overrides, multirun, job_num) -> None:
+    where = f" at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
+    if multirun:
+        last = rows[-1] if rows else {}
+        metric = f", int_s2[k={last['k']}] = {last['int_s2']:.4g}" if "int_s2" in last else ""
+        print(f"[job {job_num}] {' '.join(overrides) or '(defaults)'}: {status}{where}{metric}"
+              f" -> {out}", flush=True)  # fmt: skip
+        return
+    cols = [c for c in SUMMARY_COLUMNS if rows and c in rows[0]]
+    console.print(rich_table(rows, f"{out}  ({status}{where})", cols))
+    console.print(f"run folder: {out}")
+    if diverged:
+        print(f"ailc: the simulation diverged{where}; iterations so far are in {out}",
+              file=sys.stderr)  # fmt: skip
+
+
+class SweepSummary(Callback):
+    """After a multirun: ``sweep_summary.csv``/``.md``, one row per job with its overrides,
+    status and its last iteration's metrics."""
+
+    def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
+        sweep = Path(config.hydra.sweep.dir)
+        rows = []
+        jobs = [p for p in sweep.iterdir() if p.is_dir() and p.name.isdigit()]
+        for job in sorted(jobs, key=lambda p: int(p.name)):
+            row: dict = {"job": int(job.name)}
+            ov = job / ".hydra" / "overrides.yaml"
+            row["overrides"] = " ".join(OmegaConf.load(ov)) if ov.exists() else ""
+            run = job / "run.json"
+            row["status"] = json.loads(run.read_text())["status"] if run.exists() else "failed"
+            summary = job / "summary.csv"
+            if summary.exists():
+                last = read_csv(summary)[-1]
+                row.update({k: float(v) for k, v in last.items()})
+            rows.append(row)
+            STATUSES.append(row["status"])
+        if rows:
+            write_tables(sweep, "sweep_summary", rows)
+            cols = [c for c in ["job", "overrides", "status", *SUMMARY_COLUMNS[:4]] if c in rows[0]]
+            Console().print(rich_table(rows, f"sweep {sweep}", cols))

@@ -1,0 +1,175 @@
+"""Config checks that run before anything is simulated.
+
+Two kinds: every leaf must have the type of the experiment's default for that key (the YAML
+files are the schema), and the keys below must lie in the ranges the book's schemes need.
+A violation raises :class:`ConfigError` with one line that names the key.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from ailc_cli import PACKAGE_DIR
+
+CONF_DIR = Path(PACKAGE_DIR).parent / "conf"
+
+
+class ConfigError(ValueError):
+    """A bad key or value; the message names the key."""
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _kind(v) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if _is_number(v):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, list | ListConfig):
+        return "a list"
+    return "a mapping"
+
+
+# keys whose default is null or whose type varies, with their own rule below
+_FREE_TYPE = {"x0", "rand", "epsilon"}
+
+
+def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "") -> None:
+    """Each leaf of ``cfg`` must be of the kind of its default in ``defaults``."""
+    for key, default in defaults.items():
+        path = f"{prefix}{key}"
+        if key == "hydra" or path in _FREE_TYPE or key not in cfg:
+            continue
+        value = cfg[key]
+        if isinstance(default, DictConfig):
+            if not isinstance(value, DictConfig):
+                raise ConfigError(f"{path}: expected a mapping, got {value!r}")
+            check_types(value, default, prefix=f"{path}.")
+            continue
+        if default is None:
+            continue
+        want, got = _kind(default), _kind(value)
+        if want != got:
+            raise ConfigError(f"{path}: expected {want}, got {_show(value)}")
+        if isinstance(default, ListConfig) and len(default) and _is_number(default[0]):
+            if not all(_is_number(x) for x in value):
+                raise ConfigError(f"{path}: expected a list of numbers, got {_show(value)}")
+
+
+def _show(v) -> str:
+    if isinstance(v, DictConfig | ListConfig):
+        return str(OmegaConf.to_container(v))
+    return repr(v)
+
+
+def _positive(v) -> str | None:
+    return None if v > 0 and math.isfinite(v) else "a finite number > 0"
+
+
+def _non_negative(v) -> str | None:
+    return None if v >= 0 and math.isfinite(v) else "a finite number ≥ 0"
+
+
+def _open_unit(v) -> str | None:
+    return None if 0 < v < 1 else "a number in (0, 1)"
+
+
+def _above_one(v) -> str | None:
+    return None if v > 1 and math.isfinite(v) else "a finite number > 1 (Lemma 2.2)"
+
+
+def _count(v) -> str | None:
+    return None if isinstance(v, int) and v >= 1 else "a whole number ≥ 1"
+
+
+def _seed(v) -> str | None:
+    return None if isinstance(v, int) and v >= 0 else "a whole number ≥ 0"
+
+
+def _unit_sign(v) -> str | None:
+    return None if v in (1, -1) else "+1 or −1"
+
+
+def _sign_choice(v) -> str | None:
+    return None if v in ("derived", "printed") else "'derived' or 'printed'"
+
+
+RULES: dict[str, Callable] = {
+    "seed": _seed,
+    "iterations": _count,
+    "T": _positive,
+    "dt": _positive,
+    "diverge_bound": _positive,
+    "lam": _positive,
+    "K": _positive,
+    "K1": _positive,
+    "b": _above_one,
+    "q": _positive,
+    "epsilon_1": _positive,
+    "epsilon_2": _positive,
+    "h1": _non_negative,
+    "h2": _non_negative,
+    "Gamma": _positive,
+    "sigma": _non_negative,
+    "gamma": _open_unit,
+    "sign": _sign_choice,
+    "plant.g_sign": _unit_sign,
+    "actuator.m0": _positive,
+    "actuator.b_r": _non_negative,
+}
+
+
+def check_values(cfg: DictConfig) -> None:
+    """The range rules, and the rules that tie keys together."""
+    for path, rule in RULES.items():
+        value = OmegaConf.select(cfg, path)
+        if value is None:
+            continue
+        problem = rule(value)
+        if problem:
+            raise ConfigError(f"{path}: expected {problem}, got {value!r}")
+    if cfg.actuator.get("b_l") is not None and cfg.actuator.b_l > 0:
+        raise ConfigError(f"actuator.b_l: expected a number ≤ 0 (2.3), got {cfg.actuator.b_l!r}")
+    if cfg.get("epsilon") is not None:
+        if not _is_number(cfg.epsilon) or cfg.epsilon <= 0:
+            raise ConfigError(f"epsilon: expected null or a number > 0, got {cfg.epsilon!r}")
+    steps = cfg.T / cfg.dt
+    if cfg.dt > cfg.T or abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+        raise ConfigError(f"dt: expected a step that divides T = {cfg.T}, got {cfg.dt!r}")
+    n = len(cfg.x0_interval)
+    for i, pair in enumerate(cfg.x0_interval):
+        if len(pair) != 2 or pair[0] > pair[1]:
+            raise ConfigError(f"x0_interval: entry {i} must be [low, high], got {_show(pair)}")
+    if cfg.x0 is not None:
+        if not isinstance(cfg.x0, ListConfig) or not all(_is_number(x) for x in cfg.x0):
+            raise ConfigError(f"x0: expected null or a list of {n} numbers, got {_show(cfg.x0)}")
+        if len(cfg.x0) != n:
+            raise ConfigError(f"x0: expected {n} numbers (one per state), got {len(cfg.x0)}")
+    rand = cfg.rand
+    if not (rand == "uniform" or (_is_number(rand) and math.isfinite(rand))):
+        raise ConfigError(f"rand: expected 'uniform' or a number, got {rand!r}")
+
+
+def validate(cfg: DictConfig, defaults: DictConfig) -> None:
+    """Raise :class:`ConfigError` unless ``cfg`` is fit to run."""
+    check_types(cfg, defaults)
+    check_values(cfg)
+
+
+def experiments() -> dict[str, list[str]]:
+    """Experiment configs and their book experiment numbers."""
+    found = {}
+    for path in sorted(CONF_DIR.glob("*.yaml")):
+        exp_dir = CONF_DIR / path.stem / "exp"
+        found[path.stem] = sorted(p.stem for p in exp_dir.glob("*.yaml"))
+    return found

@@ -1,0 +1,50 @@
+"""Per-iteration metrics: the quantities the book's figures plot against the iteration."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ailc_cli.boundary_layer import m_of_b
+from ailc_cli.engine import ClosedLoop, Iteration
+
+
+def integral(t: np.ndarray, f: np.ndarray) -> float:
+    """∫_0^T f dt by the trapezoid rule on the grid."""
+    return float(np.trapezoid(f, t))
+
+
+def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
+    """``int_s2`` = ∫ s², ``int_e1_sq`` = ∫ e1², ``max_abs_e1``, peak |v| and |u|, and (where the
+    scheme has a boundary layer) where Theorem 2.1's limit |e_s| ≤ (1+m) η holds already:
+    ``es_bound_fraction`` of the grid, and ``es_bound_holds_until``, the first time it fails."""
+    t = it.t[: it.n_valid]
+    out: dict[str, float] = {"k": it.k}
+    have = set(loop.signals)
+    if "s" in have:
+        out["int_s2"] = integral(t, it.signal(loop, "s") ** 2)
+    if "e_s" in have:
+        out["int_es2"] = integral(t, it.signal(loop, "e_s") ** 2)
+    if "e1" in have:
+        e1 = it.signal(loop, "e1")
+        out["int_e1_sq"] = integral(t, e1**2)
+        out["max_abs_e1"] = float(np.max(np.abs(e1)))
+        out["final_abs_e1"] = float(abs(e1[-1]))
+    for name in ("v", "u"):
+        if name in have:
+            out[f"max_abs_{name}"] = float(np.max(np.abs(it.signal(loop, name))))
+    if {"e_s", "eta"} <= have and "b" in loop.info:
+        m = m_of_b(loop.info["b"])
+        inside = np.abs(it.signal(loop, "e_s")) <= (1.0 + m) * it.signal(loop, "eta")
+        out["es_bound_fraction"] = float(np.mean(inside))
+        out["es_bound_holds_until"] = float(t[np.argmin(inside)] if not inside.all() else t[-1])
+    out["wall_s"] = it.wall_s
+    return out
+
+
+def theorem_bounds(loop: ClosedLoop) -> dict[str, float]:
+    """Theorem 2.1: lim ∫ e_s² ≤ (1+m)² ε² / (2K), and the width factor m (Lemma 2.2)."""
+    info = loop.info
+    if not {"b", "epsilon", "K"} <= set(info):
+        return {}
+    m = m_of_b(info["b"])
+    return {"m": m, "int_es2_limit_bound": (1.0 + m) ** 2 * info["epsilon"] ** 2 / (2 * info["K"])}
