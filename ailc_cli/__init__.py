@@ -1,8 +1,8 @@
 """ailc: adaptive iterative learning control of nonlinear time-delay systems.
 
 Importing the package points numba's on-disk cache at a folder keyed by a hash of the
-package's compiled modules' sources: numba does not notice when a function that a cached function calls
-changes in another file, so a cache per source version is the only safe one.
+package's compiled modules' sources: numba does not notice when a function that a cached
+function calls changes in another file, so a cache per source version is the only safe one.
 """
 
 from __future__ import annotations

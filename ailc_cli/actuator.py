@@ -9,7 +9,7 @@ from numba import njit
 
 
 class DeadZone(NamedTuple):
-    """Dead zone (2.3) with slope m(t) = m0 + m_amp sin(m_omega t) and break points b_l ≤ 0 ≤ b_r."""
+    """Dead zone (2.3): slope m(t) = m0 + m_amp sin(m_omega t), break points b_l ≤ 0 ≤ b_r."""
 
     m0: float
     m_amp: float

@@ -107,7 +107,8 @@ def run_job(cfg: DictConfig) -> str:
         record["diverged_k"], record["diverged_t"] = diverged
     write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     STATUSES.append(status)
-    _report(console, out, rows, status, diverged, overrides, multirun, hc.job.num if multirun else 0)
+    job = hc.job.num if multirun else 0
+    _report(console, out, rows, status, diverged, overrides, multirun, job)
     return status
 
 

@@ -61,7 +61,7 @@ def delayed(Y: np.ndarray, n: int, dt: float, t: float, y: np.ndarray, td: float
 
 @njit(cache=True)
 def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
-    """Column ``j`` of a grid trace (the previous iteration's) at time ``t``, linearly interpolated."""
+    """Column ``j`` of a grid trace (the previous iteration's) at time ``t``, interpolated."""
     last = trace.shape[0] - 1
     pos = t / dt
     i = int(pos)
@@ -99,24 +99,25 @@ def _integrate(y0, z0, p, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S):  # p
     for n in range(n_steps):
         t = n * dt
         y = Y[n]
-        rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise[n], k1, S[n])
+        rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise[n], k1, S[n])  # noqa: F821
         if not _healthy(S[n], bound):
             return DIVERGED, n
-        update(z, S[n], p)
+        update(z, S[n], p)  # noqa: F821
         for i in range(ny):
             ys[i] = y[i] + h * k1[i]
-        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k2, scratch)
+        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k2, scratch)  # noqa: F821
         for i in range(ny):
             ys[i] = y[i] + h * k2[i]
-        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k3, scratch)
+        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k3, scratch)  # noqa: F821
         for i in range(ny):
             ys[i] = y[i] + dt * k3[i]
-        rhs(t + dt, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k4, scratch)
+        rhs(t + dt, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k4, scratch)  # noqa: F821
         for i in range(ny):
             Y[n + 1, i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if not _healthy(Y[n + 1], bound):
             return DIVERGED, n + 1
-    rhs(n_steps * dt, Y[n_steps], z, p, Y, n_steps, prev_Y, prev_S, noise[n_steps], k1, S[n_steps])
+    last = n_steps * dt
+    rhs(last, Y[n_steps], z, p, Y, n_steps, prev_Y, prev_S, noise[n_steps], k1, S[n_steps])  # noqa: F821
     if not _healthy(S[n_steps], bound):
         return DIVERGED, n_steps
     return COMPLETE, n_steps

@@ -42,7 +42,7 @@ def versions() -> dict[str, str]:
 
 
 def git_commit() -> str:
-    """The project's git commit, with ``-dirty`` if the work tree has changes; ``unknown`` outside git."""
+    """The git commit, ``-dirty`` if the work tree has changes; ``unknown`` outside git."""
     try:
         run = lambda *a: subprocess.run(  # noqa: E731
             ["git", *a], cwd=PACKAGE_DIR, capture_output=True, text=True, timeout=10, check=True

@@ -6,7 +6,6 @@ closed around plant (2.56) behind the dead zone (2.3).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -129,6 +128,3 @@ def build(cfg) -> ClosedLoop:
         name="chapter2", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
         initial=initial, n_plant=2, info={"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)},
     )  # fmt: skip
-
-
-
