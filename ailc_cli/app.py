@@ -8,12 +8,10 @@ launcher can each run it.
 
 from __future__ import annotations
 
-import importlib
 import json
 import sys
 from pathlib import Path
 
-import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from hydra.types import RunMode
@@ -22,8 +20,9 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ailc_cli.config import check_values
-from ailc_cli.engine import DIVERGED, ClosedLoop, grid, run_iteration
-from ailc_cli.metrics import iteration_metrics, theorem_bounds
+from ailc_cli.engine import DIVERGED
+from ailc_cli.experiment import build_loop, iterate
+from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
 from ailc_cli.traces import TraceWriter
 
@@ -31,31 +30,6 @@ from ailc_cli.traces import TraceWriter
 STATUSES: list[str] = []
 
 SUMMARY_COLUMNS = ["k", "int_s2", "int_e1_sq", "max_abs_e1", "max_abs_v", "wall_s"]
-
-
-def build_loop(cfg: DictConfig) -> ClosedLoop:
-    """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``)."""
-    return importlib.import_module(f"ailc_cli.schemes.{cfg.scheme}").build(cfg)
-
-
-def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:
-    """The random factor "rand" of the book's disturbances, one value per step held over it:
-    uniform on [0, 1] (spec decision) or the fixed number ``rand``."""
-    shape = (n_steps + 1, max(n_noise, 1))
-    if rand == "uniform":
-        return rng.uniform(0.0, 1.0, size=shape)
-    return np.full(shape, float(rand))
-
-
-def initial_states(cfg: DictConfig, rng: np.random.Generator):
-    """x_k(0) for k = 1, 2, ...: fixed ``x0``, or uniform draws on ``x0_interval`` (seeded)."""
-    lo = np.array([p[0] for p in cfg.x0_interval], dtype=np.float64)
-    hi = np.array([p[1] for p in cfg.x0_interval], dtype=np.float64)
-    while True:
-        if cfg.x0 is not None:
-            yield np.array(list(cfg.x0), dtype=np.float64)
-        else:
-            yield rng.uniform(lo, hi)
 
 
 def run_job(cfg: DictConfig) -> str:
@@ -66,10 +40,6 @@ def run_job(cfg: DictConfig) -> str:
     multirun = hc.mode == RunMode.MULTIRUN
     console = Console(stderr=False)
     loop = build_loop(cfg)
-    x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
-    x0s = initial_states(cfg, np.random.default_rng(x0_seq))
-    noise_rng = np.random.default_rng(noise_seq)
-    _, n_steps = grid(cfg.T, cfg.dt)
 
     resolved = OmegaConf.to_yaml(cfg, resolve=True)
     write_atomic(out / "config.yaml", resolved)
@@ -85,18 +55,12 @@ def run_job(cfg: DictConfig) -> str:
                   disable=not show_bar) as bar:  # fmt: skip
         task = bar.add_task(f"{cfg.scheme} exp {cfg.experiment.number}", total=cfg.iterations,
                             last="")  # fmt: skip
-        previous = None
-        for k in range(1, cfg.iterations + 1):
-            noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
-            it = run_iteration(loop, k, next(x0s), noise, previous, cfg.T, cfg.dt,
-                               cfg.diverge_bound)  # fmt: skip
-            metrics = iteration_metrics(loop, it)
+        for it, metrics in iterate(cfg, loop):
             writer.add(it, metrics)
             rows.append(metrics)
             if it.status == DIVERGED:
-                status, diverged = "diverged", (k, float(it.t[it.n_valid]))
+                status, diverged = "diverged", (it.k, float(it.t[it.n_valid]))
                 break
-            previous = it
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
             bar.update(task, advance=1, last=last)
     writer.close(status, diverged)

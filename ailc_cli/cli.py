@@ -28,7 +28,7 @@ def _fail(message: str) -> None:
     sys.exit(2)
 
 
-def _quote_exp(overrides: list[str]) -> list[str]:
+def quote_exp(overrides: list[str]) -> list[str]:
     """``exp=2`` selects config group ``exp`` option ``2``; Hydra needs a string there."""
     out = []
     for o in overrides:
@@ -100,7 +100,7 @@ def _run(args: list[str]) -> int:
     rest = [a for a in args if a not in ("-m", "--multirun")]
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
         _fail("ailc run needs an experiment NAME first\n" + USAGE)
-    name, overrides = rest[0], _quote_exp(rest[1:])
+    name, overrides = rest[0], quote_exp(rest[1:])
     known = experiments()
     if name not in known:
         _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")

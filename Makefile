@@ -1,0 +1,30 @@
+# Every target sets itself up on a fresh machine (Python 3.11): a venv in .venv with the project.
+VENV ?= .venv
+BIN = $(VENV)/bin
+
+.PHONY: setup run test bench lint clean
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e ".[dev]"
+	touch $@
+
+run: setup            ## chapter 2 experiment 1 (Fig. 2.4-2.8), prints its summary table
+	$(BIN)/ailc run chapter2
+
+test: setup           ## lint, then the whole test suite
+	$(BIN)/ruff check ailc_cli tests benchmarks
+	$(BIN)/pytest -q
+
+bench: setup          ## per-iteration wall time and steps/s of the compiled core
+	$(BIN)/python benchmarks/bench.py
+
+lint: setup
+	$(BIN)/ruff check ailc_cli tests benchmarks
+	$(BIN)/ruff format --check ailc_cli tests benchmarks
+
+clean:
+	rm -rf outputs multirun .pytest_cache

@@ -1,0 +1,87 @@
+"""An experiment as a Python API: compose a config, then iterate its closed loop.
+
+``ailc run`` (through Hydra), the tests, the benchmarks and the book all use these, so that
+an experiment is simulated the same way wherever it is started.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Iterator, Sequence
+
+import numpy as np
+from omegaconf import DictConfig
+
+from ailc_cli.config import CONF_DIR
+from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration
+from ailc_cli.metrics import iteration_metrics
+
+
+def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
+    """``conf/<name>.yaml`` with Hydra overrides, checked as ``ailc run`` checks it."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    from ailc_cli.cli import check, quote_exp
+
+    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    overrides = quote_exp(list(overrides))
+    check(name, overrides, multirun=False)
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return hydra_compose(name, overrides=overrides)
+
+
+def build_loop(cfg: DictConfig) -> ClosedLoop:
+    """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``)."""
+    return importlib.import_module(f"ailc_cli.schemes.{cfg.scheme}").build(cfg)
+
+
+def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:
+    """The random factor "rand" of the book's disturbances, one value per step held over it:
+    uniform on [0, 1] (spec decision) or the fixed number ``rand``."""
+    shape = (n_steps + 1, max(n_noise, 1))
+    if rand == "uniform":
+        return rng.uniform(0.0, 1.0, size=shape)
+    return np.full(shape, float(rand))
+
+
+def initial_states(cfg: DictConfig, rng: np.random.Generator) -> Iterator[np.ndarray]:
+    """x_k(0) for k = 1, 2, ...: fixed ``x0``, or uniform draws on ``x0_interval`` (seeded)."""
+    lo = np.array([p[0] for p in cfg.x0_interval], dtype=np.float64)
+    hi = np.array([p[1] for p in cfg.x0_interval], dtype=np.float64)
+    while True:
+        if cfg.x0 is not None:
+            yield np.array(list(cfg.x0), dtype=np.float64)
+        else:
+            yield rng.uniform(lo, hi)
+
+
+def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict]]:
+    """Run the iterations of ``cfg``; yield each with its metrics; stop after a divergence.
+
+    Random draws come from two streams spawned from ``cfg.seed``: initial states and noise.
+    """
+    x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
+    x0s = initial_states(cfg, np.random.default_rng(x0_seq))
+    noise_rng = np.random.default_rng(noise_seq)
+    _, n_steps = grid(cfg.T, cfg.dt)
+    previous = None
+    for k in range(1, cfg.iterations + 1):
+        noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
+        it = run_iteration(loop, k, next(x0s), noise, previous, cfg.T, cfg.dt, cfg.diverge_bound)
+        yield it, iteration_metrics(loop, it)
+        if it.status == DIVERGED:
+            return
+        previous = it
+
+
+def simulate(name: str, overrides: Sequence[str] = ()) -> tuple[ClosedLoop, list[Iteration], list]:
+    """Compose, build and run an experiment in memory: (loop, iterations, metrics rows)."""
+    cfg = compose(name, overrides)
+    loop = build_loop(cfg)
+    its, rows = [], []
+    for it, metrics in iterate(cfg, loop):
+        its.append(it)
+        rows.append(metrics)
+    return loop, its, rows
