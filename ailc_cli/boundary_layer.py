@@ -34,8 +34,10 @@ def eta(epsilon: float, K: float, t: float, eta_min: float = 0.0) -> float:
 
 @njit(cache=True)
 def s_error(e_s: float, eta_t: float) -> float:
-    """s = e_s − η sat(e_s/η)  (2.6): zero inside the layer |e_s| ≤ η."""
-    return e_s - eta_t * sat(e_s / eta_t)
+    """s = e_s − η sat(e_s/η)  (2.6): exactly zero inside the layer |e_s| ≤ η."""
+    if math.fabs(e_s) <= eta_t:
+        return 0.0
+    return e_s - eta_t * sgn(e_s)
 
 
 @njit(cache=True)

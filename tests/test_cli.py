@@ -1,0 +1,174 @@
+"""The `ailc` command through subprocesses: runs, sweeps, bad input, divergence, crashes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import time
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from tests.conftest import AILC, run_folders
+
+QUICK = ["iterations=2", "dt=2e-3"]
+
+
+def _summary(folder):
+    with open(folder / "summary.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_run_writes_a_complete_run_folder(ailc):
+    r = ailc("run", "chapter2", *QUICK, "q=2", "K1=3", "b=10")
+    assert r.returncode == 0, r.stderr
+    (folder,) = run_folders(ailc.cwd)
+    assert "run folder:" in r.stdout and "int_s2" in r.stdout
+    for name in ("traces.h5", "summary.csv", "summary.md", "config.yaml"):
+        assert (folder / name).exists()
+    rows = _summary(folder)
+    assert [int(float(x["k"])) for x in rows] == [1, 2]
+    assert {"k", "int_s2", "int_e1_sq", "max_abs_e1", "wall_s"} <= set(rows[0])
+    cfg = yaml.safe_load((folder / "config.yaml").read_text())
+    assert (cfg["q"], cfg["K1"], cfg["b"]) == (2, 3, 10)
+    with h5py.File(folder / "traces.h5") as f:
+        assert f.attrs["status"] == "complete"
+        assert yaml.safe_load(f.attrs["config"])["q"] == 2
+        assert json.loads(f.attrs["overrides"]) == [*QUICK, "q=2", "K1=3", "b=10"]
+        assert f.attrs["seed"] == 0
+        assert "numba" in json.loads(f.attrs["versions"])
+        assert len(f.attrs["git_commit"]) >= 7
+        g = f["iterations/k002"]
+        for name in ("t", "x1", "x2", "y_d", "y_d1", "v", "u", "e1", "e_s", "s", "eta", "beta_hat1"):
+            assert name in g
+        t, s = g["t"][:], g["s"][:]
+        assert g.attrs["int_s2"] == pytest.approx(np.trapezoid(s**2, t), rel=1e-12)
+        assert float(rows[1]["int_s2"]) == pytest.approx(g.attrs["int_s2"], rel=1e-12)
+        assert f["metrics"]["int_s2"][1] == pytest.approx(g.attrs["int_s2"], rel=1e-12)
+
+
+def test_exp_selects_the_books_experiment(ailc):
+    r = ailc("run", "chapter2", "exp=2", *QUICK, "x0=[0.2,2.5]", "seed=7", "T=5")
+    assert r.returncode == 0, r.stderr
+    cfg = yaml.safe_load((run_folders(ailc.cwd)[0] / "config.yaml").read_text())
+    assert cfg["reference"]["omega"] == [1.0, 1.5] and cfg["experiment"]["number"] == 2
+    assert cfg["x0"] == [0.2, 2.5] and cfg["seed"] == 7 and cfg["T"] == 5
+    r = ailc("run", "chapter2", "exp=3", *QUICK)
+    assert r.returncode == 0, r.stderr
+    cfg = yaml.safe_load((run_folders(ailc.cwd)[1] / "config.yaml").read_text())
+    assert cfg["law"] == "adaptive_ch2" and cfg["Gamma"] == 0.01
+
+
+def test_same_seed_gives_identical_hdf5_datasets(ailc):
+    for _ in range(2):
+        assert ailc("run", "chapter2", *QUICK).returncode == 0
+    a, b = run_folders(ailc.cwd)
+    with h5py.File(a / "traces.h5") as fa, h5py.File(b / "traces.h5") as fb:
+        for k in ("k001", "k002"):
+            for name in fa[f"iterations/{k}"]:
+                assert np.array_equal(fa[f"iterations/{k}/{name}"][:], fb[f"iterations/{k}/{name}"][:])
+
+
+@pytest.mark.parametrize("launcher", [[], ["hydra/launcher=joblib"]])
+def test_sweep_writes_one_folder_per_job_and_a_sweep_table(ailc, launcher):
+    r = ailc("run", "-m", "chapter2", "q=0.5,1,2", *QUICK, *launcher)
+    assert r.returncode == 0, r.stderr
+    (sweep,) = (ailc.cwd / "outputs" / "sweeps").iterdir()
+    with open(sweep / "sweep_summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [row["overrides"].split()[0] for row in rows] == ["q=0.5", "q=1", "q=2"]
+    assert all(row["status"] == "complete" for row in rows)
+    assert (sweep / "sweep_summary.md").exists()
+    for job in range(3):
+        assert (sweep / str(job) / "traces.h5").exists()
+    # the learning gain matters: a larger q learns faster (∫s² at k = 2)
+    s2 = [float(row["int_s2"]) for row in rows]
+    assert s2[0] > s2[1] > s2[2]
+
+
+@pytest.mark.parametrize(
+    ("args", "key"),
+    [
+        (["foo=1"], "foo"),
+        (["q=abc"], "q"),
+        (["dt=-1"], "dt"),
+        (["dt=0"], "dt"),
+        (["iterations=0"], "iterations"),
+        (["T=-2"], "T"),
+        (["b=0.5"], "b"),
+        (["K1=-1"], "K1"),
+        (["q=-1"], "q"),
+        (["x0=[1,2,3]"], "x0"),
+        (["exp=7"], "exp"),
+        (["seed=-3"], "seed"),
+        (["rand=noisy"], "rand"),
+        (["dt=0.003"], "dt"),  # does not divide T = 10
+        (["exp=3", "sign=maybe"], "sign"),
+        (["-m", "q=1,-1"], "q"),  # a bad value in one job of a sweep stops the whole sweep
+    ],
+)
+def test_bad_input_is_refused_before_anything_runs(ailc, args, key):
+    multirun = [a for a in args if a == "-m"]
+    rest = [a for a in args if a != "-m"]
+    r = ailc("run", *multirun, "chapter2", *rest)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"ailc: error: {key}")
+    assert "Traceback" not in r.stderr
+    assert not (ailc.cwd / "outputs").exists()
+
+
+def test_unknown_experiment_and_usage(ailc):
+    r = ailc("run", "chapter99")
+    assert r.returncode == 2 and "chapter99" in r.stderr and "chapter2" in r.stderr
+    assert ailc("frobnicate").returncode == 2
+    assert ailc("run").returncode == 2
+
+
+def test_list_shows_experiments_and_groups(ailc):
+    r = ailc("list")
+    assert r.returncode == 0
+    assert "chapter2" in r.stdout and "1, 2, 3" in r.stdout and "dead_zone" in r.stdout
+
+
+def test_divergence_stops_with_exit_3_and_keeps_the_iterations(ailc):
+    """A bound of 20 on every state and signal: iteration 1 (max |v| ≈ 160 at dt = 2e-3)
+    exceeds it; the run stops, is recorded as diverged, and what was done stays readable."""
+    r = ailc("run", "chapter2", *QUICK, "diverge_bound=20")
+    assert r.returncode == 3
+    assert "diverged" in r.stderr
+    (folder,) = run_folders(ailc.cwd)
+    with h5py.File(folder / "traces.h5") as f:
+        assert f.attrs["status"] == "diverged"
+        assert f.attrs["diverged_k"] == 1 and 0 < f.attrs["diverged_t"] < 10
+        t = f["iterations/k001/t"][:]
+        assert t[-1] < f.attrs["diverged_t"] and len(t) > 1
+    assert json.loads((folder / "run.json").read_text())["status"] == "diverged"
+    assert len(_summary(folder)) == 1
+
+
+def test_a_killed_run_leaves_no_complete_looking_file(ailc):
+    proc = subprocess.Popen([str(AILC), "run", "chapter2", "iterations=500", "dt=1e-4"],
+                            cwd=ailc.cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    deadline = time.time() + 120
+    part = None
+    while time.time() < deadline and part is None:
+        found = list((ailc.cwd / "outputs").glob("runs/*/traces.h5.part"))
+        if found:
+            with h5py.File(found[0], "r", locking=False) as f:
+                if "iterations/k002" in f:
+                    part = found[0]
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert part is not None, "the run never got to iteration 2"
+    folder = part.parent
+    assert not (folder / "traces.h5").exists()
+    assert not (folder / "summary.csv").exists() and not (folder / "run.json").exists()
+    with h5py.File(part, "r") as f:  # what was flushed is readable, and says it is unfinished
+        assert f.attrs["status"] == "running"
+        assert "k001" in f["iterations"]

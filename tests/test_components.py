@@ -1,0 +1,100 @@
+"""Chapter 2's building blocks against hand-computed values."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ailc_cli import reference as ref
+from ailc_cli.actuator import DeadZone, dead_zone
+from ailc_cli.boundary_layer import eta, m_of_b, s_error, sat, sgn, tanh2_over_s
+
+DZ = DeadZone(m0=1.0, m_amp=0.2, m_omega=1.0, b_r=0.25, b_l=-0.25)
+
+
+@pytest.mark.parametrize(
+    ("v", "t", "expected"),
+    [
+        (1.0, 0.0, 0.75),  # m(0) = 1: u = v − b_r
+        (-1.0, 0.0, -0.75),
+        (0.2, 0.3, 0.0),  # inside the dead band
+        (-0.25, 1.0, 0.0),  # at b_l: m (v − b_l) = 0
+        (2.0, math.pi / 2, 1.2 * 1.75),  # m(π/2) = 1.2
+        (-3.0, 3 * math.pi / 2, 0.8 * -2.75),  # m(3π/2) = 0.8
+    ],
+)
+def test_dead_zone_matches_2_3(v, t, expected):
+    assert dead_zone(v, t, DZ) == pytest.approx(expected, rel=1e-14, abs=1e-15)
+
+
+def test_dead_zone_is_m_v_minus_bounded_d1():
+    """(2.4)-(2.5): u = m v − d1(v) with |d1| ≤ m max(b_r, −b_l)."""
+    for v in np.linspace(-5, 5, 201):
+        for t in (0.0, 1.0, 2.5):
+            m = 1 + 0.2 * math.sin(t)
+            d1 = m * v - dead_zone(v, t, DZ)
+            assert abs(d1) <= m * 0.25 + 1e-12
+
+
+def test_sat_and_sgn():
+    assert [sgn(x) for x in (-2.0, 0.0, 3.0)] == [-1.0, 0.0, 1.0]
+    assert [sat(x) for x in (-2.0, -0.5, 0.0, 0.7, 9.0)] == [-1.0, -0.5, 0.0, 0.7, 1.0]
+
+
+def test_eta_2_7():
+    assert eta(3.0, 3.0, 0.0) == 3.0
+    assert eta(3.0, 3.0, 1.0) == pytest.approx(3.0 * math.exp(-3.0), rel=1e-15)
+    assert eta(3.0, 3.0, 10.0, 1e-4) == 1e-4  # the floor
+
+
+@pytest.mark.parametrize("es", [-3.0, -1.2, 0.0, 0.4, 2.999, 3.0])
+def test_s_is_zero_inside_the_layer(es):
+    """(2.9): |e_s(0)| ≤ ε = η(0) gives s(0) = 0 for any initial error inside the bound."""
+    assert s_error(es, eta(3.0, 3.0, 0.0)) == 0.0
+
+
+def test_s_outside_the_layer():
+    assert s_error(4.0, 3.0) == pytest.approx(1.0)
+    assert s_error(-5.0, 3.0) == pytest.approx(-2.0)
+
+
+def test_initial_errors_inside_epsilon_give_s0_zero():
+    rng = np.random.default_rng(1)
+    lam, eps1, eps2 = 2.0, 1.0, 1.0
+    for _ in range(1000):
+        e1, e2 = rng.uniform(-eps1, eps1), rng.uniform(-eps2, eps2)
+        assert s_error(lam * e1 + e2, eta(lam * eps1 + eps2, 3.0, 0.0)) == 0.0
+
+
+def test_tanh2_over_s_limit_and_values():
+    """Lemma 2.1: the limit at s = 0 is 0; elsewhere the plain formula."""
+    assert tanh2_over_s(0.0, 0.1) == 0.0
+    for s in (1e-12, -1e-9, 1e-7):
+        assert abs(tanh2_over_s(s, 0.1)) < 1e-5
+    for s, e in ((0.3, 0.1), (-2.0, 0.5), (1e-3, 1e-2)):
+        assert tanh2_over_s(s, e) == pytest.approx(math.tanh(s / e) ** 2 / s, rel=1e-12)
+    # continuity across the series switch at |s/η| = 1e-6
+    x = 1e-6 * 0.1
+    assert tanh2_over_s(x * (1 - 1e-9), 0.1) == pytest.approx(tanh2_over_s(x * (1 + 1e-9), 0.1))
+
+
+def test_m_of_b_lemma_2_2():
+    """m = atanh(1/√b); 1 − b tanh²(x) < 0 exactly for |x| > m.
+
+    Remark 2.8 prints m = 0.099 for b = 100; the formula gives 0.1003 (a rounding slip)."""
+    assert m_of_b(100.0) == pytest.approx(math.atanh(0.1), rel=1e-12)
+    assert abs(m_of_b(100.0) - 0.099) < 2e-3
+    for b in (1.5, 5.0, 100.0):
+        m = m_of_b(b)
+        assert 1 - b * math.tanh(m) ** 2 == pytest.approx(0.0, abs=1e-12)
+        assert 1 - b * math.tanh(1.01 * m) ** 2 < 0 < 1 - b * math.tanh(0.99 * m) ** 2
+
+
+def test_reference_derivatives():
+    r = ref.make_reference([1.0, 1.0], [1.0, 1.5], [0.0, 0.0])
+    for t in (0.0, 0.7, 4.0):
+        assert ref.derivative(r, t, 0) == pytest.approx(math.sin(t) + math.sin(1.5 * t))
+        assert ref.derivative(r, t, 1) == pytest.approx(math.cos(t) + 1.5 * math.cos(1.5 * t))
+        assert ref.derivative(r, t, 2) == pytest.approx(-math.sin(t) - 2.25 * math.sin(1.5 * t))
