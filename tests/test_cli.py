@@ -43,8 +43,8 @@ def test_run_writes_a_complete_run_folder(ailc):
         assert "numba" in json.loads(f.attrs["versions"])
         assert len(f.attrs["git_commit"]) >= 7
         g = f["iterations/k002"]
-        for name in ("t", "x1", "x2", "y_d", "y_d1", "v", "u", "e1", "e_s", "s", "eta", "beta_hat1"):
-            assert name in g
+        names = ("t", "x1", "x2", "y_d", "y_d1", "v", "u", "e1", "e_s", "s", "eta", "beta_hat1")
+        assert all(name in g for name in names)
         t, s = g["t"][:], g["s"][:]
         assert g.attrs["int_s2"] == pytest.approx(np.trapezoid(s**2, t), rel=1e-12)
         assert float(rows[1]["int_s2"]) == pytest.approx(g.attrs["int_s2"], rel=1e-12)
@@ -69,8 +69,9 @@ def test_same_seed_gives_identical_hdf5_datasets(ailc):
     a, b = run_folders(ailc.cwd)
     with h5py.File(a / "traces.h5") as fa, h5py.File(b / "traces.h5") as fb:
         for k in ("k001", "k002"):
-            for name in fa[f"iterations/{k}"]:
-                assert np.array_equal(fa[f"iterations/{k}/{name}"][:], fb[f"iterations/{k}/{name}"][:])
+            ga, gb = fa[f"iterations/{k}"], fb[f"iterations/{k}"]
+            for name in ga:
+                assert np.array_equal(ga[name][:], gb[name][:])
 
 
 @pytest.mark.parametrize("launcher", [[], ["hydra/launcher=joblib"]])
@@ -152,8 +153,9 @@ def test_divergence_stops_with_exit_3_and_keeps_the_iterations(ailc):
 
 
 def test_a_killed_run_leaves_no_complete_looking_file(ailc):
-    proc = subprocess.Popen([str(AILC), "run", "chapter2", "iterations=500", "dt=1e-4"],
-                            cwd=ailc.cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    args = [str(AILC), "run", "chapter2", "iterations=500", "dt=1e-4"]
+    quiet = subprocess.DEVNULL
+    proc = subprocess.Popen(args, cwd=ailc.cwd, stdout=quiet, stderr=quiet)
     deadline = time.time() + 120
     part = None
     while time.time() < deadline and part is None:
