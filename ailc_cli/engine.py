@@ -184,6 +184,15 @@ def grid(T: float, dt: float) -> tuple[np.ndarray, int]:
     return np.arange(n_steps + 1) * dt, n_steps
 
 
+def warm_up(loop: ClosedLoop) -> None:
+    """Compile (or load from the cache) ``loop.integrate`` with one step, outside any timing."""
+    y0, z0 = loop.initial(np.zeros(loop.n_plant), None)
+    Y = np.zeros((2, y0.size))
+    S = np.zeros((2, len(loop.signals)))
+    noise = np.zeros((2, max(loop.n_noise, 1)))
+    loop.integrate(y0, z0, loop.params, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S)
+
+
 def run_iteration(
     loop: ClosedLoop,
     k: int,

@@ -14,7 +14,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from ailc_cli.config import CONF_DIR
-from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration
+from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration, warm_up
 from ailc_cli.metrics import iteration_metrics
 
 
@@ -66,6 +66,7 @@ def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict
     x0s = initial_states(cfg, np.random.default_rng(x0_seq))
     noise_rng = np.random.default_rng(noise_seq)
     _, n_steps = grid(cfg.T, cfg.dt)
+    warm_up(loop)  # so that wall_s of iteration 1 is simulation, not compilation
     previous = None
     for k in range(1, cfg.iterations + 1):
         noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
