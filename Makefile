@@ -16,15 +16,15 @@ run: setup            ## chapter 2 experiment 1 (Fig. 2.4-2.8), prints its summa
 	$(BIN)/ailc run chapter2
 
 test: setup           ## lint, then the whole test suite
-	$(BIN)/ruff check ailc_cli tests benchmarks
+	$(BIN)/ruff check .
 	$(BIN)/pytest -q
 
 bench: setup          ## per-iteration wall time and steps/s of the compiled core
 	$(BIN)/python benchmarks/bench.py
 
 lint: setup
-	$(BIN)/ruff check ailc_cli tests benchmarks
-	$(BIN)/ruff format --check ailc_cli tests benchmarks
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
 clean:
 	rm -rf outputs multirun .pytest_cache
