@@ -36,3 +36,61 @@ def chapter2_accel(
     g = P.g_sign * (P.g0 + P.g_amp * math.sin(t))
     d = P.d_amp * math.sin(t)
     return f + g * u + d
+
+
+class Chapter5Plant(NamedTuple):
+    """Coefficients of plant (5.81): h = h_amp sin t e^{−|cos 0.5t|}(y_τ1 sin y_τ1 + y_τ2 sin y_τ2),
+    τ_i(t) = tau_i_amp (1 + sin(tau_i_omega t)) and d = d_amp · rand · sin t (as chapter 4)."""
+
+    h_amp: float
+    d_amp: float
+    tau1_amp: float
+    tau1_omega: float
+    tau2_amp: float
+    tau2_omega: float
+
+
+@njit(cache=True)
+def chapter5_tau1(t: float, P: Chapter5Plant) -> float:
+    """τ1(t) = 0.5 (1 + sin 0.3t)  (§4.4, used by §5.3.4)."""
+    return P.tau1_amp * (1.0 + math.sin(P.tau1_omega * t))
+
+
+@njit(cache=True)
+def chapter5_tau2(t: float, P: Chapter5Plant) -> float:
+    """τ2(t) = 0.8 (1 + sin 0.5t)  (§4.4, used by §5.3.4)."""
+    return P.tau2_amp * (1.0 + math.sin(P.tau2_omega * t))
+
+
+@njit(cache=True)
+def chapter5_f(x1: float, x2: float) -> float:
+    """f(X) = −x1 x2 sin(x1 x2)  (5.81)."""
+    return -x1 * x2 * math.sin(x1 * x2)
+
+
+@njit(cache=True)
+def chapter5_h(t: float, y_tau1: float, y_tau2: float, P: Chapter5Plant) -> float:
+    """h(y_τ, t) = 0.5 sin t e^{−|cos 0.5t|} (y_τ1 sin y_τ1 + y_τ2 sin y_τ2)  (5.81)."""
+    return (
+        P.h_amp
+        * math.sin(t)
+        * math.exp(-math.fabs(math.cos(0.5 * t)))
+        * (y_tau1 * math.sin(y_tau1) + y_tau2 * math.sin(y_tau2))
+    )
+
+
+@njit(cache=True)
+def chapter5_accel(
+    t: float,
+    x1: float,
+    x2: float,
+    y_tau1: float,
+    y_tau2: float,
+    u: float,
+    rand: float,
+    P: Chapter5Plant,
+) -> float:
+    """ẋ2 = f(X) + h(y_τ, t) + u + d(t)  (5.81), d = 0.5 · rand · sin t; ``u`` is the
+    saturated input (5.3) and ``rand`` the random factor held over the step."""
+    d = P.d_amp * rand * math.sin(t)
+    return chapter5_f(x1, x2) + chapter5_h(t, y_tau1, y_tau2, P) + u + d
