@@ -104,6 +104,44 @@ def _sign_choice(v) -> str | None:
     return None if v in ("derived", "printed") else "'derived' or 'printed'"
 
 
+def _finite(v) -> str | None:
+    return None if _is_number(v) and math.isfinite(v) else "a finite number"
+
+
+def _nussbaum_choice(v) -> str | None:
+    choices = ("zeta2_cos", "zeta2_sin", "exp_zeta2_cos")
+    return None if v in choices else " or ".join(repr(c) for c in choices)
+
+
+def _rbf_net(net) -> str | None:
+    """An RBF net (3.3): ``neurons`` ≥ 1, ``width`` σ > 0, one centre width per input."""
+    if not isinstance(net, DictConfig):
+        return "a mapping {neurons, centres, width, inputs}"
+    neurons, width = net.get("neurons"), net.get("width")
+    centres, inputs = net.get("centres"), net.get("inputs")
+    if not (isinstance(neurons, int) and not isinstance(neurons, bool) and neurons >= 1):
+        return "neurons: a whole number ≥ 1"
+    if not (_is_number(width) and width > 0 and math.isfinite(width)):
+        return "width: a finite number > 0"
+    if not isinstance(centres, ListConfig) or not len(centres):
+        return "centres: a non-empty list of numbers (the w of c_j = (2j − l)/l · w)"
+    if not all(_is_number(x) and math.isfinite(x) for x in centres):
+        return "centres: a list of finite numbers"
+    if isinstance(inputs, ListConfig) and len(inputs) != len(centres):
+        return f"one centre width per input ({len(inputs)} inputs, {len(centres)} widths)"
+    return None
+
+
+def _backlash(actuator) -> str | None:
+    """Backlash-like hysteresis (4.3) needs c > B1 (§4.2.2)."""
+    if not isinstance(actuator, DictConfig) or actuator.get("name") != "backlash":
+        return None
+    c, b1 = actuator.get("c"), actuator.get("B1")
+    if _is_number(c) and _is_number(b1) and not c > b1:
+        return f"c > B1 for backlash-like hysteresis (§4.2.2), got c = {c}, B1 = {b1}; a mapping"
+    return None
+
+
 RULES: dict[str, Callable] = {
     "seed": _seed,
     "iterations": _count,
@@ -126,6 +164,25 @@ RULES: dict[str, Callable] = {
     "plant.g_sign": _unit_sign,
     "actuator.m0": _positive,
     "actuator.b_r": _non_negative,
+    # chapters 3 and 4
+    "q1": _positive,
+    "q2": _positive,
+    "q3": _positive,
+    "k1": _positive,
+    "sigma_1": _non_negative,
+    "sigma_2": _non_negative,
+    "sigma_W": _non_negative,
+    "g_sign": _unit_sign,
+    "zeta0": _finite,
+    "nussbaum": _nussbaum_choice,
+    "nn.xi": _rbf_net,
+    "nn.psi": _rbf_net,
+    "nn.phi": _rbf_net,
+    "actuator": _backlash,
+    "actuator.alpha": _non_negative,
+    "actuator.c": _positive,
+    "actuator.B1": _finite,
+    "actuator.u0": _finite,
 }
 
 

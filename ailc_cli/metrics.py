@@ -16,7 +16,11 @@ def integral(t: np.ndarray, f: np.ndarray) -> float:
 def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
     """``int_s2`` = ∫ s², ``int_e1_sq`` = ∫ e1², ``max_abs_e1``, peak |v| and |u|, and (where the
     scheme has a boundary layer) where Theorem 2.1's limit |e_s| ≤ (1+m) η holds already:
-    ``es_bound_fraction`` of the grid, and ``es_bound_holds_until``, the first time it fails."""
+    ``es_bound_fraction`` of the grid, and ``es_bound_holds_until``, the first time it fails.
+
+    A scheme can ask for more columns through ``loop.info`` (chapter 2 asks for none):
+    ``end_values`` → ``<name>_T`` (value at t = T), ``change_values`` → ``change_<name>``
+    (value at T minus value at 0), ``peak_values`` → ``max_abs_<name>``."""
     t = it.t[: it.n_valid]
     out: dict[str, float] = {"k": it.k}
     have = set(loop.signals)
@@ -37,6 +41,15 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
         inside = np.abs(it.signal(loop, "e_s")) <= (1.0 + m) * it.signal(loop, "eta")
         out["es_bound_fraction"] = float(np.mean(inside))
         out["es_bound_holds_until"] = float(t[np.argmin(inside)] if not inside.all() else t[-1])
+    for name in loop.info.get("end_values", ()):  # estimates carried over, e.g. β̂_k(T), ζ_k(T)
+        trace = it.signal(loop, name)
+        out[f"{name}_T"] = float(trace[-1]) if trace.size else float("nan")
+    for name in loop.info.get("change_values", ()):  # e.g. ζ_k(T) − ζ_k(0)
+        trace = it.signal(loop, name)
+        out[f"change_{name}"] = float(trace[-1] - trace[0]) if trace.size else float("nan")
+    for name in loop.info.get("peak_values", ()):  # e.g. NN weight norms
+        trace = it.signal(loop, name)
+        out[f"max_abs_{name}"] = float(np.max(np.abs(trace))) if trace.size else float("nan")
     out["wall_s"] = it.wall_s
     return out
 
