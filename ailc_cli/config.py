@@ -142,6 +142,18 @@ def _backlash(actuator) -> str | None:
     return None
 
 
+def _choice(*options: str) -> Callable:
+    def rule(v) -> str | None:
+        return None if v in options else " or ".join(repr(o) for o in options)
+
+    return rule
+
+
+def _q_diag(v) -> str | None:
+    ok = isinstance(v, ListConfig) and len(v) >= 1 and all(_is_number(x) and x > 0 for x in v)
+    return None if ok else "a list of numbers > 0 (the diagonal of Q > 0)"
+
+
 RULES: dict[str, Callable] = {
     "seed": _seed,
     "iterations": _count,
@@ -183,6 +195,21 @@ RULES: dict[str, Callable] = {
     "actuator.c": _positive,
     "actuator.B1": _finite,
     "actuator.u0": _finite,
+    # chapter 5, §5.3
+    "u_M": _positive,
+    "eta_min": _non_negative,
+    "gamma1": _open_unit,
+    "gamma2": _open_unit,
+    "delta": _positive,
+    "tau_f": _positive,
+    "alpha_q": _non_negative,
+    "alpha_p": _non_negative,
+    "Gamma_W": _positive,
+    "delta_W": _non_negative,
+    "driver": _choice("book", "exact"),
+    "observer.gain": _choice("book", "lmi"),
+    "observer.input": _choice("v", "u"),
+    "observer.Q": _q_diag,
 }
 
 

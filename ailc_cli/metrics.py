@@ -33,6 +33,12 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
         out["int_e1_sq"] = integral(t, e1**2)
         out["max_abs_e1"] = float(np.max(np.abs(e1)))
         out["final_abs_e1"] = float(abs(e1[-1]))
+    if "z1" in have:  # observer error z1 = y − x̂1 (chapter 5: Fig. 5.9, 5.17)
+        out["int_z1_sq"] = integral(t, it.signal(loop, "z1") ** 2)
+    if "y_err" in have:  # true tracking error y − y_d where e1 is an estimate's error
+        out["int_y_err_sq"] = integral(t, it.signal(loop, "y_err") ** 2)
+    if "saturated" in have:  # 1 where the actuator saturates (|v| ≥ u_M), 0 elsewhere
+        out["frac_saturated"] = float(np.mean(it.signal(loop, "saturated")))
     for name in ("v", "u"):
         if name in have:
             out[f"max_abs_{name}"] = float(np.max(np.abs(it.signal(loop, name))))
