@@ -15,6 +15,7 @@ from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.law import difference, sigma_modification_rate
 from ailc_cli.plant import Chapter2Plant, chapter2_accel, chapter2_tau
 
 AILC, ADAPTIVE = 0, 1
@@ -72,11 +73,11 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
     for i in range(4):
         if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ
-            beta = at_time(prev_S, p.dt, t, _BETA + i) + g.q * s * sig[_PHI + i]
+            beta = difference(at_time(prev_S, p.dt, t, _BETA + i), g.q, s, sig[_PHI + i])
             dy[2 + i] = 0.0
         else:  # §2.5.2 σ-modification
             beta = y[2 + i]
-            dy[2 + i] = g.sign * g.Gamma * (sig[_PHI + i] * s - g.sign * g.sigma * beta)
+            dy[2 + i] = sigma_modification_rate(beta, g.Gamma, sig[_PHI + i] * s, g.sigma, g.sign)
         sig[_BETA + i] = beta
         v -= beta * sig[_PHI + i]
     u = dead_zone(v, t, p.actuator)  # (2.3)
