@@ -3,7 +3,7 @@
 ``ailc run NAME [-m] [overrides...]`` composes ``conf/NAME.yaml`` with Hydra overrides and runs
 it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is composed and
 checked first; a bad key or value stops everything with exit code 2 before any simulation.
-``ailc list`` shows the experiments and config groups.
+``ailc list`` shows the experiments and config groups; ``ailc lmi`` solves an observer LMI.
 
 Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverged.
 """
@@ -18,7 +18,8 @@ import sys
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
-       ailc list                             the experiments and config groups"""
+       ailc list                             the experiments and config groups
+       ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)"""
 
 MAX_CHECKED_JOBS = 512
 
@@ -151,4 +152,8 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(_run(rest))
     if command == "list":
         sys.exit(_list())
+    if command == "lmi":
+        from ailc_cli import lmi
+
+        sys.exit(lmi.main(rest))
     _fail(f"unknown command '{command}'\n{USAGE}")
