@@ -138,7 +138,7 @@ def _backlash(actuator) -> str | None:
         return None
     c, b1 = actuator.get("c"), actuator.get("B1")
     if _is_number(c) and _is_number(b1) and not c > b1:
-        return f"c > B1 for backlash-like hysteresis (§4.2.2), got c = {c}, B1 = {b1}; a mapping"
+        return "c > B1 for backlash-like hysteresis (§4.2.2)"
     return None
 
 

@@ -28,13 +28,13 @@ AILC, ADAPTIVE = 0, 1
 # X_Ψ = X = [x1, x2] by default (3.18)-(3.21); a config may pick others (nn.*.inputs).
 INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
-STATES = ["x1", "x2", "beta_hat"]  # + W_xi_j, W_psi_j for the adaptive baseline
+STATES = ["x1", "x2", "beta_ode"]  # + W_xi_ode_j, W_psi_ode_j for the adaptive baseline
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "mu", "v", "u",
     "beta_hat", "xi_out", "psi_out", "W_xi_norm", "W_psi_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_xi_1..l_Ξ, W_psi_1..l_Ψ (the weights on the grid, for the next iteration)
 _V, _U = SIGNALS.index("v"), SIGNALS.index("u")
-_BETA_Y = STATES.index("beta_hat")
+_BETA_Y = STATES.index("beta_ode")  # β̂, an ODE state in both laws
 
 
 class Gains(NamedTuple):
@@ -159,7 +159,10 @@ def build(cfg) -> ClosedLoop:
     l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
     w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]
     w_psi = [f"W_psi_{j}" for j in range(1, l_psi + 1)]
-    states = STATES + (w_xi + w_psi if adaptive else [])
+    ode = [f"W_xi_ode_{j}" for j in range(1, l_xi + 1)] + [
+        f"W_psi_ode_{j}" for j in range(1, l_psi + 1)
+    ]  # the baseline's weights as states (their values are also the W_* signals)
+    states = STATES + (ode if adaptive else [])
     signals = SIGNALS + w_xi + w_psi
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon,

@@ -30,13 +30,13 @@ AILC, ADAPTIVE = 0, 1
 # Candidate NN inputs, in the order rhs fills them: Z = [X, X_d, y_d^(n)] (4.28) by default.
 INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
-STATES = ["x1", "x2", "eps_hat", "zeta"]  # + W_j for the adaptive baseline
+STATES = ["x1", "x2", "eps_ode", "zeta_ode"]  # + W_ode_j for the adaptive baseline
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "alpha", "zeta", "N_zeta", "v", "u",
     "eps_hat", "W_out", "W_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_1..l (the weights on the grid, for the next iteration)
 _V, _U = SIGNALS.index("v"), SIGNALS.index("u")
-_EPS_Y, _ZETA_Y = STATES.index("eps_hat"), STATES.index("zeta")
+_EPS_Y, _ZETA_Y = STATES.index("eps_ode"), STATES.index("zeta_ode")  # ε̂, ζ: ODE states
 
 
 class Gains(NamedTuple):
@@ -133,7 +133,8 @@ def build(cfg) -> ClosedLoop:
     net = from_config(cfg.nn.phi, INPUTS)
     l = net.centres.shape[0]
     w_names = [f"W_{j}" for j in range(1, l + 1)]
-    states = STATES + (w_names if adaptive else [])
+    ode = [f"W_ode_{j}" for j in range(1, l + 1)]  # the baseline's weights as states
+    states = STATES + (ode if adaptive else [])
     signals = SIGNALS + w_names
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, k1=float(cfg.k1),
