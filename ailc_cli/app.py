@@ -29,29 +29,46 @@ from ailc_cli.traces import TraceWriter
 # Statuses of the runs finished in this process (the CLI's exit code reads them).
 STATUSES: list[str] = []
 
-SUMMARY_COLUMNS = ["k", "int_s2", "int_e1_sq", "max_abs_e1", "max_abs_v", "wall_s"]
+SUMMARY_COLUMNS = [
+    "k", "int_s2", "int_z1_sq", "int_e_q1_sq", "int_e_q2_sq", "int_e1_sq", "max_abs_e1",
+    "max_abs_v", "wall_s",
+]  # fmt: skip
 
 
 def run_job(cfg: DictConfig) -> str:
-    """Simulate ``cfg.iterations`` iterations into the job's output folder; return the status."""
-    check_values(cfg)
+    """Hydra's task function: one job into its Hydra output folder; returns the status."""
     hc = HydraConfig.get()
     out = Path(hc.runtime.output_dir)
     multirun = hc.mode == RunMode.MULTIRUN
-    console = Console(stderr=False)
-    loop = build_loop(cfg)
+    overrides = list(hc.overrides.task)
+    console = Console()
+    status, rows, diverged = run_folder(cfg, out, overrides, console.is_terminal and not multirun)
+    STATUSES.append(status)
+    job = hc.job.num if multirun else 0
+    _report(console, out, rows, status, diverged, overrides, multirun, job)
+    return status
 
+
+def run_folder(
+    cfg: DictConfig, out: Path, overrides: list[str], show_bar: bool = False
+) -> tuple[str, list[dict], tuple[int, float] | None]:
+    """Simulate ``cfg.iterations`` iterations into the run folder ``out``.
+
+    Writes ``config.yaml``, ``traces.h5``, ``summary.csv``/``.md`` and ``run.json``; returns
+    (status, per-iteration metrics, (k, t) of a divergence or None).
+    """
+    check_values(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    loop = build_loop(cfg)
     resolved = OmegaConf.to_yaml(cfg, resolve=True)
     write_atomic(out / "config.yaml", resolved)
-    overrides = list(hc.overrides.task)
     meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
             "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
     writer = TraceWriter(out / "traces.h5", loop, meta)
     rows: list[dict] = []
     status, diverged = "complete", None
-    show_bar = console.is_terminal and not multirun
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), TextColumn("{task.fields[last]}"), console=console,
+                  TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
                   disable=not show_bar) as bar:  # fmt: skip
         task = bar.add_task(f"{cfg.scheme} exp {cfg.experiment.number}", total=cfg.iterations,
                             last="")  # fmt: skip
@@ -66,14 +83,17 @@ def run_job(cfg: DictConfig) -> str:
     writer.close(status, diverged)
     write_tables(out, "summary", rows)
     record = {"status": status, "iterations_done": len(rows), "overrides": overrides,
-              "scheme": cfg.scheme, "experiment": cfg.experiment.number}  # fmt: skip
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
+              "info": json.loads(json.dumps(loop.info, default=_plain))}  # fmt: skip
     if diverged:
         record["diverged_k"], record["diverged_t"] = diverged
     write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
-    STATUSES.append(status)
-    job = hc.job.num if multirun else 0
-    _report(console, out, rows, status, diverged, overrides, multirun, job)
-    return status
+    return status, rows, diverged
+
+
+def _plain(value):
+    """JSON for numpy values in ``loop.info``."""
+    return value.tolist() if hasattr(value, "tolist") else str(value)
 
 
 def _report(console, out, rows, status, diverged, overrides, multirun, job_num) -> None:
@@ -114,5 +134,6 @@ class SweepSummary(Callback):
             STATUSES.append(row["status"])
         if rows:
             write_tables(sweep, "sweep_summary", rows)
-            cols = [c for c in ["job", "overrides", "status", *SUMMARY_COLUMNS[:4]] if c in rows[0]]
+            wanted = ["job", "overrides", "status", *SUMMARY_COLUMNS[:-1]]
+            cols = [c for c in wanted if c in rows[0]]
             Console().print(rich_table(rows, f"sweep {sweep}", cols))
