@@ -1,0 +1,250 @@
+"""``make bench``: the speed of the compiled core against a hand-written compiled loop.
+
+    .venv/bin/python benchmarks/bench.py                  # every case, dt = 1e-3 and 1e-4
+    .venv/bin/python benchmarks/bench.py --reps 5 --dts 1e-3
+    .venv/bin/python benchmarks/bench.py --strict         # exit 1 if a requirement is not met
+
+For every case (one row per chapter experiment; later chapters add rows to ``CASES``) and step
+size it
+
+1. runs the experiment through ``ailc_cli.experiment.iterate`` (the path ``ailc run`` takes),
+2. runs the case's *monolithic* loop — one @njit function in ``benchmarks/`` that hard-codes the
+   same experiment with the same arithmetic, no call through the engine — over the same
+   iterations (same x0), each learning from its own previous iteration, and fails loudly unless
+   both give the same ∫s² per iteration to ``AGREE`` relative,
+3. times both, interleaved, on every iteration ``--reps`` times (JIT warm), and prints the
+   median per-iteration wall time, steps per second and the ratio engine/monolithic;
+
+and, per case, the wall time of a fresh ``ailc run ... iterations=1`` process with an empty
+``NUMBA_CACHE_DIR`` (cold: it compiles) and of the same command again (warm).
+
+Requirements (issue 2): engine ≤ 1.5× the monolithic loop; cold first run < 15 s. The machine
+has 2 cores shared with other work, so single timings are noisy: only ratios measured in the
+same run, from medians, are meaningful; the load average is printed with them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path[:0] = [str(ROOT), str(HERE)]
+
+from monolithic_chapter2 import Chapter2Exp1  # noqa: E402
+
+AGREE = 1e-9  # same arithmetic: ∫s² per iteration agrees to this, relative
+MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
+MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
+
+
+@dataclass(frozen=True)
+class Case:
+    """One row group of the benchmark: an experiment and its hand-written yardstick.
+
+    ``monolithic(cfg)`` returns an object with ``run(x0, noise, previous)`` (a result, learning
+    from the previous result or None), ``time(x0, noise, previous)`` (seconds of the compiled
+    call alone) and ``int_s2(result)``. ``cli`` is the ``ailc run`` argument list timed cold
+    and warm.
+    """
+
+    label: str
+    config: str
+    overrides: tuple[str, ...]
+    monolithic: Callable
+    cli: tuple[str, ...]
+
+
+CASES = [
+    Case("chapter 2 exp 1", "chapter2", ("exp=1",), Chapter2Exp1, ("chapter2", "iterations=1")),
+    # later issues: Case("chapter 3 exp 1", "chapter3", ("exp=1",), Chapter3Exp1, (...)), ...
+]
+
+
+class MismatchError(RuntimeError):
+    pass
+
+
+def engine_iterations(cfg, loop):
+    """The experiment's iterations through ``iterate`` (the path of ``ailc run``), with the
+    per-iteration noise drawn again from the same seeded stream for the timed reruns."""
+    from ailc_cli.engine import grid
+    from ailc_cli.experiment import draw_noise, iterate
+
+    _, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)  # as iterate() spawns them
+    noise_rng = np.random.default_rng(noise_seq)
+    _, n_steps = grid(cfg.T, cfg.dt)
+    out = []
+    for it, metrics in iterate(cfg, loop):
+        noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
+        out.append((it, metrics, noise))
+    return out
+
+
+def measure(case: Case, dt: float, reps: int) -> dict:
+    from ailc_cli.engine import run_iteration
+    from ailc_cli.experiment import build_loop, compose
+
+    cfg = compose(case.config, [*case.overrides, f"dt={dt!r}"])
+    loop = build_loop(cfg)
+    runs = engine_iterations(cfg, loop)  # also warms the JIT
+    its = [r[0] for r in runs]
+    if any(it.status != 0 for it in its):
+        raise MismatchError(f"{case.label}, dt={dt:g}: the engine's run diverged")
+
+    # 1. the same arithmetic: the monolithic chain reproduces ∫s² of every iteration
+    mono = case.monolithic(cfg)
+    results, previous = [], None
+    for it, _, noise in runs:
+        previous = mono.run(it.x0, noise, previous)
+        results.append(previous)
+    worst = 0.0
+    for (it, metrics, _), res in zip(runs, results, strict=True):
+        a, b = metrics["int_s2"], mono.int_s2(res)
+        rel = abs(a - b) / max(abs(a), 1e-300)
+        worst = max(worst, rel)
+        if not rel <= AGREE:
+            raise MismatchError(
+                f"{case.label}, dt={dt:g}, k={it.k}: engine ∫s² = {a!r}, monolithic "
+                f"{b!r} (relative difference {rel:.2e} > {AGREE:g}). The two loops no longer do "
+                "the same arithmetic: the closed loop chatters, so even a last-bit change in one "
+                "expression (e.g. cos t for sin(t + π/2)) moves ∫s² by ~1%. Update the "
+                "monolithic loop in benchmarks/ to the engine's current expressions."
+            )
+
+    # 2. timings, interleaved (engine, monolithic, alternating which goes first)
+    t_engine: list[float] = []
+    t_mono: list[float] = []
+    for rep in range(reps):
+        for j, (it, _, noise) in enumerate(runs):
+            prev_it = its[j - 1] if j else None
+            prev_res = results[j - 1] if j else None
+
+            def engine_once(it=it, noise=noise, prev_it=prev_it):
+                again = run_iteration(loop, it.k, it.x0, noise, prev_it, cfg.T, cfg.dt,
+                                      cfg.diverge_bound)  # fmt: skip
+                if not np.array_equal(again.S, it.S):  # deterministic rerun
+                    raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
+                return again.wall_s
+
+            def mono_once(it=it, noise=noise, prev_res=prev_res):
+                return mono.time(it.x0, noise, prev_res)
+
+            first, second = (
+                (engine_once, mono_once) if (rep + j) % 2 == 0 else (mono_once, engine_once)
+            )
+            a, b = first(), second()
+            te, tm = (a, b) if first is engine_once else (b, a)
+            t_engine.append(te)
+            t_mono.append(tm)
+
+    n_steps = its[0].t.size - 1
+    me, mm = statistics.median(t_engine), statistics.median(t_mono)
+    return {
+        "case": case.label, "dt": dt, "n_steps": n_steps, "iterations": len(its),
+        "samples": len(t_engine), "engine_s": me, "mono_s": mm, "ratio": me / mm,
+        "paired_ratio": statistics.median(np.array(t_engine) / np.array(t_mono)),
+        "agree": worst,
+    }  # fmt: skip
+
+
+def cli_start(case: Case) -> dict:
+    """Wall time of ``ailc run <case.cli>`` in a fresh process: cold (empty NUMBA_CACHE_DIR,
+    everything compiles), then warm (the same cache)."""
+    ailc = Path(sys.executable).parent / "ailc"
+    out = {"case": case.label, "command": "ailc run " + " ".join(case.cli)}
+    with tempfile.TemporaryDirectory(prefix="ailc-bench-") as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        for label in ("cold", "warm"):
+            cmd = [str(ailc), "run", *case.cli, f"hydra.run.dir={tmp}/{label}"]
+            start = time.perf_counter()
+            proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+            out[label] = time.perf_counter() - start
+            if proc.returncode != 0:
+                raise MismatchError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr}")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--dts", type=float, nargs="+", default=[1e-3, 1e-4])
+    ap.add_argument("--reps", type=int, default=3, help="timed passes over the iterations")
+    ap.add_argument("--no-cli", action="store_true", help="skip the cold/warm ailc runs")
+    ap.add_argument("--strict", action="store_true", help="exit 1 if a requirement is not met")
+    args = ap.parse_args(argv)
+
+    import numba
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    load0 = os.getloadavg()
+    rows = []
+    try:
+        for case in CASES:
+            for dt in args.dts:
+                rows.append(measure(case, dt, args.reps))
+                console.print(f"{case.label}, dt = {dt:g}: measured", style="dim")
+        starts = [] if args.no_cli else [cli_start(case) for case in CASES]
+    except MismatchError as exc:
+        console.print(f"[bold red]bench: FAILED[/]: {exc}")
+        return 2
+    load1 = os.getloadavg()
+
+    table = Table(title="Compiled core: engine vs a monolithic numba loop of the same arithmetic")
+    for col in ("case", "dt", "steps", "engine ms/it", "engine steps/s", "monolithic ms/it",
+                "monolithic steps/s", "engine/mono", "∫s² agree"):  # fmt: skip
+        table.add_column(col, justify="left" if col == "case" else "right")
+    for r in rows:
+        ok = r["ratio"] <= MAX_RATIO
+        table.add_row(
+            r["case"], f"{r['dt']:g}", f"{r['n_steps']}",
+            f"{r['engine_s'] * 1e3:.2f}", f"{r['n_steps'] / r['engine_s']:.3g}",
+            f"{r['mono_s'] * 1e3:.2f}", f"{r['n_steps'] / r['mono_s']:.3g}",
+            f"[{'green' if ok else 'red'}]{r['ratio']:.2f}×[/]", f"{r['agree']:.0e}",
+        )  # fmt: skip
+    console.print(table)
+    paired = ", ".join(f"{r['paired_ratio']:.2f}×" for r in rows)
+    console.print(
+        f"median over {rows[0]['samples']} timed iterations per row ({args.reps} passes over "
+        f"{rows[0]['iterations']} iterations, engine and monolithic interleaved; median of the "
+        f"paired ratios: {paired}); "
+        f"load average {load0[0]:.2f} → {load1[0]:.2f} on {os.cpu_count()} CPUs; "
+        f"numba {numba.__version__}"
+    )
+    if starts:
+        st = Table(title="Start-up: a fresh process, empty NUMBA_CACHE_DIR (cold) then warm")
+        for col in ("case", "command", "cold (compiles) s", "warm s"):
+            st.add_column(col, justify="right" if col.endswith("s") else "left")
+        for s in starts:
+            ok = s["cold"] < MAX_COLD_S
+            st.add_row(s["case"], s["command"], f"[{'green' if ok else 'red'}]{s['cold']:.1f}[/]",
+                       f"{s['warm']:.1f}")  # fmt: skip
+        console.print(st)
+
+    failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows
+              if r["ratio"] > MAX_RATIO]  # fmt: skip
+    failed += [f"{s['case']}: cold start {s['cold']:.1f} s ≥ {MAX_COLD_S} s" for s in starts
+               if s["cold"] >= MAX_COLD_S]  # fmt: skip
+    if failed:
+        console.print("[bold red]requirement not met[/]: " + "; ".join(failed))
+    else:
+        console.print(
+            f"[green]requirements met[/]: engine ≤ {MAX_RATIO}×, cold start < {MAX_COLD_S} s"
+        )
+    return 1 if (failed and args.strict) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
