@@ -154,6 +154,16 @@ def _q_diag(v) -> str | None:
     return None if ok else "a list of numbers > 0 (the diagonal of Q > 0)"
 
 
+def _gain_pair(v) -> str | None:
+    ok = isinstance(v, ListConfig) and len(v) == 2 and all(_is_number(x) and x > 0 for x in v)
+    return None if ok else "a list of 2 numbers > 0 (n = 2)"
+
+
+def _null_or_positive(v) -> str | None:
+    ok = _is_number(v) and v > 0 and math.isfinite(v)
+    return None if ok else "null or a finite number > 0"
+
+
 RULES: dict[str, Callable] = {
     "seed": _seed,
     "iterations": _count,
@@ -210,6 +220,20 @@ RULES: dict[str, Callable] = {
     "observer.gain": _choice("book", "lmi"),
     "observer.input": _choice("v", "u"),
     "observer.Q": _q_diag,
+    # chapter 5, §5.4
+    "K_c": _gain_pair,
+    "K_o": _gain_pair,
+    "K_a": _positive,
+    "alpha0": _positive,
+    "Delta_q": _positive,
+    "Delta_p": _non_negative,
+    "w0": _choice("ea0", "zero"),
+    "zhat0": _choice("zero", "measured"),
+    "r_form": _choice("printed", "needed"),
+    "qfilter.cutoff": _null_or_positive,
+    "qfilter.order": _count,
+    "nn.phi_f": _rbf_net,
+    "nn.phi_h": _rbf_net,
 }
 
 

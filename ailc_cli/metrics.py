@@ -35,6 +35,8 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
         out["final_abs_e1"] = float(abs(e1[-1]))
     if "z1" in have:  # observer error z1 = y − x̂1 (chapter 5: Fig. 5.9, 5.17)
         out["int_z1_sq"] = integral(t, it.signal(loop, "z1") ** 2)
+    if "e_a" in have:  # filtered estimation error e_a of (5.90) (chapter 5.4)
+        out["int_e_a_sq"] = integral(t, it.signal(loop, "e_a") ** 2)
     if "y_err" in have:  # true tracking error y − y_d where e1 is an estimate's error
         out["int_y_err_sq"] = integral(t, it.signal(loop, "y_err") ** 2)
     if "saturated" in have:  # 1 where the actuator saturates (|v| ≥ u_M), 0 elsewhere
