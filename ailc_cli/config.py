@@ -234,6 +234,18 @@ RULES: dict[str, Callable] = {
     "qfilter.order": _count,
     "nn.phi_f": _rbf_net,
     "nn.phi_h": _rbf_net,
+    # chapter 6
+    "delta1": _positive,
+    "gamma3": _open_unit,
+    "inverse": _choice("transpose", "printed"),
+    "g_estimate": _choice("learned", "nominal"),
+    "estimates": _choice("nn", "true_model"),
+    "plant.history": _choice("initial", "zero"),
+    "observer.m1": _positive,
+    "observer.D2": _non_negative,
+    "nn.f": _rbf_net,
+    "nn.g": _rbf_net,
+    "nn.g.init_scale": _finite,
 }
 
 

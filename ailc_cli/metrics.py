@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ailc_cli.boundary_layer import m_of_b
@@ -11,6 +13,36 @@ from ailc_cli.engine import ClosedLoop, Iteration
 def integral(t: np.ndarray, f: np.ndarray) -> float:
     """∫_0^T f dt by the trapezoid rule on the grid."""
     return float(np.trapezoid(f, t))
+
+
+def components(have, base: str) -> list[str]:
+    """The signal names ``base_1, base_2, ...`` of a vector signal (a MIMO scheme's), in order."""
+    names = []
+    while f"{base}_{len(names) + 1}" in have:
+        names.append(f"{base}_{len(names) + 1}")
+    return names
+
+
+def _vector_metrics(loop: ClosedLoop, it: Iteration, t, have, out: dict) -> None:
+    """Columns of MIMO schemes (chapter 6), for signals the scalar rules above do not name:
+    ``int_s2`` = ∫‖s‖², ``int_es2`` = ∫‖e_s‖², ``int_z1_sq`` = ∫‖z1‖² (z1 = y − ŷ), ``max_abs_u``
+    over the components u_i; ``int_e_q{i}_sq`` = ∫ e_qi² for each signal ``e_q{i}`` (joint
+    tracking error q_i − q_id); ``min_sv_<X>`` = the smallest value of signal ``sv_min_<X>``
+    over the iteration (e.g. the smallest singular value of the g-estimate)."""
+    for base, col in (("s", "int_s2"), ("e_s", "int_es2"), ("z1", "int_z1_sq")):
+        names = components(have, base)
+        if base not in have and names:
+            out[col] = integral(t, sum(it.signal(loop, n) ** 2 for n in names))
+    names = components(have, "u")
+    if "u" not in have and names:
+        out["max_abs_u"] = float(max(np.max(np.abs(it.signal(loop, n))) for n in names))
+    for name in loop.signals:
+        if re.fullmatch(r"e_q\d+", name):
+            out[f"int_{name}_sq"] = integral(t, it.signal(loop, name) ** 2)
+    for name in loop.signals:
+        if name.startswith("sv_min_"):
+            trace = it.signal(loop, name)
+            out[f"min_sv_{name[7:]}"] = float(np.min(trace)) if trace.size else float("nan")
 
 
 def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
@@ -49,6 +81,7 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
         inside = np.abs(it.signal(loop, "e_s")) <= (1.0 + m) * it.signal(loop, "eta")
         out["es_bound_fraction"] = float(np.mean(inside))
         out["es_bound_holds_until"] = float(t[np.argmin(inside)] if not inside.all() else t[-1])
+    _vector_metrics(loop, it, t, have, out)
     for name in loop.info.get("end_values", ()):  # estimates carried over, e.g. β̂_k(T), ζ_k(T)
         trace = it.signal(loop, name)
         out[f"{name}_T"] = float(trace[-1]) if trace.size else float("nan")
