@@ -2,7 +2,7 @@
 VENV ?= .venv
 BIN = $(VENV)/bin
 
-.PHONY: setup run test bench lint clean
+.PHONY: setup run test bench book lint clean
 
 setup: $(VENV)/.installed
 
@@ -21,6 +21,9 @@ test: setup           ## lint, then the whole test suite
 
 bench: setup          ## per-iteration wall time and steps/s of the compiled core
 	$(BIN)/python benchmarks/bench.py
+
+book: setup           ## every experiment of the book, its figures, tables and claims
+	$(BIN)/ailc book
 
 lint: setup
 	$(BIN)/ruff check .

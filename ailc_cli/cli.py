@@ -19,7 +19,10 @@ from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
        ailc list                             the experiments and config groups
-       ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)"""
+       ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)
+       ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
+       ailc plot RUN_FOLDER                  the figures of a run
+       ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep"""
 
 MAX_CHECKED_JOBS = 512
 
@@ -142,6 +145,32 @@ def _list() -> int:
     return 0
 
 
+def _plot_or_table(command: str, rest: list[str]) -> int:
+    from pathlib import Path
+
+    if len(rest) != 1 or not Path(rest[0]).is_dir():
+        _fail(f"ailc {command} needs one existing folder, got {rest}")
+    folder = Path(rest[0])
+    if command == "plot":
+        from ailc_cli.figures import plot_run
+
+        if not (folder / "traces.h5").exists():
+            _fail(f"{folder}: no traces.h5 (not a finished run folder)")
+        files = plot_run(folder)
+        print(f"{len(files)} files in {folder / 'figures'}")
+        return 0
+    from ailc_cli.book import write_tables
+    from ailc_cli.tables import read_csv
+
+    for stem in ("sweep_summary", "summary"):
+        if (folder / f"{stem}.csv").exists():
+            write_tables(folder / "tables", stem, read_csv(folder / f"{stem}.csv"), str(folder))
+            print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+            return 0
+    _fail(f"{folder}: no summary.csv or sweep_summary.csv")
+    return 2
+
+
 def main(argv: list[str] | None = None) -> None:
     args = sys.argv[1:] if argv is None else argv
     if not args or args[0] in ("-h", "--help", "help"):
@@ -156,4 +185,10 @@ def main(argv: list[str] | None = None) -> None:
         from ailc_cli import lmi
 
         sys.exit(lmi.main(rest))
+    if command == "book":
+        from ailc_cli import book
+
+        sys.exit(book.main(rest))
+    if command in ("plot", "table"):
+        sys.exit(_plot_or_table(command, rest))
     _fail(f"unknown command '{command}'\n{USAGE}")

@@ -18,6 +18,7 @@ def _fmt(value) -> str:
 
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary name, so a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".part")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -35,9 +36,29 @@ def to_csv(rows: list[dict]) -> str:
 
 def to_markdown(rows: list[dict], columns: list[str] | None = None) -> str:
     keys = columns or (list(rows[0]) if rows else [])
+    cell = lambda v: _fmt(v).replace("|", "\\|")  # noqa: E731
     lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     for row in rows:
-        lines.append("| " + " | ".join(_fmt(row.get(k, "")) for k in keys) + " |")
+        lines.append("| " + " | ".join(cell(row.get(k, "")) for k in keys) + " |")
+    return "\n".join(lines) + "\n"
+
+
+_TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
+        "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\^{}"}  # fmt: skip
+
+
+def _tex(value) -> str:
+    return "".join(_TEX.get(ch, ch) for ch in _fmt(value))
+
+
+def to_latex(rows: list[dict], caption: str, columns: list[str] | None = None) -> str:
+    """A booktabs table (needs ``\\usepackage{booktabs}``)."""
+    keys = columns or (list(rows[0]) if rows else [])
+    lines = [r"\begin{table}[htbp]", r"\centering", f"\\caption{{{_tex(caption)}}}",
+             r"\begin{tabular}{" + "l" * len(keys) + "}", r"\toprule",
+             " & ".join(_tex(k) for k in keys) + r" \\", r"\midrule"]  # fmt: skip
+    lines += [" & ".join(_tex(row.get(k, "")) for k in keys) + r" \\" for row in rows]
+    lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
     return "\n".join(lines) + "\n"
 
 

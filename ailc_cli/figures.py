@@ -1,0 +1,154 @@
+"""Figures of a run folder, as the book's captions describe them (``ailc plot RUN``).
+
+A figure is described by a :class:`FigureSpec`: what it shows (an iteration's signals against
+t, a metric against k, or a signal over the joined iterations) and the book's number. Files
+are PNG and PDF with fixed metadata, so the same traces give the same files.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ailc_cli.tables import read_csv  # noqa: E402
+
+plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
+                     "grid.alpha": 0.3, "savefig.dpi": 150, "svg.hashsalt": "ailc"})  # fmt: skip
+
+# Plain-text labels with units for the signals the figures show.
+LABELS = {
+    "x1": "$y_k = x_{1,k}$", "y_d": "$y_d$", "xh1": r"$\hat{x}_{1,k}$", "v": "$v_k$",
+    "u": "$u_k$", "zeta": r"$\zeta$", "N_zeta": r"$N(\zeta)$", "s": "$s_k$", "e1": "$e_{1,k}$",
+    "int_s2": r"$\int_0^T s_k^2\,dt$", "int_z1_sq": r"$\int_0^T z_{1,k}^2\,dt$",
+    "int_e1_sq": r"$\int_0^T e_{1,k}^2\,dt$",
+    "int_e_q1_sq": r"$\int_0^T (q_{1,k}-q_{1d})^2\,dt$",
+    "int_e_q2_sq": r"$\int_0^T (q_{2,k}-q_{2d})^2\,dt$",
+}  # fmt: skip
+
+
+@dataclass
+class FigureSpec:
+    """``kind``: ``signals`` (``names`` against t at iteration ``k``: "first" or "last"),
+    ``metric`` (metric columns ``names`` against k), ``joined`` (``names`` over all
+    iterations laid end to end)."""
+
+    number: str
+    kind: str
+    names: list[str]
+    caption: str
+    k: str = "last"
+    log: bool = False
+    runs: dict[str, Path] = field(default_factory=dict)  # label -> run folder, for comparisons
+
+
+class Run:
+    """The traces and summary of one run folder."""
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self.rows = read_csv(self.folder / "summary.csv")
+        with h5py.File(self.folder / "traces.h5", "r") as f:
+            self.status = str(f.attrs["status"])
+            self.keys = sorted(f["iterations"])
+            self.names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
+
+    def iteration(self, which: str) -> str:
+        return self.keys[0] if which == "first" else self.keys[-1]
+
+    def trace(self, key: str, name: str) -> tuple[np.ndarray, np.ndarray]:
+        with h5py.File(self.folder / "traces.h5", "r") as f:
+            return f[f"iterations/{key}/t"][:], f[f"iterations/{key}/{name}"][:]
+
+    def metric(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        k = np.array([float(r["k"]) for r in self.rows])
+        return k, np.array([float(r[name]) for r in self.rows])
+
+
+def _label(name: str) -> str:
+    return LABELS.get(name, name)
+
+
+def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
+    """The figure of ``spec`` from ``run`` (or from ``spec.runs``, one line each)."""
+    fig, ax = plt.subplots(layout="constrained")
+    runs = {label: Run(p) for label, p in spec.runs.items()} or {"": run}
+    for label, r in runs.items():
+        prefix = f"{label}: " if label else ""
+        if spec.kind == "signals":
+            key = r.iteration(spec.k)
+            for name in spec.names:
+                t, values = r.trace(key, name)
+                ax.plot(t, values, lw=1.0, label=prefix + _label(name))
+            ax.set_xlabel("t (s)")
+        elif spec.kind == "metric":
+            for name in spec.names:
+                k, values = r.metric(name)
+                ax.plot(k, values, "o-", ms=3, lw=1.0, label=prefix + _label(name))
+            ax.set_xlabel("iteration k")
+            ax.xaxis.get_major_locator().set_params(integer=True)
+        elif spec.kind == "joined":
+            offset = 0.0
+            for name in spec.names:
+                ts, vs = [], []
+                offset = 0.0
+                for key in r.keys:
+                    t, values = r.trace(key, name)
+                    ts.append(t + offset)
+                    vs.append(values)
+                    offset += t[-1]
+                ax.plot(np.concatenate(ts), np.concatenate(vs), lw=1.0, label=prefix + _label(name))
+            ax.set_xlabel("t over the joined iterations (s)")
+        else:
+            raise ValueError(f"unknown figure kind {spec.kind!r}")
+    if spec.log:
+        ax.set_yscale("log")
+    ax.legend(fontsize=7)
+    ax.set_title(title, fontsize=8)
+    return fig
+
+
+def save(fig: plt.Figure, stem: Path) -> list[Path]:
+    """``stem.png`` and ``stem.pdf`` with fixed metadata (identical files for identical data)."""
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    png, pdf = stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.pdf"
+    fig.savefig(png, metadata={"Software": None})
+    fig.savefig(pdf, metadata={"Creator": None, "Producer": None, "CreationDate": None})
+    plt.close(fig)
+    return [png, pdf]
+
+
+def default_specs(run: Run) -> list[FigureSpec]:
+    """What ``ailc plot`` draws for any run: outputs and actuator at the first and last
+    iteration, every ∫ metric against k, and ζ over the joined iterations where there is one."""
+    specs = []
+    outputs = [n for n in ("x1", "xh1", "y_d") if n in run.names]
+    actuator = [n for n in ("v", "u") if n in run.names]
+    for which in ("first", "last"):
+        if outputs:
+            specs.append(FigureSpec("", "signals", outputs, f"outputs ({which} iteration)", which))
+        if actuator:
+            specs.append(FigureSpec("", "signals", actuator, f"v and u ({which} iteration)", which))
+    for name in (c for c in run.rows[0] if c.startswith("int_")):
+        specs.append(FigureSpec("", "metric", [name], f"{name} against k", log=True))
+    if "zeta" in run.names:
+        specs.append(FigureSpec("", "joined", ["zeta", "N_zeta"], "Nussbaum gain"))
+    return specs
+
+
+def plot_run(folder: Path, out: Path | None = None) -> list[Path]:
+    """Draw :func:`default_specs` of a run folder into ``out`` (default ``folder/figures``)."""
+    run = Run(folder)
+    out = out or run.folder / "figures"
+    files = []
+    for i, spec in enumerate(default_specs(run), start=1):
+        stem = out / f"fig{i:02d}_{spec.kind}_{'_'.join(spec.names)}_{spec.k}"
+        files += save(draw(spec, run, spec.caption), stem)
+    return files
