@@ -9,14 +9,13 @@
   Lyapunov argument supports; ``sign = −1`` gives the printed θ̂' = −Γ(drive + σ θ̂)
   (§2.5.2, §3.5.2, §4.5.2; spec decision).
 
-The previous iteration's values come from its grid traces through :func:`engine.at_time`.
+The previous iteration's values come from its grid traces, interpolated as
+:func:`engine.at_time` interpolates them.
 """
 
 from __future__ import annotations
 
 from numba import njit
-
-from ailc_cli.engine import at_time
 
 
 @njit(cache=True)
@@ -43,9 +42,18 @@ def difference_weights(prev_S, dt, t, col, q, s, phi, sig) -> float:
     """The difference law (3.26)/(3.27)/(4.31) for a weight vector Ŵ of ``len(phi)`` entries kept
     in signal columns ``col, col+1, ...``: writes Ŵ_k(t) = Ŵ_{k−1}(t) + q s φ into ``sig`` (so
     the next iteration can read it from this one's trace) and returns Ŵ_k(t)ᵀ φ."""
+    # Ŵ_{k−1}(t) by the interpolation of engine.at_time, with the grid position found once
+    last = prev_S.shape[0] - 1
+    pos = t / dt
+    i = int(pos)
+    a = pos - i
     out = 0.0
     for j in range(phi.shape[0]):
-        w = difference(at_time(prev_S, dt, t, col + j), q, s, phi[j])
+        if i >= last:
+            prev = prev_S[last, col + j]
+        else:
+            prev = (1.0 - a) * prev_S[i, col + j] + a * prev_S[i + 1, col + j]
+        w = difference(prev, q, s, phi[j])
         sig[col + j] = w
         out += w * phi[j]
     return out
