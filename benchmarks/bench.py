@@ -162,14 +162,16 @@ def measure(case: Case, dt: float, reps: int) -> dict:
 def cli_start(case: Case) -> dict:
     """Wall time of ``ailc run <case.cli>`` in a fresh process: cold (empty NUMBA_CACHE_DIR,
     everything compiles), then warm (the same cache)."""
-    ailc = Path(sys.executable).parent / "ailc"
+    # what the `ailc` console script runs, with this checkout's package first on the path
+    ailc = [sys.executable, "-c", "import sys; from ailc_cli.cli import main; sys.exit(main())"]
     out = {"case": case.label, "command": "ailc run " + " ".join(case.cli)}
     with tempfile.TemporaryDirectory(prefix="ailc-bench-") as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"), PYTHONPATH=path)
         for label in ("cold", "warm"):
-            cmd = [str(ailc), "run", *case.cli, f"hydra.run.dir={tmp}/{label}"]
+            cmd = [*ailc, "run", *case.cli, f"hydra.run.dir={tmp}/{label}"]
             start = time.perf_counter()
-            proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+            proc = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
             out[label] = time.perf_counter() - start
             if proc.returncode != 0:
                 raise MismatchError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr}")

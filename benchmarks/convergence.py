@@ -100,6 +100,14 @@ def main(argv=None) -> int:
     ap.add_argument("--dts", type=float, nargs="+", default=list(DTS))
     ap.add_argument("--ensemble", type=int, default=6, help="perturbed reruns per dt (0: none)")
     ap.add_argument("--delta", type=float, default=1e-12, help="size of the x0 perturbation")
+    ap.add_argument(
+        "--compare",
+        type=float,
+        nargs=2,
+        default=[1e-3, 2.5e-4],
+        metavar="DT",
+        help="two dts whose ensembles are compared pairwise (the test's tolerances)",
+    )
     ap.add_argument("--csv", help="also write the raw numbers to this CSV file")
     args = ap.parse_args(argv)
 
@@ -108,7 +116,7 @@ def main(argv=None) -> int:
 
     console = Console()
     dts = sorted(args.dts, reverse=True)
-    results, spreads, means, parting = [], [], [], []
+    results, spreads, worst, means, parting, members = [], [], [], [], [], {}
     for dt in dts:
         r = run(dt)
         results.append(r)
@@ -117,6 +125,10 @@ def main(argv=None) -> int:
             moved = [run(dt, (X0[0] + args.delta * math.cos(a), X0[1] + args.delta * math.sin(a)))
                      for a in angles]  # fmt: skip
             ens = {key: np.array([r[key]] + [m[key] for m in moved]) for key in KEYS}
+            members[dt] = ens
+            worst.append(
+                {key: float(np.max(np.abs(v - v[0])) / abs(v[0])) for key, v in ens.items()}
+            )
             spreads.append(
                 {key: float(np.std(v, ddof=1) / abs(np.mean(v))) for key, v in ens.items()}
             )
@@ -146,6 +158,9 @@ def main(argv=None) -> int:
         for sp, dt in zip(spreads, dts, strict=True):
             table.add_row(f"floor: rel. std, {dt:g}", *[f"{sp[key]:.1e}" for key in KEYS])
         table.add_section()
+        for wo, dt in zip(worst, dts, strict=True):
+            table.add_row(f"floor: worst, {dt:g}", *[f"{wo[key]:.1e}" for key in KEYS])
+        table.add_section()
         last = means[-1]
         for m, dt in zip(means[:-1], dts[:-1], strict=True):
             cells = [f"{(m[key] - last[key]) / last[key]:+.1e}" for key in KEYS]
@@ -153,8 +168,22 @@ def main(argv=None) -> int:
     console.print(table)
     if spreads:
         console.print(f"floor: relative standard deviation over x0 and {args.ensemble} initial "
-                      f"states moved by {args.delta:g}; ens. mean: mean over those "
-                      f"{args.ensemble + 1} runs")  # fmt: skip
+                      f"states moved by {args.delta:g}, and the worst relative deviation from x0's "
+                      f"run; ens. mean: mean over those {args.ensemble + 1} runs")  # fmt: skip
+    a, b = args.compare
+    if a in members and b in members:
+        n_pairs = len(members[a][KEYS[0]]) * len(members[b][KEYS[0]])
+        title = f"all {n_pairs} pairs (a run at dt = {a:g}, one at {b:g}): relative difference"
+        pairs = Table(title=title)
+        pairs.add_column("", justify="right")
+        for _, label, _ in QUANTITIES:
+            pairs.add_column(label, justify="right")
+        rel = {key: np.abs(members[a][key][:, None] - members[b][key][None, :])
+               / np.abs(members[b][key][None, :]) for key in KEYS}  # fmt: skip
+        pairs.add_row("x0 vs x0", *[f"{rel[key][0, 0]:.1e}" for key in KEYS])
+        pairs.add_row("median", *[f"{np.median(rel[key]):.1e}" for key in KEYS])
+        pairs.add_row("worst", *[f"{np.max(rel[key]):.1e}" for key in KEYS])
+        console.print(pairs)
 
     chatter = Table(title="chattering, iteration 1 (and where runs from x0 and x0 + δ part)")
     for col in ("dt", "sign changes of s", "max |v|", "parting t, k=1", "parting t, k=10"):
