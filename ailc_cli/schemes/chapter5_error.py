@@ -58,7 +58,7 @@ STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_
 _ZH1, _W, _RF, _BETA, _XI0 = 2, 4, 5, 6, 7
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "z1", "e1", "e_a", "xh1", "xh2", "r", "u_c", "u_r", "u",
-    "Wf_phi", "Wh_phi", "Delta", "z2", "e2", "y_tau1", "y_tau2", "Wf_norm", "Wh_norm", "beta",
+    "Wf_phi", "Wh_phi", "Delta", "z2", "e2", "y_tau1", "y_tau2", "Wf_norm", "Wh_norm", "beta_hat",
 ]  # fmt: skip
 # + Wh_1..Wh_lh: the difference-type Ŵ_h,k(t) of (5.99), appended by build()
 _N_SIG = len(SIGNALS)
@@ -252,8 +252,8 @@ def build(cfg) -> ClosedLoop:
     info = {
         "variant": str(cfg.get("variant_name", "")), "r_form": str(cfg.r_form),
         "zhat0": str(cfg.zhat0), "w0": str(cfg.w0), "qfilter_cutoff": cutoff,
-        "tau_f": float(cfg.tau_f),
-        "end_values": ["Wf_norm", "Wh_norm", "beta"], "peak_values": ["Wf_norm", "Wh_norm", "z1"],
+        "tau_f": float(cfg.tau_f), "end_values": ["Wf_norm", "Wh_norm", "beta_hat"],
+        "peak_values": ["Wf_norm", "Wh_norm", "z1"],
     }  # fmt: skip
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
