@@ -251,6 +251,8 @@ RULES: dict[str, Callable] = {
 
 def check_values(cfg: DictConfig) -> None:
     """The range rules, and the rules that tie keys together."""
+    check_law(cfg)  # a law the plant cannot serve is refused first (chapter 1, issue 7)
+    cfg = law_view(cfg)  # keys a law ranges differently (Chien's γ, high-order b) are checked there
     for path, rule in RULES.items():
         value = OmegaConf.select(cfg, path)
         if value is None:
@@ -278,6 +280,105 @@ def check_values(cfg: DictConfig) -> None:
     rand = cfg.rand
     if not (rand == "uniform" or (_is_number(rand) and math.isfinite(rand))):
         raise ConfigError(f"rand: expected 'uniform' or a number, got {rand!r}")
+
+
+# Chapter 1 (issue 7): what each law needs, and what each plant offers. A law is refused, with
+# one line naming `law`, on a plant that lacks one of its needs.
+SISO_2_4 = "a SISO plant of chapters 2-4 (chapter2, chapter3, chapter4, linear)"
+SCALAR = "the scalar plant (1.14) ẋ = θ(t)ξ(x) + u"
+MEASURED_STATE = "a measured state"
+CLASSICAL_LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order",
+                  "filtered", "forgetting")  # fmt: skip
+SCALAR_LAWS = ("french", "qu", "xu", "chien")
+LAW_NEEDS: dict[str, set[str]] = {
+    **{law: {SISO_2_4} for law in CLASSICAL_LAWS},
+    **{law: {SCALAR, MEASURED_STATE} for law in SCALAR_LAWS},
+}
+PLANT_OFFERS: dict[str, set[str]] = {
+    "chapter2": {SISO_2_4, MEASURED_STATE},
+    "chapter3": {SISO_2_4, MEASURED_STATE},
+    "chapter4": {SISO_2_4, MEASURED_STATE},
+    "linear": {SISO_2_4, MEASURED_STATE},
+    "scalar": {SCALAR, MEASURED_STATE},
+    "chapter5": set(),  # output feedback through an observer: only y is measured
+}
+CLASSICAL_ACTUATORS = ("dead_zone", "backlash", "none")
+
+
+def _plant_sign(cfg: DictConfig) -> float | None:
+    """The sign of the plant's control gain g, as the config sets it."""
+    if cfg.get("g_sign") is not None and _is_number(cfg.g_sign):
+        return float(cfg.g_sign)
+    sign = OmegaConf.select(cfg, "plant.g_sign")
+    if _is_number(sign):
+        return float(sign)
+    g = OmegaConf.select(cfg, "plant.g")
+    return (1.0 if g > 0 else -1.0) if _is_number(g) and g != 0 else None
+
+
+def check_law(cfg: DictConfig) -> None:
+    """Refuse a law on a plant it cannot serve (its needs: LAW_NEEDS), before any simulation."""
+    law = cfg.get("law")
+    if law not in LAW_NEEDS:
+        return
+    plant = OmegaConf.select(cfg, "plant.name") or cfg.get("scheme")
+    needs = set(LAW_NEEDS[law])
+    if law in CLASSICAL_LAWS and cfg.get("error") == "filtered":
+        needs.add(MEASURED_STATE)
+    missing = sorted(needs - PLANT_OFFERS.get(plant, set()))
+    if missing:
+        need = "; ".join(missing)
+        raise ConfigError(f"law: '{law}' cannot serve plant '{plant}': it needs {need}")
+    if law in CLASSICAL_LAWS:
+        actuator = OmegaConf.select(cfg, "actuator.name")
+        if actuator not in CLASSICAL_ACTUATORS:
+            raise ConfigError(f"law: '{law}' has no loop for actuator '{actuator}' "
+                              f"(it serves {', '.join(CLASSICAL_ACTUATORS)})")  # fmt: skip
+        sign, direction = _plant_sign(cfg), cfg.get("direction")
+        if sign is not None and _is_number(direction) and direction * sign <= 0:
+            raise ConfigError(
+                f"law: '{law}' needs a known control direction: direction = {direction!r} "
+                f"but the plant's control gain has sign {sign:+g} (set direction={sign:g})"
+            )
+
+
+def law_view(cfg: DictConfig) -> DictConfig:
+    """``cfg`` without the keys a law ranges differently from the chapters, after checking them
+    the law's way: Chien's γ ∈ [0, 1] (1.20) (the chapters' mixed laws need 0 < γ < 1), and the
+    high-order coefficient list ``b`` of (1.4) (chapter 2's ``b`` is a number > 1)."""
+    law, drop = cfg.get("law"), []
+    if law == "chien" and "gamma" in cfg:
+        if not (_is_number(cfg.gamma) and 0 <= cfg.gamma <= 1):
+            raise ConfigError(f"gamma: expected a number in [0, 1] (1.20), got {cfg.gamma!r}")
+        drop.append("gamma")
+    if law == "high_order":
+        for key in ("a", "b"):
+            v = cfg.get(key)
+            ok = isinstance(v, ListConfig) and len(v) >= 1
+            if not ok or not all(_is_number(x) and math.isfinite(x) for x in v):
+                want = "a non-empty list of numbers (1.4)"
+                raise ConfigError(f"{key}: expected {want}, got {_show(v)}")
+        drop.append("b")
+    if not drop:
+        return cfg
+    return OmegaConf.masked_copy(cfg, [k for k in cfg if k not in drop])
+
+
+def _forgetting(v) -> str | None:
+    return None if _is_number(v) and 0 < v <= 1 else "a number in (0, 1] (1.6)"
+
+
+RULES.update({
+    "kp": _non_negative,
+    "kd": _non_negative,
+    "ki": _non_negative,
+    "p": _forgetting,
+    "tau_d": _positive,
+    "direction": _unit_sign,
+    "error": _choice("output", "filtered"),
+    "plant.a1": _finite,
+    "plant.g": _finite,
+})  # fmt: skip
 
 
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:
