@@ -22,7 +22,8 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)
        ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
        ailc plot RUN_FOLDER                  the figures of a run
-       ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep"""
+       ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
+       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws"""
 
 MAX_CHECKED_JOBS = 512
 
@@ -191,4 +192,8 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(book.main(rest))
     if command in ("plot", "table"):
         sys.exit(_plot_or_table(command, rest))
+    if command == "compare":
+        from ailc_cli import compare
+
+        sys.exit(compare.main(rest))
     _fail(f"unknown command '{command}'\n{USAGE}")
