@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -107,7 +108,7 @@ def _error54(nums, last_k) -> list[FigureSpec]:
 
 
 def _manipulator() -> list[FigureSpec]:
-    q = ["q1", "q_d1", "q2", "q_d2"]
+    q = ["q_1", "yd_1", "q_2", "yd_2"]
     return [
         _fig("6.1", "signals", q, "q_1,k and q_2,k versus q_1d and q_2d (k = 1)", "first"),
         _fig("6.2", "signals", q, "q_1,k and q_2,k versus q_1d and q_2d (k = 10)"),
@@ -315,18 +316,27 @@ def experiments() -> list[Experiment]:
 
 
 def _run_one(exp_id: str, config: str, overrides: list[str], out: str) -> dict:
-    """Worker: compose and run one experiment into ``out``; never raises."""
+    """Worker: compose and run one experiment into ``out/runs/<id>`` and draw its figures into
+    ``out/figures``; never raises."""
     from ailc_cli.app import run_folder
     from ailc_cli.experiment import compose
 
     start = time.perf_counter()
+    files: list[str] = []
     try:
         cfg = compose(config, overrides)
-        status, _, diverged = run_folder(cfg, Path(out), overrides)
+        status, _, diverged = run_folder(cfg, Path(out) / "runs" / exp_id, overrides)
         reason = f"diverged at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the others go on
         status, reason = "failed", f"{type(exc).__name__}: {str(exc).splitlines()[0]}"
-    return {"id": exp_id, "status": status, "reason": reason, "wall_s": time.perf_counter() - start}
+    wall = time.perf_counter() - start
+    if status in ("complete", "diverged"):
+        try:
+            files = own_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
+        except Exception as exc:  # noqa: BLE001 - reported, not raised
+            status, reason = "failed", f"figures: {type(exc).__name__}: {exc}"
+    return {"id": exp_id, "status": status, "reason": reason, "wall_s": wall, "files": files,
+            "figures_s": time.perf_counter() - start - wall}  # fmt: skip
 
 
 def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int) -> list[dict]:
@@ -353,12 +363,13 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
                         "status": "failed",
                         "wall_s": 0.0,
                         "reason": f"no config conf/{e.config}.yaml",
+                        "files": [],
+                        "figures_s": 0.0,
                     }
                     bar.update(task, advance=1)
                     continue
-                folder = str(out / "runs" / e.id)
                 futures.append(
-                    pool.submit(_run_one, e.id, e.config, [*e.overrides, *extra], folder)
+                    pool.submit(_run_one, e.id, e.config, [*e.overrides, *extra], str(out))
                 )
             for future in as_completed(futures):
                 r = future.result()
@@ -395,12 +406,24 @@ def _last_first(run: Run, metric: str) -> tuple[float, float]:
     return float(values[0]), float(values[-1])
 
 
-def falls(exp_id: str, metric: str, factor: float = 0.5):
+def falls(exp_id: str, metric: str, factor: float = 0.5, rebound: float | None = None):
+    """``metric`` ends below ``factor`` × its first value; with ``rebound``, it also has not
+    bounced back: the last value is within ``rebound`` × the smallest one (for the claims that
+    an error decreases *along the iteration axis*, not just from the first to the last)."""
+
     def check(runs):
-        first, last = _last_first(runs[exp_id], metric)
+        k, values = runs[exp_id].metric(metric)
+        first, last = float(values[0]), float(values[-1])
         if first == 0.0:
             return False, f"{metric} = 0 in every iteration"
-        return last < factor * first, f"{metric}: {first:.4g} → {last:.4g} (×{last / first:.3g})"
+        low = int(np.argmin(values))
+        text = f"{metric}: {first:.4g} → {last:.4g} (×{last / first:.3g})"
+        ok = last < factor * first
+        if last > 2.0 * values[low]:
+            text += f"; it was {values[low]:.4g} at k = {int(k[low])}"
+        if rebound is not None:
+            ok = ok and last <= rebound * values[low]
+        return bool(ok), text
 
     return check, [exp_id]
 
@@ -448,7 +471,7 @@ def settles(exp_id: str, signal: str = "zeta", factor: float = 0.1):
 def claims() -> list[Claim]:
     dec = "tracking errors decrease along the iteration axis"
     cl = [
-        ("c2.1", "2", dec, "2.8", falls("ch2_exp1", "int_s2", 0.1)),
+        ("c2.1", "2", dec, "2.8", falls("ch2_exp1", "int_s2", 0.1, rebound=2.0)),
         (
             "c2.2",
             "2",
@@ -471,7 +494,7 @@ def claims() -> list[Claim]:
             "3.8",
             falls("ch3_exp1", "int_s2", 0.5),
         ),
-        ("c3.2", "3", dec, "3.13", falls("ch3_exp2", "int_s2", 0.1)),
+        ("c3.2", "3", dec, "3.13", falls("ch3_exp2", "int_s2", 0.1, rebound=2.0)),
         (
             "c3.3",
             "3",
@@ -507,7 +530,7 @@ def claims() -> list[Claim]:
             "4.13",
             settles("ch4_exp2"),
         ),
-        ("c4.4", "4", dec, "4.14", falls("ch4_exp2", "int_s2", 0.5)),
+        ("c4.4", "4", dec, "4.14", falls("ch4_exp2", "int_s2", 0.5, rebound=2.0)),
         (
             "c4.5",
             "4",
@@ -538,7 +561,7 @@ def claims() -> list[Claim]:
                 "5.3",
                 "∫s² falls along the iterations",
                 "5.10",
-                falls(f"ch5_exp1_{v}", "int_s2", 0.5),
+                falls(f"ch5_exp1_{v}", "int_s2", 0.5, rebound=2.0),
             ),
             (
                 f"c5.3-{v}",
@@ -560,7 +583,7 @@ def claims() -> list[Claim]:
                 "5.4",
                 "the error observer based AILC learns (∫z1² falls)",
                 "5.29",
-                falls(f"ch5_error_exp1_{v}", "int_z1_sq", 0.5),
+                falls(f"ch5_error_exp1_{v}", "int_z1_sq", 0.5, rebound=2.0),
             ),
             (
                 f"c5.6-{v}",
@@ -569,8 +592,20 @@ def claims() -> list[Claim]:
                 "5.36",
                 falls(f"ch5_error_exp2_{v}", "int_z1_sq", 0.5),
             ),
-            (f"c6.1-{v}", "6", dec + " (joint 1)", "6.3", falls(f"ch6_{v}", "int_e_q1_sq", 0.1)),
-            (f"c6.2-{v}", "6", dec + " (joint 2)", "6.4", falls(f"ch6_{v}", "int_e_q2_sq", 0.1)),
+            (
+                f"c6.1-{v}",
+                "6",
+                dec + " (joint 1)",
+                "6.3",
+                falls(f"ch6_{v}", "int_e_q1_sq", 0.1, rebound=2.0),
+            ),
+            (
+                f"c6.2-{v}",
+                "6",
+                dec + " (joint 2)",
+                "6.4",
+                falls(f"ch6_{v}", "int_e_q2_sq", 0.1, rebound=2.0),
+            ),
         ]
     return [
         Claim(i, c, t, f, (chk[0].__qualname__.split(".")[0]), chk[0], chk[1])
@@ -614,6 +649,14 @@ def claims_markdown(rows: list[dict]) -> str:
         "# Claims of the book's simulation sections, tested\n\n"
         "Each row: a claim in the book's words, the figure it refers to, the test and its "
         "experiments, what our run measured, and whether it reproduces the claim.\n\n"
+        "Tests: *falls* — the metric's last value is below a factor (0.1 or 0.5) of its first; "
+        "for the claims that errors decrease *along the iteration axis* (or that a scheme "
+        "learns) also within 2× of its smallest value, so that an error which falls and grows "
+        'back is not counted ("it was … at k = …" names the smallest); *worse* — the '
+        "baseline's last value is above a factor (5 or 10) of the AILC's; *lower* — one "
+        "experiment ends below the other at the same k (*only slightly*: by less than ×2); "
+        "*settles* — the change of ζ over the last iteration is below 0.1 × its change over "
+        "the first.\n\n"
     )
     return head + to_markdown(rows, CLAIM_COLUMNS)
 
@@ -709,41 +752,42 @@ def experiment_tables(out: Path, results: list[dict]) -> None:
             write_tables(out / "tables", r["id"], rows, f"Per-iteration metrics of {r['id']}")
 
 
-def experiment_figures(out: Path, results: list[dict]) -> dict[str, list[str]]:
-    """The book's figures of each experiment that ran; variants side by side where both ran."""
+def own_figures(e: Experiment, out: Path) -> list[str]:
+    """The book's figures of experiment ``e`` from its run folder, as paths relative to ``out``.
+    A figure whose signals the run lacks is an error, not a silent gap."""
+    run = Run(out / "runs" / e.id)
+    files: list[str] = []
+    for spec in e.figures:
+        missing = set(spec.names) - run.names - set(run.rows[0])
+        if missing:
+            raise KeyError(f"{e.id}: Fig. {spec.number} needs {sorted(missing)}, not in the run")
+        stem = out / "figures" / f"fig{spec.number.replace('.', '-')}_{e.id}"
+        title = f"Fig. {spec.number} — {spec.caption} — {e.title}"
+        files += [str(p.relative_to(out)) for p in save(draw(spec, run, title), stem)]
+    return files
+
+
+def comparison_figures(out: Path, results: list[dict]) -> dict[str, list[str]]:
+    """Chapters 5 and 6: each metric figure of a ``_book`` experiment with its ``_corrected``
+    partner, side by side, where both ran."""
     done = {r["id"] for r in results if r["status"] in ("complete", "diverged")}
     files: dict[str, list[str]] = {}
     for e in experiments():
-        if e.id not in done:
+        partner = e.id.replace("_book", "_corrected")
+        if not (e.id.endswith("_book") and e.id in done and partner in done):
             continue
-        run = Run(out / "runs" / e.id)
         for spec in e.figures:
-            if not set(spec.names) <= run.names | set(run.rows[0]):
+            if spec.kind != "metric":
                 continue
-            stem = out / "figures" / f"fig{spec.number.replace('.', '-')}_{e.id}"
-            title = f"Fig. {spec.number} — {spec.caption} — {e.title}"
+            runs = {"book": out / "runs" / e.id, "corrected": out / "runs" / partner}
+            both = FigureSpec(spec.number, "metric", spec.names, spec.caption, log=spec.log,
+                              runs=runs)  # fmt: skip
+            number = spec.number.replace(".", "-")
+            stem = out / "figures" / f"fig{number}_{e.id[:-5]}_book_vs_corrected"
+            title = f"Fig. {spec.number} — {spec.caption} — {e.title} vs corrected"
             files.setdefault(e.id, []).extend(
-                str(p.relative_to(out)) for p in save(draw(spec, run, title), stem)
+                str(p.relative_to(out)) for p in save(draw(both, None, title), stem)
             )
-            partner = e.id.replace("_book", "_corrected")
-            if spec.kind == "metric" and e.id.endswith("_book") and partner in done:
-                both = FigureSpec(
-                    spec.number,
-                    "metric",
-                    spec.names,
-                    spec.caption,
-                    log=spec.log,
-                    runs={"book": out / "runs" / e.id, "corrected": out / "runs" / partner},
-                )
-                stem = (
-                    out
-                    / "figures"
-                    / f"fig{spec.number.replace('.', '-')}_{e.id[:-5]}_book_vs_corrected"
-                )
-                files[e.id].extend(
-                    str(p.relative_to(out))
-                    for p in save(draw(both, None, title + " vs corrected"), stem)
-                )
     return files
 
 
@@ -814,12 +858,19 @@ def main(args: list[str]) -> int:
     write_atomic(out / "claims.md", claims_markdown(claim_rows))
     experiment_tables(out, results)
     write_tables(out / "tables", "overview", overview(out, results), "The book's experiments")
-    files = experiment_figures(out, results)
+    files = {r["id"]: list(r["files"]) for r in results}
+    for exp_id, more in comparison_figures(out, results).items():
+        files[exp_id] += more
     total = time.perf_counter() - start
     timing = [
-        {"experiment": r["id"], "status": r["status"], "wall_s": f"{r['wall_s']:.2f}"}
+        {
+            "experiment": r["id"],
+            "status": r["status"],
+            "wall_s": f"{r['wall_s']:.2f}",
+            "figures_s": f"{r['figures_s']:.2f}",
+        }
         for r in results
-    ] + [{"experiment": "total", "status": "", "wall_s": f"{total:.2f}"}]
+    ] + [{"experiment": "total", "status": "", "wall_s": f"{total:.2f}", "figures_s": ""}]
     write_atomic(out / "timing.md", to_markdown(timing))
     seed = next((a.split("=", 1)[1] for a in extra if a.startswith("seed=")), "0 (default)")
     write_atomic(out / "book.md", index(out, results, claim_rows, files, seed))

@@ -174,7 +174,7 @@ RULES: dict[str, Callable] = {
     "K": _positive,
     "K1": _positive,
     "b": _above_one,
-    "q": _positive,
+    "q": _non_negative,
     "epsilon_1": _positive,
     "epsilon_2": _positive,
     "h1": _non_negative,
@@ -187,9 +187,9 @@ RULES: dict[str, Callable] = {
     "actuator.m0": _positive,
     "actuator.b_r": _non_negative,
     # chapters 3 and 4
-    "q1": _positive,
-    "q2": _positive,
-    "q3": _positive,
+    "q1": _non_negative,  # 0 switches the law off (an ablation); the book learns with > 0
+    "q2": _non_negative,
+    "q3": _non_negative,
     "k1": _positive,
     "sigma_1": _non_negative,
     "sigma_2": _non_negative,

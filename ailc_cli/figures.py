@@ -8,6 +8,7 @@ are PNG and PDF with fixed metadata, so the same traces give the same files.
 from __future__ import annotations
 
 import json
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,8 @@ LABELS = {
     "int_e1_sq": r"$\int_0^T e_{1,k}^2\,dt$",
     "int_e_q1_sq": r"$\int_0^T (q_{1,k}-q_{1d})^2\,dt$",
     "int_e_q2_sq": r"$\int_0^T (q_{2,k}-q_{2d})^2\,dt$",
+    "q_1": "$q_{1,k}$ (rad)", "q_2": "$q_{2,k}$ (rad)", "yd_1": "$q_{1d}$ (rad)",
+    "yd_2": "$q_{2d}$ (rad)",
 }  # fmt: skip
 
 
@@ -77,8 +80,12 @@ def _label(name: str) -> str:
 
 
 def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
-    """The figure of ``spec`` from ``run`` (or from ``spec.runs``, one line each)."""
-    fig, ax = plt.subplots(layout="constrained")
+    """The figure of ``spec`` from ``run`` (or from ``spec.runs``, one line each).
+
+    Fixed margins instead of a layout engine: the constrained layout measured every tick label
+    and tripled the time of a savefig, and the book's figures all have the same frame."""
+    fig, ax = plt.subplots()
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
     runs = {label: Run(p) for label, p in spec.runs.items()} or {"": run}
     for label, r in runs.items():
         prefix = f"{label}: " if label else ""
@@ -111,7 +118,7 @@ def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
     if spec.log:
         ax.set_yscale("log")
     ax.legend(fontsize=7)
-    ax.set_title(title, fontsize=8)
+    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=7)
     return fig
 
 

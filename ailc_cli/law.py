@@ -37,7 +37,7 @@ def sigma_modification_rate(x: float, Gamma: float, drive: float, sigma: float, 
     return sign * Gamma * (drive - sign * sigma * x)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def difference_weights(prev_S, dt, t, col, q, s, phi, sig) -> float:
     """The difference law (3.26)/(3.27)/(4.31) for a weight vector Ŵ of ``len(phi)`` entries kept
     in signal columns ``col, col+1, ...``: writes Ŵ_k(t) = Ŵ_{k−1}(t) + q s φ into ``sig`` (so

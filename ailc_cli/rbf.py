@@ -22,13 +22,16 @@ from numba import njit
 
 class RBF(NamedTuple):
     """A Gaussian RBF net: ``centres`` (l, q), ``inv_width2`` (l,) = 1/σ_j², ``inputs`` (q,)
-    indices into a scheme's candidate-input vector, and scratch ``z`` (q,) and ``phi`` (l,)."""
+    indices into a scheme's candidate-input vector, scratch ``z`` (q,) and ``phi`` (l,), and
+    ``centres_t``, the centres again as a contiguous (q, l) array (what :func:`evaluate` reads:
+    its inner loop then runs over the neurons, contiguously)."""
 
     centres: np.ndarray
     inv_width2: np.ndarray
     inputs: np.ndarray
     z: np.ndarray
     phi: np.ndarray
+    centres_t: np.ndarray
 
 
 def book_centres(neurons: int, w) -> np.ndarray:
@@ -48,7 +51,7 @@ def make_rbf(neurons: int, w, width: float, inputs=None) -> RBF:
     if idx.shape != (q,):
         raise ValueError(f"{q} centre widths need {q} inputs, got {idx.size}")
     inv = np.full(l, 1.0 / (float(width) ** 2))
-    return RBF(c, inv, idx, np.zeros(q), np.zeros(l))
+    return RBF(c, inv, idx, np.zeros(q), np.zeros(l), np.ascontiguousarray(c.T))
 
 
 def from_config(net, names: list[str]) -> RBF:
@@ -64,19 +67,26 @@ def from_config(net, names: list[str]) -> RBF:
     return make_rbf(int(net.neurons), list(net.centres), float(net.width), idx)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def evaluate(net: RBF, Z: np.ndarray, out: np.ndarray) -> None:
-    """out[j] = φ_j(Z) = exp(−‖Z − c_j‖² / σ_j²)  (3.3)."""
-    l, q = net.centres.shape
+    """out[j] = φ_j(Z) = exp(−‖Z − c_j‖² / σ_j²)  (3.3).
+
+    ‖Z − c_j‖² is summed over the inputs in order, (((0 + r_1²) + r_2²) + ...), input by input
+    for all neurons at once (``out`` holds the partial sums)."""
+    ct, inv = net.centres_t, net.inv_width2
+    q, l = ct.shape
     for j in range(l):
-        d2 = 0.0
-        for i in range(q):
-            r = Z[i] - net.centres[j, i]
-            d2 += r * r
-        out[j] = math.exp(-d2 * net.inv_width2[j])
+        out[j] = 0.0
+    for i in range(q):
+        zi = Z[i]
+        for j in range(l):
+            r = zi - ct[i, j]
+            out[j] += r * r
+    for j in range(l):
+        out[j] = math.exp(-out[j] * inv[j])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def evaluate_inputs(net: RBF, candidates: np.ndarray) -> np.ndarray:
     """Gather Z = candidates[inputs] into ``net.z``, evaluate φ(Z) into ``net.phi``; return it."""
     for i in range(net.inputs.shape[0]):

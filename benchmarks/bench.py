@@ -4,8 +4,7 @@
     .venv/bin/python benchmarks/bench.py --reps 5 --dts 1e-3
     .venv/bin/python benchmarks/bench.py --strict         # exit 1 if a requirement is not met
 
-For every case (one row per chapter experiment; later chapters add rows to ``CASES``) and step
-size it
+For every case (one row group per chapter experiment, ``CASES``) and step size it
 
 1. runs the experiment through ``ailc_cli.experiment.iterate`` (the path ``ailc run`` takes),
 2. runs the case's *monolithic* loop — one @njit function in ``benchmarks/`` that hard-codes the
@@ -18,7 +17,11 @@ size it
 and, per case, the wall time of a fresh ``ailc run ... iterations=1`` process with an empty
 ``NUMBA_CACHE_DIR`` (cold: it compiles) and of the same command again (warm).
 
-Requirements (issue 2): engine ≤ 1.5× the monolithic loop; cold first run < 15 s. The machine
+Chapters 2, 3 and 4 (exp 1) have a monolithic yardstick (``monolithic_chapter*.py``); chapters
+5 (§5.3 and §5.4, exp 1) and 6 are timed through the engine alone (steps 1 and 2 skipped), and
+run at dt = 1e-3 only, as chapters 3 and 4 do; chapter 2 runs at every ``--dts``.
+
+Requirements (issues 2 and 3): engine ≤ 1.5× the monolithic loop; cold first run < 15 s. The machine
 has 2 cores shared with other work, so single timings are noisy: only ratios measured in the
 same run, from medians, are meaningful; the load average is printed with them.
 """
@@ -26,8 +29,9 @@ same run, from medians, are meaningful; the load average is printed with them.
 from __future__ import annotations
 
 import argparse
+import math
 import os
-import statistics
+import resource
 import subprocess
 import sys
 import tempfile
@@ -43,6 +47,8 @@ ROOT = HERE.parent
 sys.path[:0] = [str(ROOT), str(HERE)]
 
 from monolithic_chapter2 import Chapter2Exp1  # noqa: E402
+from monolithic_chapter3 import Chapter3Exp1  # noqa: E402
+from monolithic_chapter4 import Chapter4Exp1  # noqa: E402
 
 AGREE = 1e-9  # same arithmetic: ∫s² per iteration agrees to this, relative
 MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
@@ -53,23 +59,35 @@ MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
 class Case:
     """One row group of the benchmark: an experiment and its hand-written yardstick.
 
-    ``monolithic(cfg)`` returns an object with ``run(x0, noise, previous)`` (a result, learning
-    from the previous result or None), ``time(x0, noise, previous)`` (seconds of the compiled
-    call alone) and ``int_s2(result)``. ``cli`` is the ``ailc run`` argument list timed cold
-    and warm.
+    ``monolithic(cfg)`` (or None: engine only) returns an object with ``run(x0, noise,
+    previous)`` (a result, learning from the previous result or None), ``time(x0, noise,
+    previous)`` (seconds of the compiled call alone) and ``int_s2(result)``. ``cli`` is the
+    ``ailc run`` argument list timed cold and warm; ``dts`` the step sizes (None: ``--dts``).
     """
 
     label: str
     config: str
     overrides: tuple[str, ...]
-    monolithic: Callable
+    monolithic: Callable | None
     cli: tuple[str, ...]
+    dts: tuple[float, ...] | None = None
 
 
 CASES = [
     Case("chapter 2 exp 1", "chapter2", ("exp=1",), Chapter2Exp1, ("chapter2", "iterations=1")),
-    # later issues: Case("chapter 3 exp 1", "chapter3", ("exp=1",), Chapter3Exp1, (...)), ...
-]
+    Case("chapter 3 exp 1", "chapter3", ("exp=1",), Chapter3Exp1, ("chapter3", "iterations=1"),
+         (1e-3,)),
+    Case("chapter 4 exp 1", "chapter4", ("exp=1",), Chapter4Exp1, ("chapter4", "iterations=1"),
+         (1e-3,)),
+    Case("chapter 5 exp 1 (book)", "chapter5", ("exp=1",), None, ("chapter5", "iterations=1"),
+         (1e-3,)),
+    Case("chapter 5 exp 1 (corrected)", "chapter5", ("exp=1", "variant=corrected"), None,
+         ("chapter5", "variant=corrected", "iterations=1"), (1e-3,)),
+    Case("chapter5_error exp 1 (book)", "chapter5_error", ("exp=1",), None,
+         ("chapter5_error", "iterations=1"), (1e-3,)),
+    Case("chapter 6 (corrected)", "chapter6", ("variant=corrected",), None,
+         ("chapter6", "variant=corrected", "iterations=1"), (1e-3,)),
+]  # fmt: skip
 
 
 class MismatchError(RuntimeError):
@@ -103,6 +121,9 @@ def measure(case: Case, dt: float, reps: int) -> dict:
     if any(it.status != 0 for it in its):
         raise MismatchError(f"{case.label}, dt={dt:g}: the engine's run diverged")
 
+    if case.monolithic is None:
+        return measure_engine(case, cfg, loop, runs, reps)
+
     # 1. the same arithmetic: the monolithic chain reproduces ∫s² of every iteration
     mono = case.monolithic(cfg)
     results, previous = [], None
@@ -124,22 +145,26 @@ def measure(case: Case, dt: float, reps: int) -> dict:
             )
 
     # 2. timings, interleaved (engine, monolithic, alternating which goes first)
-    t_engine: list[float] = []
-    t_mono: list[float] = []
+    t_engine: list[tuple[float, float]] = []  # (wall, CPU) of each timed iteration
+    t_mono: list[tuple[float, float]] = []
     for rep in range(reps):
         for j, (it, _, noise) in enumerate(runs):
             prev_it = its[j - 1] if j else None
             prev_res = results[j - 1] if j else None
 
             def engine_once(it=it, noise=noise, prev_it=prev_it):
+                cpu = time.thread_time()
                 again = run_iteration(loop, it.k, it.x0, noise, prev_it, cfg.T, cfg.dt,
                                       cfg.diverge_bound)  # fmt: skip
+                cpu = time.thread_time() - cpu
                 if not np.array_equal(again.S, it.S):  # deterministic rerun
                     raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
-                return again.wall_s
+                return again.wall_s, cpu
 
             def mono_once(it=it, noise=noise, prev_res=prev_res):
-                return mono.time(it.x0, noise, prev_res)
+                cpu = time.thread_time()
+                wall = mono.time(it.x0, noise, prev_res)
+                return wall, time.thread_time() - cpu
 
             first, second = (
                 (engine_once, mono_once) if (rep + j) % 2 == 0 else (mono_once, engine_once)
@@ -150,12 +175,36 @@ def measure(case: Case, dt: float, reps: int) -> dict:
             t_mono.append(tm)
 
     n_steps = its[0].t.size - 1
-    me, mm = statistics.median(t_engine), statistics.median(t_mono)
+    we, ce = np.array(t_engine).T
+    wm, cm = np.array(t_mono).T
+    me, mm = float(np.median(we)), float(np.median(wm))
     return {
         "case": case.label, "dt": dt, "n_steps": n_steps, "iterations": len(its),
-        "samples": len(t_engine), "engine_s": me, "mono_s": mm, "ratio": me / mm,
-        "paired_ratio": statistics.median(np.array(t_engine) / np.array(t_mono)),
+        "samples": len(we), "engine_s": me, "mono_s": mm, "ratio": me / mm,
+        "paired_ratio": float(np.median(we / wm)),
+        "cpu_ratio": float(np.median(ce) / np.median(cm)),
         "agree": worst,
+    }  # fmt: skip
+
+
+def measure_engine(case: Case, cfg, loop, runs, reps: int) -> dict:
+    """The engine alone: every iteration rerun ``reps`` times (deterministic rerun checked)."""
+    from ailc_cli.engine import run_iteration
+
+    its = [r[0] for r in runs]
+    walls = []
+    for _ in range(reps):
+        for j, (it, _, noise) in enumerate(runs):
+            again = run_iteration(loop, it.k, it.x0, noise, its[j - 1] if j else None, cfg.T,
+                                  cfg.dt, cfg.diverge_bound)  # fmt: skip
+            if not np.array_equal(again.S, it.S):
+                raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
+            walls.append(again.wall_s)
+    nan = float("nan")
+    return {
+        "case": case.label, "dt": float(cfg.dt), "n_steps": its[0].t.size - 1,
+        "iterations": len(its), "samples": len(walls), "engine_s": float(np.median(walls)),
+        "mono_s": nan, "ratio": nan, "paired_ratio": nan, "cpu_ratio": nan, "agree": nan,
     }  # fmt: skip
 
 
@@ -170,9 +219,12 @@ def cli_start(case: Case) -> dict:
         env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"), PYTHONPATH=path)
         for label in ("cold", "warm"):
             cmd = [*ailc, "run", *case.cli, f"hydra.run.dir={tmp}/{label}"]
+            ru = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             proc = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
             out[label] = time.perf_counter() - start
+            ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            out[label + "_cpu"] = ru1.ru_utime - ru.ru_utime + ru1.ru_stime - ru.ru_stime
             if proc.returncode != 0:
                 raise MismatchError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr}")
     return out
@@ -195,7 +247,7 @@ def main(argv=None) -> int:
     rows = []
     try:
         for case in CASES:
-            for dt in args.dts:
+            for dt in case.dts or args.dts:
                 rows.append(measure(case, dt, args.reps))
                 console.print(f"{case.label}, dt = {dt:g}: measured", style="dim")
         starts = [] if args.no_cli else [cli_start(case) for case in CASES]
@@ -206,33 +258,37 @@ def main(argv=None) -> int:
 
     table = Table(title="Compiled core: engine vs a monolithic numba loop of the same arithmetic")
     for col in ("case", "dt", "steps", "engine ms/it", "engine steps/s", "monolithic ms/it",
-                "monolithic steps/s", "engine/mono", "∫s² agree"):  # fmt: skip
+                "monolithic steps/s", "engine/mono", "(CPU time)", "∫s² agree"):  # fmt: skip
         table.add_column(col, justify="left" if col == "case" else "right")
     for r in rows:
-        ok = r["ratio"] <= MAX_RATIO
-        table.add_row(
-            r["case"], f"{r['dt']:g}", f"{r['n_steps']}",
-            f"{r['engine_s'] * 1e3:.2f}", f"{r['n_steps'] / r['engine_s']:.3g}",
-            f"{r['mono_s'] * 1e3:.2f}", f"{r['n_steps'] / r['mono_s']:.3g}",
-            f"[{'green' if ok else 'red'}]{r['ratio']:.2f}×[/]", f"{r['agree']:.0e}",
-        )  # fmt: skip
+        engine = [f"{r['engine_s'] * 1e3:.2f}", f"{r['n_steps'] / r['engine_s']:.3g}"]
+        if math.isnan(r["ratio"]):
+            mono = ["—", "—", "—", "—", "—"]
+        else:
+            ok = r["ratio"] <= MAX_RATIO
+            mono = [f"{r['mono_s'] * 1e3:.2f}", f"{r['n_steps'] / r['mono_s']:.3g}",
+                    f"[{'green' if ok else 'red'}]{r['ratio']:.2f}×[/]",
+                    f"{r['cpu_ratio']:.2f}×", f"{r['agree']:.0e}"]  # fmt: skip
+        table.add_row(r["case"], f"{r['dt']:g}", f"{r['n_steps']}", *engine, *mono)
     console.print(table)
-    paired = ", ".join(f"{r['paired_ratio']:.2f}×" for r in rows)
+    paired = ", ".join(f"{r['paired_ratio']:.2f}×" for r in rows if not math.isnan(r["ratio"]))
     console.print(
         f"median over {rows[0]['samples']} timed iterations per row ({args.reps} passes over "
         f"{rows[0]['iterations']} iterations, engine and monolithic interleaved; median of the "
-        f"paired ratios: {paired}); "
+        f"paired ratios: {paired}; CPU time: thread time around the same calls, less "
+        f"sensitive to other load); "
         f"load average {load0[0]:.2f} → {load1[0]:.2f} on {os.cpu_count()} CPUs; "
         f"numba {numba.__version__}"
     )
     if starts:
         st = Table(title="Start-up: a fresh process, empty NUMBA_CACHE_DIR (cold) then warm")
-        for col in ("case", "command", "cold (compiles) s", "warm s"):
-            st.add_column(col, justify="right" if col.endswith("s") else "left")
+        for col in ("case", "command", "cold (compiles) s", "CPU s", "warm s", "CPU s "):
+            st.add_column(col, justify="left" if col in ("case", "command") else "right")
         for s in starts:
             ok = s["cold"] < MAX_COLD_S
-            st.add_row(s["case"], s["command"], f"[{'green' if ok else 'red'}]{s['cold']:.1f}[/]",
-                       f"{s['warm']:.1f}")  # fmt: skip
+            cold = f"[{'green' if ok else 'red'}]{s['cold']:.1f}[/]"
+            st.add_row(s["case"], s["command"], cold, f"{s['cold_cpu']:.1f}", f"{s['warm']:.1f}",
+                       f"{s['warm_cpu']:.1f}")  # fmt: skip
         console.print(st)
 
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows

@@ -18,7 +18,7 @@ from ailc_cli.actuator import (
     saturation_smooth,
 )
 from ailc_cli.engine import COMPLETE
-from ailc_cli.experiment import build_loop, compose, iterate, simulate
+from ailc_cli.experiment import build_loop, compose, simulate
 from ailc_cli.schemes import chapter5
 
 FIXED = ["x0=[0.2,1.0]", "rand=0"]
@@ -61,10 +61,7 @@ def test_book_variant_s_is_zero_and_int_z1_sq_grows(book_exp1):
 
 
 def test_book_variant_without_learning_is_constant():
-    cfg = compose("chapter5", FIXED)
-    cfg.q1 = 0.0  # the shared rule q1 > 0 (chapters 3-4) rejects q1=0 on the command line
-    loop = build_loop(cfg)
-    rows = [m for _, m in iterate(cfg, loop)]
+    _, _, rows = simulate("chapter5", [*FIXED, "q1=0"])  # validated like the command line
     z = z1_series(rows)
     assert len(z) == 10
     assert np.ptp(z) <= 1e-12 * z[0]  # Ŵ ≡ 0 and Ŵ2 ≡ 0: every iteration is the same

@@ -1,0 +1,76 @@
+"""A reduced book (every experiment, two iterations, coarse step): files, numbers, determinism."""
+
+from __future__ import annotations
+
+import hashlib
+
+import h5py
+import pytest
+
+from ailc_cli import book
+from ailc_cli.config import CONF_DIR
+from ailc_cli.tables import read_csv
+
+REDUCED = ["iterations=2", "dt=2e-3"]
+
+
+def _digest(folder):
+    files = sorted(p for p in folder.rglob("*") if p.is_file())
+    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in files}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory):
+    out_a = tmp_path_factory.mktemp("book_a")
+    out_b = tmp_path_factory.mktemp("book_b")
+    codes = [book.main([f"out={out}", *REDUCED]) for out in (out_a, out_b)]
+    return out_a, out_b, codes
+
+
+def _available():
+    return [e for e in book.experiments() if (CONF_DIR / f"{e.config}.yaml").exists()]
+
+
+def test_every_experiment_ran_and_has_its_files(reduced):
+    out, _, codes = reduced
+    overview = {r["experiment"]: r for r in read_csv(out / "tables" / "overview.csv")}
+    for e in _available():
+        assert overview[e.id]["status"] == "complete", overview[e.id]
+        assert (out / "tables" / f"{e.id}.md").exists() and (
+            out / "tables" / f"{e.id}.tex"
+        ).exists()
+        for spec in e.figures:
+            assert list((out / "figures").glob(f"fig{spec.number.replace('.', '-')}_{e.id}.png"))
+    for name in ("book.md", "claims.md", "timing.md", "tables/overview.md", "tables/overview.tex"):
+        assert (out / name).exists()
+    missing = [e for e in book.experiments() if e not in _available()]
+    assert codes[0] == (1 if missing else 0)  # a missing chapter is reported, not hidden
+
+
+def test_tables_equal_the_traces_metrics(reduced):
+    out = reduced[0]
+    for e in _available():
+        rows = read_csv(out / "tables" / f"{e.id}.csv")
+        with h5py.File(out / "runs" / e.id / "traces.h5") as f:
+            for row in rows:
+                attrs = f[f"iterations/k{int(float(row['k'])):03d}"].attrs
+                for key, value in row.items():
+                    assert float(value) == attrs[key], (e.id, key)
+
+
+def test_claims_read_back_what_was_written(reduced):
+    out = reduced[0]
+    text = (out / "claims.md").read_text()
+    rows = book.parse_claims(text)
+    assert book.claims_markdown(rows) == text
+    assert {r["verdict"] for r in rows} <= {"reproduced", "not reproduced", "not run"}
+    assert len(rows) == len(book.claims())
+
+
+def test_same_seed_gives_byte_identical_tables_claims_and_figures(reduced):
+    a, b, _ = reduced
+    da, db = _digest(a), _digest(b)
+    for name, digest in da.items():
+        if name.startswith(("tables/", "figures/")) or name == "claims.md":
+            assert db[name] == digest, name
