@@ -135,7 +135,12 @@ def _run(args: list[str]) -> int:
 def _list() -> int:
     print("experiments (ailc run NAME exp=N):")
     for name, exps in experiments().items():
-        print(f"  {name:<16} exp = {', '.join(exps)}")
+        own = [f"exp = {', '.join(exps) or '(one experiment)'}"]
+        for group in sorted(
+            p for p in (CONF_DIR / name).glob("*") if p.is_dir() and p.name != "exp"
+        ):
+            own.append(f"{group.name} = {', '.join(sorted(q.stem for q in group.glob('*.yaml')))}")
+        print(f"  {name:<16} {'   '.join(own)}")
     print("config groups (key=option):")
     for group in sorted(p for p in CONF_DIR.iterdir() if p.is_dir() and p.name != "hydra"):
         if (group.parent / f"{group.name}.yaml").exists():
