@@ -110,7 +110,7 @@ def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
                     t, values = r.trace(key, name)
                     ts.append(t + offset)
                     vs.append(values)
-                    offset += t[-1]
+                    offset += t[-1] if t.size else 0.0  # an iteration diverged at t = 0
                 ax.plot(np.concatenate(ts), np.concatenate(vs), lw=1.0, label=prefix + _label(name))
             ax.set_xlabel("t over the joined iterations (s)")
         else:

@@ -74,3 +74,21 @@ def test_same_seed_gives_byte_identical_tables_claims_and_figures(reduced):
     for name, digest in da.items():
         if name.startswith(("tables/", "figures/")) or name == "claims.md":
             assert db[name] == digest, name
+
+
+def test_a_diverging_experiment_is_reported_and_the_book_exits_nonzero(tmp_path):
+    # |x| ≤ 0.05 is left at once by every chapter 2 experiment (x2(0) ∈ [0.5, 1.5]): each one
+    # diverges, the others still run, and the index and the claims say why
+    code = book.main([f"out={tmp_path}", "chapters=[2]", "iterations=2", "dt=2e-3",
+                      "diverge_bound=0.05"])  # fmt: skip
+    assert code == 1
+    overview = {r["experiment"]: r for r in read_csv(tmp_path / "tables" / "overview.csv")}
+    ids = [e.id for e in book.experiments() if e.id.startswith("ch2_")]
+    assert sorted(overview) == sorted(ids)
+    assert {overview[i]["status"] for i in ids} == {"diverged"}
+    index = (tmp_path / "book.md").read_text()
+    for i in ids:
+        assert f"| {i} | diverged | diverged at k = 1, t = " in index
+    rows = book.parse_claims((tmp_path / "claims.md").read_text())
+    assert rows and all(r["verdict"] == "not run" and "diverged at k = 1" in r["measured"]
+                        for r in rows)  # fmt: skip
