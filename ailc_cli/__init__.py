@@ -20,7 +20,7 @@ def _source_hash() -> str:
     digest = hashlib.sha256()
     for path in sorted(PACKAGE_DIR.rglob("*.py")):
         text = path.read_bytes()
-        if b"numba" in text:  # only the compiled modules matter to the cache
+        if b"from numba import" in text:  # only the compiled modules matter to the cache
             digest.update(path.name.encode())
             digest.update(text)
     return digest.hexdigest()[:16]

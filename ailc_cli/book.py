@@ -356,7 +356,7 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
         task = bar.add_task("book", total=len(selected), last="")
         with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
             futures = []
-            for e in selected:
+            for e in _compile_order(selected):
                 if not (CONF_DIR / f"{e.config}.yaml").exists():
                     results[e.id] = {
                         "id": e.id,
@@ -381,6 +381,18 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
                         flush=True,
                     )
     return [results[e.id] for e in selected]
+
+
+def _compile_order(selected: list[Experiment]) -> list[Experiment]:
+    """The experiments in the order they are handed to the workers: the first of each config
+    first, so that with a cold JIT cache the workers compile different schemes at once rather
+    than the same one twice (the results are reported in the book's order all the same)."""
+    seen: dict[str, int] = {}
+    rank = []
+    for e in selected:
+        rank.append(seen.get(e.config, 0))
+        seen[e.config] = rank[-1] + 1
+    return [e for _, _, e in sorted(zip(rank, range(len(selected)), selected, strict=True))]
 
 
 def _chapter_of(e: Experiment) -> str:

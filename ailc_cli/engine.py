@@ -35,7 +35,7 @@ COMPLETE = 0
 DIVERGED = 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # array arguments: inlined, no reference counting
 def delayed(Y: np.ndarray, n: int, dt: float, t: float, y: np.ndarray, td: float, j: int) -> float:
     """State component ``j`` at the delayed time ``td = t - tau(t)``.
 
@@ -59,7 +59,7 @@ def delayed(Y: np.ndarray, n: int, dt: float, t: float, y: np.ndarray, td: float
     return (1.0 - w) * Y[i, j] + w * Y[i + 1, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # as delayed
 def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
     """Column ``j`` of a grid trace (the previous iteration's) at time ``t``, interpolated."""
     last = trace.shape[0] - 1

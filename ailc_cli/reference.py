@@ -10,30 +10,33 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numpy as np
 from numba import njit
 
 
 class Reference(NamedTuple):
-    """Terms of the sum; ``channel[i]`` is the output a term belongs to (0 for SISO plants)."""
+    """Terms of the sum; ``channel[i]`` is the output a term belongs to (0 for SISO plants).
 
-    amplitude: np.ndarray
-    omega: np.ndarray
-    phase: np.ndarray
-    channel: np.ndarray
+    Tuples, not arrays: a tuple of floats is a plain value to numba, while every array read
+    from a parameter tuple costs two atomic reference-count updates per call — measured at
+    about a tenth of chapter 2's run time for the three calls per RK4 stage."""
+
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+    phase: tuple[float, ...]
+    channel: tuple[int, ...]
 
 
 def make_reference(amplitude, omega, phase, channel=None) -> Reference:
-    a = np.asarray(amplitude, dtype=np.float64)
-    ch = np.zeros(a.size, dtype=np.int64) if channel is None else np.asarray(channel, np.int64)
-    return Reference(a, np.asarray(omega, np.float64), np.asarray(phase, np.float64), ch)
+    a = tuple(float(x) for x in amplitude)
+    ch = (0,) * len(a) if channel is None else tuple(int(c) for c in channel)
+    return Reference(a, tuple(float(x) for x in omega), tuple(float(x) for x in phase), ch)
 
 
 @njit(cache=True)
 def derivative(ref: Reference, t: float, r: int, channel: int = 0) -> float:
     """y_d^{(r)}(t) of output ``channel``."""
     total = 0.0
-    for i in range(ref.amplitude.shape[0]):
+    for i in range(len(ref.amplitude)):
         if ref.channel[i] == channel:
             w = ref.omega[i]
             total += ref.amplitude[i] * w**r * math.sin(w * t + ref.phase[i] + 0.5 * r * math.pi)

@@ -81,10 +81,12 @@ class TraceWriter:
         n = it.n_valid
         group.create_dataset("t", data=it.t[:n])
         group.create_dataset("x0", data=it.x0)
+        # uncompressed: lzf (with shuffle) shrank these float64 traces by ~20 % at ~20× the
+        # write time (1.15 s against 0.06 s per iteration of chapter5_error exp 2)
         for j, name in enumerate(self.loop.states):
-            group.create_dataset(name, data=it.Y[:n, j], compression="lzf", shuffle=True)
+            group.create_dataset(name, data=it.Y[:n, j])
         for j, name in enumerate(self.loop.signals):
-            group.create_dataset(name, data=it.S[:n, j], compression="lzf", shuffle=True)
+            group.create_dataset(name, data=it.S[:n, j])
         for key, value in metrics.items():
             group.attrs[key] = value
         self.rows.append(metrics)
