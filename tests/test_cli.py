@@ -91,6 +91,27 @@ def test_sweep_writes_one_folder_per_job_and_a_sweep_table(ailc, launcher):
     assert s2[0] > s2[1] > s2[2]
 
 
+def test_table_and_plot_of_a_sweep_and_a_run(ailc):
+    assert ailc("run", "-m", "chapter2", "q=1,2", *QUICK).returncode == 0
+    (sweep,) = (ailc.cwd / "outputs" / "sweeps").iterdir()
+    r = ailc("table", str(sweep))
+    assert r.returncode == 0, r.stderr
+    with open(sweep / "sweep_summary.csv") as f:
+        original = list(csv.DictReader(f))
+    with open(sweep / "tables" / "sweep_summary.csv") as f:
+        table = list(csv.DictReader(f))
+    assert len(table) == 2 and [float(row["int_s2"]) for row in table] == [
+        float(row["int_s2"]) for row in original
+    ]
+    tex = (sweep / "tables" / "sweep_summary.tex").read_text()
+    assert "\\toprule" in tex and "\\bottomrule" in tex
+    r = ailc("plot", str(sweep / "0"))
+    assert r.returncode == 0, r.stderr
+    pngs = sorted((sweep / "0" / "figures").glob("*.png"))
+    assert pngs and all(p.stat().st_size > 0 and p.with_suffix(".pdf").exists() for p in pngs)
+    assert ailc("plot", str(sweep)).returncode == 2  # a sweep folder has no traces.h5
+
+
 @pytest.mark.parametrize(
     ("args", "key"),
     [
