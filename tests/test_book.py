@@ -1,4 +1,9 @@
-"""A reduced book (every experiment, two iterations, coarse step): files, numbers, determinism."""
+"""A reduced book (every experiment, two iterations, coarse step): files, numbers, determinism.
+
+The determinism check runs the book a second time for chapters 2 and 6 (one SISO chapter and
+the MIMO one with both variants and their comparison figures), in new processes, and compares
+every file of that run with the first run's: a whole second book would add a minute of
+figure drawing to the default suite for no other scheme code."""
 
 from __future__ import annotations
 
@@ -24,7 +29,8 @@ def _digest(folder):
 def reduced(tmp_path_factory):
     out_a = tmp_path_factory.mktemp("book_a")
     out_b = tmp_path_factory.mktemp("book_b")
-    codes = [book.main([f"out={out}", *REDUCED]) for out in (out_a, out_b)]
+    codes = [book.main([f"out={out_a}", *REDUCED]), book.main([f"out={out_b}", "chapters=[2,6]",
+                                                                *REDUCED])]  # fmt: skip
     return out_a, out_b, codes
 
 
@@ -69,11 +75,20 @@ def test_claims_read_back_what_was_written(reduced):
 
 
 def test_same_seed_gives_byte_identical_tables_claims_and_figures(reduced):
-    a, b, _ = reduced
+    a, b, codes = reduced
+    assert codes[1] == 0
     da, db = _digest(a), _digest(b)
-    for name, digest in da.items():
-        if name.startswith(("tables/", "figures/")) or name == "claims.md":
-            assert db[name] == digest, name
+    compared = [n for n in db if n.startswith(("tables/", "figures/")) and "overview" not in n]
+    assert any(n.startswith("figures/fig6-3_ch6_book_vs_corrected") for n in compared)
+    assert any(n.startswith("tables/ch2_exp1") for n in compared)
+    for name in compared:
+        assert db[name] == da[name], name
+    overview_a = {r["experiment"]: r for r in read_csv(a / "tables" / "overview.csv")}
+    overview_b = read_csv(b / "tables" / "overview.csv")
+    assert len(overview_b) == 5 and all(overview_a[r["experiment"]] == r for r in overview_b)
+    claims_a = {r["id"]: r for r in book.parse_claims((a / "claims.md").read_text())}
+    claims_b = book.parse_claims((b / "claims.md").read_text())
+    assert claims_b and all(claims_a[r["id"]] == r for r in claims_b)
 
 
 def test_a_diverging_experiment_is_reported_and_the_book_exits_nonzero(tmp_path):

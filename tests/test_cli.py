@@ -182,9 +182,12 @@ def test_a_killed_run_leaves_no_complete_looking_file(ailc):
     while time.time() < deadline and part is None:
         found = list((ailc.cwd / "outputs").glob("runs/*/traces.h5.part"))
         if found:
-            with h5py.File(found[0], "r", locking=False) as f:
-                if "iterations/k002" in f:
-                    part = found[0]
+            try:  # the writer may be between two writes: then look again
+                with h5py.File(found[0], "r", locking=False) as f:
+                    if "iterations/k002" in f:
+                        part = found[0]
+            except OSError:
+                pass
         time.sleep(0.2)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
