@@ -91,8 +91,9 @@ def write(out: Path, name: str, rows: list[dict]) -> None:
         label = law if law == mine[0]["law_file"] else f"{law} ({mine[0]['law_file']})"
         ax.semilogy(ks, vals, marker="o", ms=3, lw=1.0, label=label)
     ax.set_xlabel("iteration k")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylabel(r"$\int_0^T e_1^2\,dt$")
-    ax.set_title(f"{name}: AILC and classical ILC on the same experiment")
+    ax.set_title(f"{name}: AILC and classical ILC on the same experiment", fontsize=8)
     ax.legend(fontsize=7)
     save(fig, out / "compare_int_e1_sq")
 
