@@ -111,7 +111,6 @@ def engine_iterations(cfg, loop):
 
 
 def measure(case: Case, dt: float, reps: int) -> dict:
-    from ailc_cli.engine import run_iteration
     from ailc_cli.experiment import build_loop, compose
 
     cfg = compose(case.config, [*case.overrides, f"dt={dt!r}"])
@@ -153,13 +152,7 @@ def measure(case: Case, dt: float, reps: int) -> dict:
             prev_res = results[j - 1] if j else None
 
             def engine_once(it=it, noise=noise, prev_it=prev_it):
-                cpu = time.thread_time()
-                again = run_iteration(loop, it.k, it.x0, noise, prev_it, cfg.T, cfg.dt,
-                                      cfg.diverge_bound)  # fmt: skip
-                cpu = time.thread_time() - cpu
-                if not np.array_equal(again.S, it.S):  # deterministic rerun
-                    raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
-                return again.wall_s, cpu
+                return rerun(case, cfg, loop, it, noise, prev_it)
 
             def mono_once(it=it, noise=noise, prev_res=prev_res):
                 cpu = time.thread_time()
@@ -187,19 +180,24 @@ def measure(case: Case, dt: float, reps: int) -> dict:
     }  # fmt: skip
 
 
-def measure_engine(case: Case, cfg, loop, runs, reps: int) -> dict:
-    """The engine alone: every iteration rerun ``reps`` times (deterministic rerun checked)."""
+def rerun(case: Case, cfg, loop, it, noise, previous) -> tuple[float, float]:
+    """Iteration ``it`` again through the engine: (wall time of its simulation, thread CPU time
+    of the call). The rerun must reproduce ``it`` exactly."""
     from ailc_cli.engine import run_iteration
 
+    cpu = time.thread_time()
+    again = run_iteration(loop, it.k, it.x0, noise, previous, cfg.T, cfg.dt, cfg.diverge_bound)
+    cpu = time.thread_time() - cpu
+    if not np.array_equal(again.S, it.S):
+        raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
+    return again.wall_s, cpu
+
+
+def measure_engine(case: Case, cfg, loop, runs, reps: int) -> dict:
+    """The engine alone: every iteration rerun ``reps`` times (deterministic rerun checked)."""
     its = [r[0] for r in runs]
-    walls = []
-    for _ in range(reps):
-        for j, (it, _, noise) in enumerate(runs):
-            again = run_iteration(loop, it.k, it.x0, noise, its[j - 1] if j else None, cfg.T,
-                                  cfg.dt, cfg.diverge_bound)  # fmt: skip
-            if not np.array_equal(again.S, it.S):
-                raise MismatchError(f"{case.label}: rerun of k={it.k} differs")
-            walls.append(again.wall_s)
+    walls = [rerun(case, cfg, loop, it, noise, its[j - 1] if j else None)[0]
+             for _ in range(reps) for j, (it, _, noise) in enumerate(runs)]  # fmt: skip
     nan = float("nan")
     return {
         "case": case.label, "dt": float(cfg.dt), "n_steps": its[0].t.size - 1,
