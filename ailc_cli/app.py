@@ -2,8 +2,13 @@
 
 :func:`run_job` takes a composed config and writes one run folder: ``traces.h5``,
 ``summary.csv``, ``summary.md``, ``config.yaml`` (resolved) and ``run.json`` (status). It
-depends only on its config and its Hydra output folder, so the basic, joblib, submitit or Ray
+depends only on its config and its Hydra output folder, so the basic, ailc, submitit or Ray
 launcher can each run it.
+
+One status vocabulary is used by traces.h5, run.json and the sweep summary (:data:`STATUSES`):
+``running`` (being written, or killed while written), ``complete``, ``diverged``,
+``interrupted`` (SIGINT or SIGTERM), ``failed`` (an error, a full disk, a killed worker) and
+``not run`` (a sweep job that never started).
 """
 
 from __future__ import annotations
@@ -13,21 +18,23 @@ import sys
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
-from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ailc_cli.config import check_values
 from ailc_cli.engine import DIVERGED
 from ailc_cli.experiment import build_loop, iterate
+from ailc_cli.folder import own_job
+from ailc_cli.interrupt import PipeConsole, silence_stdout
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
 from ailc_cli.traces import TraceWriter
 
+STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
+
 # Statuses of the runs finished in this process (the CLI's exit code reads them).
-STATUSES: list[str] = []
+FINISHED: list[str] = []
 
 SUMMARY_COLUMNS = [
     "k", "int_s2", "int_z1_sq", "int_e_q1_sq", "int_e_q2_sq", "int_e1_sq", "max_abs_e1",
@@ -35,18 +42,40 @@ SUMMARY_COLUMNS = [
 ]  # fmt: skip
 
 
+class RunFailed(RuntimeError):
+    """A run that stopped on an error; its folder records ``failed`` and the one-line reason."""
+
+
 def run_job(cfg: DictConfig) -> str:
-    """Hydra's task function: one job into its Hydra output folder; returns the status."""
+    """Hydra's task function: one job into its Hydra output folder; returns the status.
+
+    A failed job does not raise: it prints one line (and a sweep goes on, its summary listing
+    the job as ``failed``); an interrupt (SIGINT, SIGTERM) does, after the folder recorded it.
+    """
     hc = HydraConfig.get()
     out = Path(hc.runtime.output_dir)
     multirun = hc.mode == RunMode.MULTIRUN
     overrides = list(hc.overrides.task)
-    console = Console()
-    status, rows, diverged = run_folder(cfg, out, overrides, console.is_terminal and not multirun)
-    STATUSES.append(status)
+    console = PipeConsole()
     job = hc.job.num if multirun else 0
+    try:
+        status, rows, diverged = run_folder(cfg, out, overrides,
+                                            console.is_terminal and not multirun)  # fmt: skip
+    except RunFailed as exc:
+        FINISHED.append("failed")
+        who = f"[job {job}] {' '.join(overrides) or '(defaults)'}: failed" if multirun else "ailc"
+        _say(f"{who}: {exc}" if multirun else f"ailc: error: {exc}", sys.stderr)
+        return "failed"
+    FINISHED.append(status)
     _report(console, out, rows, status, diverged, overrides, multirun, job)
     return status
+
+
+def _say(line: str, stream) -> None:
+    try:
+        print(line, file=stream, flush=True)
+    except BrokenPipeError:
+        silence_stdout()
 
 
 def run_folder(
@@ -55,18 +84,57 @@ def run_folder(
     """Simulate ``cfg.iterations`` iterations into the run folder ``out``.
 
     Writes ``config.yaml``, ``traces.h5``, ``summary.csv``/``.md`` and ``run.json``; returns
-    (status, per-iteration metrics, (k, t) of a divergence or None).
+    (status, per-iteration metrics, (k, t) of a divergence or None). An error raises
+    :class:`RunFailed` and an interrupt re-raises, each after run.json recorded it.
     """
     check_values(cfg)
     out.mkdir(parents=True, exist_ok=True)
+    lock = own_job(out)
+    try:
+        return _simulate(cfg, out, overrides, show_bar)
+    finally:
+        lock.release()
+
+
+def _simulate(cfg, out, overrides, show_bar):
     loop = build_loop(cfg)
-    resolved = OmegaConf.to_yaml(cfg, resolve=True)
-    write_atomic(out / "config.yaml", resolved)
-    meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
-            "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
-    writer = TraceWriter(out / "traces.h5", loop, meta)
+    record = {"status": "running", "iterations_done": 0, "overrides": overrides,
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
+              "info": json.loads(json.dumps(loop.info, default=_plain))}  # fmt: skip
     rows: list[dict] = []
-    status, diverged = "complete", None
+    writer = None
+    try:
+        resolved = OmegaConf.to_yaml(cfg, resolve=True)
+        write_atomic(out / "config.yaml", resolved)
+        meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
+                "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
+        writer = TraceWriter(out / "traces.h5", loop, meta)
+        status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
+        writer.close(status, diverged)
+        write_tables(out, "summary", rows)
+    except BaseException as exc:
+        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+        if writer is not None:
+            writer.abort(status)
+        reason = _reason(exc, out)
+        record.update(status=status, iterations_done=len(rows), error=reason)
+        try:
+            write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
+        except OSError:
+            pass  # the disk is full: the .part trace (and no run.json) say it is unfinished
+        if isinstance(exc, Exception):
+            raise RunFailed(f"{reason}; {len(rows)} iteration(s) done, kept in "
+                            f"{out / 'traces.h5.part'}") from exc  # fmt: skip
+        raise
+    record.update(status=status, iterations_done=len(rows))
+    if diverged:
+        record["diverged_k"], record["diverged_t"] = diverged
+    write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
+    return status, rows, diverged
+
+
+def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, float] | None]:
+    """Run and write the iterations; (status, (k, t) of a divergence or None)."""
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
                   disable=not show_bar) as bar:  # fmt: skip
@@ -76,19 +144,21 @@ def run_folder(
             writer.add(it, metrics)
             rows.append(metrics)
             if it.status == DIVERGED:
-                status, diverged = "diverged", (it.k, float(it.t[it.n_valid]))
-                break
+                return "diverged", (it.k, float(it.t[it.n_valid]))
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
             bar.update(task, advance=1, last=last)
-    writer.close(status, diverged)
-    write_tables(out, "summary", rows)
-    record = {"status": status, "iterations_done": len(rows), "overrides": overrides,
-              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
-              "info": json.loads(json.dumps(loop.info, default=_plain))}  # fmt: skip
-    if diverged:
-        record["diverged_k"], record["diverged_t"] = diverged
-    write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
-    return status, rows, diverged
+    return "complete", None
+
+
+def _reason(exc: BaseException, out: Path) -> str:
+    """One line saying why a run stopped."""
+    if isinstance(exc, KeyboardInterrupt):
+        return "interrupted"
+    if isinstance(exc, OSError) and exc.errno is not None:
+        where = f" while writing into {out}" if exc.errno in (28, 13, 30, 122) else ""
+        return f"{exc.strerror or exc}{where}"
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}"
 
 
 def _plain(value):
@@ -101,39 +171,49 @@ def _report(console, out, rows, status, diverged, overrides, multirun, job_num) 
     if multirun:
         last = rows[-1] if rows else {}
         metric = f", int_s2[k={last['k']}] = {last['int_s2']:.4g}" if "int_s2" in last else ""
-        print(f"[job {job_num}] {' '.join(overrides) or '(defaults)'}: {status}{where}{metric}"
-              f" -> {out}", flush=True)  # fmt: skip
+        _say(f"[job {job_num}] {' '.join(overrides) or '(defaults)'}: {status}{where}{metric}"
+             f" -> {out}", sys.stdout)  # fmt: skip
         return
     cols = [c for c in SUMMARY_COLUMNS if rows and c in rows[0]]
     console.print(rich_table(rows, f"{out}  ({status}{where})", cols))
     console.print(f"run folder: {out}")
     if diverged:
-        print(f"ailc: the simulation diverged{where}; iterations so far are in {out}",
-              file=sys.stderr)  # fmt: skip
+        _say(f"ailc: the simulation diverged{where}; iterations so far are in {out}", sys.stderr)
 
 
-class SweepSummary(Callback):
-    """After a multirun: ``sweep_summary.csv``/``.md``, one row per job with its overrides,
-    status and its last iteration's metrics."""
+def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
+    """``sweep_summary.csv``/``.md`` of the sweep folder: one row per job (its overrides, its
+    status, its last iteration's metrics), ``not run`` for a job without a folder; returns
+    the statuses. Job ``i`` is folder ``sweep/i`` (Hydra's ``hydra.sweep.subdir``)."""
+    rows = []
+    for num, overrides in enumerate(jobs):
+        folder = sweep / str(num)
+        row: dict = {"job": num, "overrides": " ".join(overrides), "status": _status(folder)}
+        summary = folder / "summary.csv"
+        if row["status"] in ("complete", "diverged") and summary.exists():
+            metrics = read_csv(summary)
+            if metrics:
+                row.update({k: float(v) for k, v in metrics[-1].items()})
+        rows.append(row)
+    if rows:
+        write_tables(sweep, "sweep_summary", rows)
+        wanted = ["job", "overrides", "status", *SUMMARY_COLUMNS[:-1]]
+        cols = [c for c in wanted if any(c in r for r in rows)]
+        PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
+    return [r["status"] for r in rows]
 
-    def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
-        sweep = Path(config.hydra.sweep.dir)
-        rows = []
-        jobs = [p for p in sweep.iterdir() if p.is_dir() and p.name.isdigit()]
-        for job in sorted(jobs, key=lambda p: int(p.name)):
-            row: dict = {"job": int(job.name)}
-            ov = job / ".hydra" / "overrides.yaml"
-            row["overrides"] = " ".join(OmegaConf.load(ov)) if ov.exists() else ""
-            run = job / "run.json"
-            row["status"] = json.loads(run.read_text())["status"] if run.exists() else "failed"
-            summary = job / "summary.csv"
-            if summary.exists():
-                last = read_csv(summary)[-1]
-                row.update({k: float(v) for k, v in last.items()})
-            rows.append(row)
-            STATUSES.append(row["status"])
-        if rows:
-            write_tables(sweep, "sweep_summary", rows)
-            wanted = ["job", "overrides", "status", *SUMMARY_COLUMNS[:-1]]
-            cols = [c for c in wanted if c in rows[0]]
-            Console().print(rich_table(rows, f"sweep {sweep}", cols))
+
+def _status(folder: Path) -> str:
+    """A job folder's status: run.json's, else ``running`` / ``failed`` / ``not run``."""
+    if not folder.is_dir():
+        return "not run"
+    try:
+        status = json.loads((folder / "run.json").read_text())["status"]
+        return status if status in STATUSES else "failed"
+    except FileNotFoundError:
+        # no record: its process was killed (a lock without an owner), or it still runs
+        from ailc_cli.folder import LOCK, lock_alive
+
+        return "running" if lock_alive(folder / LOCK) else "failed"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "failed"

@@ -14,8 +14,10 @@ import itertools
 import os
 import re
 import sys
+from pathlib import Path
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
+from ailc_cli.interrupt import catch_sigterm, exit_code, signal_name, silence_stdout
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
        ailc list                             the experiments and config groups
@@ -100,6 +102,119 @@ def _explain(name: str, exc: Exception) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+def _take_replace(overrides: list[str]) -> tuple[bool, list[str]]:
+    """``replace=true|false``: ailc's own option (a finished run folder is replaced as a whole),
+    taken out of the overrides before Hydra sees them."""
+    replace, rest = False, []
+    for o in overrides:
+        if o.split("=", 1)[0] == "replace":
+            value = o.split("=", 1)[1].lower() if "=" in o else ""
+            if value not in ("true", "false"):
+                raise ConfigError(f"replace: expected true or false, got {value!r}")
+            replace = value == "true"
+        else:
+            rest.append(o)
+    return replace, rest
+
+
+def output_folder(name: str, overrides: list[str], multirun: bool) -> tuple[str, str]:
+    """(key, folder): ``hydra.run.dir`` or ``hydra.sweep.dir`` as this run resolves it."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf
+
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    setup_globals()  # the ${now:...} resolver
+    ours = [o for o in overrides if _is_hydra(o)]
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(name, overrides=ours, return_hydra_config=True)
+    value = OmegaConf.select(cfg, key)
+    return key, "" if value is None else str(value)
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return ""
+
+
+def _available_memory() -> int:
+    with open("/proc/meminfo") as f:
+        info = dict(line.split(":", 1) for line in f)
+    return int(info["MemAvailable"].split()[0]) * 1024
+
+
+def check_room(name: str, jobs: list[list[str]], folder: str) -> None:
+    """Refuse a run whose traces cannot fit on the disk under ``folder`` (all jobs together)
+    or in memory (one job), before anything is written. The message names dt, T, iterations
+    and the size."""
+    import shutil
+
+    from hydra import compose, initialize_config_dir
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    from ailc_cli.experiment import build_loop, footprint
+
+    loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
+    disk = 0
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        for job in jobs:
+            cfg = compose(name, overrides=job)
+            kept = {k: v for k, v in cfg.items() if isinstance(v, DictConfig | ListConfig | str)}
+            shape = OmegaConf.to_yaml(kept)
+            if shape not in loops:
+                loops[shape] = build_loop(cfg)
+            on_disk, in_memory = footprint(cfg, loops[shape])
+            disk += on_disk
+            what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
+            key = next((k for k in ("dt", "T", "iterations") if any(
+                o.startswith(f"{k}=") for o in job)), "dt")  # fmt: skip
+            if in_memory > _available_memory():
+                raise ConfigError(f"{key}: one iteration of {what} needs {_size(in_memory)} of "
+                                  f"memory, more than the {_size(_available_memory())} "
+                                  "available")  # fmt: skip
+    place = Path(os.path.abspath(folder))
+    while not place.exists():
+        place = place.parent
+    free = shutil.disk_usage(place).free
+    if disk > free:
+        jobs_text = f" ({len(jobs)} jobs)" if len(jobs) > 1 else ""
+        raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {_size(disk)}, more "
+                          f"than the {_size(free)} free on the disk of {place}")  # fmt: skip
+
+
+def _quote(path: str) -> str:
+    return "'" + path.replace("'", "\\'") + "'"
+
+
+def _is_hydra(override: str) -> bool:
+    return override.lstrip("+~").startswith(("hydra.", "hydra/"))
+
+
+def _task(overrides: list[str]) -> list[str]:
+    """The overrides of the task, without Hydra's own."""
+    return [o for o in overrides if not _is_hydra(o)]
+
+
+def sweep_jobs(overrides: list[str]) -> list[list[str]]:
+    """The task overrides of every job of a sweep, in the order of Hydra's basic sweeper (one
+    entry per key, the last value given for a key winning; ``hydra`` overrides left out)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    by_key: dict[str, list[str]] = {}
+    for o in OverridesParser.create().parse_overrides(overrides):
+        key = o.get_key_element()
+        if _is_hydra(key):
+            continue
+        if o.is_sweep_override():
+            by_key[key] = [f"{key}={v}" for v in o.sweep_string_iterator()]
+        else:
+            by_key[key] = [f"{key}={o.get_value_element_as_str()}"]
+    return [list(job) for job in itertools.product(*by_key.values())]
+
+
 def _run(args: list[str]) -> int:
     multirun = any(a in ("-m", "--multirun") for a in args)
     rest = [a for a in args if a not in ("-m", "--multirun")]
@@ -110,10 +225,20 @@ def _run(args: list[str]) -> int:
     if name not in known:
         _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    from ailc_cli.folder import FolderError, claim
+
     try:
+        replace, overrides = _take_replace(overrides)
         check(name, overrides, multirun)
-    except ConfigError as exc:
+        key, folder = output_folder(name, overrides, multirun)
+        jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
+        check_room(name, jobs, folder)
+        lock = claim(folder, key, replace)
+    except (ConfigError, FolderError) as exc:
         _fail(str(exc))
+    folder = os.path.abspath(folder)
+    overrides = [o for o in overrides if not o.startswith(key + "=")]
+    overrides.append(f"{key}={_quote(folder)}")
 
     import hydra
 
@@ -121,15 +246,24 @@ def _run(args: list[str]) -> int:
 
     @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
     def hydra_main(cfg) -> None:
-        app.run_job(cfg)
+        return app.run_job(cfg)
 
     sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
-    hydra_main()
-    if "diverged" in app.STATUSES:
-        return 3
-    if "failed" in app.STATUSES or not app.STATUSES:
+    statuses = app.FINISHED
+    try:
+        hydra_main()
+    except KeyboardInterrupt as exc:
+        print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
+        return exit_code(exc)
+    except SystemExit as exc:  # Hydra's own report of an error (already printed)
+        statuses = [*statuses, "failed"] if exc.code else statuses
+    finally:
+        if multirun:
+            statuses = app.sweep_summary(Path(folder), jobs)
+        lock.release()
+    if any(s != "complete" and s != "diverged" for s in statuses) or not statuses:
         return 1
-    return 0
+    return 3 if "diverged" in statuses else 0
 
 
 def _list() -> int:
@@ -152,8 +286,6 @@ def _list() -> int:
 
 
 def _plot_or_table(command: str, rest: list[str]) -> int:
-    from pathlib import Path
-
     if len(rest) != 1 or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])
@@ -177,28 +309,44 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
     return 2
 
 
-def main(argv: list[str] | None = None) -> None:
-    args = sys.argv[1:] if argv is None else argv
+def _dispatch(args: list[str]) -> int:
     if not args or args[0] in ("-h", "--help", "help"):
         print(USAGE)
-        sys.exit(0 if args else 2)
+        return 0 if args else 2
     command, rest = args[0], args[1:]
     if command == "run":
-        sys.exit(_run(rest))
+        return _run(rest)
     if command == "list":
-        sys.exit(_list())
+        return _list()
     if command == "lmi":
         from ailc_cli import lmi
 
-        sys.exit(lmi.main(rest))
+        return lmi.main(rest)
     if command == "book":
         from ailc_cli import book
 
-        sys.exit(book.main(rest))
+        return book.main(rest)
     if command in ("plot", "table"):
-        sys.exit(_plot_or_table(command, rest))
+        return _plot_or_table(command, rest)
     if command == "compare":
         from ailc_cli import compare
 
-        sys.exit(compare.main(rest))
+        return compare.main(rest)
     _fail(f"unknown command '{command}'\n{USAGE}")
+    return 2
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``ailc``: exits with the command's code. A closed output pipe (``| head``) does not
+    change it; SIGINT exits 130 and SIGTERM 143 with one line, never a traceback."""
+    catch_sigterm()
+    try:
+        code = _dispatch(sys.argv[1:] if argv is None else argv)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        silence_stdout()
+        code = 0
+    except KeyboardInterrupt as exc:
+        print(f"ailc: interrupted ({signal_name(exc)})", file=sys.stderr)
+        code = exit_code(exc)
+    sys.exit(code)

@@ -37,6 +37,16 @@ def build_loop(cfg: DictConfig) -> ClosedLoop:
     return importlib.import_module(f"ailc_cli.schemes.{cfg.scheme}").build(cfg)
 
 
+def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
+    """(bytes on disk, peak bytes in memory) of the run of ``cfg``: every iteration's traces
+    (t, states, signals on the grid) on disk; in memory this and the previous iteration's
+    traces, the noise, and the copies that the metrics and the trace file make of one."""
+    _, n_steps = grid(cfg.T, cfg.dt)
+    row = 8 * (n_steps + 1)
+    one = row * (1 + len(loop.states) + len(loop.signals))
+    return cfg.iterations * one, 4 * one + row * max(loop.n_noise, 1)
+
+
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:
     """The random factor "rand" of the book's disturbances, one value per step held over it:
     uniform on [0, 1] (spec decision) or the fixed number ``rand``."""

@@ -1,8 +1,13 @@
 """The HDF5 trace file of a run, written so that it never looks complete when it is not.
 
 The file is written as ``traces.h5.part`` with ``status = "running"`` and flushed after every
-iteration; only when the run ends (complete or diverged) is the status set and the file renamed
-to ``traces.h5``. A crash or ``kill -9`` therefore leaves at most a ``.part`` file.
+iteration. When the run ends (complete or diverged) the file is renamed to ``traces.h5`` and
+only then is its final status set, so a ``.part`` file never says ``complete``: a ``kill -9``
+leaves a ``.part`` that says ``running``, an interrupted or failed run one that says
+``interrupted`` or ``failed``, and a kill between the rename and the status a ``traces.h5``
+that still says ``running``. Before each iteration is written, the free space of the disk is
+checked against its size: a disk that fills stops the run with :class:`DiskFull` before HDF5
+hits ENOSPC (which can leave HDF5's own state broken).
 
 Layout: root attributes ``status``, ``diverged_k``, ``diverged_t``, ``config`` (resolved YAML),
 ``overrides``, ``seed``, ``versions`` (JSON), ``git_commit``, ``created``; group
@@ -12,8 +17,10 @@ iteration's metrics as attributes; dataset ``metrics`` (one row per iteration) a
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import shutil
 import subprocess
 from datetime import UTC, datetime
 from importlib import metadata
@@ -54,6 +61,26 @@ def git_commit() -> str:
         return "unknown"
 
 
+class DiskFull(OSError):
+    """The disk has no room for the next iteration's traces."""
+
+
+# room kept free beyond the datasets themselves: HDF5's metadata, the summary tables, run.json
+_SPARE_BYTES = 4 << 20
+
+
+def iteration_bytes(loop: ClosedLoop, n_points: int) -> int:
+    """Bytes of one iteration's datasets (t, every state and signal) with ``n_points`` rows."""
+    return 8 * n_points * (1 + len(loop.states) + len(loop.signals))
+
+
+def ensure_room(folder: Path, need: int) -> None:
+    """Raise :class:`DiskFull` unless the disk under ``folder`` has ``need`` bytes to spare."""
+    free = shutil.disk_usage(folder).free
+    if free < need + _SPARE_BYTES:
+        raise DiskFull(errno.ENOSPC, f"No space left on device: {need} bytes needed, {free} free")
+
+
 class TraceWriter:
     """Writes one run's traces iteration by iteration; see the module docstring."""
 
@@ -77,6 +104,7 @@ class TraceWriter:
         self.file.flush()
 
     def add(self, it: Iteration, metrics: dict[str, float]) -> None:
+        ensure_room(self.path.parent, iteration_bytes(self.loop, it.n_valid))
         group = self.file["iterations"].create_group(f"k{it.k:03d}")
         n = it.n_valid
         group.create_dataset("t", data=it.t[:n])
@@ -99,11 +127,22 @@ class TraceWriter:
             table = np.array([tuple(r.get(k, np.nan) for k in keys) for r in self.rows],
                              dtype=[(k, "f8") for k in keys])  # fmt: skip
             self.file.create_dataset("metrics", data=table)
-        self.file.attrs["status"] = status
         if diverged is not None:
             self.file.attrs["diverged_k"], self.file.attrs["diverged_t"] = diverged
         self.file.close()
         os.replace(self.part, self.path)
+        with h5py.File(self.path, "r+") as f:
+            f.attrs["status"] = status
+
+    def abort(self, status: str) -> None:
+        """End a run that did not finish: the ``.part`` keeps what was flushed and says
+        ``status`` (``interrupted`` or ``failed``) where it still can be written."""
+        try:
+            if self.file.id.valid:
+                self.file.attrs["status"] = status
+                self.file.close()
+        except (OSError, RuntimeError, ValueError):  # a full disk: the .part says "running"
+            pass
 
 
 def read_status(path: Path) -> str:

@@ -74,7 +74,7 @@ def test_same_seed_gives_identical_hdf5_datasets(ailc):
                 assert np.array_equal(ga[name][:], gb[name][:])
 
 
-@pytest.mark.parametrize("launcher", [[], ["hydra/launcher=joblib"]])
+@pytest.mark.parametrize("launcher", [[], ["hydra/launcher=basic"]])
 def test_sweep_writes_one_folder_per_job_and_a_sweep_table(ailc, launcher):
     r = ailc("run", "-m", "chapter2", "q=0.5,1,2", *QUICK, *launcher)
     assert r.returncode == 0, r.stderr

@@ -1,5 +1,7 @@
 # @package hydra
 # Run and sweep folders under outputs/ (relative to where `ailc` is started).
+defaults:
+  - override launcher: ailc   # sweeps in parallel, one forked worker per job (hydra_plugins/)
 run:
   dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S-%f}_${hydra.job.config_name}
 sweep:
@@ -7,6 +9,3 @@ sweep:
   subdir: ${hydra.job.num}
 job:
   chdir: false
-callbacks:
-  sweep_summary:
-    _target_: ailc_cli.app.SweepSummary

@@ -1,0 +1,51 @@
+"""Signals and pipes: how a run stops when it is told to, and when its output goes away.
+
+SIGTERM (SLURM preemption and time-outs, submitit's requeue signal) raises :class:`Terminated`,
+a ``KeyboardInterrupt``, so that it stops a run exactly as SIGINT does: the run folder records
+``interrupted`` and the command exits 143 (SIGINT: 130) with one line. A closed output pipe
+(``ailc ... | head``) silences stdout instead of failing the command.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+from rich.console import Console
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived."""
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated
+
+
+def catch_sigterm() -> None:
+    signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def exit_code(exc: KeyboardInterrupt) -> int:
+    """130 for SIGINT, 143 for SIGTERM (128 + the signal's number)."""
+    return 143 if isinstance(exc, Terminated) else 130
+
+
+def signal_name(exc: KeyboardInterrupt) -> str:
+    return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+
+
+def silence_stdout() -> None:
+    """Point stdout at /dev/null, so that nothing more (nor Python's flush at exit) fails."""
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, sys.stdout.fileno())
+    os.close(null)
+
+
+class PipeConsole(Console):
+    """A rich console that goes quiet when its pipe closes (rich's own exits with code 1)."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        silence_stdout()
