@@ -14,6 +14,7 @@ One status vocabulary is used by traces.h5, run.json and the sweep summary (:dat
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -112,6 +113,10 @@ def _simulate(cfg, out, overrides, show_bar):
         status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
         writer.close(status, diverged)
         write_tables(out, "summary", rows)
+        record.update(status=status, iterations_done=len(rows))
+        if diverged:
+            record["diverged_k"], record["diverged_t"] = diverged
+        write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     except BaseException as exc:
         status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
         if writer is not None:
@@ -123,13 +128,11 @@ def _simulate(cfg, out, overrides, show_bar):
         except OSError:
             pass  # the disk is full: the .part trace (and no run.json) say it is unfinished
         if isinstance(exc, Exception):
-            raise RunFailed(f"{reason}; {len(rows)} iteration(s) done, kept in "
-                            f"{out / 'traces.h5.part'}") from exc  # fmt: skip
+            kept = next((f for f in (out / "traces.h5.part", out / "traces.h5") if f.exists()),
+                        None)  # fmt: skip
+            where = f", kept in {kept}" if kept and rows else ""
+            raise RunFailed(f"{reason}; {len(rows)} iteration(s) done{where}") from exc
         raise
-    record.update(status=status, iterations_done=len(rows))
-    if diverged:
-        record["diverged_k"], record["diverged_t"] = diverged
-    write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     return status, rows, diverged
 
 
@@ -155,8 +158,7 @@ def _reason(exc: BaseException, out: Path) -> str:
     if isinstance(exc, KeyboardInterrupt):
         return "interrupted"
     if isinstance(exc, OSError) and exc.errno is not None:
-        where = f" while writing into {out}" if exc.errno in (28, 13, 30, 122) else ""
-        return f"{exc.strerror or exc}{where}"
+        return f"{os.strerror(exc.errno)} (errno {exc.errno}) while writing into {out}"
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 

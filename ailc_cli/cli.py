@@ -156,6 +156,7 @@ def check_room(name: str, jobs: list[list[str]], folder: str) -> None:
     from omegaconf import DictConfig, ListConfig, OmegaConf
 
     from ailc_cli.experiment import build_loop, footprint
+    from ailc_cli.traces import SPARE_BYTES
 
     loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
     disk = 0
@@ -179,7 +180,7 @@ def check_room(name: str, jobs: list[list[str]], folder: str) -> None:
     while not place.exists():
         place = place.parent
     free = shutil.disk_usage(place).free
-    if disk > free:
+    if disk + SPARE_BYTES > free:
         jobs_text = f" ({len(jobs)} jobs)" if len(jobs) > 1 else ""
         raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {_size(disk)}, more "
                           f"than the {_size(free)} free on the disk of {place}")  # fmt: skip
@@ -349,4 +350,9 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt as exc:
         print(f"ailc: interrupted ({signal_name(exc)})", file=sys.stderr)
         code = exit_code(exc)
+    traces = sys.modules.get("ailc_cli.traces")
+    if traces is not None and traces.hdf5_failed():  # skip HDF5's exit handler: it can crash
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     sys.exit(code)

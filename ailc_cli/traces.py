@@ -17,11 +17,14 @@ iteration's metrics as attributes; dataset ``metrics`` (one row per iteration) a
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
+import re
 import shutil
 import subprocess
+import sys
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
@@ -66,7 +69,7 @@ class DiskFull(OSError):
 
 
 # room kept free beyond the datasets themselves: HDF5's metadata, the summary tables, run.json
-_SPARE_BYTES = 4 << 20
+SPARE_BYTES = 4 << 20
 
 
 def iteration_bytes(loop: ClosedLoop, n_points: int) -> int:
@@ -77,7 +80,7 @@ def iteration_bytes(loop: ClosedLoop, n_points: int) -> int:
 def ensure_room(folder: Path, need: int) -> None:
     """Raise :class:`DiskFull` unless the disk under ``folder`` has ``need`` bytes to spare."""
     free = shutil.disk_usage(folder).free
-    if free < need + _SPARE_BYTES:
+    if free < need + SPARE_BYTES:
         raise DiskFull(errno.ENOSPC, f"No space left on device: {need} bytes needed, {free} free")
 
 
@@ -89,6 +92,9 @@ class TraceWriter:
         self.part = self.path.with_name(self.path.name + ".part")
         self.loop = loop
         self.rows: list[dict[str, float]] = []
+        # HDF5 complains as its objects are freed after a failed write; flush() and the read-back
+        # of the closed file are what tell a failure, so those complaints are not printed
+        sys.unraisablehook = _quiet_h5py
         self.file = h5py.File(self.part, "w")
         attrs = self.file.attrs
         attrs["status"] = "running"
@@ -104,45 +110,102 @@ class TraceWriter:
         self.file.flush()
 
     def add(self, it: Iteration, metrics: dict[str, float]) -> None:
+        """Write one iteration's traces and metrics, and flush them to disk."""
         ensure_room(self.path.parent, iteration_bytes(self.loop, it.n_valid))
-        group = self.file["iterations"].create_group(f"k{it.k:03d}")
-        n = it.n_valid
-        group.create_dataset("t", data=it.t[:n])
-        group.create_dataset("x0", data=it.x0)
-        # uncompressed: lzf (with shuffle) shrank these float64 traces by ~20 % at ~20× the
-        # write time (1.15 s against 0.06 s per iteration of chapter5_error exp 2)
-        for j, name in enumerate(self.loop.states):
-            group.create_dataset(name, data=it.Y[:n, j])
-        for j, name in enumerate(self.loop.signals):
-            group.create_dataset(name, data=it.S[:n, j])
-        for key, value in metrics.items():
-            group.attrs[key] = value
+        with _hdf5_writes(self.path.parent):
+            group = self.file["iterations"].create_group(f"k{it.k:03d}")
+            n = it.n_valid
+            group.create_dataset("t", data=it.t[:n])
+            group.create_dataset("x0", data=it.x0)
+            # uncompressed: lzf (with shuffle) shrank these float64 traces by ~20 % at ~20×
+            # the write time (1.15 s against 0.06 s per iteration of chapter5_error exp 2)
+            for j, name in enumerate(self.loop.states):
+                group.create_dataset(name, data=it.Y[:n, j])
+            for j, name in enumerate(self.loop.signals):
+                group.create_dataset(name, data=it.S[:n, j])
+            for key, value in metrics.items():
+                group.attrs[key] = value
+            self.file.flush()
         self.rows.append(metrics)
-        self.file.flush()
 
     def close(self, status: str, diverged: tuple[int, float] | None = None) -> None:
-        """Record the final status and make the file visible under its final name."""
-        if self.rows:
-            keys = list(self.rows[0])
-            table = np.array([tuple(r.get(k, np.nan) for k in keys) for r in self.rows],
-                             dtype=[(k, "f8") for k in keys])  # fmt: skip
-            self.file.create_dataset("metrics", data=table)
-        if diverged is not None:
-            self.file.attrs["diverged_k"], self.file.attrs["diverged_t"] = diverged
-        self.file.close()
-        os.replace(self.part, self.path)
-        with h5py.File(self.path, "r+") as f:
-            f.attrs["status"] = status
+        """Write the metrics table, check that the closed file reads back whole, make it
+        visible under its final name, and only then record the final status."""
+        ensure_room(self.path.parent, 0)  # the metrics table and HDF5's metadata fit the spare
+        with _hdf5_writes(self.path.parent):
+            if self.rows:
+                keys = list(self.rows[0])
+                table = np.array([tuple(r.get(k, np.nan) for k in keys) for r in self.rows],
+                                 dtype=[(k, "f8") for k in keys])  # fmt: skip
+                self.file.create_dataset("metrics", data=table)
+            if diverged is not None:
+                self.file.attrs["diverged_k"], self.file.attrs["diverged_t"] = diverged
+            self.file.flush()  # raises on a full disk, where close() would only complain
+            self.file.close()
+            _verify(self.part, "running", len(self.rows))
+            os.replace(self.part, self.path)
+            try:
+                ensure_room(self.path.parent, 0)
+                with h5py.File(self.path, "r+") as f:
+                    f.attrs["status"] = status
+                    f.flush()
+                _verify(self.path, status, len(self.rows))
+            except (OSError, RuntimeError, ValueError):  # the disk filled meanwhile: not complete
+                os.replace(self.path, self.part)
+                raise
 
     def abort(self, status: str) -> None:
         """End a run that did not finish: the ``.part`` keeps what was flushed and says
         ``status`` (``interrupted`` or ``failed``) where it still can be written."""
         try:
-            if self.file.id.valid:
-                self.file.attrs["status"] = status
-                self.file.close()
+            with _hdf5_writes(self.path.parent):
+                if self.file.id.valid:
+                    self.file.attrs["status"] = status
+                    self.file.close()
         except (OSError, RuntimeError, ValueError):  # a full disk: the .part says "running"
             pass
+
+
+_hdf5_failed = False
+
+
+def hdf5_failed() -> bool:
+    """Whether an HDF5 write failed in this process. The library's state may then be broken
+    (its exit handler can crash), so the process should end with ``os._exit``."""
+    return _hdf5_failed
+
+
+@contextlib.contextmanager
+def _hdf5_writes(folder: Path):
+    """Writes to a trace file in ``folder``: a failure marks HDF5's state as broken, and is told
+    by its system error (a full disk) where HDF5 names one or the disk is full."""
+    global _hdf5_failed
+    try:
+        yield
+    except (OSError, RuntimeError, ValueError) as exc:
+        _hdf5_failed = True
+        code = re.search(r"errno = (\d+)", str(exc))  # HDF5 names the system error so
+        if code or shutil.disk_usage(folder).free < SPARE_BYTES:
+            number = int(code.group(1)) if code else errno.ENOSPC
+            raise OSError(number, os.strerror(number)) from exc
+        raise
+
+
+def _quiet_h5py(unraisable) -> None:
+    if "h5py" not in repr(unraisable.object) and "h5py" not in str(unraisable.exc_value):
+        sys.__unraisablehook__(unraisable)
+
+
+def _verify(path: Path, status: str, n_iterations: int) -> None:
+    """Raise OSError unless the closed file opens, says ``status`` and holds every iteration
+    (HDF5 closes a file whose last writes failed without raising)."""
+    try:
+        with h5py.File(path, "r") as f:
+            ok = f.attrs["status"] == status and len(f["iterations"]) == n_iterations
+    except (OSError, KeyError, RuntimeError):
+        ok = False
+    if not ok:
+        raise OSError(errno.EIO, f"{path.name} does not read back whole after writing")
 
 
 def read_status(path: Path) -> str:
