@@ -27,7 +27,7 @@ from ailc_cli.config import check_values
 from ailc_cli.engine import DIVERGED
 from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import own_job
-from ailc_cli.interrupt import PipeConsole, silence_stdout
+from ailc_cli.interrupt import PipeConsole, handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
 from ailc_cli.traces import TraceWriter
@@ -119,6 +119,8 @@ def _simulate(cfg, out, overrides, show_bar):
         write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     except BaseException as exc:
         status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+        if status == "interrupted":
+            handled()
         if writer is not None:
             writer.abort(status)
         reason = _reason(exc, out)
@@ -144,6 +146,7 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
         task = bar.add_task(f"{cfg.scheme} exp {cfg.experiment.number}", total=cfg.iterations,
                             last="")  # fmt: skip
         for it, metrics in iterate(cfg, loop):
+            raise_pending()
             writer.add(it, metrics)
             rows.append(metrics)
             if it.status == DIVERGED:

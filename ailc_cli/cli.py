@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
-from ailc_cli.interrupt import catch_sigterm, exit_code, signal_name, silence_stdout
+from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
        ailc list                             the experiments and config groups
@@ -340,7 +340,7 @@ def _dispatch(args: list[str]) -> int:
 def main(argv: list[str] | None = None) -> None:
     """``ailc``: exits with the command's code. A closed output pipe (``| head``) does not
     change it; SIGINT exits 130 and SIGTERM 143 with one line, never a traceback."""
-    catch_sigterm()
+    catch_signals()
     try:
         code = _dispatch(sys.argv[1:] if argv is None else argv)
         sys.stdout.flush()

@@ -19,12 +19,42 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM arrived."""
 
 
-def _raise_terminated(signum, frame) -> None:
-    raise Terminated
+# The interrupt that arrived and was not yet handled. Python swallows an exception raised in
+# a weakref callback or a __del__ (where a signal handler may happen to run), so the run's
+# loop also checks this between iterations (:func:`raise_pending`).
+_pending: list[KeyboardInterrupt] = []
 
 
-def catch_sigterm() -> None:
-    signal.signal(signal.SIGTERM, _raise_terminated)
+def _interrupt(signum, frame) -> None:
+    exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+    _pending[:] = [exc]
+    raise exc
+
+
+def catch_signals() -> None:
+    """SIGTERM raises :class:`Terminated` and SIGINT KeyboardInterrupt, also where the process
+    was started with SIGINT ignored (a background job of a non-interactive shell); a swallowed
+    one is not printed (it is raised again by :func:`raise_pending`)."""
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, _interrupt)
+    previous = sys.unraisablehook
+
+    def quiet(unraisable) -> None:
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            previous(unraisable)
+
+    sys.unraisablehook = quiet
+
+
+def raise_pending() -> None:
+    """Raise an interrupt that arrived and was swallowed; call between units of work."""
+    if _pending:
+        raise _pending[0]
+
+
+def handled() -> None:
+    """The pending interrupt has been dealt with."""
+    _pending.clear()
 
 
 def exit_code(exc: KeyboardInterrupt) -> int:

@@ -94,7 +94,7 @@ class TraceWriter:
         self.rows: list[dict[str, float]] = []
         # HDF5 complains as its objects are freed after a failed write; flush() and the read-back
         # of the closed file are what tell a failure, so those complaints are not printed
-        sys.unraisablehook = _quiet_h5py
+        _quiet_h5py()
         self.file = h5py.File(self.part, "w")
         attrs = self.file.attrs
         attrs["status"] = "running"
@@ -191,9 +191,22 @@ def _hdf5_writes(folder: Path):
         raise
 
 
-def _quiet_h5py(unraisable) -> None:
-    if "h5py" not in repr(unraisable.object) and "h5py" not in str(unraisable.exc_value):
-        sys.__unraisablehook__(unraisable)
+_quieted = False
+
+
+def _quiet_h5py() -> None:
+    """Stop printing what h5py's objects raise as they are freed (once per process)."""
+    global _quieted
+    if _quieted:
+        return
+    previous = sys.unraisablehook
+
+    def quiet(unraisable) -> None:
+        if "h5py" not in repr(unraisable.object) and "h5py" not in str(unraisable.exc_value):
+            previous(unraisable)
+
+    sys.unraisablehook = quiet
+    _quieted = True
 
 
 def _verify(path: Path, status: str, n_iterations: int) -> None:

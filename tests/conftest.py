@@ -14,10 +14,12 @@ AILC = Path(sys.executable).with_name("ailc")
 
 @pytest.fixture
 def ailc(tmp_path):
-    """Run ``ailc ARGS`` in ``tmp_path``; returns the CompletedProcess."""
+    """Run ``ailc ARGS`` in ``tmp_path`` (``env``: extra variables); returns the
+    CompletedProcess."""
 
-    def run(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-        env = dict(os.environ, COLUMNS="200")
+    def run(*args: str, timeout: float = 300, env: dict | None = None
+            ) -> subprocess.CompletedProcess:  # fmt: skip
+        env = dict(os.environ, COLUMNS="200", **(env or {}))
         return subprocess.run([str(AILC), *args], cwd=tmp_path, capture_output=True, text=True,
                               timeout=timeout, env=env)  # fmt: skip
 

@@ -1,0 +1,51 @@
+"""What a run folder promises (README, "What a run folder promises"), as one check that the
+tests of faults, signals and hostile input apply to every folder they leave behind."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import yaml
+
+STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "not run"}
+
+
+def _status(path: Path) -> str | None:
+    """The status a trace file says, or None if it does not open."""
+    try:
+        with h5py.File(path, "r") as f:
+            return str(f.attrs["status"])
+    except (OSError, KeyError):
+        return None
+
+
+def check_run_folder(folder: Path) -> None:
+    """Assert the promises of one run folder whose process has ended."""
+    names = {p.name for p in folder.iterdir()}
+    strays = {n for n in names if n.endswith(".part") and n != "traces.h5.part"}
+    assert not strays, f"stray temporary files {strays} in {folder}"
+    assert not any(n.startswith(".ailc.lock") for n in names), f"a lock left in {folder}"
+    assert not {"traces.h5", "traces.h5.part"} <= names, f"two trace files in {folder}"
+    if "traces.h5.part" in names:  # a .part never says complete
+        assert _status(folder / "traces.h5.part") != "complete", folder
+    run = json.loads((folder / "run.json").read_text()) if "run.json" in names else None
+    if run is not None:
+        assert run["status"] in STATUSES, run
+    if "traces.h5" in names:
+        with h5py.File(folder / "traces.h5", "r") as f:  # a final trace file opens
+            status = str(f.attrs["status"])
+            assert status in STATUSES, status
+            done = len(f["iterations"])
+            if status == "complete":
+                cfg = yaml.safe_load(f.attrs["config"])
+                assert done == cfg["iterations"], (folder, done)
+                assert len(f["metrics"]) == done
+            overrides = json.loads(f.attrs["overrides"])
+        hydra_overrides = folder / ".hydra" / "overrides.yaml"
+        if hydra_overrides.exists():  # one run: the trace file's overrides are the folder's
+            assert yaml.safe_load(hydra_overrides.read_text()) == overrides, folder
+    if run is not None and run["status"] in ("complete", "diverged"):
+        assert _status(folder / "traces.h5") == run["status"], folder
+        assert (folder / "summary.csv").read_text().count("\n") == run["iterations_done"] + 1
