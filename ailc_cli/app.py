@@ -26,7 +26,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from ailc_cli.config import check_values
 from ailc_cli.engine import DIVERGED
 from ailc_cli.experiment import build_loop, iterate
-from ailc_cli.folder import own_job
+from ailc_cli.folder import FolderError, own_job
 from ailc_cli.interrupt import PipeConsole, handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
@@ -89,8 +89,11 @@ def run_folder(
     :class:`RunFailed` and an interrupt re-raises, each after run.json recorded it.
     """
     check_values(cfg)
-    out.mkdir(parents=True, exist_ok=True)
-    lock = own_job(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        lock = own_job(out)
+    except (OSError, FolderError) as exc:
+        raise RunFailed(_reason(exc, out) if isinstance(exc, OSError) else str(exc)) from None
     try:
         return _simulate(cfg, out, overrides, show_bar)
     finally:
@@ -98,13 +101,13 @@ def run_folder(
 
 
 def _simulate(cfg, out, overrides, show_bar):
-    loop = build_loop(cfg)
     record = {"status": "running", "iterations_done": 0, "overrides": overrides,
-              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
-              "info": json.loads(json.dumps(loop.info, default=_plain))}  # fmt: skip
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number}  # fmt: skip
     rows: list[dict] = []
     writer = None
     try:
+        loop = build_loop(cfg)
+        record["info"] = json.loads(json.dumps(loop.info, default=_plain))
         resolved = OmegaConf.to_yaml(cfg, resolve=True)
         write_atomic(out / "config.yaml", resolved)
         meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),

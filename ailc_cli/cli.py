@@ -234,10 +234,10 @@ def _run(args: list[str]) -> int:
         key, folder = output_folder(name, overrides, multirun)
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
         check_room(name, jobs, folder)
+        folder = os.path.abspath(folder) if folder.strip() else folder
         lock = claim(folder, key, replace)
     except (ConfigError, FolderError) as exc:
         _fail(str(exc))
-    folder = os.path.abspath(folder)
     overrides = [o for o in overrides if not o.startswith(key + "=")]
     overrides.append(f"{key}={_quote(folder)}")
 
@@ -250,14 +250,16 @@ def _run(args: list[str]) -> int:
         return app.run_job(cfg)
 
     sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
     statuses = app.FINISHED
     try:
         hydra_main()
     except KeyboardInterrupt as exc:
         print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
         return exit_code(exc)
-    except SystemExit as exc:  # Hydra's own report of an error (already printed)
-        statuses = [*statuses, "failed"] if exc.code else statuses
+    except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR below)
+        print(f"ailc: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+        statuses = [*statuses, "failed"]
     finally:
         if multirun:
             statuses = app.sweep_summary(Path(folder), jobs)

@@ -29,9 +29,10 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def to_csv(rows: list[dict]) -> str:
-    keys = list(rows[0]) if rows else []
+    """One column per key of any row (in the order first seen); a row without one is blank."""
+    keys = list(dict.fromkeys(k for row in rows for k in row))
     out = io.StringIO()
-    writer = csv.DictWriter(out, fieldnames=keys, lineterminator="\n")
+    writer = csv.DictWriter(out, fieldnames=keys, lineterminator="\n", restval="")
     writer.writeheader()
     for row in rows:
         writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
@@ -39,7 +40,7 @@ def to_csv(rows: list[dict]) -> str:
 
 
 def to_markdown(rows: list[dict], columns: list[str] | None = None) -> str:
-    keys = columns or (list(rows[0]) if rows else [])
+    keys = columns or list(dict.fromkeys(k for row in rows for k in row))
     cell = lambda v: _fmt(v).replace("|", "\\|")  # noqa: E731
     lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     for row in rows:

@@ -9,6 +9,8 @@ from pathlib import Path
 import h5py
 import yaml
 
+from ailc_cli.folder import lock_alive
+
 STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "not run"}
 
 
@@ -26,7 +28,9 @@ def check_run_folder(folder: Path) -> None:
     names = {p.name for p in folder.iterdir()}
     strays = {n for n in names if n.endswith(".part") and n != "traces.h5.part"}
     assert not strays, f"stray temporary files {strays} in {folder}"
-    assert not any(n.startswith(".ailc.lock") for n in names), f"a lock left in {folder}"
+    # a lock outlives only a process that was killed; the next run takes it over
+    assert not lock_alive(folder / ".ailc.lock"), f"a live lock in {folder}"
+    assert not [n for n in names if n.startswith(".ailc.lock.")], f"a stale lock in {folder}"
     assert not {"traces.h5", "traces.h5.part"} <= names, f"two trace files in {folder}"
     if "traces.h5.part" in names:  # a .part never says complete
         assert _status(folder / "traces.h5.part") != "complete", folder

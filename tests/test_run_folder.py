@@ -184,12 +184,12 @@ def test_places_that_cannot_hold_a_run_are_refused_before_anything_is_written(ai
 
 @pytest.fixture
 def small_disk(tmp_path):
-    """A real 12 MB file system (tmpfs), and a read-only one."""
+    """A real 12 MB file system (tmpfs), and a read-only one of 64 MB."""
     disk, ro = tmp_path / "disk", tmp_path / "ro"
     disk.mkdir()
     ro.mkdir()
     subprocess.run(["mount", "-t", "tmpfs", "-o", "size=12m", "tmpfs", str(disk)], check=True)
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)], check=True)
+    subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64m", "tmpfs", str(ro)], check=True)
     yield disk, ro
     subprocess.run(["umount", str(disk)], check=True)
     subprocess.run(["umount", str(ro)], check=True)
