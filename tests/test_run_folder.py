@@ -49,7 +49,7 @@ def _wait_for_iteration(part: Path, k: int = 1, timeout: float = 120) -> None:
                 with h5py.File(part, "r", locking=False) as f:
                     if f"iterations/k{k:03d}" in f:
                         return
-            except (OSError, KeyError):
+            except (OSError, KeyError, RuntimeError):
                 pass  # caught between two writes
         time.sleep(0.1)
     raise AssertionError(f"{part} never got to iteration {k}")
