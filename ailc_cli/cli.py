@@ -10,12 +10,19 @@ Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverg
 
 from __future__ import annotations
 
+import copy
 import itertools
+import math
 import os
 import re
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
+
+if TYPE_CHECKING:
+    from omegaconf import DictConfig
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
        ailc list                             the experiments and config groups
@@ -43,61 +50,178 @@ def quote_exp(overrides: list[str]) -> list[str]:
 
 
 def _groups(name: str) -> set[str]:
-    return {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name} | {"exp"}
+    """The config groups of experiment ``name``: conf's folders and its own (exp, variant)."""
+    own = CONF_DIR / name
+    found = {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name}
+    return found | ({p.name for p in own.iterdir() if p.is_dir()} if own.is_dir() else set())
+
+
+def _typed(text: str) -> str:
+    """An override as typed, shortened if it is very long."""
+    return text if len(text) <= 80 else f"{text[:60]}… ({len(text)} characters)"
+
+
+def _parse_reason(exc: Exception, text: str) -> str:
+    """The short reason of a parser error: its message without Hydra's boilerplate."""
+    raw = str(exc).splitlines()
+    head = "LexerNoViableAltException: "
+    if len(raw) > 1 and raw[0].startswith(head) and "^" in raw[1]:
+        at = raw[1].index("^") - len(head)
+        if 0 <= at < len(text):
+            return f"unexpected character {text[at]!r} at position {at + 1}"
+    lines = [ln.strip() for ln in raw if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith(("See https", "Error parsing override"))]
+    reason = (lines[0] if lines else type(exc).__name__).split("; use ")[0]
+    return reason if len(reason) <= 120 else reason[:117] + "..."
+
+
+def parse(overrides: list[str]) -> list:
+    """Each override parsed alone (so that a bad one is named as typed); ``~key`` outside
+    ``hydra`` is refused: every key of an experiment's config is used."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parser = OverridesParser.create()
+    parsed = []
+    for text in overrides:
+        try:
+            (o,) = parser.parse_overrides([text])
+        except (OverrideParseException, ValueError) as exc:  # ValueError: a 5000-digit int
+            raise ConfigError(f"{_typed(text)}: cannot parse this override "
+                              f"({_parse_reason(exc, text)})") from None  # fmt: skip
+        key = o.key_or_group
+        if not key:
+            raise ConfigError(f"{_typed(text)}: cannot parse this override (no key before '=')")
+        if o.is_delete() and not _is_hydra(key):
+            raise ConfigError(f"{key}: deleting a key is refused ({_typed(text)}); every key "
+                              "of the experiment is used: set a value instead")  # fmt: skip
+        parsed.append(o)
+    return parsed
+
+
+def _is_hydra(key: str) -> bool:
+    return key == "hydra" or key.startswith(("hydra.", "hydra/"))
+
+
+def _sample(sizes: list[int]) -> list[tuple[int, ...]]:
+    """Which jobs of a sweep to check (indices into each key's values): all of them when there
+    are at most MAX_CHECKED_JOBS; otherwise every pair of values of every two swept keys (the
+    others at their first value) when that is at most MAX_CHECKED_JOBS jobs, so that a rule
+    tying two keys (dt and T, c and B1, ...) sees every pair; otherwise every value of every
+    swept key (the others at their first value)."""
+    if math.prod(sizes) <= MAX_CHECKED_JOBS:
+        return list(itertools.product(*(range(n) for n in sizes)))
+    swept = [i for i, n in enumerate(sizes) if n > 1]
+    for width in (2, 1):
+        jobs: dict[tuple[int, ...], None] = {}
+        for keys in itertools.combinations(swept, width):
+            for values in itertools.product(*(range(sizes[i]) for i in keys)):
+                job = [0] * len(sizes)
+                for i, v in zip(keys, values, strict=True):
+                    job[i] = v
+                jobs[tuple(job)] = None
+        if len(jobs) <= MAX_CHECKED_JOBS or width == 1:
+            return list(jobs)
+    raise AssertionError("unreachable")
 
 
 def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
-    """Every job's override list (a sweep expanded as Hydra's basic sweeper does)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    parsed = OverridesParser.create().parse_overrides(overrides)
+    """The override lists of the jobs to check (a sweep expanded as Hydra's basic sweeper
+    does, sampled by :func:`_sample` when it is large)."""
     choices = []
-    for o in parsed:
+    for o in parse(overrides):
         key = o.get_key_element()
         if o.is_sweep_override():
             if not multirun:
-                raise ConfigError(f"{key}: a sweep ({o.input_line}) needs -m")
+                raise ConfigError(f"{o.key_or_group}: a sweep ({o.input_line}) needs -m")
             values = list(o.sweep_string_iterator())
         else:
             values = [o.get_value_element_as_str()]
         choices.append([f"{key}={v}" for v in values])
-    return [list(c) for c in itertools.islice(itertools.product(*choices), MAX_CHECKED_JOBS)]
+    return [[c[i] for c, i in zip(choices, job, strict=True)]
+            for job in _sample([len(c) for c in choices])]  # fmt: skip
+
+
+def _is_choice(o, groups: set[str]) -> bool:
+    """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
+    return o.key_or_group.split("/")[0] in groups or _is_hydra(o.key_or_group)
 
 
 def check(name: str, overrides: list[str], multirun: bool) -> None:
-    """Compose and validate every job of the run; raise ConfigError on the first bad one."""
+    """Compose and validate the jobs of the run; raise ConfigError on the first bad one.
+
+    The experiment is composed by Hydra once per distinct group choice (``law=...``,
+    ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
+    overrides are then applied to a copy by Hydra's own override step, as a run does."""
     from hydra import compose, initialize_config_dir
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
     groups = _groups(name)
     try:
         jobs = _combinations(overrides, multirun)
+        texts = sorted({o for job in jobs for o in job})
+        parsed = dict(zip(texts, parse(texts), strict=True))
+        bases: dict[tuple[str, ...], DictConfig] = {}
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             for job in jobs:
-                chosen = [o for o in job if re.split(r"[=@]", o.lstrip("+~"))[0].split("/")[0]
-                          in groups]  # fmt: skip
-                cfg = compose(name, overrides=job)
-                defaults = compose(name, overrides=chosen)
-                validate(cfg, defaults)
+                chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
+                if chosen not in bases:
+                    bases[chosen] = _compose_base(compose, name, list(chosen))
+                cfg = copy.deepcopy(bases[chosen])
+                values = [parsed[o] for o in job if o not in chosen]
+                ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+                validate(cfg, bases[chosen])
     except ConfigError:
         raise
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        raise ConfigError(_explain(name, exc)) from None
+        raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
 
 
-def _explain(name: str, exc: Exception) -> str:
+def _compose_base(compose: Callable, name: str, chosen: list[str]) -> DictConfig:
+    """``name`` composed with its group choices; an error that names no key is pinned on the
+    first choice that fails alone."""
+    try:
+        return compose(name, overrides=chosen)
+    except Exception as exc:
+        message = _explain(name, exc)
+        if message:
+            raise ConfigError(message) from None
+        for o in chosen:
+            try:
+                compose(name, overrides=[o])
+            except Exception:  # noqa: BLE001 - this one is the culprit
+                raise ConfigError(f"{_typed(o)}: {_first_line(exc)}") from None
+        raise ConfigError(f"{' '.join(chosen)}: {_first_line(exc)}") from None
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _explain(name: str, exc: Exception) -> str | None:
+    """A Hydra error as one line that names its key, or None when it names none."""
     text = str(exc).strip()
     m = re.search(r"Could not override '([^']+)'", text)
     if m:
-        return f"{m.group(1)}: unknown key for {name} (see `ailc list` and conf/{name}.yaml)"
+        return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
     m = re.search(r"Could not find '([^']+)'", text)
     if m:
         group = m.group(1).split("/")[0]
         options = re.findall(r"^\t(\S+)$", text, flags=re.M)
         return f"{group}: no option '{m.group(1).split('/')[-1]}' for {name}; " \
                f"available: {', '.join(options) or 'none'}"  # fmt: skip
-    return text.splitlines()[0] if text else type(exc).__name__
+    m = re.search(r"An item is already at '([^']+)'", text)
+    if m:
+        return f"{m.group(1)}: already a key of {name}: set it without the +"
+    m = re.match(r"Error merging override (.+)", text)
+    if m:
+        cause = f" ({_first_line(exc.__cause__)})" if exc.__cause__ else ""
+        return f"{_typed(m.group(1))}: cannot apply this override{cause}"
+    key = getattr(exc, "full_key", None)  # OmegaConf's errors know their key
+    return f"{key}: {_first_line(exc)}" if key else None
 
 
 def _run(args: list[str]) -> int:

@@ -1,17 +1,33 @@
 """Config checks that run before anything is simulated.
 
-Two kinds: every leaf must have the type of the experiment's default for that key (the YAML
-files are the schema), and the keys below must lie in the ranges the book's schemes need.
-A violation raises :class:`ConfigError` with one line that names the key.
+The experiment's defaults (its YAML files, with the same group choices) are the schema:
+
+- keys: the composed config has exactly the keys of its defaults (``+key=...`` that adds a key
+  is refused; ``~key`` is refused in ``cli.check`` before composing);
+- types: every leaf has the kind of its default for that key;
+- numbers: every number of the config (outside ``hydra``), list elements included, is finite
+  (no nan or ±inf, no integer too large for a float) — one rule for every key;
+- lengths: a list the code indexes by position keeps its length: ``x0_interval`` (one
+  [low, high] per state), ``observer.Q`` (one diagonal entry per observer state), ``K_c`` and
+  ``K_o`` (n = 2) keep their default's length, and ``reference.omega``, ``.phase`` and
+  ``.channel`` have one entry per term of y_d, as many as ``reference.amplitude`` (the sum runs
+  over the terms by position); ``reference.channel`` names only outputs the default has;
+- ranges: the keys of :data:`RULES` lie in the ranges the book's schemes need, and the rules
+  that tie keys together (T/dt, x0 against x0_interval, delays τ(t) ≥ 0 for all t, ...) hold;
+- the observer LMI (5.11)/(6.10) has a solution when ``observer.gain=lmi``.
+
+A violation raises :class:`ConfigError` with one line that names the key (its dotted path).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import lru_cache
 from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from ailc_cli import PACKAGE_DIR
 
@@ -45,10 +61,16 @@ _FREE_TYPE = {"x0", "rand", "epsilon"}
 
 
 def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "") -> None:
-    """Each leaf of ``cfg`` must be of the kind of its default in ``defaults``."""
+    """``cfg`` has the keys of ``defaults``, each leaf of the kind of its default."""
+    added = [k for k in cfg if k not in defaults and f"{prefix}{k}" != "hydra"]
+    if added:
+        raise ConfigError(
+            f"{prefix}{added[0]}: unknown key (adding a key is refused: the experiment's "
+            "YAML files are its schema; `ailc run EXPERIMENT --help` lists its keys)"
+        )
     for key, default in defaults.items():
         path = f"{prefix}{key}"
-        if key == "hydra" or path in _FREE_TYPE or key not in cfg:
+        if key == "hydra" or path in _FREE_TYPE:
             continue
         value = cfg[key]
         if isinstance(default, DictConfig):
@@ -93,7 +115,8 @@ def _count(v) -> str | None:
 
 
 def _seed(v) -> str | None:
-    return None if isinstance(v, int) and v >= 0 else "a whole number ≥ 0"
+    ok = isinstance(v, int) and 0 <= v <= 2**63 - 1
+    return None if ok else "a whole number in [0, 2**63 − 1] (an HDF5 int64 attribute)"
 
 
 def _unit_sign(v) -> str | None:
@@ -381,10 +404,173 @@ RULES.update({
 })  # fmt: skip
 
 
+def _is_finite(v) -> bool:
+    """A number that is a finite float (an integer too large for a float is not)."""
+    try:
+        return _is_number(v) and math.isfinite(float(v))
+    except OverflowError:
+        return False
+
+
+def _show_number(v) -> str:
+    if isinstance(v, int) and not _is_finite(v):
+        return f"an integer of {len(str(abs(v)))} digits (too large for a float)"
+    return repr(v)
+
+
+def check_finite(node: DictConfig | ListConfig, prefix: str = "") -> None:
+    """Every number of ``node`` outside ``hydra``, list elements included, is finite; every
+    interpolation resolves."""
+    listed = isinstance(node, ListConfig)
+    for key in range(len(node)) if listed else list(node.keys()):
+        path = f"{prefix}[{key}]" if listed else f"{prefix}.{key}" if prefix else str(key)
+        if path == "hydra":
+            continue
+        try:
+            value = node[key]
+        except OmegaConfBaseException as exc:
+            raw = OmegaConf.to_container(node, resolve=False)[key]
+            reason = str(exc).splitlines()[0]
+            raise ConfigError(f"{path}: cannot resolve {raw!r} ({reason})") from None
+        if isinstance(value, DictConfig | ListConfig):
+            check_finite(value, path)
+        elif _is_number(value) and not _is_finite(value):
+            raise ConfigError(f"{path}: expected a finite number, got {_show_number(value)}")
+
+
+# Lists the code indexes by position: they keep the length of their default.
+FIXED_LENGTH = {
+    "x0_interval": "one [low, high] per state",
+    "observer.Q": "the diagonal of Q, one entry per observer state",
+    "K_c": "n = 2",
+    "K_o": "n = 2",
+}
+REFERENCE_LISTS = ("amplitude", "omega", "phase", "channel")
+
+
+def check_lengths(cfg: DictConfig, defaults: DictConfig) -> None:
+    """The lists of :data:`FIXED_LENGTH` keep their default's length; the reference's lists
+    have one entry per term of y_d; ``reference.channel`` names only the default's outputs."""
+    for path, why in FIXED_LENGTH.items():
+        value, default = OmegaConf.select(cfg, path), OmegaConf.select(defaults, path)
+        if isinstance(value, ListConfig) and isinstance(default, ListConfig):
+            if len(value) != len(default):
+                raise ConfigError(f"{path}: expected {len(default)} entries ({why}), "
+                                  f"got {len(value)}")  # fmt: skip
+    ref, ref0 = cfg.get("reference"), defaults.get("reference")
+    if not isinstance(ref, DictConfig) or not isinstance(ref0, DictConfig):
+        return
+    lengths = {k: len(ref[k]) for k in REFERENCE_LISTS if isinstance(ref.get(k), ListConfig)}
+    n = lengths.get("amplitude")
+    bad = [k for k, m in lengths.items() if m != n]
+    if n is not None and bad:
+        if n != len(ref0.amplitude) and all(lengths[k] == len(ref0[k]) for k in bad):
+            key, want, got, like = "amplitude", lengths[bad[0]], n, bad  # amplitude was changed
+        else:
+            key, want, got, like = bad[0], n, lengths[bad[0]], ["amplitude"]
+        others = ", ".join(f"reference.{k}" for k in like)
+        raise ConfigError(f"reference.{key}: expected {want} entries (one per term of y_d, "
+                          f"as {others}), got {got}")  # fmt: skip
+    channel, channel0 = ref.get("channel"), ref0.get("channel")
+    if isinstance(channel, ListConfig) and isinstance(channel0, ListConfig):
+        outputs = sorted(set(channel0))
+        if not set(channel) <= set(outputs):
+            raise ConfigError(f"reference.channel: expected entries in {outputs} (the plant's "
+                              f"outputs), got {_show(channel)}")  # fmt: skip
+
+
+def _nn_delay(i: int) -> tuple[list[str], str, Callable]:
+    keys = [f"plant.tau{i}.{k}" for k in ("c", "sin", "cos", "omega")]
+    return keys, f"τ{i}(t) = c + sin·sin(ωt) + cos·cos(ωt)", lambda c, s, k, w: (c, s, k, w)
+
+
+# The time delays of each plant: (their keys, τ(t) as plant.py computes it, and the coefficients
+# (offset, a, b, ω) of τ(t) = offset + a sin ωt + b cos ωt from the keys' values).
+DELAYS: dict[str, list[tuple[list[str], str, Callable]]] = {
+    "chapter2": [(["plant.tau_amp"], "τ(t) = tau_amp (1 + sin t)",
+                  lambda a: (a, a, 0.0, 1.0))],
+    "chapter3": [_nn_delay(1), _nn_delay(2)],
+    "chapter4": [_nn_delay(1), _nn_delay(2)],
+    "chapter5": [([f"plant.tau{i}_amp", f"plant.tau{i}_omega"], f"τ{i}(t) = amp (1 + sin ωt)",
+                  lambda a, w: (a, a, 0.0, w)) for i in (1, 2)],
+    "chapter6": [([f"plant.tau{i}.amp", f"plant.tau{i}.sign", f"plant.tau{i}.omega"],
+                  f"τ{i}(t) = amp (1 + sign sin ωt)", lambda a, s, w: (a, a * s, 0.0, w))
+                 for i in (1, 2)],
+}  # fmt: skip
+
+
+def check_delays(cfg: DictConfig, defaults: DictConfig) -> None:
+    """Every delay τ(t) ≥ 0 for all t (a negative delay reads the future): the minimum of
+    offset + a sin ωt + b cos ωt is offset − √(a² + b²) (offset + b for ω = 0). The key named
+    is the first of the delay's keys that differs from its default."""
+    plant = OmegaConf.select(cfg, "plant.name") or cfg.get("scheme")
+    for keys, formula, form in DELAYS.get(plant, []):
+        values = [OmegaConf.select(cfg, k) for k in keys]
+        if not all(_is_number(v) for v in values):
+            continue
+        offset, a, b, omega = form(*values)
+        low = offset + b if omega == 0 else offset - math.hypot(a, b)
+        if low < 0:
+            changed = [k for k, v in zip(keys, values, strict=True)
+                       if v != OmegaConf.select(defaults, k)]  # fmt: skip
+            given = ", ".join(
+                f"{k.rsplit('.', 1)[-1]} = {v:g}" for k, v in zip(keys, values, strict=True)
+            )
+            raise ConfigError(f"{(changed or keys)[0]}: a delay must be ≥ 0 for all t, but "
+                              f"{formula} reaches {low:.4g} with {given}")  # fmt: skip
+
+
+def check_observer(cfg: DictConfig) -> None:
+    """With ``observer.gain=lmi``, the LMI (5.11) (chapter 5) or (6.10) (chapter 6) that the
+    scheme will solve must have a solution."""
+    ob = cfg.get("observer")
+    if not isinstance(ob, DictConfig) or ob.get("gain") != "lmi":
+        return
+    chapter = 6 if cfg.scheme == "chapter6" else 5
+    m1, D2 = 1.0, 0.0
+    if chapter == 6:
+        m1, D2 = ob.m1, ob.D2
+        if m1 is None:
+            from ailc_cli import manipulator as mp
+
+            m1 = mp.inertia_bounds(mp.from_config(cfg.plant))[0]
+            if not m1 > 0:
+                raise ConfigError(f"plant: M(q) is not positive definite for these parameters "
+                                  f"(m1 of (6.2) = {m1:.4g})")  # fmt: skip
+    lam = None if ob.lam is None else float(ob.lam)
+    reason = _lmi_problem(chapter, tuple(float(q) for q in ob.Q), lam, float(cfg.delta),
+                          float(m1), float(D2))  # fmt: skip
+    if reason:
+        eq = "(6.10)" if chapter == 6 else "(5.11)"
+        raise ConfigError(f"observer.gain: lmi: the LMI {eq} has no solution for observer.Q = "
+                          f"{_show(ob.Q)}, observer.lam = {ob.lam}, delta = {cfg.delta} "
+                          f"({reason}); use observer.gain=book or change them")  # fmt: skip
+
+
+@lru_cache(maxsize=64)
+def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: float,
+                 m1: float, D2: float) -> str | None:  # fmt: skip
+    """Why the observer LMI has no solution, or None (cached: a sweep asks once per request)."""
+    import numpy as np
+
+    from ailc_cli import lmi
+
+    try:
+        lmi.solve(np.diag(Q), chapter=chapter, lam=lam, delta=delta, m1=m1, D2=D2)
+    except lmi.LMIInfeasible as exc:
+        return str(exc)
+    return None
+
+
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:
-    """Raise :class:`ConfigError` unless ``cfg`` is fit to run."""
+    """Raise :class:`ConfigError` unless ``cfg`` is fit to run (``defaults``: the experiment
+    composed with the same group choices, the schema)."""
+    check_finite(cfg)
     check_types(cfg, defaults)
+    check_lengths(cfg, defaults)
     check_values(cfg)
+    check_delays(cfg, defaults)
+    check_observer(cfg)
 
 
 def experiments() -> dict[str, list[str]]:
