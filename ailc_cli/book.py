@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import sys
 import time
@@ -354,7 +355,8 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
         disable=not console.is_terminal,
     ) as bar:
         task = bar.add_task("book", total=len(selected), last="")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+        workers = max(1, min(jobs, len(selected)))  # no idle workers (and no huge queue)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
             futures = []
             for e in _compile_order(selected):
                 if not (CONF_DIR / f"{e.config}.yaml").exists():
@@ -839,29 +841,72 @@ def index(out: Path, results: list[dict], claim_rows: list[dict], files: dict, s
     return "\n".join(lines)
 
 
-def main(args: list[str]) -> int:
-    """``ailc book [chapters=[3,4]] [out=DIR] [jobs=N] [key=value ...]`` (other keys are
-    overrides given to every experiment, e.g. ``iterations=2 dt=2e-3`` for a reduced book)."""
+def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]:
+    """(chapters, out, jobs, overrides) of ``ailc book`` arguments; ConfigError names a bad one."""
+    from ailc_cli.config import ConfigError
+
     chapters, out, jobs, extra = None, Path("outputs/book"), 2, []
+    known = sorted({_chapter_of(e) for e in experiments()}, key=int)
     for a in args:
-        key, _, value = a.partition("=")
+        key, eq, value = a.partition("=")
         if key == "chapters":
             chapters = [c.strip() for c in value.strip("[]").split(",") if c.strip()]
+            if not chapters or not set(chapters) <= set(known):
+                raise ConfigError(f"chapters: expected some of {known}, got {value!r}")
         elif key == "out":
-            out = Path(value)
+            out = _out_folder(value)
         elif key == "jobs":
+            if not re.fullmatch(r"[0-9]+", value) or int(value) < 1:
+                raise ConfigError(f"jobs: expected a whole number ≥ 1 (worker processes), "
+                                  f"got {value!r}")  # fmt: skip
             jobs = int(value)
-        elif "=" in a:
+        elif eq:
             extra.append(a)
         else:
-            print(f"ailc: error: book: unexpected argument {a!r}", file=sys.stderr)
-            return 2
-    known = {_chapter_of(e) for e in experiments()}
-    if chapters is not None and not set(chapters) <= known:
-        print(
-            f"ailc: error: chapters: expected some of {sorted(known)}, got {chapters}",
-            file=sys.stderr,
-        )
+            raise ConfigError(f"book: unexpected argument {a!r} (expected key=value)")
+    return chapters, out, jobs, extra
+
+
+def _out_folder(value: str) -> Path:
+    """``out=DIR``: a folder that exists, or can be made inside the nearest existing folder."""
+    from ailc_cli.config import ConfigError
+
+    if not value.strip():
+        raise ConfigError("out: expected a folder, got ''")
+    out = Path(value)
+    existing = next(p for p in (out, *out.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise ConfigError(f"out: {existing} exists and is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ConfigError(f"out: cannot write in {existing}")
+    return out
+
+
+def check_overrides(chapters: list[str] | None, extra: list[str]) -> None:
+    """Every selected experiment with the book's overrides passes ``ailc run``'s checks."""
+    from ailc_cli.cli import check, quote_exp
+    from ailc_cli.config import ConfigError
+
+    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    for e in experiments():
+        if chapters is None or _chapter_of(e) in chapters:
+            try:
+                check(e.config, quote_exp([*e.overrides, *extra]), multirun=False)
+            except ConfigError as exc:
+                raise ConfigError(f"{exc} (in experiment {e.id})") from None
+
+
+def main(args: list[str]) -> int:
+    """``ailc book [chapters=[3,4]] [out=DIR] [jobs=N] [key=value ...]`` (other keys are
+    overrides given to every experiment, e.g. ``iterations=2 dt=2e-3`` for a reduced book).
+    Every argument is checked before anything runs or is written."""
+    from ailc_cli.config import ConfigError
+
+    try:
+        chapters, out, jobs, extra = parse_args(args)
+        check_overrides(chapters, extra)
+    except ConfigError as exc:
+        print(f"ailc: error: {exc}", file=sys.stderr)
         return 2
     start = time.perf_counter()
     results = run_book(chapters, out, extra, jobs)
