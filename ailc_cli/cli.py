@@ -278,25 +278,28 @@ def _list() -> int:
 def _plot_or_table(command: str, rest: list[str]) -> int:
     from pathlib import Path
 
+    from ailc_cli.tables import BadFile, read_rows
+
     if len(rest) != 1 or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])
-    if command == "plot":
-        from ailc_cli.figures import plot_run
+    try:
+        if command == "plot":
+            from ailc_cli.figures import plot_run
 
-        if not (folder / "traces.h5").exists():
-            _fail(f"{folder}: no traces.h5 (not a finished run folder)")
-        files = plot_run(folder)
-        print(f"{len(files)} files in {folder / 'figures'}")
-        return 0
-    from ailc_cli.book import write_tables
-    from ailc_cli.tables import read_csv
-
-    for stem in ("sweep_summary", "summary"):
-        if (folder / f"{stem}.csv").exists():
-            write_tables(folder / "tables", stem, read_csv(folder / f"{stem}.csv"), str(folder))
-            print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+            files = plot_run(folder)
+            print(f"{len(files)} files in {folder / 'figures'}")
             return 0
+        from ailc_cli.book import write_tables
+
+        for stem in ("sweep_summary", "summary"):
+            if (folder / f"{stem}.csv").exists():
+                rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
+                write_tables(folder / "tables", stem, rows, str(folder))
+                print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+                return 0
+    except BadFile as exc:
+        _fail(str(exc))
     _fail(f"{folder}: no summary.csv or sweep_summary.csv")
     return 2
 

@@ -19,7 +19,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ailc_cli.tables import read_csv  # noqa: E402
+from ailc_cli.tables import BadFile, read_rows  # noqa: E402
 
 plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
                      "grid.alpha": 0.3, "savefig.dpi": 150, "svg.hashsalt": "ailc"})  # fmt: skip
@@ -53,15 +53,12 @@ class FigureSpec:
 
 
 class Run:
-    """The traces and summary of one run folder."""
+    """The traces and summary of one run folder (:class:`BadFile` if either is unreadable)."""
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
-        self.rows = read_csv(self.folder / "summary.csv")
-        with h5py.File(self.folder / "traces.h5", "r") as f:
-            self.status = str(f.attrs["status"])
-            self.keys = sorted(f["iterations"])
-            self.names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
+        self.status, self.keys, self.names = read_traces(self.folder / "traces.h5")
+        self.rows = read_rows(self.folder / "summary.csv", numbers=True)
 
     def iteration(self, which: str) -> str:
         return self.keys[0] if which == "first" else self.keys[-1]
@@ -73,6 +70,37 @@ class Run:
     def metric(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         k = np.array([float(r["k"]) for r in self.rows])
         return k, np.array([float(r[name]) for r in self.rows])
+
+
+def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
+    """(status, iteration keys, signal names) of a traces file, or :class:`BadFile` when it is
+    missing, empty, truncated, not HDF5, or lacks what a run writes (its attributes, at least
+    one iteration, and in every iteration t and each state and signal)."""
+    if not path.exists():
+        raise BadFile(f"{path}: missing (not a finished run folder)")
+    if path.stat().st_size == 0:
+        raise BadFile(f"{path}: empty file")
+    try:
+        with h5py.File(path, "r") as f:
+            missing = [a for a in ("status", "states", "signals") if a not in f.attrs]
+            if missing:
+                raise BadFile(f"{path}: not the traces of a run (no attribute {missing[0]!r})")
+            names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
+            its = f.get("iterations")
+            if not isinstance(its, h5py.Group) or not len(its):
+                raise BadFile(f"{path}: no iterations in it")
+            for key in its:
+                lacking = sorted({"t", *names} - set(its[key]))
+                if lacking:
+                    raise BadFile(f"{path}: iteration {key} lacks {', '.join(lacking[:3])}")
+            return str(f.attrs["status"]), sorted(its), names
+    except OSError as exc:
+        reason = str(exc).removeprefix("Unable to synchronously open file ").strip("()")
+        raise BadFile(f"{path}: not a readable HDF5 file ({reason})") from None
+    except ValueError as exc:  # a bad JSON attribute
+        if isinstance(exc, BadFile):
+            raise
+        raise BadFile(f"{path}: corrupt attributes ({exc})") from None
 
 
 def _label(name: str) -> str:

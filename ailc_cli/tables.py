@@ -73,6 +73,43 @@ def read_csv(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+class BadFile(ValueError):
+    """A missing, empty, truncated or malformed file of a run; the message names the file."""
+
+
+def read_rows(path: Path, numbers: bool = False) -> list[dict]:
+    """The rows of a table that :func:`to_csv` wrote, or :class:`BadFile` when the file is
+    missing, empty, has a header only, ends inside a line or has a row whose field count is
+    not the header's (truncated); with ``numbers``, every field must be a number."""
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        raise BadFile(f"{path}: missing (not a finished run folder)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise BadFile(f"{path}: cannot read it ({exc})") from None
+    if not text.strip():
+        raise BadFile(f"{path}: empty file")
+    if not text.endswith("\n"):
+        raise BadFile(f"{path}: truncated (its last line is unfinished)")
+    rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    if not rows:
+        raise BadFile(f"{path}: a header but no rows")
+    width = len(next(csv.reader(io.StringIO(text, newline=""))))
+    for line, row in enumerate(rows, start=2):
+        if None in row or None in row.values():
+            fields = len([v for k, v in row.items() if k is not None and v is not None])
+            raise BadFile(f"{path}: line {line} has {fields} fields, the header {width} "
+                          "(truncated or corrupt)")  # fmt: skip
+        if numbers:
+            for key, value in row.items():
+                try:
+                    float(value)
+                except ValueError:
+                    raise BadFile(f"{path}: line {line}: {key} = {value!r} is not a number") \
+                        from None  # fmt: skip
+    return rows
+
+
 def rich_table(rows: list[dict], title: str, columns: list[str] | None = None) -> Table:
     keys = columns or (list(rows[0]) if rows else [])
     table = Table(title=title)
