@@ -225,6 +225,10 @@ def _explain(name: str, exc: Exception) -> str | None:
 
 
 def _run(args: list[str]) -> int:
+    if "-h" in args or "--help" in args:
+        from ailc_cli.help import run_help
+
+        return run_help(args)
     multirun = any(a in ("-m", "--multirun") for a in args)
     rest = [a for a in args if a not in ("-m", "--multirun")]
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
