@@ -1,8 +1,9 @@
 """The ``ailc`` command.
 
 ``ailc run NAME [-m] [overrides...]`` composes ``conf/NAME.yaml`` with Hydra overrides and runs
-it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is composed and
-checked first; a bad key or value stops everything with exit code 2 before any simulation.
+it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is checked first
+(of a sweep of more than MAX_CHECKED_JOBS jobs: every pair, or every value, of its swept keys);
+a bad key or value stops everything with exit code 2 before any simulation.
 ``ailc list`` shows the experiments and config groups; ``ailc lmi`` solves an observer LMI.
 
 Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverged.
@@ -16,7 +17,6 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
@@ -111,18 +111,21 @@ def _sample(sizes: list[int]) -> list[tuple[int, ...]]:
     swept key (the others at their first value)."""
     if math.prod(sizes) <= MAX_CHECKED_JOBS:
         return list(itertools.product(*(range(n) for n in sizes)))
+    pairs = _covering(sizes, 2)
+    return pairs if len(pairs) <= MAX_CHECKED_JOBS else _covering(sizes, 1)
+
+
+def _covering(sizes: list[int], width: int) -> list[tuple[int, ...]]:
+    """Jobs with every combination of values of every ``width`` swept keys, the others at 0."""
     swept = [i for i, n in enumerate(sizes) if n > 1]
-    for width in (2, 1):
-        jobs: dict[tuple[int, ...], None] = {}
-        for keys in itertools.combinations(swept, width):
-            for values in itertools.product(*(range(sizes[i]) for i in keys)):
-                job = [0] * len(sizes)
-                for i, v in zip(keys, values, strict=True):
-                    job[i] = v
-                jobs[tuple(job)] = None
-        if len(jobs) <= MAX_CHECKED_JOBS or width == 1:
-            return list(jobs)
-    raise AssertionError("unreachable")
+    jobs: dict[tuple[int, ...], None] = {}
+    for keys in itertools.combinations(swept, width):
+        for values in itertools.product(*(range(sizes[i]) for i in keys)):
+            job = [0] * len(sizes)
+            for i, v in zip(keys, values, strict=True):
+                job[i] = v
+            jobs[tuple(job)] = None
+    return list(jobs)
 
 
 def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
@@ -153,7 +156,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> None:
     The experiment is composed by Hydra once per distinct group choice (``law=...``,
     ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
     overrides are then applied to a copy by Hydra's own override step, as a run does."""
-    from hydra import compose, initialize_config_dir
+    from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
@@ -168,7 +171,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> None:
             for job in jobs:
                 chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
                 if chosen not in bases:
-                    bases[chosen] = _compose_base(compose, name, list(chosen))
+                    bases[chosen] = _compose_base(name, list(chosen))
                 cfg = copy.deepcopy(bases[chosen])
                 values = [parsed[o] for o in job if o not in chosen]
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
@@ -179,9 +182,11 @@ def check(name: str, overrides: list[str], multirun: bool) -> None:
         raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
 
 
-def _compose_base(compose: Callable, name: str, chosen: list[str]) -> DictConfig:
+def _compose_base(name: str, chosen: list[str]) -> DictConfig:
     """``name`` composed with its group choices; an error that names no key is pinned on the
     first choice that fails alone."""
+    from hydra import compose
+
     try:
         return compose(name, overrides=chosen)
     except Exception as exc:
