@@ -253,8 +253,11 @@ def main(args: list[str]) -> int:
             if key not in opts:
                 raise ValueError
             opts[key] = float(value)
+            if not np.isfinite(opts[key]):
+                raise ValueError
         except ValueError:
-            print(f"ailc: error: lmi: bad option {a!r}\n{usage}", file=sys.stderr)
+            want = "an option" if key not in opts else "a finite number"
+            print(f"ailc: error: {key}: expected {want}, got {a!r} ({usage})", file=sys.stderr)
             return 2
     Q = BOOK_Q5 if chapter == 5 else BOOK_Q6
     eq = "(5.11)" if chapter == 5 else "(6.10)"

@@ -139,6 +139,13 @@ def test_book_arguments_are_checked_before_the_book_starts(ailc, args, message):
     _refused(ailc("book", *args), message, ailc.cwd)
 
 
+@pytest.mark.parametrize(("arg", "key"), [("D2=nan", "D2: expected a finite number"),
+                                          ("lam=inf", "lam: expected a finite number"),
+                                          ("foo=1", "foo: expected an option")])  # fmt: skip
+def test_lmi_options_are_finite(ailc, arg, key):
+    _refused(ailc("lmi", "chapter6", arg), key, ailc.cwd)
+
+
 def test_run_help(ailc):
     for flag in ("--help", "-h"):
         r = ailc("run", flag)
