@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
 
 if TYPE_CHECKING:
+    from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
@@ -75,7 +76,7 @@ def _parse_reason(exc: Exception, text: str) -> str:
     return reason if len(reason) <= 120 else reason[:117] + "..."
 
 
-def parse(overrides: list[str]) -> list:
+def parse(overrides: list[str]) -> list[Override]:
     """Each override parsed alone (so that a bad one is named as typed); ``~key`` outside
     ``hydra`` is refused: every key of an experiment's config is used."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -145,7 +146,7 @@ def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
             for job in _sample([len(c) for c in choices])]  # fmt: skip
 
 
-def _is_choice(o, groups: set[str]) -> bool:
+def _is_choice(o: Override, groups: set[str]) -> bool:
     """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
     return o.key_or_group.split("/")[0] in groups or _is_hydra(o.key_or_group)
 
@@ -158,8 +159,6 @@ def check(name: str, overrides: list[str], multirun: bool) -> None:
     overrides are then applied to a copy by Hydra's own override step, as a run does."""
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
-    from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
 
     groups = _groups(name)
     try:
@@ -178,7 +177,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> None:
                 validate(cfg, bases[chosen])
     except ConfigError:
         raise
-    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+    except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
 
 
@@ -189,16 +188,24 @@ def _compose_base(name: str, chosen: list[str]) -> DictConfig:
 
     try:
         return compose(name, overrides=chosen)
-    except Exception as exc:
+    except _compose_errors() as exc:
         message = _explain(name, exc)
         if message:
             raise ConfigError(message) from None
         for o in chosen:
             try:
                 compose(name, overrides=[o])
-            except Exception:  # noqa: BLE001 - this one is the culprit
+            except _compose_errors():  # this one is the culprit
                 raise ConfigError(f"{_typed(o)}: {_first_line(exc)}") from None
         raise ConfigError(f"{' '.join(chosen)}: {_first_line(exc)}") from None
+
+
+def _compose_errors() -> tuple[type[Exception], ...]:
+    """What Hydra and OmegaConf raise for a config they cannot compose."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    return HydraException, OmegaConfBaseException, ValueError
 
 
 def _first_line(exc: BaseException) -> str:

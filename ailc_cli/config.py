@@ -127,10 +127,6 @@ def _sign_choice(v) -> str | None:
     return None if v in ("derived", "printed") else "'derived' or 'printed'"
 
 
-def _finite(v) -> str | None:
-    return None if _is_number(v) and math.isfinite(v) else "a finite number"
-
-
 def _nussbaum_choice(v) -> str | None:
     choices = ("zeta2_cos", "zeta2_sin", "exp_zeta2_cos")
     return None if v in choices else " or ".join(repr(c) for c in choices)
@@ -218,7 +214,6 @@ RULES: dict[str, Callable] = {
     "sigma_2": _non_negative,
     "sigma_W": _non_negative,
     "g_sign": _unit_sign,
-    "zeta0": _finite,
     "nussbaum": _nussbaum_choice,
     "nn.xi": _rbf_net,
     "nn.psi": _rbf_net,
@@ -226,8 +221,6 @@ RULES: dict[str, Callable] = {
     "actuator": _backlash,
     "actuator.alpha": _non_negative,
     "actuator.c": _positive,
-    "actuator.B1": _finite,
-    "actuator.u0": _finite,
     # chapter 5, §5.3
     "u_M": _positive,
     "eta_min": _non_negative,
@@ -268,7 +261,6 @@ RULES: dict[str, Callable] = {
     "observer.D2": _non_negative,
     "nn.f": _rbf_net,
     "nn.g": _rbf_net,
-    "nn.g.init_scale": _finite,
 }
 
 
@@ -399,8 +391,6 @@ RULES.update({
     "tau_d": _positive,
     "direction": _unit_sign,
     "error": _choice("output", "filtered"),
-    "plant.a1": _finite,
-    "plant.g": _finite,
 })  # fmt: skip
 
 
