@@ -1,8 +1,9 @@
 """The ``ailc`` command.
 
 ``ailc run NAME [-m] [overrides...]`` composes ``conf/NAME.yaml`` with Hydra overrides and runs
-it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is composed and
-checked first; a bad key or value stops everything with exit code 2 before any simulation.
+it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is checked first
+(of a sweep of more than MAX_CHECKED_JOBS jobs: every pair, or every value, of its swept keys);
+a bad key or value stops everything with exit code 2 before any simulation.
 ``ailc list`` shows the experiments and config groups; ``ailc lmi`` solves an observer LMI.
 
 Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverged.
@@ -10,14 +11,21 @@ Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverg
 
 from __future__ import annotations
 
+import copy
 import itertools
+import math
 import os
 import re
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
 from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
+
+if TYPE_CHECKING:
+    from hydra.core.override_parser.types import Override
+    from omegaconf import DictConfig
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
        ailc list                             the experiments and config groups
@@ -45,61 +53,195 @@ def quote_exp(overrides: list[str]) -> list[str]:
 
 
 def _groups(name: str) -> set[str]:
-    return {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name} | {"exp"}
+    """The config groups of experiment ``name``: conf's folders and its own (exp, variant)."""
+    own = CONF_DIR / name
+    found = {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name}
+    return found | ({p.name for p in own.iterdir() if p.is_dir()} if own.is_dir() else set())
+
+
+def _typed(text: str) -> str:
+    """An override as typed, shortened if it is very long."""
+    return text if len(text) <= 80 else f"{text[:60]}… ({len(text)} characters)"
+
+
+def _parse_reason(exc: Exception, text: str) -> str:
+    """The short reason of a parser error: its message without Hydra's boilerplate."""
+    raw = str(exc).splitlines()
+    head = "LexerNoViableAltException: "
+    if len(raw) > 1 and raw[0].startswith(head) and "^" in raw[1]:
+        at = raw[1].index("^") - len(head)
+        if 0 <= at < len(text):
+            return f"unexpected character {text[at]!r} at position {at + 1}"
+    lines = [ln.strip() for ln in raw if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith(("See https", "Error parsing override"))]
+    reason = (lines[0] if lines else type(exc).__name__).split("; use ")[0]
+    return reason if len(reason) <= 120 else reason[:117] + "..."
+
+
+def parse(overrides: list[str]) -> list[Override]:
+    """Each override parsed alone (so that a bad one is named as typed); ``~key`` outside
+    ``hydra`` is refused: every key of an experiment's config is used."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parser = OverridesParser.create()
+    parsed = []
+    for text in overrides:
+        try:
+            (o,) = parser.parse_overrides([text])
+        except (OverrideParseException, ValueError) as exc:  # ValueError: a 5000-digit int
+            raise ConfigError(f"{_typed(text)}: cannot parse this override "
+                              f"({_parse_reason(exc, text)})") from None  # fmt: skip
+        key = o.key_or_group
+        if not key:
+            raise ConfigError(f"{_typed(text)}: cannot parse this override (no key before '=')")
+        if o.is_delete() and not _is_hydra(key):
+            raise ConfigError(f"{key}: deleting a key is refused ({_typed(text)}); every key "
+                              "of the experiment is used: set a value instead")  # fmt: skip
+        parsed.append(o)
+    return parsed
+
+
+def _is_hydra(text: str) -> bool:
+    """A key or override of Hydra's own config (``hydra.run.dir=...``, ``hydra/launcher``)."""
+    key = text.lstrip("+~").split("=", 1)[0]
+    return key == "hydra" or key.startswith(("hydra.", "hydra/"))
+
+
+def _sample(sizes: list[int]) -> list[tuple[int, ...]]:
+    """Which jobs of a sweep to check (indices into each key's values): all of them when there
+    are at most MAX_CHECKED_JOBS; otherwise every pair of values of every two swept keys (the
+    others at their first value) when that is at most MAX_CHECKED_JOBS jobs, so that a rule
+    tying two keys (dt and T, c and B1, ...) sees every pair; otherwise every value of every
+    swept key (the others at their first value)."""
+    if math.prod(sizes) <= MAX_CHECKED_JOBS:
+        return list(itertools.product(*(range(n) for n in sizes)))
+    pairs = _covering(sizes, 2)
+    return pairs if len(pairs) <= MAX_CHECKED_JOBS else _covering(sizes, 1)
+
+
+def _covering(sizes: list[int], width: int) -> list[tuple[int, ...]]:
+    """Jobs with every combination of values of every ``width`` swept keys, the others at 0."""
+    swept = [i for i, n in enumerate(sizes) if n > 1]
+    jobs: dict[tuple[int, ...], None] = {}
+    for keys in itertools.combinations(swept, width):
+        for values in itertools.product(*(range(sizes[i]) for i in keys)):
+            job = [0] * len(sizes)
+            for i, v in zip(keys, values, strict=True):
+                job[i] = v
+            jobs[tuple(job)] = None
+    return list(jobs)
 
 
 def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
-    """Every job's override list (a sweep expanded as Hydra's basic sweeper does)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    parsed = OverridesParser.create().parse_overrides(overrides)
+    """The override lists of the jobs to check (a sweep expanded as Hydra's basic sweeper
+    does, sampled by :func:`_sample` when it is large)."""
     choices = []
-    for o in parsed:
+    for o in parse(overrides):
         key = o.get_key_element()
         if o.is_sweep_override():
             if not multirun:
-                raise ConfigError(f"{key}: a sweep ({o.input_line}) needs -m")
+                raise ConfigError(f"{o.key_or_group}: a sweep ({o.input_line}) needs -m")
             values = list(o.sweep_string_iterator())
         else:
             values = [o.get_value_element_as_str()]
         choices.append([f"{key}={v}" for v in values])
-    return [list(c) for c in itertools.islice(itertools.product(*choices), MAX_CHECKED_JOBS)]
+    return [[c[i] for c, i in zip(choices, job, strict=True)]
+            for job in _sample([len(c) for c in choices])]  # fmt: skip
 
 
-def check(name: str, overrides: list[str], multirun: bool) -> None:
-    """Compose and validate every job of the run; raise ConfigError on the first bad one."""
-    from hydra import compose, initialize_config_dir
-    from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
+def _is_choice(o: Override, groups: set[str]) -> bool:
+    """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
+    return o.key_or_group.split("/")[0] in groups or _is_hydra(o.key_or_group)
+
+
+def check(name: str, overrides: list[str], multirun: bool) -> list[tuple[list[str], DictConfig]]:
+    """Compose and validate the jobs of the run; raise ConfigError on the first bad one.
+    Returns each checked job's overrides and composed config (Hydra's own node included).
+
+    The experiment is composed by Hydra once per distinct group choice (``law=...``,
+    ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
+    overrides are then applied to a copy by Hydra's own override step, as a run does."""
+    from hydra import initialize_config_dir
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
 
     groups = _groups(name)
     try:
         jobs = _combinations(overrides, multirun)
+        texts = sorted({o for job in jobs for o in job})
+        parsed = dict(zip(texts, parse(texts), strict=True))
+        bases: dict[tuple[str, ...], DictConfig] = {}
+        checked = []
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             for job in jobs:
-                chosen = [o for o in job if re.split(r"[=@]", o.lstrip("+~"))[0].split("/")[0]
-                          in groups]  # fmt: skip
-                cfg = compose(name, overrides=job)
-                defaults = compose(name, overrides=chosen)
-                validate(cfg, defaults)
+                chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
+                if chosen not in bases:
+                    bases[chosen] = _compose_base(name, list(chosen))
+                cfg = copy.deepcopy(bases[chosen])
+                values = [parsed[o] for o in job if o not in chosen]
+                ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+                validate(cfg, bases[chosen])
+                checked.append((job, cfg))
+        return checked
     except ConfigError:
         raise
-    except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        raise ConfigError(_explain(name, exc)) from None
+    except _compose_errors() as exc:
+        raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
 
 
-def _explain(name: str, exc: Exception) -> str:
+def _compose_base(name: str, chosen: list[str]) -> DictConfig:
+    """``name`` composed with its group choices; an error that names no key is pinned on the
+    first choice that fails alone."""
+    from hydra import compose
+
+    try:
+        return compose(name, overrides=chosen, return_hydra_config=True)
+    except _compose_errors() as exc:
+        message = _explain(name, exc)
+        if message:
+            raise ConfigError(message) from None
+        for o in chosen:
+            try:
+                compose(name, overrides=[o])
+            except _compose_errors():  # this one is the culprit
+                raise ConfigError(f"{_typed(o)}: {_first_line(exc)}") from None
+        raise ConfigError(f"{' '.join(chosen)}: {_first_line(exc)}") from None
+
+
+def _compose_errors() -> tuple[type[Exception], ...]:
+    """What Hydra and OmegaConf raise for a config they cannot compose."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    return HydraException, OmegaConfBaseException, ValueError
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _explain(name: str, exc: Exception) -> str | None:
+    """A Hydra error as one line that names its key, or None when it names none."""
     text = str(exc).strip()
     m = re.search(r"Could not override '([^']+)'", text)
     if m:
-        return f"{m.group(1)}: unknown key for {name} (see `ailc list` and conf/{name}.yaml)"
+        return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
     m = re.search(r"Could not find '([^']+)'", text)
     if m:
         group = m.group(1).split("/")[0]
         options = re.findall(r"^\t(\S+)$", text, flags=re.M)
         return f"{group}: no option '{m.group(1).split('/')[-1]}' for {name}; " \
                f"available: {', '.join(options) or 'none'}"  # fmt: skip
-    return text.splitlines()[0] if text else type(exc).__name__
+    m = re.search(r"An item is already at '([^']+)'", text)
+    if m:
+        return f"{m.group(1)}: already a key of {name}: set it without the +"
+    m = re.match(r"Error merging override (.+)", text)
+    if m:
+        cause = f" ({_first_line(exc.__cause__)})" if exc.__cause__ else ""
+        return f"{_typed(m.group(1))}: cannot apply this override{cause}"
+    key = getattr(exc, "full_key", None)  # OmegaConf's errors know their key
+    return f"{key}: {_first_line(exc)}" if key else None
 
 
 def _take_replace(overrides: list[str]) -> tuple[bool, list[str]]:
@@ -117,17 +259,13 @@ def _take_replace(overrides: list[str]) -> tuple[bool, list[str]]:
     return replace, rest
 
 
-def output_folder(name: str, overrides: list[str], multirun: bool) -> tuple[str, str]:
-    """(key, folder): ``hydra.run.dir`` or ``hydra.sweep.dir`` as this run resolves it."""
-    from hydra import compose, initialize_config_dir
+def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
+    """(key, folder): ``hydra.run.dir`` or ``hydra.sweep.dir`` of a composed job, resolved."""
     from hydra.core.utils import setup_globals
     from omegaconf import OmegaConf
 
     key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
     setup_globals()  # the ${now:...} resolver
-    ours = [o for o in overrides if _is_hydra(o)]
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(name, overrides=ours, return_hydra_config=True)
     value = OmegaConf.select(cfg, key)
     return key, "" if value is None else str(value)
 
@@ -146,13 +284,12 @@ def _available_memory() -> int:
     return int(info["MemAvailable"].split()[0]) * 1024
 
 
-def check_room(name: str, jobs: list[list[str]], folder: str) -> None:
-    """Refuse a run whose traces cannot fit on the disk under ``folder`` (all jobs together)
-    or in memory (one job), before anything is written. The message names dt, T, iterations
-    and the size."""
+def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder: str) -> None:
+    """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
+    together, estimated from the checked ones) or in memory (one job), before anything is
+    written. The message names dt, T, iterations and the size."""
     import shutil
 
-    from hydra import compose, initialize_config_dir
     from omegaconf import DictConfig, ListConfig, OmegaConf
 
     from ailc_cli.experiment import build_loop, footprint
@@ -160,38 +297,34 @@ def check_room(name: str, jobs: list[list[str]], folder: str) -> None:
 
     loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
     disk = 0
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        for job in jobs:
-            cfg = compose(name, overrides=job)
-            kept = {k: v for k, v in cfg.items() if isinstance(v, DictConfig | ListConfig | str)}
-            shape = OmegaConf.to_yaml(kept)
-            if shape not in loops:
-                loops[shape] = build_loop(cfg)
-            on_disk, in_memory = footprint(cfg, loops[shape])
-            disk += on_disk
-            what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
-            key = next((k for k in ("dt", "T", "iterations") if any(
-                o.startswith(f"{k}=") for o in job)), "dt")  # fmt: skip
-            if in_memory > _available_memory():
-                raise ConfigError(f"{key}: one iteration of {what} needs {_size(in_memory)} of "
-                                  f"memory, more than the {_size(_available_memory())} "
-                                  "available")  # fmt: skip
+    for job, cfg in checked:
+        kept = {k: v for k, v in cfg.items()
+                if k != "hydra" and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
+        shape = OmegaConf.to_yaml(kept)
+        if shape not in loops:
+            loops[shape] = build_loop(cfg)
+        on_disk, in_memory = footprint(cfg, loops[shape])
+        disk += on_disk
+        what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
+        key = next((k for k in ("dt", "T", "iterations")
+                    if any(o.startswith(f"{k}=") for o in job)), "dt")  # fmt: skip
+        if in_memory > _available_memory():
+            raise ConfigError(f"{key}: one iteration of {what} needs {_size(in_memory)} of "
+                              f"memory, more than the {_size(_available_memory())} "
+                              "available")  # fmt: skip
+    disk = disk * n_jobs // len(checked)
     place = Path(os.path.abspath(folder))
     while not place.exists():
         place = place.parent
     free = shutil.disk_usage(place).free
     if disk + SPARE_BYTES > free:
-        jobs_text = f" ({len(jobs)} jobs)" if len(jobs) > 1 else ""
+        jobs_text = f" ({n_jobs} jobs)" if n_jobs > 1 else ""
         raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {_size(disk)}, more "
                           f"than the {_size(free)} free on the disk of {place}")  # fmt: skip
 
 
 def _quote(path: str) -> str:
     return "'" + path.replace("'", "\\'") + "'"
-
-
-def _is_hydra(override: str) -> bool:
-    return override.lstrip("+~").startswith(("hydra.", "hydra/"))
 
 
 def _task(overrides: list[str]) -> list[str]:
@@ -217,6 +350,10 @@ def sweep_jobs(overrides: list[str]) -> list[list[str]]:
 
 
 def _run(args: list[str]) -> int:
+    if "-h" in args or "--help" in args:
+        from ailc_cli.help import run_help
+
+        return run_help(args)
     multirun = any(a in ("-m", "--multirun") for a in args)
     rest = [a for a in args if a not in ("-m", "--multirun")]
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
@@ -230,10 +367,10 @@ def _run(args: list[str]) -> int:
 
     try:
         replace, overrides = _take_replace(overrides)
-        check(name, overrides, multirun)
-        key, folder = output_folder(name, overrides, multirun)
+        checked = check(name, overrides, multirun)
+        key, folder = output_folder(checked[0][1], multirun)
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
-        check_room(name, jobs, folder)
+        check_room(checked, len(jobs), folder)
         folder = os.path.abspath(folder) if folder.strip() else folder
         lock = claim(folder, key, replace)
     except (ConfigError, FolderError) as exc:
@@ -284,30 +421,34 @@ def _list() -> int:
             continue
         options = sorted(p.stem for p in group.glob("*.yaml"))
         print(f"  {group.name:<16} {', '.join(options)}")
-    print("launchers: hydra/launcher=basic (default), hydra/launcher=joblib (parallel)")
+    print("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one worker per CPU), "
+          "hydra/launcher=basic (one job after another)")
     return 0
 
 
 def _plot_or_table(command: str, rest: list[str]) -> int:
+    from ailc_cli.tables import BadFile, read_rows
+
     if len(rest) != 1 or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])
-    if command == "plot":
-        from ailc_cli.figures import plot_run
+    try:
+        if command == "plot":
+            from ailc_cli.figures import plot_run
 
-        if not (folder / "traces.h5").exists():
-            _fail(f"{folder}: no traces.h5 (not a finished run folder)")
-        files = plot_run(folder)
-        print(f"{len(files)} files in {folder / 'figures'}")
-        return 0
-    from ailc_cli.book import write_tables
-    from ailc_cli.tables import read_csv
-
-    for stem in ("sweep_summary", "summary"):
-        if (folder / f"{stem}.csv").exists():
-            write_tables(folder / "tables", stem, read_csv(folder / f"{stem}.csv"), str(folder))
-            print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+            files = plot_run(folder)
+            print(f"{len(files)} files in {folder / 'figures'}")
             return 0
+        from ailc_cli.book import write_tables
+
+        for stem in ("sweep_summary", "summary"):
+            if (folder / f"{stem}.csv").exists():
+                rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
+                write_tables(folder / "tables", stem, rows, str(folder))
+                print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+                return 0
+    except BadFile as exc:
+        _fail(str(exc))
     _fail(f"{folder}: no summary.csv or sweep_summary.csv")
     return 2
 
