@@ -302,7 +302,11 @@ def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder:
                 if k != "hydra" and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
         shape = OmegaConf.to_yaml(kept)
         if shape not in loops:
-            loops[shape] = build_loop(cfg)
+            try:
+                loops[shape] = build_loop(cfg)
+            except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
+                raise ConfigError(f"{cfg.scheme}: cannot build the closed loop from this config "
+                                  f"({type(exc).__name__}: {_first_line(exc)})") from None
         on_disk, in_memory = footprint(cfg, loops[shape])
         disk += on_disk
         what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
@@ -388,6 +392,7 @@ def _run(args: list[str]) -> int:
 
     sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
+    app.FINISHED.clear()
     statuses = app.FINISHED
     try:
         hydra_main()

@@ -555,6 +555,9 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:
     """Raise :class:`ConfigError` unless ``cfg`` is fit to run (``defaults``: the experiment
     composed with the same group choices, the schema)."""
+    if cfg.get("scheme") != defaults.get("scheme"):  # the controller is the experiment's own
+        raise ConfigError(f"scheme: set by the experiment and its law ({defaults.get('scheme')!r}"
+                          f"), got {cfg.get('scheme')!r}")  # fmt: skip
     check_finite(cfg)
     check_types(cfg, defaults)
     check_lengths(cfg, defaults)
