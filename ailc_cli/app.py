@@ -211,6 +211,15 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     return [r["status"] for r in rows]
 
 
+def sweep_status(sweep: Path, jobs: list[list[str]]) -> tuple[dict[str, int], int]:
+    """(how many of the sweep's jobs have each status, the bytes the sweep folder holds)."""
+    counts = dict.fromkeys(STATUSES, 0)
+    for num in range(len(jobs)):
+        counts[_status(sweep / str(num))] += 1
+    size = sum(p.stat().st_size for p in sweep.rglob("*") if p.is_file() and not p.is_symlink())
+    return counts, size
+
+
 def _status(folder: Path) -> str:
     """A job folder's status: run.json's, else ``running`` / ``failed`` / ``not run``."""
     if not folder.is_dir():

@@ -33,6 +33,7 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
        ailc plot RUN_FOLDER                  the figures of a run
        ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
+       ailc status SWEEP_DIR                 how many jobs are complete, running, failed, ...
        ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws"""
 
 MAX_CHECKED_JOBS = 512
@@ -133,10 +134,11 @@ def _covering(sizes: list[int], width: int) -> list[tuple[int, ...]]:
     return list(jobs)
 
 
-def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
-    """The override lists of the jobs to check (a sweep expanded as Hydra's basic sweeper
-    does, sampled by :func:`_sample` when it is large)."""
-    choices = []
+def _combinations(overrides: list[str], multirun: bool, sample: bool = True) -> list[list[str]]:
+    """The override lists of the jobs of a run, as Hydra's basic sweeper expands a sweep (one
+    entry per key: a key given twice keeps its first place and its last value); ``sample``:
+    only the jobs :func:`_sample` picks when the sweep is large."""
+    by_key: dict[str, list[str]] = {}
     for o in parse(overrides):
         key = o.get_key_element()
         if o.is_sweep_override():
@@ -145,9 +147,11 @@ def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
             values = list(o.sweep_string_iterator())
         else:
             values = [o.get_value_element_as_str()]
-        choices.append([f"{key}={v}" for v in values])
-    return [[c[i] for c, i in zip(choices, job, strict=True)]
-            for job in _sample([len(c) for c in choices])]  # fmt: skip
+        by_key[key] = [f"{key}={v}" for v in values]
+    choices = list(by_key.values())
+    picked = (_sample([len(c) for c in choices]) if sample
+              else itertools.product(*(range(len(c)) for c in choices)))  # fmt: skip
+    return [[c[i] for c, i in zip(choices, job, strict=True)] for job in picked]
 
 
 def _is_choice(o: Override, groups: set[str]) -> bool:
@@ -155,9 +159,12 @@ def _is_choice(o: Override, groups: set[str]) -> bool:
     return o.key_or_group.split("/")[0] in groups or _is_hydra(o.key_or_group)
 
 
-def check(name: str, overrides: list[str], multirun: bool) -> list[tuple[list[str], DictConfig]]:
-    """Compose and validate the jobs of the run; raise ConfigError on the first bad one.
-    Returns each checked job's overrides and composed config (Hydra's own node included).
+def check(
+    name: str, overrides: list[str], multirun: bool, every_job: bool = False
+) -> list[tuple[list[str], DictConfig]]:
+    """Compose and validate the jobs of the run (``every_job``: all of a large sweep, not a
+    sample); raise ConfigError on the first bad one. Returns each checked job's overrides and
+    composed config (Hydra's own node included).
 
     The experiment is composed by Hydra once per distinct group choice (``law=...``,
     ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
@@ -167,7 +174,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[tuple[list[st
 
     groups = _groups(name)
     try:
-        jobs = _combinations(overrides, multirun)
+        jobs = _combinations(overrides, multirun, sample=not every_job)
         texts = sorted({o for job in jobs for o in job})
         parsed = dict(zip(texts, parse(texts), strict=True))
         bases: dict[tuple[str, ...], DictConfig] = {}
@@ -244,19 +251,30 @@ def _explain(name: str, exc: Exception) -> str | None:
     return f"{key}: {_first_line(exc)}" if key else None
 
 
-def _take_replace(overrides: list[str]) -> tuple[bool, list[str]]:
-    """``replace=true|false``: ailc's own option (a finished run folder is replaced as a whole),
-    taken out of the overrides before Hydra sees them."""
-    replace, rest = False, []
+def _take_flags(overrides: list[str]) -> tuple[dict[str, bool], list[str]]:
+    """ailc's own options ``replace=true|false`` (a finished run folder is replaced as a
+    whole) and ``resume=true|false`` (a sweep runs only its jobs that are not complete), taken
+    out of the overrides before Hydra sees them."""
+    flags, rest = {"replace": False, "resume": False}, []
     for o in overrides:
-        if o.split("=", 1)[0] == "replace":
-            value = o.split("=", 1)[1].lower() if "=" in o else ""
-            if value not in ("true", "false"):
-                raise ConfigError(f"replace: expected true or false, got {value!r}")
-            replace = value == "true"
+        name, _, value = o.partition("=")
+        if name in flags:
+            if value.lower() not in ("true", "false"):
+                raise ConfigError(f"{name}: expected true or false, got {value!r}")
+            flags[name] = value.lower() == "true"
         else:
             rest.append(o)
-    return replace, rest
+    return flags, rest
+
+
+def _resolved(cfg: DictConfig) -> str:
+    """The resolved YAML that a job of ``cfg`` writes as its config.yaml."""
+    from omegaconf import OmegaConf, open_dict
+
+    task = copy.deepcopy(cfg)
+    with open_dict(task):
+        task.pop("hydra", None)
+    return OmegaConf.to_yaml(task, resolve=True)
 
 
 def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
@@ -284,10 +302,11 @@ def _available_memory() -> int:
     return int(info["MemAvailable"].split()[0]) * 1024
 
 
-def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder: str) -> None:
+def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder: str) -> list:
     """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
     together, estimated from the checked ones) or in memory (one job), before anything is
-    written. The message names dt, T, iterations and the size."""
+    written. The message names dt, T, iterations and the size. Returns the closed loops
+    built for the estimate (one per distinct structure)."""
     import shutil
 
     from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -325,6 +344,19 @@ def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder:
         jobs_text = f" ({n_jobs} jobs)" if n_jobs > 1 else ""
         raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {_size(disk)}, more "
                           f"than the {_size(free)} free on the disk of {place}")  # fmt: skip
+    return list(loops.values())
+
+
+def _prepare_workers(loops: list) -> None:
+    """Before a sweep forks its workers: compile (or load) its closed loops and read the
+    versions and the git commit once, so that every worker inherits them."""
+    from ailc_cli.engine import warm_up
+    from ailc_cli.traces import git_commit, versions
+
+    for loop in loops:
+        warm_up(loop)
+    versions()
+    git_commit()
 
 
 def _quote(path: str) -> str:
@@ -337,20 +369,9 @@ def _task(overrides: list[str]) -> list[str]:
 
 
 def sweep_jobs(overrides: list[str]) -> list[list[str]]:
-    """The task overrides of every job of a sweep, in the order of Hydra's basic sweeper (one
-    entry per key, the last value given for a key winning; ``hydra`` overrides left out)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    by_key: dict[str, list[str]] = {}
-    for o in OverridesParser.create().parse_overrides(overrides):
-        key = o.get_key_element()
-        if _is_hydra(key):
-            continue
-        if o.is_sweep_override():
-            by_key[key] = [f"{key}={v}" for v in o.sweep_string_iterator()]
-        else:
-            by_key[key] = [f"{key}={o.get_value_element_as_str()}"]
-    return [list(job) for job in itertools.product(*by_key.values())]
+    """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
+    sweeper (``hydra`` overrides left out)."""
+    return [_task(job) for job in _combinations(overrides, multirun=True, sample=False)]
 
 
 def _run(args: list[str]) -> int:
@@ -367,16 +388,24 @@ def _run(args: list[str]) -> int:
     if name not in known:
         _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    from ailc_cli import resume
     from ailc_cli.folder import FolderError, claim
 
     try:
-        replace, overrides = _take_replace(overrides)
-        checked = check(name, overrides, multirun)
+        flags, overrides = _take_flags(overrides)
+        if flags["resume"] and not multirun:
+            raise ConfigError("resume: resumes a sweep: needs -m and its hydra.sweep.dir")
+        if flags["resume"] and flags["replace"]:
+            raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
+        checked = check(name, overrides, multirun, every_job=flags["resume"])
         key, folder = output_folder(checked[0][1], multirun)
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
-        check_room(checked, len(jobs), folder)
+        loops = check_room(checked, len(jobs), folder)
         folder = os.path.abspath(folder) if folder.strip() else folder
-        lock = claim(folder, key, replace)
+        lock = claim(folder, key, flags["replace"], keep=flags["resume"])
+        if flags["resume"]:
+            done = resume.plan(Path(folder), jobs, [_resolved(cfg) for _, cfg in checked])
+            overrides.append(f"hydra.sweeper.skip=[{','.join(map(str, done))}]")
     except (ConfigError, FolderError) as exc:
         _fail(str(exc))
     overrides = [o for o in overrides if not o.startswith(key + "=")]
@@ -392,6 +421,8 @@ def _run(args: list[str]) -> int:
 
     sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
+    if multirun:
+        _prepare_workers(loops)
     app.FINISHED.clear()
     statuses = app.FINISHED
     try:
@@ -428,6 +459,27 @@ def _list() -> int:
         print(f"  {group.name:<16} {', '.join(options)}")
     print("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one worker per CPU), "
           "hydra/launcher=basic (one job after another)")
+    return 0
+
+
+def _sweep_status(rest: list[str]) -> int:
+    """``ailc status SWEEP_DIR``: how many jobs are complete, running, failed, not started."""
+    from omegaconf import OmegaConf
+
+    from ailc_cli.app import sweep_status
+
+    if len(rest) != 1 or not (Path(rest[0]) / "multirun.yaml").is_file():
+        _fail(f"ailc status needs one sweep folder (with its multirun.yaml), got {rest}")
+    sweep = Path(rest[0])
+    try:
+        task = list(OmegaConf.load(sweep / "multirun.yaml").hydra.overrides.task)
+        jobs = sweep_jobs(task)
+    except Exception as exc:  # noqa: BLE001 - a damaged multirun.yaml
+        _fail(f"{sweep / 'multirun.yaml'}: cannot read its sweep ({_first_line(exc)})")
+    counts, size = sweep_status(sweep, jobs)
+    told = ", ".join(f"{n} {status}" for status, n in counts.items() if status != "not run")
+    print(f"sweep {sweep}: {len(jobs)} jobs: {told}, {counts['not run']} not started; "
+          f"{_size(size)} on disk")  # fmt: skip
     return 0
 
 
@@ -477,6 +529,8 @@ def _dispatch(args: list[str]) -> int:
         return book.main(rest)
     if command in ("plot", "table"):
         return _plot_or_table(command, rest)
+    if command == "status":
+        return _sweep_status(rest)
     if command == "compare":
         from ailc_cli import compare
 

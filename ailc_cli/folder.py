@@ -131,8 +131,9 @@ def _remove(path: Path) -> None:
         path.unlink()
 
 
-def claim(folder_text: str, key: str, replace: bool) -> Lock:
-    """Own the folder ``folder_text`` (the value of config key ``key``) for one run."""
+def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock:
+    """Own the folder ``folder_text`` (the value of config key ``key``) for one run; ``keep``:
+    what it holds is the sweep being resumed (``resume=true``), kept as it is."""
     if not folder_text.strip():
         raise FolderError(f"{key}: expected a folder, got an empty path")
     folder = Path(folder_text)
@@ -143,6 +144,8 @@ def claim(folder_text: str, key: str, replace: bool) -> Lock:
     except OSError as exc:
         raise FolderError(f"{key}: cannot make the folder {folder} ({_why(exc)})") from None
     lock = _take(folder, key)
+    if keep:
+        return lock
     try:
         held = contents(folder)
         if held and not replace:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import json
 import os
 import re
@@ -38,8 +39,9 @@ from ailc_cli.engine import ClosedLoop, Iteration
 _PACKAGES = ["numpy", "scipy", "numba", "llvmlite", "hydra-core", "omegaconf", "h5py", "rich"]
 
 
+@functools.cache
 def versions() -> dict[str, str]:
-    """Python and the versions of the packages a result depends on."""
+    """Python and the versions of the packages a result depends on (once per process)."""
     import platform
 
     found = {"python": platform.python_version(), "ailc": __version__}
@@ -51,8 +53,10 @@ def versions() -> dict[str, str]:
     return found
 
 
+@functools.cache
 def git_commit() -> str:
-    """The git commit, ``-dirty`` if the work tree has changes; ``unknown`` outside git."""
+    """The git commit, ``-dirty`` if the work tree has changes; ``unknown`` outside git (once
+    per process: a sweep's driver asks before it forks its workers)."""
     try:
         run = lambda *a: subprocess.run(  # noqa: E731
             ["git", *a], cwd=PACKAGE_DIR, capture_output=True, text=True, timeout=10, check=True

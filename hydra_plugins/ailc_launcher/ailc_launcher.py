@@ -4,7 +4,7 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 
 - ``n_jobs`` workers at once (default: the CPUs this process may use); each job is its own
   process, forked from the driver, so what the driver has imported and compiled (numba's
-  loops) is there without being loaded again;
+  loops) is there without being loaded again; each worker composes its own job's config;
 - a worker that dies (``kill -9``, out of memory) fails its own job only: the other jobs run to
   the end, and the dead job's return is a :class:`WorkerDied` failure;
 - workers end when the driver dies (``PR_SET_PDEATHSIG``: they get SIGTERM); an interrupt of
@@ -58,18 +58,28 @@ def _end_with_parent(parent: int) -> None:
         os._exit(143)
 
 
-def _worker(conn, parent, hydra_context, task_function, config) -> None:
+def _worker(conn, parent, idx, overrides, launcher) -> None:
+    """A forked worker: compose job ``idx`` (in parallel with the other workers), run it, send
+    its JobReturn back."""
     _end_with_parent(parent)
     try:
-        ret = run_job(hydra_context=hydra_context, task_function=task_function, config=config,
-                      job_dir_key="hydra.sweep.dir",
+        config = launcher.hydra_context.config_loader.load_sweep_config(
+            launcher.config, list(overrides)
+        )
+        with open_dict(config):
+            config.hydra.job.id = idx
+            config.hydra.job.num = idx
+        ret = run_job(hydra_context=launcher.hydra_context, task_function=launcher.task_function,
+                      config=config, job_dir_key="hydra.sweep.dir",
                       job_subdir_key="hydra.sweep.subdir")  # fmt: skip
     except KeyboardInterrupt:  # SIGINT or SIGTERM: the task recorded what it could
         os._exit(130)
+    except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
+        ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
+        ret._return_value = exc
     try:
         conn.send(ret)
     except Exception as exc:  # noqa: BLE001 - an unpicklable return value: say so instead
-        ret.return_value = None
         ret.status = JobStatus.FAILED
         ret._return_value = RuntimeError(f"the job's return value cannot be sent back: {exc}")
         conn.send(ret)
@@ -120,15 +130,8 @@ class AilcLauncher(Launcher):
         return [results[i] for i in sorted(results)]
 
     def _start(self, ctx, idx: int, overrides: Sequence[str]):
-        sweep_config = self.hydra_context.config_loader.load_sweep_config(
-            self.config, list(overrides)
-        )
-        with open_dict(sweep_config):
-            sweep_config.hydra.job.id = idx
-            sweep_config.hydra.job.num = idx
         receive, send = ctx.Pipe(duplex=False)
-        args = (send, os.getpid(), self.hydra_context, self.task_function, sweep_config)
-        process = ctx.Process(target=_worker, args=args)
+        process = ctx.Process(target=_worker, args=(send, os.getpid(), idx, overrides, self))
         process.start()
         send.close()
         process.receive = receive
