@@ -1,0 +1,56 @@
+"""Sweeps through the submitit launchers: local end to end, and SLURM up to the submission
+(stand-in ``sbatch``, ``srun`` and ``sacct`` on PATH; ``sbatch`` keeps the job script and then
+stops the driver as a preemption would, with SIGTERM)."""
+
+from __future__ import annotations
+
+import csv
+import os
+
+QUICK = ["iterations=2", "dt=2e-3"]
+
+
+def _rows(sweep):
+    with open(sweep / "sweep_summary.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_submitit_local_runs_a_sweep_end_to_end(ailc):
+    r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=s",
+             "hydra/launcher=submitit_local")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    rows = _rows(ailc.cwd / "s")
+    assert [row["status"] for row in rows] == ["complete", "complete"]
+    assert float(rows[0]["int_s2"]) > float(rows[1]["int_s2"])  # q = 2 learns faster
+    assert (ailc.cwd / "s" / ".submitit").is_dir()  # the jobs went through submitit
+    ran = ailc("run", "chapter2", "q=2", *QUICK, "hydra.run.dir=one")
+    assert ran.returncode == 0
+    single = (ailc.cwd / "one" / "summary.csv").read_text().splitlines()
+    swept = (ailc.cwd / "s" / "1" / "summary.csv").read_text().splitlines()
+    wall = single[0].split(",").index("wall_s")
+    cut = lambda lines: [ln.split(",")[:wall] for ln in lines]  # noqa: E731
+    assert cut(single) == cut(swept)  # the same numbers as the job run alone
+
+
+def test_submitit_slurm_writes_the_sbatch_lines_asked_for(ailc, tmp_path):
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "sbatch").write_text('#!/bin/bash\ncp "${@: -1}" "$SBATCH_CAPTURE"\n'
+                                    'echo "Submitted batch job 4242"\nkill -TERM $PPID\n')
+    for tool in ("srun", "sacct"):
+        (bin_dir / tool).write_text("#!/bin/bash\nexit 0\n")
+    for tool in bin_dir.iterdir():
+        tool.chmod(0o755)
+    script = tmp_path / "job.sh"
+    env = {"PATH": f"{bin_dir}:{os.environ['PATH']}", "SBATCH_CAPTURE": str(script)}
+    slurm = ["hydra/launcher=submitit_slurm", "hydra.launcher.partition=short",
+             "hydra.launcher.timeout_min=30", "hydra.launcher.cpus_per_task=2"]  # fmt: skip
+    r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=s", *slurm, env=env)
+    assert r.returncode == 143, r.stderr  # stopped by the stand-in sbatch, as on preemption
+    lines = script.read_text().splitlines()
+    for line in ("#SBATCH --partition=short", "#SBATCH --time=30", "#SBATCH --cpus-per-task=2",
+                 "#SBATCH --array=0-1%2"):  # fmt: skip
+        assert line in lines
+    sweep = ailc.cwd / "s"
+    assert f"#SBATCH --output={sweep}/.submitit/%A_%a/%A_%a_0_log.out" in lines  # absolute
+    assert [row["status"] for row in _rows(sweep)] == ["not run", "not run"]
