@@ -29,3 +29,13 @@ def _source_hash() -> str:
 if "NUMBA_CACHE_DIR" not in os.environ:
     _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
     os.environ["NUMBA_CACHE_DIR"] = str(_cache_root / "ailc" / "numba" / _source_hash())
+
+
+def __getattr__(name: str):
+    """``ailc_cli.load_run`` and ``ailc_cli.load_sweep`` (:mod:`ailc_cli.analysis`), imported
+    on first use: pandas is not imported by ``import ailc_cli``."""
+    if name in ("load_run", "load_sweep"):
+        from ailc_cli import analysis
+
+        return getattr(analysis, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -29,7 +29,7 @@ from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import FolderError, own_job
 from ailc_cli.interrupt import PipeConsole, handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
-from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
+from ailc_cli.tables import numbers_or_text, read_csv, rich_table, write_atomic, write_tables
 from ailc_cli.traces import TraceWriter
 
 STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
@@ -190,13 +190,15 @@ def _report(console, out, rows, status, diverged, overrides, multirun, job_num) 
 
 
 def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
-    """``sweep_summary.csv``/``.md`` of the sweep folder: one row per job (its overrides, its
-    status, its last iteration's metrics), ``not run`` for a job without a folder; returns
-    the statuses. Job ``i`` is folder ``sweep/i`` (Hydra's ``hydra.sweep.subdir``)."""
+    """``sweep_summary.csv``/``.md`` of the sweep folder: one row per job (its overrides, one
+    column per key of the overrides (:func:`key_columns`), its status, its last iteration's
+    metrics), ``not run`` for a job without a folder; returns the statuses. Job ``i`` is folder
+    ``sweep/i`` (Hydra's ``hydra.sweep.subdir``)."""
     rows = []
-    for num, overrides in enumerate(jobs):
+    for num, (overrides, keys) in enumerate(zip(jobs, key_columns(jobs), strict=True)):
         folder = sweep / str(num)
-        row: dict = {"job": num, "overrides": " ".join(overrides), "status": _status(folder)}
+        row: dict = {"job": num, "overrides": " ".join(overrides), **keys,
+                     "status": _status(folder)}  # fmt: skip
         summary = folder / "summary.csv"
         if row["status"] in ("complete", "diverged") and summary.exists():
             metrics = read_csv(summary)
@@ -209,6 +211,24 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
         cols = [c for c in wanted if any(c in r for r in rows)]
         PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
     return [r["status"] for r in rows]
+
+
+def key_columns(jobs: list[list[str]]) -> list[dict[str, int | float | str]]:
+    """Each job's overrides as ``{key: value}``: every key given on the command line (swept or
+    not, so a column does not depend on the values), its values numbers where all the jobs'
+    values are (:func:`~ailc_cli.tables.numbers_or_text`), quotes taken off (``exp='2'``)."""
+    parsed = []
+    for overrides in jobs:
+        pairs = (o.split("=", 1) for o in overrides if "=" in o)
+        parsed.append({k.lstrip("+"): _unquoted(v.strip()) for k, v in pairs})
+    keys = list(dict.fromkeys(k for job in parsed for k in job))
+    columns = {k: numbers_or_text([job.get(k, "") for job in parsed]) for k in keys}
+    return [{k: columns[k][i] for k in keys} for i in range(len(jobs))]
+
+
+def _unquoted(value: str) -> str:
+    quoted = len(value) >= 2 and value[0] == value[-1] and value[0] in "'\""
+    return value[1:-1] if quoted else value
 
 
 def _status(folder: Path) -> str:

@@ -26,7 +26,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from ailc_cli.config import CONF_DIR
 from ailc_cli.figures import FigureSpec, Run, draw, save
-from ailc_cli.tables import to_csv, to_latex, to_markdown, write_atomic
+from ailc_cli.tables import to_markdown, write_atomic, write_tables
 from ailc_cli.traces import git_commit, versions
 
 
@@ -748,12 +748,6 @@ def overview(out: Path, results: list[dict]) -> list[dict]:
 def _figures(e: Experiment) -> str:
     nums = [f.number for f in e.figures]
     return f"{nums[0]}-{nums[-1]}" if len(nums) > 1 else (nums[0] if nums else "")
-
-
-def write_tables(folder: Path, stem: str, rows: list[dict], caption: str) -> None:
-    write_atomic(folder / f"{stem}.md", to_markdown(rows))
-    write_atomic(folder / f"{stem}.csv", to_csv(rows))
-    write_atomic(folder / f"{stem}.tex", to_latex(rows, caption))
 
 
 def experiment_tables(out: Path, results: list[dict]) -> None:

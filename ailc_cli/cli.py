@@ -32,7 +32,9 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)
        ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
        ailc plot RUN_FOLDER                  the figures of a run
+       ailc plot SWEEP x=KEY metric=METRIC   a metric's mean and spread against a swept key
        ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
+       ailc table SWEEP by=KEY [metric=M]    the metrics' statistics per value of a swept key
        ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws"""
 
 MAX_CHECKED_JOBS = 512
@@ -431,21 +433,26 @@ def _list() -> int:
     return 0
 
 
-def _plot_or_table(command: str, rest: list[str]) -> int:
-    from ailc_cli.tables import BadFile, read_rows
+# the arguments of ailc plot / table that ask for a sweep's statistics over one of its keys
+STATISTICS = {"plot": ("x", "metric"), "table": ("by", "metric")}
 
-    if len(rest) != 1 or not Path(rest[0]).is_dir():
+
+def _plot_or_table(command: str, rest: list[str]) -> int:
+    from ailc_cli.tables import BadFile, read_rows, write_tables
+
+    if not rest or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])
+    options = _statistics_options(command, rest[1:])
     try:
+        if options:
+            return _statistics(command, folder, options)
         if command == "plot":
             from ailc_cli.figures import plot_run
 
             files = plot_run(folder)
             print(f"{len(files)} files in {folder / 'figures'}")
             return 0
-        from ailc_cli.book import write_tables
-
         for stem in ("sweep_summary", "summary"):
             if (folder / f"{stem}.csv").exists():
                 rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
@@ -456,6 +463,41 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
         _fail(str(exc))
     _fail(f"{folder}: no summary.csv or sweep_summary.csv")
     return 2
+
+
+def _statistics_options(command: str, args: list[str]) -> dict[str, str]:
+    """``by=KEY`` / ``x=KEY`` and ``metric=METRIC`` of ailc table / plot (exit 2 on others)."""
+    key, _ = allowed = STATISTICS[command]
+    options = {}
+    for arg in args:
+        name, _, value = arg.partition("=")
+        if name not in allowed:
+            _fail(f"{_typed(name)}: not an argument of ailc {command}; expected FOLDER "
+                  f"[{key}=KEY metric=METRIC]")  # fmt: skip
+        if not value:
+            _fail(f"{name}: needs a value ({arg!r})")
+        options[name] = value
+    if options and key not in options:
+        _fail(f"metric: needs {key}=KEY as well (the key of the sweep to aggregate over)")
+    return options
+
+
+def _statistics(command: str, folder: Path, options: dict[str, str]) -> int:
+    """A sweep's last-iteration metrics per value of one key: a table or a figure."""
+    from ailc_cli.analysis import UnknownName, plot_by, table_by
+    from ailc_cli.tables import to_markdown
+
+    try:
+        if command == "plot":
+            files = plot_by(folder, options["x"], options.get("metric"))
+            print(f"{len(files)} files in {folder / 'figures'}")
+            return 0
+        rows, stem = table_by(folder, options["by"], options.get("metric"))
+    except UnknownName as exc:
+        _fail(str(exc))
+    print(to_markdown(rows), end="")
+    print(f"{stem}.md, .csv, .tex")
+    return 0
 
 
 def _dispatch(args: list[str]) -> int:

@@ -77,8 +77,8 @@ def compare(name: str, laws: list[str], overrides: list[str], out: Path) -> list
 def write(out: Path, name: str, rows: list[dict]) -> None:
     import matplotlib.pyplot as plt
 
-    from ailc_cli.book import write_tables
     from ailc_cli.figures import save
+    from ailc_cli.tables import write_tables
 
     out.mkdir(parents=True, exist_ok=True)
     caption = f"{name}: per-iteration errors under each law (ailc compare)"

@@ -7,7 +7,6 @@ are PNG and PDF with fixed metadata, so the same traces give the same files.
 
 from __future__ import annotations
 
-import json
 import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +18,8 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ailc_cli.tables import BadFile, read_rows  # noqa: E402
+from ailc_cli.tables import read_rows  # noqa: E402
+from ailc_cli.traces import read_traces  # noqa: E402
 
 plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
                      "grid.alpha": 0.3, "savefig.dpi": 150, "svg.hashsalt": "ailc"})  # fmt: skip
@@ -72,37 +72,6 @@ class Run:
         return k, np.array([float(r[name]) for r in self.rows])
 
 
-def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
-    """(status, iteration keys, signal names) of a traces file, or :class:`BadFile` when it is
-    missing, empty, truncated, not HDF5, or lacks what a run writes (its attributes, at least
-    one iteration, and in every iteration t and each state and signal)."""
-    if not path.exists():
-        raise BadFile(f"{path}: missing (not a finished run folder)")
-    if path.stat().st_size == 0:
-        raise BadFile(f"{path}: empty file")
-    try:
-        with h5py.File(path, "r") as f:
-            missing = [a for a in ("status", "states", "signals") if a not in f.attrs]
-            if missing:
-                raise BadFile(f"{path}: not the traces of a run (no attribute {missing[0]!r})")
-            names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
-            its = f.get("iterations")
-            if not isinstance(its, h5py.Group) or not len(its):
-                raise BadFile(f"{path}: no iterations in it")
-            for key in its:
-                lacking = sorted({"t", *names} - set(its[key]))
-                if lacking:
-                    raise BadFile(f"{path}: iteration {key} lacks {', '.join(lacking[:3])}")
-            return str(f.attrs["status"]), sorted(its), names
-    except OSError as exc:
-        reason = str(exc).removeprefix("Unable to synchronously open file ").strip("()")
-        raise BadFile(f"{path}: not a readable HDF5 file ({reason})") from None
-    except ValueError as exc:  # a bad JSON attribute
-        if isinstance(exc, BadFile):
-            raise
-        raise BadFile(f"{path}: corrupt attributes ({exc})") from None
-
-
 def _label(name: str) -> str:
     return LABELS.get(name, name)
 
@@ -148,6 +117,43 @@ def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
     ax.legend(fontsize=7)
     ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=7)
     return fig
+
+
+def band_figure(x: list, stats: dict[str, np.ndarray], xlabel: str, metric: str,
+                title: str) -> plt.Figure:  # fmt: skip
+    """``stats["mean"]`` against ``x`` with the min-max band and the ±std band (a sweep's
+    statistics per value of a key). An axis is logarithmic where its positive values span
+    more than two decades; there the std band's lower edge is the minimum where mean - std
+    would be negative. Text values of ``x`` are shown as categories, in order."""
+    fig, ax = plt.subplots()
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
+    numeric = all(isinstance(v, int | float) for v in x)
+    pos = np.asarray(x, dtype=float) if numeric else np.arange(len(x), dtype=float)
+    mean, std, low, high = (np.asarray(stats[s], float) for s in ("mean", "std", "min", "max"))
+    log_y = _spans_decades(np.concatenate([low, high]))
+    lower = mean - std
+    if log_y:
+        lower = np.where(lower > 0, lower, low)
+    ax.fill_between(pos, low, high, color="C0", alpha=0.15, lw=0, label="min-max")
+    ax.fill_between(pos, lower, mean + std, color="C0", alpha=0.35, lw=0, label="±1 std")
+    ax.plot(pos, mean, "o-", color="C0", ms=3, lw=1.0, label=f"mean of {_label(metric)}")
+    if numeric and _spans_decades(pos):
+        ax.set_xscale("log")
+    if not numeric:
+        ax.set_xticks(pos, [str(v) for v in x])
+    if log_y:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(_label(metric))
+    ax.legend(fontsize=7)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=7)
+    return fig
+
+
+def _spans_decades(values: np.ndarray, decades: float = 2.0) -> bool:
+    """Whether the finite values are all positive and span more than ``decades`` decades."""
+    finite = values[np.isfinite(values)]
+    return finite.size > 1 and finite.min() > 0 and finite.max() / finite.min() > 10**decades
 
 
 def save(fig: plt.Figure, stem: Path) -> list[Path]:

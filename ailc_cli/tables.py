@@ -67,10 +67,23 @@ def to_latex(rows: list[dict], caption: str, columns: list[str] | None = None) -
     return "\n".join(lines) + "\n"
 
 
-def write_tables(folder: Path, stem: str, rows: list[dict]) -> None:
-    """``stem.csv`` and ``stem.md`` in ``folder``."""
+def write_tables(folder: Path, stem: str, rows: list[dict], caption: str | None = None) -> None:
+    """``stem.csv`` and ``stem.md`` in ``folder``; with a ``caption``, also ``stem.tex``."""
     write_atomic(folder / f"{stem}.csv", to_csv(rows))
     write_atomic(folder / f"{stem}.md", to_markdown(rows))
+    if caption is not None:
+        write_atomic(folder / f"{stem}.tex", to_latex(rows, caption))
+
+
+def numbers_or_text(values: list[str]) -> list[int | float | str]:
+    """A column's values as ints where every one is an int, floats where every one is a
+    number, else as the text (the rule for a sweep's key columns)."""
+    for kind in (int, float):
+        try:
+            return [kind(v) for v in values]
+        except ValueError:
+            pass
+    return list(values)
 
 
 def read_csv(path: Path) -> list[dict]:

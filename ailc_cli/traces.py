@@ -28,12 +28,16 @@ import sys
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
 
 from ailc_cli import PACKAGE_DIR, __version__
-from ailc_cli.engine import ClosedLoop, Iteration
+from ailc_cli.tables import BadFile
+
+if TYPE_CHECKING:  # annotations only: reading a trace file needs no compiled engine
+    from ailc_cli.engine import ClosedLoop, Iteration
 
 _PACKAGES = ["numpy", "scipy", "numba", "llvmlite", "hydra-core", "omegaconf", "h5py", "rich"]
 
@@ -224,3 +228,34 @@ def _verify(path: Path, status: str, n_iterations: int) -> None:
 def read_status(path: Path) -> str:
     with h5py.File(path, "r") as f:
         return str(f.attrs["status"])
+
+
+def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
+    """(status, iteration keys, signal names) of a traces file, or :class:`BadFile` when it is
+    missing, empty, truncated, not HDF5, or lacks what a run writes (its attributes, at least
+    one iteration, and in every iteration t and each state and signal)."""
+    if not path.exists():
+        raise BadFile(f"{path}: missing (not a finished run folder)")
+    if path.stat().st_size == 0:
+        raise BadFile(f"{path}: empty file")
+    try:
+        with h5py.File(path, "r") as f:
+            missing = [a for a in ("status", "states", "signals") if a not in f.attrs]
+            if missing:
+                raise BadFile(f"{path}: not the traces of a run (no attribute {missing[0]!r})")
+            names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
+            its = f.get("iterations")
+            if not isinstance(its, h5py.Group) or not len(its):
+                raise BadFile(f"{path}: no iterations in it")
+            for key in its:
+                lacking = sorted({"t", *names} - set(its[key]))
+                if lacking:
+                    raise BadFile(f"{path}: iteration {key} lacks {', '.join(lacking[:3])}")
+            return str(f.attrs["status"]), sorted(its), names
+    except OSError as exc:
+        reason = str(exc).removeprefix("Unable to synchronously open file ").strip("()")
+        raise BadFile(f"{path}: not a readable HDF5 file ({reason})") from None
+    except ValueError as exc:  # a bad JSON attribute
+        if isinstance(exc, BadFile):
+            raise
+        raise BadFile(f"{path}: corrupt attributes ({exc})") from None
