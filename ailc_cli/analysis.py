@@ -16,6 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pandas as pd
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.tables import BadFile, numbers_or_text, read_rows, write_tables
@@ -49,11 +50,14 @@ class RunData:
         self.iterations = [int(key.removeprefix("k")) for key in keys]
         with h5py.File(path, "r") as f:
             try:
-                self.config: DictConfig = OmegaConf.create(str(f.attrs["config"]))
-                self._columns = ["t", *json.loads(f.attrs["states"]),
-                                 *json.loads(f.attrs["signals"])]  # fmt: skip
-            except (KeyError, ValueError) as exc:
-                raise BadFile(f"{path}: corrupt config attribute ({exc})") from None
+                config = OmegaConf.create(str(f.attrs["config"]))
+            except (KeyError, yaml.YAMLError) as exc:
+                raise BadFile(f"{path}: no readable config attribute ({_first_line(exc)})") \
+                    from None  # fmt: skip
+            if not isinstance(config, DictConfig):
+                raise BadFile(f"{path}: its config attribute is not a mapping")
+            self.config = config
+            self._columns = ["t", *json.loads(f.attrs["states"]), *json.loads(f.attrs["signals"])]
         rows = read_rows(self.folder / "summary.csv", numbers=True)
         self.metrics = pd.DataFrame(rows).astype(float)
         if "k" in self.metrics:
@@ -66,11 +70,15 @@ class RunData:
             raise UnknownName(f"k = {k}: no such iteration in {self.folder / 'traces.h5'}; "
                               f"saved: {_span(self.iterations)}")  # fmt: skip
         with h5py.File(self.folder / "traces.h5", "r") as f:
-            group = f[f"iterations/k{k:03d}"]
+            group = f[f"iterations/k{int(k):03d}"]
             return pd.DataFrame({name: group[name][:] for name in self._columns})
 
     def __repr__(self) -> str:
         return f"RunData({str(self.folder)!r}, status={self.status!r}, k={_span(self.iterations)})"
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
 def _span(ks: list[int]) -> str:
@@ -141,7 +149,8 @@ def table_by(folder: Path, by: str, metric: str | None = None) -> tuple[list[dic
     rows = aggregate(load_sweep(folder), by, metric).to_dict("records")
     stem = folder / "tables" / _stem("sweep_by", by, *([metric] if metric else []))
     what = metric or "the last iteration's metrics"
-    write_tables(stem.parent, stem.name, rows, f"{what} of {folder.name} per {by} (complete jobs)")
+    caption = f"{what} of {folder.resolve().name} per {by} (complete jobs)"
+    write_tables(stem.parent, stem.name, rows, caption)
     return rows, stem
 
 
@@ -149,15 +158,15 @@ def plot_by(folder: Path, x: str, metric: str | None) -> list[Path]:
     """``ailc plot SWEEP x=KEY metric=METRIC``: the metric's mean against the key with its
     ±std and min-max bands over the other keys, as ``folder/figures/sweep_METRIC_vs_KEY``
     (PNG and PDF)."""
-    from ailc_cli.figures import band_figure, save
-
     sweep = load_sweep(folder)
     if metric is None:
         raise UnknownName(f"metric: ailc plot SWEEP x={x} needs metric=METRIC; available: "
                           f"{', '.join(sweep.attrs['metrics']) or 'none'}")  # fmt: skip
     stats = aggregate(sweep, x, metric, arg="x")
+    from ailc_cli.figures import band_figure, save  # matplotlib, once the names are checked
+
     column = {s: stats[f"{metric}_{s}"].to_numpy() for s in STATS}
     title = (f"{metric} of the last iteration against {x}: mean, ±1 std and min-max of "
-             f"{int(stats['complete'].sum())} complete jobs ({folder.name})")  # fmt: skip
+             f"{int(stats['complete'].sum())} complete jobs ({folder.resolve().name})")  # fmt: skip
     fig = band_figure(stats[x].tolist(), column, x, metric, title)
     return save(fig, folder / "figures" / _stem("sweep", metric, "vs", x))

@@ -124,7 +124,8 @@ def band_figure(x: list, stats: dict[str, np.ndarray], xlabel: str, metric: str,
     """``stats["mean"]`` against ``x`` with the min-max band and the ±std band (a sweep's
     statistics per value of a key). An axis is logarithmic where its positive values span
     more than two decades; there the std band's lower edge is the minimum where mean - std
-    would be negative. Text values of ``x`` are shown as categories, in order."""
+    would be negative. Text values of ``x`` are categories, in order; for them (and a
+    single value) the bands are bars."""
     fig, ax = plt.subplots()
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
     numeric = all(isinstance(v, int | float) for v in x)
@@ -134,13 +135,19 @@ def band_figure(x: list, stats: dict[str, np.ndarray], xlabel: str, metric: str,
     lower = mean - std
     if log_y:
         lower = np.where(lower > 0, lower, low)
-    ax.fill_between(pos, low, high, color="C0", alpha=0.15, lw=0, label="min-max")
-    ax.fill_between(pos, lower, mean + std, color="C0", alpha=0.35, lw=0, label="±1 std")
-    ax.plot(pos, mean, "o-", color="C0", ms=3, lw=1.0, label=f"mean of {_label(metric)}")
-    if numeric and _spans_decades(pos):
-        ax.set_xscale("log")
+    if numeric and len(x) > 1:
+        ax.fill_between(pos, low, high, color="C0", alpha=0.15, lw=0, label="min-max")
+        ax.fill_between(pos, lower, mean + std, color="C0", alpha=0.35, lw=0, label="±1 std")
+        if _spans_decades(pos):
+            ax.set_xscale("log")
+    else:  # categories or a single value: the bands as bars
+        ax.vlines(pos, low, high, color="C0", alpha=0.15, lw=8, label="min-max")
+        ax.vlines(pos, lower, mean + std, color="C0", alpha=0.35, lw=8, label="±1 std")
     if not numeric:
         ax.set_xticks(pos, [str(v) for v in x])
+        ax.set_xlim(-0.5, len(x) - 0.5)
+    ax.plot(pos, mean, "o-" if numeric else "o", color="C0", ms=3, lw=1.0,
+            label=f"mean of {_label(metric)}")  # fmt: skip
     if log_y:
         ax.set_yscale("log")
     ax.set_xlabel(xlabel)

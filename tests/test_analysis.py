@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import sys
 
+import h5py
 import numpy as np
 import pandas as pd
 import pytest
@@ -157,6 +158,12 @@ def test_load_run_of_a_corrupt_folder_says_which_file(sweep, tmp_path):
 
     copy = tmp_path / "run"
     shutil.copytree(sweep / "0", copy)
+    with h5py.File(copy / "traces.h5", "r+") as f:
+        config, f.attrs["config"] = f.attrs["config"], "q: [1"
+    with pytest.raises(BadFile, match="traces.h5: no readable config attribute"):
+        load_run(copy)
+    with h5py.File(copy / "traces.h5", "r+") as f:
+        f.attrs["config"] = config
     text = (copy / "summary.csv").read_text()
     (copy / "summary.csv").write_text(text[: len(text) - 5])
     with pytest.raises(BadFile, match="summary.csv: truncated"):
@@ -188,6 +195,11 @@ def test_the_band_figure_goes_logarithmic_past_two_decades(spread, log):
     fig = band_figure(x, stats, "q", "int_s2", "t")
     ax = fig.axes[0]
     assert (ax.get_yscale() == "log") == log and (ax.get_xscale() == "log") == log
+    plt.close(fig)
+    fig = band_figure(["book", "p_type", "pd_type"], stats, "law", "int_s2", "t")
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["book", "p_type", "pd_type"]
+    assert ax.get_xscale() == "linear" and (ax.get_yscale() == "log") == log
     plt.close(fig)
 
 
