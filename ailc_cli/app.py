@@ -13,6 +13,7 @@ One status vocabulary is used by traces.h5, run.json and the sweep summary (:dat
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -27,9 +28,16 @@ from ailc_cli.config import check_values
 from ailc_cli.engine import DIVERGED
 from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import FolderError, own_job
-from ailc_cli.interrupt import PipeConsole, handled, raise_pending, silence_stdout
+from ailc_cli.interrupt import handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
-from ailc_cli.tables import numbers_or_text, read_csv, rich_table, write_atomic, write_tables
+from ailc_cli.tables import (
+    PipeConsole,
+    numbers_or_text,
+    read_csv,
+    rich_table,
+    write_atomic,
+    write_tables,
+)
 from ailc_cli.traces import TraceWriter
 
 STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
@@ -113,7 +121,8 @@ def _simulate(cfg, out, overrides, show_bar):
         meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
                 "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
         writer = TraceWriter(out / "traces.h5", loop, meta)
-        status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
+        rows = writer.rows  # the iterations written, so that run.json counts what the file holds
+        status, diverged = _iterations(cfg, loop, writer, show_bar)
         writer.close(status, diverged)
         write_tables(out, "summary", rows)
         record.update(status=status, iterations_done=len(rows))
@@ -141,7 +150,15 @@ def _simulate(cfg, out, overrides, show_bar):
     return status, rows, diverged
 
 
-def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, float] | None]:
+def record_interrupted(out: Path) -> None:
+    """An interrupt before the run's loop began (Hydra was setting up): say so in run.json."""
+    if out.is_dir() and not (out / "run.json").exists():
+        with contextlib.suppress(OSError):
+            write_atomic(out / "run.json", json.dumps({"status": "interrupted",
+                                                       "iterations_done": 0}) + "\n")
+
+
+def _iterations(cfg, loop, writer, show_bar) -> tuple[str, tuple[int, float] | None]:
     """Run and write the iterations; (status, (k, t) of a divergence or None)."""
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
@@ -151,7 +168,6 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
         for it, metrics in iterate(cfg, loop):
             raise_pending()
             writer.add(it, metrics)
-            rows.append(metrics)
             if it.status == DIVERGED:
                 return "diverged", (it.k, float(it.t[it.n_valid]))
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""

@@ -120,7 +120,7 @@ def _sample(sizes: list[int]) -> list[tuple[int, ...]]:
     if math.prod(sizes) <= MAX_CHECKED_JOBS:
         return list(itertools.product(*(range(n) for n in sizes)))
     pairs = _covering(sizes, 2)
-    return pairs if len(pairs) <= MAX_CHECKED_JOBS else _covering(sizes, 1)
+    return pairs if pairs and len(pairs) <= MAX_CHECKED_JOBS else _covering(sizes, 1)
 
 
 def _covering(sizes: list[int], width: int) -> list[tuple[int, ...]]:
@@ -177,6 +177,8 @@ def check(
     groups = _groups(name)
     try:
         jobs = _combinations(overrides, multirun, sample=not every_job)
+        if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
+            jobs = [list(overrides)]
         texts = sorted({o for job in jobs for o in job})
         parsed = dict(zip(texts, parse(texts), strict=True))
         bases: dict[tuple[str, ...], DictConfig] = {}
@@ -361,8 +363,14 @@ def _prepare_workers(loops: list) -> None:
     git_commit()
 
 
-def _quote(path: str) -> str:
-    return "'" + path.replace("'", "\\'") + "'"
+def _quote(path: str, key: str) -> str:
+    """``path`` as a quoted Hydra override value; a path with characters that Hydra would read
+    again (``$``, a backslash, a quote) is refused."""
+    bad = sorted(set(path) & set("$\\'\""))
+    if bad:
+        raise ConfigError(f"{key}: a folder whose path holds {' '.join(bad)} is not supported, "
+                          f"got {path!r}")  # fmt: skip
+    return f"'{path}'"
 
 
 def _task(overrides: list[str]) -> list[str]:
@@ -404,6 +412,7 @@ def _run(args: list[str]) -> int:
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
         loops = check_room(checked, len(jobs), folder)
         folder = os.path.abspath(folder) if folder.strip() else folder
+        quoted = _quote(folder, key)
         lock = claim(folder, key, flags["replace"], keep=flags["resume"])
         if flags["resume"]:
             done = resume.plan(Path(folder), jobs, [_resolved(cfg) for _, cfg in checked])
@@ -411,7 +420,7 @@ def _run(args: list[str]) -> int:
     except (ConfigError, FolderError) as exc:
         _fail(str(exc))
     overrides = [o for o in overrides if not o.startswith(key + "=")]
-    overrides.append(f"{key}={_quote(folder)}")
+    overrides.append(f"{key}={quoted}")
 
     import hydra
 
@@ -430,6 +439,8 @@ def _run(args: list[str]) -> int:
     try:
         hydra_main()
     except KeyboardInterrupt as exc:
+        if not multirun:
+            app.record_interrupted(Path(folder))
         print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
         return exit_code(exc)
     except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR below)

@@ -14,7 +14,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from ailc_cli.config import CONF_DIR
-from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration, warm_up
+from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
 from ailc_cli.metrics import iteration_metrics
 
 
@@ -41,7 +41,7 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     """(bytes on disk, peak bytes in memory) of the run of ``cfg``: every iteration's traces
     (t, states, signals on the grid) on disk; in memory this and the previous iteration's
     traces, the noise, and the copies that the metrics and the trace file make of one."""
-    _, n_steps = grid(cfg.T, cfg.dt)
+    n_steps = steps(cfg.T, cfg.dt)
     row = 8 * (n_steps + 1)
     one = row * (1 + len(loop.states) + len(loop.signals))
     return cfg.iterations * one, 4 * one + row * max(loop.n_noise, 1)
@@ -75,7 +75,7 @@ def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict
     x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
     x0s = initial_states(cfg, np.random.default_rng(x0_seq))
     noise_rng = np.random.default_rng(noise_seq)
-    _, n_steps = grid(cfg.T, cfg.dt)
+    n_steps = steps(cfg.T, cfg.dt)
     warm_up(loop)  # so that wall_s of iteration 1 is simulation, not compilation
     previous = None
     for k in range(1, cfg.iterations + 1):

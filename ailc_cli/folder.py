@@ -1,17 +1,18 @@
 """Owning a run or sweep folder: one run per folder, and never a stale result beside a new one.
 
-A process owns a folder while its lock file ``.ailc.lock`` names it (host, pid and the pid's
-start time, so that a reused pid is not mistaken for the owner). :func:`claim` is called
+A process owns a folder while it holds an ``flock`` on the folder's ``.ailc.lock``, whose text
+names it (host, pid); the kernel ends the flock when the process dies. :func:`claim` is called
 before Hydra writes anything into the folder (Hydra writes ``.hydra/`` and the job log before
 the task function runs):
 
 - a path that is a file, an empty path, or a place where no folder can be made or written
   (EACCES, EROFS, ENOSPC, ...) is refused;
-- a folder locked by a live process is refused; a lock whose owner no longer runs on this host
-  is taken over (atomically: of two processes taking over the same stale lock, one wins);
+- a folder locked by a live process, or inside one, is refused; a lock file whose process no
+  longer runs on this host is taken over (of two processes taking it, one wins); a lock file
+  written on another host is respected;
 - a folder that holds anything else (a finished or an interrupted run) is refused, unless the
-  run says ``replace=true``: then everything in it is deleted first, so the folder is replaced
-  as a whole and never mixes two runs.
+  run says ``replace=true``: then everything in it is deleted first (unless a live run holds a
+  folder inside it), so the folder is replaced as a whole and never mixes two runs.
 
 A refusal raises :class:`FolderError` with one line; the CLI exits 2 on it.
 """
@@ -19,10 +20,12 @@ A refusal raises :class:`FolderError` with one line; the CLI exits 2 on it.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import shutil
 import socket
+import time
 from pathlib import Path
 
 LOCK = ".ailc.lock"
@@ -32,40 +35,45 @@ class FolderError(RuntimeError):
     """The folder cannot be owned by this run; the message is one line."""
 
 
-def _start_time(pid: int) -> str | None:
-    """The start time of process ``pid`` (field 22 of /proc/PID/stat), None if it is gone."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return stat.rsplit(")", 1)[1].split()[19]
-
-
 def _me() -> dict:
-    return {"host": socket.gethostname(), "pid": os.getpid(), "start": _start_time(os.getpid())}
-
-
-def _alive(owner: dict) -> bool:
-    """Whether the lock's owner still runs (a process on another host is assumed to)."""
-    if owner.get("host") != socket.gethostname():
-        return True
-    pid, start = owner.get("pid"), owner.get("start")
-    return isinstance(pid, int) and start is not None and _start_time(pid) == start
-
-
-def lock_alive(lock: Path) -> bool:
-    """Whether the lock file ``lock`` exists and its owner still runs."""
-    owner = _read_owner(lock)
-    return bool(owner) and _alive(owner)
+    return {"host": socket.gethostname(), "pid": os.getpid()}
 
 
 def _read_owner(lock: Path) -> dict | None:
+    """What the lock file says of its owner; None if there is no lock file."""
     try:
-        return json.loads(lock.read_text())
+        owner = json.loads(lock.read_text())
     except FileNotFoundError:
         return None
     except (OSError, ValueError):
-        return {}  # half-written or garbage: its writer died while writing it
+        return {}  # being written, or garbage
+    return owner if isinstance(owner, dict) else {}
+
+
+def _foreign(owner: dict | None) -> bool:
+    """A lock written on another host: whether its process runs cannot be told from here."""
+    return bool(owner) and owner.get("host") != socket.gethostname()
+
+
+def lock_alive(lock: Path) -> bool:
+    """Whether the lock file ``lock`` is held: by a live process here (its ``flock``), or by a
+    process on another host."""
+    owner = _read_owner(lock)
+    if owner is None:
+        return False
+    if _foreign(owner) or owner == _me():
+        return True
+    try:
+        fd = os.open(lock, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # also lets go of the flock taken just now
+    return False
 
 
 def _why(exc: OSError) -> str:
@@ -73,50 +81,64 @@ def _why(exc: OSError) -> str:
 
 
 class Lock:
-    """A lock on ``folder`` that this process holds; :meth:`release` removes it if this
-    Lock took it (a lock the process already held stays with its first taker)."""
+    """A lock on ``folder`` that this process holds (an ``flock`` on ``.ailc.lock``, ended by
+    the kernel when the process dies); :meth:`release` removes it if this Lock took it (a lock
+    the process already held stays with its first taker)."""
 
     def __init__(self, folder: Path):
         self.folder = folder
         self.path = folder / LOCK
-        self.taken = False
+        self.fd: int | None = None
 
     def release(self) -> None:
-        if self.taken and _read_owner(self.path) == _me():
+        if self.fd is not None:
             with contextlib.suppress(OSError):
                 self.path.unlink()
+            os.close(self.fd)
+            self.fd = None
 
 
-def _take(folder: Path, key: str) -> Lock:
-    """Create the lock file, taking over a stale one; raise FolderError if a live owner has it."""
+def _in_use(key: str, folder: Path) -> FolderError:
+    return FolderError(f"{key}: {folder} is in use by {_owner_text(folder / LOCK)}")
+
+
+def take(folder: Path, key: str) -> Lock:
+    """Lock ``folder`` for this process; raise FolderError if a live process holds it.
+
+    The lock is an ``flock`` on ``.ailc.lock``, whose text names the owner (host, pid): a lock
+    file left by a process that died is simply locked again (taken over); one that names
+    another host is respected, since its process cannot be checked from here."""
     lock = Lock(folder)
-    for _ in range(3):
+    for _ in range(5):
+        owner = _read_owner(lock.path)
+        if owner == _me():
+            return lock
+        if _foreign(owner):
+            raise _in_use(key, folder)
         try:
-            fd = os.open(lock.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileExistsError:
-            owner = _read_owner(lock.path)
-            if owner == _me():
-                return lock
-            if owner and _alive(owner):
-                raise FolderError(f"{key}: {folder} is in use by process {owner.get('pid')} on "
-                                  f"{owner.get('host')}") from None  # fmt: skip
-            stale = lock.path.with_name(f"{LOCK}.stale.{os.getpid()}")
-            with contextlib.suppress(FileNotFoundError):  # another process took it over first
-                os.rename(lock.path, stale)
-                stale.unlink()
+            fd = os.open(lock.path, os.O_CREAT | os.O_RDWR, 0o644)
+        except OSError as exc:
+            raise FolderError(f"{key}: cannot write into {folder} ({_why(exc)})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            time.sleep(0.05)  # let its owner finish writing its name
+            raise _in_use(key, folder) from None
+        try:
+            if os.fstat(fd).st_ino != os.stat(lock.path).st_ino:
+                raise FileNotFoundError  # its owner removed it meanwhile: lock the new one
+            os.ftruncate(fd, 0)
+            os.write(fd, json.dumps(_me()).encode())
+        except FileNotFoundError:
+            os.close(fd)
             continue
         except OSError as exc:
+            os.close(fd)
             raise FolderError(f"{key}: cannot write into {folder} ({_why(exc)})") from None
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(json.dumps(_me()))
-        except OSError as exc:
-            with contextlib.suppress(OSError):
-                lock.path.unlink()
-            raise FolderError(f"{key}: cannot write into {folder} ({_why(exc)})") from None
-        lock.taken = True
+        lock.fd = fd
         return lock
-    raise FolderError(f"{key}: {folder} is being taken over by another process")
+    raise FolderError(f"{key}: {folder} is being locked and released by other processes")
 
 
 def contents(folder: Path) -> list[Path]:
@@ -139,11 +161,15 @@ def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock
     folder = Path(folder_text)
     if folder.exists() and not folder.is_dir():
         raise FolderError(f"{key}: {folder} is a file, not a folder")
+    for parent in Path(os.path.abspath(folder)).parents:
+        if lock_alive(parent / LOCK):
+            raise FolderError(f"{key}: {folder} is inside {parent}, which a running process "
+                              f"holds ({_owner_text(parent / LOCK)})")  # fmt: skip
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise FolderError(f"{key}: cannot make the folder {folder} ({_why(exc)})") from None
-    lock = _take(folder, key)
+    lock = take(folder, key)
     if keep:
         return lock
     try:
@@ -151,6 +177,10 @@ def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock
         if held and not replace:
             raise FolderError(f"{key}: {folder} holds {_describe(folder)}; "
                               "choose another folder or rerun with replace=true")  # fmt: skip
+        busy = next((p for p in folder.rglob(LOCK) if p.parent != folder and lock_alive(p)), None)
+        if busy is not None:
+            raise FolderError(f"{key}: {folder} holds {busy.parent}, which a running process "
+                              f"holds ({_owner_text(busy)}); it cannot be replaced")  # fmt: skip
         # the marks of a finished run go first, so an interrupted deletion never leaves a
         # folder that looks finished
         for name in ("run.json", "sweep_summary.csv", "traces.h5", "summary.csv"):
@@ -176,7 +206,7 @@ def own_job(folder: Path) -> Lock:
     this process): lock it, and delete what an earlier attempt of the same job left there (a
     requeued cluster job, or a book rerun), so the folder never mixes two attempts."""
     key = "hydra.runtime.output_dir"
-    lock = _take(folder, key)
+    lock = take(folder, key)
     try:
         for name in RESULTS:
             with contextlib.suppress(FileNotFoundError):
@@ -185,6 +215,11 @@ def own_job(folder: Path) -> Lock:
         lock.release()
         raise FolderError(f"{key}: cannot clear {folder} ({_why(exc)})") from None
     return lock
+
+
+def _owner_text(lock: Path) -> str:
+    owner = _read_owner(lock) or {}
+    return f"process {owner.get('pid', '?')} on {owner.get('host', 'this host')}"
 
 
 def _describe(folder: Path) -> str:

@@ -12,8 +12,6 @@ import os
 import signal
 import sys
 
-from rich.console import Console
-
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM arrived."""
@@ -72,10 +70,3 @@ def silence_stdout() -> None:
     os.dup2(null, sys.stdout.fileno())
     os.close(null)
 
-
-class PipeConsole(Console):
-    """A rich console that goes quiet when its pipe closes (rich's own exits with code 1)."""
-
-    def on_broken_pipe(self) -> None:
-        self.quiet = True
-        silence_stdout()

@@ -7,7 +7,10 @@ import io
 import os
 from pathlib import Path
 
+from rich.console import Console
 from rich.table import Table
+
+from ailc_cli.interrupt import silence_stdout
 
 
 def _fmt(value) -> str:
@@ -136,3 +139,11 @@ def rich_table(rows: list[dict], title: str, columns: list[str] | None = None) -
     for row in rows:
         table.add_row(*(_fmt(row.get(k, "")) for k in keys))
     return table
+
+
+class PipeConsole(Console):
+    """A rich console that goes quiet when its pipe closes (rich's own exits with code 1)."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        silence_stdout()

@@ -257,7 +257,8 @@ def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
                     raise BadFile(f"{path}: iteration {key} lacks {', '.join(lacking[:3])}")
             return str(f.attrs["status"]), sorted(its), names
     except OSError as exc:
-        reason = str(exc).removeprefix("Unable to synchronously open file ").strip("()")
+        reason = " ".join(str(exc).removeprefix("Unable to synchronously open file ").split())
+        reason = reason.strip("()")
         raise BadFile(f"{path}: not a readable HDF5 file ({reason})") from None
     except ValueError as exc:  # a bad JSON attribute
         if isinstance(exc, BadFile):

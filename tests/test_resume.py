@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import socket
 import subprocess
 
+from ailc_cli.folder import take
 from tests.promises import check_run_folder
 
 QUICK = ["iterations=2", "dt=2e-3"]
@@ -71,13 +71,10 @@ def test_resume_takes_over_dead_locks_and_refuses_live_ones_and_other_sweeps(ail
     r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=s", "resume=true")
     assert r.returncode == 0, r.stderr
     assert [row["status"] for row in _rows(sweep)] == ["complete", "complete"]
-    with open(f"/proc/{os.getpid()}/stat") as f:
-        start = f.read().rsplit(")", 1)[1].split()[19]
-    me = {"host": socket.gethostname(), "pid": os.getpid(), "start": start}
-    (sweep / "1" / ".ailc.lock").write_text(json.dumps(me))
+    held = take(sweep / "1", "test")  # this test process holds job 1's folder
     r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=s", "resume=true")
     assert r.returncode == 2 and "is in use by a running process" in r.stderr
-    (sweep / "1" / ".ailc.lock").unlink()
+    held.release()
     r = ailc("run", "-m", "chapter2", "q=1,3", *QUICK, "hydra.sweep.dir=s", "resume=true")
     assert r.returncode == 2 and "not in this sweep (q=2 iterations=2 dt=0.002)" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1

@@ -31,6 +31,8 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, open_dict
 
+from ailc_cli.interrupt import handled, raise_pending
+
 log = logging.getLogger(__name__)
 
 _PR_SET_PDEATHSIG = 1
@@ -61,8 +63,9 @@ def _end_with_parent(parent: int) -> None:
 def _worker(conn, parent, idx, overrides, launcher) -> None:
     """A forked worker: compose job ``idx`` (in parallel with the other workers), run it, send
     its JobReturn back."""
-    _end_with_parent(parent)
     try:
+        _end_with_parent(parent)
+        handled()  # an interrupt pending in the driver when it forked is the driver's
         config = launcher.hydra_context.config_loader.load_sweep_config(
             launcher.config, list(overrides)
         )
@@ -124,6 +127,7 @@ class AilcLauncher(Launcher):
                     idx, overrides = pending.pop(0)
                     running[self._start(ctx, idx, overrides)] = idx, overrides
                 self._collect(running, results, timeout=None)
+                raise_pending()
         except KeyboardInterrupt:
             self._stop(running, results)
             raise
