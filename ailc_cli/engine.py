@@ -178,9 +178,14 @@ class Iteration:
         return self.Y[: self.n_valid, loop.states.index(name)]
 
 
+def steps(T: float, dt: float) -> int:
+    """The number of steps of an iteration's grid: N = round(T/dt)."""
+    return int(round(T / dt))
+
+
 def grid(T: float, dt: float) -> tuple[np.ndarray, int]:
     """The time grid of an iteration: N = round(T/dt) steps of exactly dt."""
-    n_steps = int(round(T / dt))
+    n_steps = steps(T, dt)
     return np.arange(n_steps + 1) * dt, n_steps
 
 

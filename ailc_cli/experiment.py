@@ -14,7 +14,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from ailc_cli.config import CONF_DIR
-from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration, warm_up
+from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration, steps, warm_up
 from ailc_cli.metrics import iteration_metrics
 
 
@@ -41,8 +41,7 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     """(bytes on disk, peak bytes in memory) of the run of ``cfg``: every iteration's traces
     (t, states, signals on the grid) on disk; in memory this and the previous iteration's
     traces, the noise, and the copies that the metrics and the trace file make of one."""
-    _, n_steps = grid(cfg.T, cfg.dt)
-    row = 8 * (n_steps + 1)
+    row = 8 * (steps(cfg.T, cfg.dt) + 1)  # the grid itself may not fit in memory
     one = row * (1 + len(loop.states) + len(loop.signals))
     return cfg.iterations * one, 4 * one + row * max(loop.n_noise, 1)
 
