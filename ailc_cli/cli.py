@@ -33,7 +33,8 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
        ailc plot RUN_FOLDER                  the figures of a run
        ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
-       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws"""
+       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws
+       ailc tune NAME [key=value] KEY=interval(a,b) objective=METRIC trials=N  search gains"""
 
 MAX_CHECKED_JOBS = 512
 
@@ -481,6 +482,10 @@ def _dispatch(args: list[str]) -> int:
         from ailc_cli import compare
 
         return compare.main(rest)
+    if command == "tune":
+        from ailc_cli import tune
+
+        return tune.main(rest)
     _fail(f"unknown command '{command}'\n{USAGE}")
     return 2
 
