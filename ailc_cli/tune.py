@@ -326,7 +326,10 @@ def optimize(job: Plan) -> int:
             print(f"ailc: interrupted ({signal_name(exc)}); {job.out} records the trials that "
                   "finished", file=sys.stderr)  # fmt: skip
             return exit_code(exc)
-        return report(job, study)
+        if report(job, study):
+            return 0
+        print(f"ailc: every trial failed; see {job.out / 'trials.csv'}", file=sys.stderr)
+        return 1
     except ConfigError as exc:
         return _fail(str(exc))
     finally:
@@ -359,6 +362,14 @@ def _batch(job: Plan, study: optuna.Study, batch: list[optuna.Trial]) -> None:
     ctx = multiprocessing.get_context("fork")
     running: dict = {}  # process -> (trial, overrides, connection)
     outcomes: dict[int, tuple[str, float, str]] = {}
+    told: set[int] = set()
+
+    def tell_finished() -> None:
+        for trial in batch:
+            if trial.number in outcomes and trial.number not in told:
+                told.add(trial.number)
+                _tell(job, study, trial, outcomes[trial.number])
+
     try:
         for trial in batch:
             values = [f"{s.key}={_text(trial.params[s.key], s)}" for s in job.space]
@@ -372,13 +383,12 @@ def _batch(job: Plan, study: optuna.Study, batch: list[optuna.Trial]) -> None:
             running[process] = trial, overrides, receive
         while running:
             _collect(running, outcomes, timeout=None)
+            tell_finished()
     except KeyboardInterrupt:
         _stop(running, outcomes)
         raise
     finally:
-        for trial in batch:
-            if trial.number in outcomes:
-                _tell(job, study, trial, outcomes[trial.number])
+        tell_finished()
 
 
 def _folder(job: Plan, number: int) -> Path:
@@ -396,7 +406,7 @@ def _worker(conn, parent: int, name: str, overrides: list[str], folder: Path, ob
     except KeyboardInterrupt:  # the run folder recorded it
         outcome = ("interrupted", math.nan, "interrupted")
     except Exception as exc:  # noqa: BLE001 - told as the trial's failure, in one line
-        outcome = ("failed", math.nan, f"{type(exc).__name__}: {exc}".splitlines()[0])
+        outcome = ("failed", math.nan, f"failed: {type(exc).__name__}: {exc}".splitlines()[0])
     conn.send(outcome)
     conn.close()
 
@@ -404,11 +414,11 @@ def _worker(conn, parent: int, name: str, overrides: list[str], folder: Path, ob
 def run_trial(name: str, overrides: list[str], folder: Path, objective: str
               ) -> tuple[str, float, str]:  # fmt: skip
     """One trial as ``ailc run NAME overrides`` into ``folder``: (status, the last iteration's
-    ``objective``, why it did not complete)."""
+    ``objective``, what happened if it did not complete)."""
     try:
         status, rows, diverged = run_folder(compose(name, overrides), folder, overrides)
     except (ConfigError, RunFailed) as exc:
-        return "failed", math.nan, str(exc)
+        return "failed", math.nan, f"failed: {exc}"
     value = float(rows[-1].get(objective, math.nan)) if rows else math.nan
     why = f"diverged at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
     return status, value, why
@@ -429,8 +439,8 @@ def _collect(running: dict, outcomes: dict, timeout: float | None) -> None:
             outcome = None
         process.join()
         receive.close()
-        outcomes[trial.number] = outcome or ("failed", math.nan,
-                                             f"its worker {_death(process.exitcode)}")  # fmt: skip
+        died = ("failed", math.nan, f"failed: its worker {_death(process.exitcode)}")
+        outcomes[trial.number] = outcome or died
 
 
 def _stop(running: dict, outcomes: dict) -> None:
@@ -472,13 +482,13 @@ def _tell(job: Plan, study: optuna.Study, trial: optuna.Trial, outcome: tuple) -
               f"-> {folder}", flush=True)  # fmt: skip
         return
     study.tell(trial, state=TrialState.FAIL)
-    told = why or f"{job.objective} = {value}"
-    print(f"[trial {trial.number}] {searched}: {status} ({told}) -> {folder}", flush=True)
+    told = why or f"{status}, but {job.objective} = {value}"
+    print(f"[trial {trial.number}] {searched}: {told} -> {folder}", flush=True)
 
 
-def report(job: Plan, study: optuna.Study) -> int:
+def report(job: Plan, study: optuna.Study) -> bool:
     """``trials.csv``, ``best.yaml``, ``objective.png``/``.pdf`` and the best trials' table;
-    returns the exit code: 0 if a trial is complete, else 1."""
+    whether a trial is complete."""
     import shlex
 
     import yaml
@@ -496,8 +506,7 @@ def report(job: Plan, study: optuna.Study) -> int:
     _figure(job, trials)
     complete = sorted((r for r in rows if r["objective"] != ""), key=lambda r: r["objective"])
     if not complete:
-        print(f"ailc: every trial failed; see {job.out / 'trials.csv'}", file=sys.stderr)
-        return 1
+        return False
     best = study.best_trial
     overrides = best.user_attrs["overrides"]
     command = shlex.join(["ailc", "run", job.name, *overrides])
@@ -510,7 +519,7 @@ def report(job: Plan, study: optuna.Study) -> int:
     console.print(rich_table(complete[:5], title))
     print(f"{job.out}: trials.csv, best.yaml, objective.png, .pdf\nbest (trial {best.number}): "
           f"{command}")  # fmt: skip
-    return 0
+    return True
 
 
 def _figure(job: Plan, trials: list[optuna.trial.FrozenTrial]) -> None:
