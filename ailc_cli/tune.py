@@ -258,10 +258,10 @@ def _finished(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
 
 def plan(args: list[str]) -> Plan:
     """Parse and check a tune command line; ConfigError or FolderError (exit 2) on bad input."""
-    from ailc_cli.cli import check_room, quote_exp
+    from ailc_cli.cli import check_room
 
     name = args[0]
-    options, fixed, space = _split(quote_exp(args[1:]))
+    options, fixed, space = _split(args[1:])  # as typed: exp=2 is quoted where it is composed
     for key, what in (("objective", "METRIC, e.g. int_s2"), ("trials", "N, the total")):
         if key not in options:
             raise ConfigError(f"{key}: missing; give {key}={what}")
