@@ -36,7 +36,8 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
        ailc status SWEEP_DIR                 how many jobs are complete, running, failed, ...
        ailc table SWEEP by=KEY [metric=M]    the metrics' statistics per value of a swept key
-       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws"""
+       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws
+       ailc tune NAME [key=value] KEY=interval(a,b) objective=METRIC trials=N  search gains"""
 
 MAX_CHECKED_JOBS = 512
 
@@ -98,14 +99,14 @@ def parse(overrides: list[str]) -> list[Override]:
         key = o.key_or_group
         if not key:
             raise ConfigError(f"{_typed(text)}: cannot parse this override (no key before '=')")
-        if o.is_delete() and not _is_hydra(key):
+        if o.is_delete() and not is_hydra(key):
             raise ConfigError(f"{key}: deleting a key is refused ({_typed(text)}); every key "
                               "of the experiment is used: set a value instead")  # fmt: skip
         parsed.append(o)
     return parsed
 
 
-def _is_hydra(text: str) -> bool:
+def is_hydra(text: str) -> bool:
     """A key or override of Hydra's own config (``hydra.run.dir=...``, ``hydra/launcher``)."""
     key = text.lstrip("+~").split("=", 1)[0]
     return key == "hydra" or key.startswith(("hydra.", "hydra/"))
@@ -158,7 +159,7 @@ def _combinations(overrides: list[str], multirun: bool, sample: bool = True) -> 
 
 def _is_choice(o: Override, groups: set[str]) -> bool:
     """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
-    return o.key_or_group.split("/")[0] in groups or _is_hydra(o.key_or_group)
+    return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
 
 
 def check(
@@ -375,7 +376,7 @@ def _quote(path: str, key: str) -> str:
 
 def _task(overrides: list[str]) -> list[str]:
     """The overrides of the task, without Hydra's own."""
-    return [o for o in overrides if not _is_hydra(o)]
+    return [o for o in overrides if not is_hydra(o)]
 
 
 def sweep_jobs(overrides: list[str]) -> list[list[str]]:
@@ -588,6 +589,10 @@ def _dispatch(args: list[str]) -> int:
         from ailc_cli import compare
 
         return compare.main(rest)
+    if command == "tune":
+        from ailc_cli import tune
+
+        return tune.main(rest)
     _fail(f"unknown command '{command}'\n{USAGE}")
     return 2
 

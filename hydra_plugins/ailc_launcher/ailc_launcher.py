@@ -36,7 +36,7 @@ from ailc_cli.interrupt import handled, raise_pending
 log = logging.getLogger(__name__)
 
 _PR_SET_PDEATHSIG = 1
-_GRACE_S = 30.0  # how long interrupted workers get to record it before they are killed
+GRACE_S = 30.0  # how long interrupted workers get to record it before they are killed
 
 
 @dataclass
@@ -52,7 +52,7 @@ class WorkerDied(CompactHydraException):
     """A job's worker process ended without returning (killed, or crashed)."""
 
 
-def _end_with_parent(parent: int) -> None:
+def end_with_parent(parent: int) -> None:
     """In a worker: get SIGTERM when the driver dies; end now if it already has."""
     libc = ctypes.CDLL(None, use_errno=True)
     libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
@@ -64,7 +64,7 @@ def _worker(conn, parent, idx, overrides, launcher) -> None:
     """A forked worker: compose job ``idx`` (in parallel with the other workers), run it, send
     its JobReturn back."""
     try:
-        _end_with_parent(parent)
+        end_with_parent(parent)
         handled()  # an interrupt pending in the driver when it forked is the driver's
         config = launcher.hydra_context.config_loader.load_sweep_config(
             launcher.config, list(overrides)
@@ -89,7 +89,7 @@ def _worker(conn, parent, idx, overrides, launcher) -> None:
     conn.close()
 
 
-def _death(code: int | None) -> str:
+def death(code: int | None) -> str:
     if code is not None and code < 0:
         return f"killed by {signal.Signals(-code).name}"
     return f"exited with code {code} before returning"
@@ -155,7 +155,7 @@ class AilcLauncher(Launcher):
             if ret is None:
                 ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
                 ret._return_value = WorkerDied(
-                    f"job {idx} ({' '.join(overrides)}): its worker {_death(process.exitcode)}"
+                    f"job {idx} ({' '.join(overrides)}): its worker {death(process.exitcode)}"
                 )
             results[idx] = ret
 
@@ -164,7 +164,7 @@ class AilcLauncher(Launcher):
         for process in running:
             if process.is_alive():
                 os.kill(process.pid, signal.SIGTERM)
-        deadline = time.monotonic() + _GRACE_S
+        deadline = time.monotonic() + GRACE_S
         while running and time.monotonic() < deadline:
             self._collect(running, results, timeout=deadline - time.monotonic())
         for process in running:
