@@ -494,8 +494,7 @@ def report(job: Plan, study: optuna.Study) -> bool:
     import yaml
     from optuna.trial import TrialState
 
-    from ailc_cli.interrupt import PipeConsole
-    from ailc_cli.tables import rich_table, to_csv, write_atomic
+    from ailc_cli.tables import PipeConsole, rich_table, to_csv, write_atomic
 
     trials = study.get_trials(deepcopy=False)
     rows = [{"number": t.number, **{s.key: t.params.get(s.key, "") for s in job.space},
