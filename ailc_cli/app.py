@@ -30,7 +30,7 @@ from ailc_cli.folder import FolderError, own_job
 from ailc_cli.interrupt import PipeConsole, handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import read_csv, rich_table, write_atomic, write_tables
-from ailc_cli.traces import TraceWriter
+from ailc_cli.traces import TraceWriter, save_plan
 
 STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
 
@@ -84,7 +84,8 @@ def run_folder(
 ) -> tuple[str, list[dict], tuple[int, float] | None]:
     """Simulate ``cfg.iterations`` iterations into the run folder ``out``.
 
-    Writes ``config.yaml``, ``traces.h5``, ``summary.csv``/``.md`` and ``run.json``; returns
+    Writes ``config.yaml``, ``traces.h5`` (unless ``save=metrics``), ``summary.csv``/``.md``
+    and ``run.json``; returns
     (status, per-iteration metrics, (k, t) of a divergence or None). An error raises
     :class:`RunFailed` and an interrupt re-raises, each after run.json recorded it.
     """
@@ -102,7 +103,8 @@ def run_folder(
 
 def _simulate(cfg, out, overrides, show_bar):
     record = {"status": "running", "iterations_done": 0, "overrides": overrides,
-              "scheme": cfg.scheme, "experiment": cfg.experiment.number}  # fmt: skip
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
+              "save": cfg.save}  # fmt: skip
     rows: list[dict] = []
     writer = None
     try:
@@ -112,9 +114,12 @@ def _simulate(cfg, out, overrides, show_bar):
         write_atomic(out / "config.yaml", resolved)
         meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
                 "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
-        writer = TraceWriter(out / "traces.h5", loop, meta)
+        plan = save_plan(cfg, loop)
+        if plan.traces:  # save=metrics: no trace file, the summary tables only
+            writer = TraceWriter(out / "traces.h5", loop, meta, plan)
         status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
-        writer.close(status, diverged)
+        if writer is not None:
+            writer.close(status, diverged)
         write_tables(out, "summary", rows)
         record.update(status=status, iterations_done=len(rows))
         if diverged:
@@ -142,7 +147,8 @@ def _simulate(cfg, out, overrides, show_bar):
 
 
 def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, float] | None]:
-    """Run and write the iterations; (status, (k, t) of a divergence or None)."""
+    """Run the iterations and write them (``writer``: None for ``save=metrics``); (status,
+    (k, t) of a divergence or None)."""
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
                   disable=not show_bar) as bar:  # fmt: skip
@@ -150,7 +156,8 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
                             last="")  # fmt: skip
         for it, metrics in iterate(cfg, loop):
             raise_pending()
-            writer.add(it, metrics)
+            if writer is not None:
+                writer.add(it, metrics)
             rows.append(metrics)
             if it.status == DIVERGED:
                 return "diverged", (it.k, float(it.t[it.n_valid]))

@@ -42,6 +42,20 @@ class Experiment:
     metric: str
     figures: list[FigureSpec] = field(default_factory=list)
 
+    def saving(self) -> list[str]:
+        """The save overrides that keep just the traces its figures draw (tables and claims
+        read the metrics, which every run keeps): the figures' signals at every grid point (a
+        thinned line would not draw the same file), of the iterations they show (first: k = 1,
+        last: −1, a joined figure: all); no trace file when every figure is a metric."""
+        drawn = [f for f in self.figures if f.kind != "metric"]
+        if not drawn:
+            return ["save=metrics"]
+        names = ",".join(sorted({n for f in drawn for n in f.names}))
+        ks = sorted({1 if f.k == "first" else -1 for f in drawn}, reverse=True)
+        joined = any(f.kind == "joined" for f in drawn)
+        iterations = "null" if joined else f"[{','.join(map(str, ks))}]"
+        return [f"save_signals=[{names}]", f"save_iterations={iterations}"]
+
 
 def _fig(number, kind, names, caption, k="last", log=False) -> FigureSpec:
     return FigureSpec(number, kind, list(names), caption, k, log)
@@ -371,7 +385,9 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
                     bar.update(task, advance=1)
                     continue
                 futures.append(
-                    pool.submit(_run_one, e.id, e.config, [*e.overrides, *extra], str(out))
+                    pool.submit(
+                        _run_one, e.id, e.config, [*e.overrides, *e.saving(), *extra], str(out)
+                    )
                 )
             for future in as_completed(futures):
                 r = future.result()
@@ -468,14 +484,12 @@ def lower(a: str, b: str, metric: str, only_slightly: bool = False):
 
 
 def settles(exp_id: str, signal: str = "zeta", factor: float = 0.1):
-    """The change of ``signal`` over the last iteration is small against that over the first."""
+    """The change of ``signal`` over the last iteration is small against that over the first
+    (metric ``change_<signal>``, its value at T minus at 0)."""
 
     def check(runs):
-        run = runs[exp_id]
-        change = []
-        for key in (run.keys[0], run.keys[-1]):
-            _, v = run.trace(key, signal)
-            change.append(abs(float(v[-1] - v[0])))
+        first, last = _last_first(runs[exp_id], f"change_{signal}")
+        change = [abs(first), abs(last)]
         ok = change[1] < factor * max(change[0], 1e-300)
         return ok, f"|Δζ| over iteration 1: {change[0]:.4g}; over the last: {change[1]:.4g}"
 
@@ -772,7 +786,7 @@ def own_figures(e: Experiment, out: Path) -> list[str]:
     run = Run(out / "runs" / e.id)
     files: list[str] = []
     for spec in e.figures:
-        missing = set(spec.names) - run.names - set(run.rows[0])
+        missing = [n for n in spec.names if not run.has(n)]
         if missing:
             raise KeyError(f"{e.id}: Fig. {spec.number} needs {sorted(missing)}, not in the run")
         stem = out / "figures" / f"fig{spec.number.replace('.', '-')}_{e.id}"
@@ -891,7 +905,7 @@ def check_overrides(chapters: list[str] | None, extra: list[str]) -> None:
     for e in experiments():
         if chapters is None or _chapter_of(e) in chapters:
             try:
-                check(e.config, quote_exp([*e.overrides, *extra]), multirun=False)
+                check(e.config, quote_exp([*e.overrides, *e.saving(), *extra]), multirun=False)
             except ConfigError as exc:
                 raise ConfigError(f"{exc} (in experiment {e.id})") from None
 

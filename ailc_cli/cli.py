@@ -286,8 +286,9 @@ def _available_memory() -> int:
 
 def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder: str) -> None:
     """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
-    together, estimated from the checked ones) or in memory (one job), before anything is
-    written. The message names dt, T, iterations and the size."""
+    together, estimated from the checked ones, as their save mode keeps them) or in memory
+    (one job), or that names a ``save_signals`` its loop lacks, before anything is written.
+    The message names dt, T, iterations and the size."""
     import shutil
 
     from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -298,8 +299,8 @@ def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder:
     loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
     disk = 0
     for job, cfg in checked:
-        kept = {k: v for k, v in cfg.items()
-                if k != "hydra" and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
+        kept = {k: v for k, v in cfg.items() if k != "hydra" and not k.startswith("save")
+                and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
         shape = OmegaConf.to_yaml(kept)
         if shape not in loops:
             try:

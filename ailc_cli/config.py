@@ -183,12 +183,33 @@ def _null_or_positive(v) -> str | None:
     return None if ok else "null or a finite number > 0"
 
 
+def _names(v) -> str | None:
+    ok = isinstance(v, ListConfig) and len(v) >= 1 and all(isinstance(x, str) for x in v)
+    return None if ok else "null or a non-empty list of state and signal names"
+
+
+def _save_iterations(cfg: DictConfig) -> str | None:
+    """``save_iterations``: null, or iteration numbers k in 1..iterations, or −1 (the last)."""
+    ks, n = cfg.get("save_iterations"), cfg.get("iterations")
+    if ks is None or not isinstance(n, int):
+        return None
+    want = f"null or a non-empty list of iterations k in 1..{n}, or −1 for the last"
+    if not isinstance(ks, ListConfig) or not len(ks):
+        return want
+    ok = all(isinstance(k, int) and not isinstance(k, bool) and (k == -1 or 1 <= k <= n)
+             for k in ks)  # fmt: skip
+    return None if ok else want
+
+
 RULES: dict[str, Callable] = {
     "seed": _seed,
     "iterations": _count,
     "T": _positive,
     "dt": _positive,
     "diverge_bound": _positive,
+    "save": _choice("full", "metrics"),
+    "save_every": _count,
+    "save_signals": _names,  # the names the loop has: traces.save_plan, through cli.check_room
     "lam": _positive,
     "K": _positive,
     "K1": _positive,
@@ -295,6 +316,9 @@ def check_values(cfg: DictConfig) -> None:
     rand = cfg.rand
     if not (rand == "uniform" or (_is_number(rand) and math.isfinite(rand))):
         raise ConfigError(f"rand: expected 'uniform' or a number, got {rand!r}")
+    problem = _save_iterations(cfg)
+    if problem:
+        raise ConfigError(f"save_iterations: expected {problem}, got {_show(cfg.save_iterations)}")
 
 
 # Chapter 1 (issue 7): what each law needs, and what each plant offers. A law is refused, with

@@ -16,6 +16,7 @@ from omegaconf import DictConfig
 from ailc_cli.config import CONF_DIR
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, grid, run_iteration, warm_up
 from ailc_cli.metrics import iteration_metrics
+from ailc_cli.traces import save_plan
 
 
 def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
@@ -38,13 +39,17 @@ def build_loop(cfg: DictConfig) -> ClosedLoop:
 
 
 def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
-    """(bytes on disk, peak bytes in memory) of the run of ``cfg``: every iteration's traces
-    (t, states, signals on the grid) on disk; in memory this and the previous iteration's
-    traces, the noise, and the copies that the metrics and the trace file make of one."""
+    """(bytes on disk, peak bytes in memory) of the run of ``cfg``: on disk the traces its
+    save mode keeps (:func:`traces.save_plan`, which refuses an unknown ``save_signals`` name;
+    none for ``save=metrics``); in memory, whatever is saved, this and the previous
+    iteration's full traces (t, states, signals on the grid), the noise, and the copies that
+    the metrics and the trace file make of one."""
     _, n_steps = grid(cfg.T, cfg.dt)
     row = 8 * (n_steps + 1)
     one = row * (1 + len(loop.states) + len(loop.signals))
-    return cfg.iterations * one, 4 * one + row * max(loop.n_noise, 1)
+    plan = save_plan(cfg, loop)
+    disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
+    return disk, 4 * one + row * max(loop.n_noise, 1)
 
 
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import textwrap
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import h5py
@@ -53,12 +54,39 @@ class FigureSpec:
 
 
 class Run:
-    """The traces and summary of one run folder (:class:`BadFile` if either is unreadable)."""
+    """The summary and traces of one run folder (:class:`BadFile` if the summary is
+    unreadable, and if the traces are when they are first asked for: the metrics, which the
+    tables and claims read, need no trace file)."""
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
-        self.status, self.keys, self.names = read_traces(self.folder / "traces.h5")
         self.rows = read_rows(self.folder / "summary.csv", numbers=True)
+
+    @cached_property
+    def _index(self) -> tuple[str, list[str], set[str]]:
+        path = self.folder / "traces.h5"
+        if not path.exists() and _saved_as(self.folder) == "metrics":
+            raise BadFile(f"{self.folder}: saved with save=metrics: no traces (its metrics are "
+                          "in summary.csv)")  # fmt: skip
+        return read_traces(path)
+
+    @property
+    def status(self) -> str:
+        return self._index[0]
+
+    @property
+    def keys(self) -> list[str]:
+        """The saved iterations (``k001``, ...)."""
+        return self._index[1]
+
+    @property
+    def names(self) -> set[str]:
+        """The saved states and signals."""
+        return self._index[2]
+
+    def has(self, name: str) -> bool:
+        """A metric column, or a saved state or signal."""
+        return name in self.rows[0] or name in self.names
 
     def iteration(self, which: str) -> str:
         return self.keys[0] if which == "first" else self.keys[-1]
@@ -72,10 +100,20 @@ class Run:
         return k, np.array([float(r[name]) for r in self.rows])
 
 
+def _saved_as(folder: Path) -> str | None:
+    """The save mode that a run folder's run.json records (None if it records none)."""
+    try:
+        record = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return record.get("save") if isinstance(record, dict) else None
+
+
 def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
-    """(status, iteration keys, signal names) of a traces file, or :class:`BadFile` when it is
-    missing, empty, truncated, not HDF5, or lacks what a run writes (its attributes, at least
-    one iteration, and in every iteration t and each state and signal)."""
+    """(status, saved iteration keys, saved state and signal names) of a traces file, or
+    :class:`BadFile` when it is missing, empty, truncated, not HDF5, or lacks what a run writes
+    (its attributes, at least one iteration, and in every iteration t and each saved state and
+    signal: all of them in a file without ``save_signals``, format 1)."""
     if not path.exists():
         raise BadFile(f"{path}: missing (not a finished run folder)")
     if path.stat().st_size == 0:
@@ -86,6 +124,9 @@ def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
             if missing:
                 raise BadFile(f"{path}: not the traces of a run (no attribute {missing[0]!r})")
             names = set(json.loads(f.attrs["states"])) | set(json.loads(f.attrs["signals"]))
+            kept = json.loads(f.attrs.get("save_signals", "null"))
+            if kept is not None:
+                names &= set(kept)
             its = f.get("iterations")
             if not isinstance(its, h5py.Group) or not len(its):
                 raise BadFile(f"{path}: no iterations in it")
@@ -161,8 +202,9 @@ def save(fig: plt.Figure, stem: Path) -> list[Path]:
 
 
 def default_specs(run: Run) -> list[FigureSpec]:
-    """What ``ailc plot`` draws for any run: outputs and actuator at the first and last
-    iteration, every ∫ metric against k, and ζ over the joined iterations where there is one."""
+    """What ``ailc plot`` draws for any run: outputs and actuator at the first and last saved
+    iteration, every ∫ metric against k, and ζ over the joined saved iterations where there is
+    one (of what the run saved)."""
     specs = []
     outputs = [n for n in ("x1", "xh1", "y_d") if n in run.names]
     actuator = [n for n in ("v", "u") if n in run.names]
@@ -173,8 +215,9 @@ def default_specs(run: Run) -> list[FigureSpec]:
             specs.append(FigureSpec("", "signals", actuator, f"v and u ({which} iteration)", which))
     for name in (c for c in run.rows[0] if c.startswith("int_")):
         specs.append(FigureSpec("", "metric", [name], f"{name} against k", log=True))
-    if "zeta" in run.names:
-        specs.append(FigureSpec("", "joined", ["zeta", "N_zeta"], "Nussbaum gain"))
+    nussbaum = [n for n in ("zeta", "N_zeta") if n in run.names]
+    if nussbaum:
+        specs.append(FigureSpec("", "joined", nussbaum, "Nussbaum gain"))
     return specs
 
 

@@ -10,9 +10,13 @@ checked against its size: a disk that fills stops the run with :class:`DiskFull`
 hits ENOSPC (which can leave HDF5's own state broken).
 
 Layout: root attributes ``status``, ``diverged_k``, ``diverged_t``, ``config`` (resolved YAML),
-``overrides``, ``seed``, ``versions`` (JSON), ``git_commit``, ``created``; group
-``iterations/kNNN`` per iteration with dataset ``t``, one dataset per state and signal, and the
-iteration's metrics as attributes; dataset ``metrics`` (one row per iteration) at the end.
+``overrides``, ``seed``, ``versions`` (JSON), ``git_commit``, ``created``, ``format_version``
+(2) and the save mode ``save``, ``save_every``, ``save_signals``, ``save_iterations`` (the
+last two as JSON, ``null`` for all); group ``iterations/kNNN`` per saved iteration with
+dataset ``t``, one dataset per saved state and signal (every ``save_every``-th grid point and
+the last), and the iteration's metrics as attributes; dataset ``metrics`` (one row per
+iteration run, saved or not) at the end. ``save=metrics`` writes no trace file at all
+(:class:`SavePlan`).
 """
 
 from __future__ import annotations
@@ -25,15 +29,18 @@ import re
 import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
 import h5py
 import numpy as np
+from omegaconf import DictConfig
 
 from ailc_cli import PACKAGE_DIR, __version__
-from ailc_cli.engine import ClosedLoop, Iteration
+from ailc_cli.config import ConfigError
+from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration
 
 _PACKAGES = ["numpy", "scipy", "numba", "llvmlite", "hydra-core", "omegaconf", "h5py", "rich"]
 
@@ -72,9 +79,76 @@ class DiskFull(OSError):
 SPARE_BYTES = 4 << 20
 
 
-def iteration_bytes(loop: ClosedLoop, n_points: int) -> int:
-    """Bytes of one iteration's datasets (t, every state and signal) with ``n_points`` rows."""
-    return 8 * n_points * (1 + len(loop.states) + len(loop.signals))
+FORMAT_VERSION = 2  # 1: every state and signal of every iteration (no save attributes)
+
+
+@dataclass(frozen=True)
+class SavePlan:
+    """What a run stores, from the keys ``save``, ``save_every``, ``save_signals`` and
+    ``save_iterations``: a trace file or not (``save=metrics``), the states and signals kept
+    (``names``, in the loop's order; ``t`` is always kept), every ``every``-th grid point of an
+    iteration and its last, and the iterations kept (``iterations``: the key's list, None for
+    all; ``-1`` is the last iteration run: k = ``last_k``, or the one that diverged)."""
+
+    names: tuple[str, ...]
+    traces: bool = True
+    every: int = 1
+    signals: tuple[str, ...] | None = None  # the key save_signals as given
+    iterations: tuple[int, ...] | None = None
+    last_k: int = 0
+
+    def keeps(self, it: Iteration) -> bool:
+        """Whether iteration ``it`` is written."""
+        if self.iterations is None or it.k in self.iterations:
+            return True
+        return -1 in self.iterations and (it.k == self.last_k or it.status == DIVERGED)
+
+    def rows(self, n: int) -> slice | np.ndarray:
+        """The grid points kept of an iteration with ``n`` valid ones: 0, N, 2N, ... and n − 1."""
+        if n == 0 or (n - 1) % self.every == 0:
+            return slice(0, n, self.every)
+        return np.r_[0 : n : self.every, n - 1]
+
+    def iteration_bytes(self, n: int) -> int:
+        """Bytes of one saved iteration's datasets (t and the kept names) from ``n`` points."""
+        kept = 0 if n == 0 else (n - 1) // self.every + 1 + ((n - 1) % self.every != 0)
+        return 8 * kept * (1 + len(self.names))
+
+    def n_iterations(self) -> int:
+        """How many iterations are written when none diverges."""
+        if not self.traces:
+            return 0
+        if self.iterations is None:
+            return self.last_k
+        return len({self.last_k if k == -1 else k for k in self.iterations})
+
+    def attrs(self) -> dict[str, str | int]:
+        """The trace file's root attributes that record the plan."""
+        return {"format_version": FORMAT_VERSION, "save": "full" if self.traces else "metrics",
+                "save_every": self.every, "save_signals": json.dumps(self.signals),
+                "save_iterations": json.dumps(self.iterations)}  # fmt: skip
+
+
+def save_plan(cfg: DictConfig, loop: ClosedLoop) -> SavePlan:
+    """The :class:`SavePlan` of ``cfg`` for ``loop``; :class:`ConfigError` names
+    ``save_signals`` when it lists a name the loop does not have (``config.RULES`` checked
+    the keys' types and ranges, which need no loop)."""
+    known = [*loop.states, *loop.signals]
+    signals = None if cfg.save_signals is None else tuple(cfg.save_signals)
+    if signals is not None:
+        unknown = [n for n in signals if n != "t" and n not in known]
+        if unknown:
+            raise ConfigError(f"save_signals: {', '.join(map(repr, unknown))} not a state or "
+                              f"signal of {cfg.scheme}; valid: t, {', '.join(known)}")  # fmt: skip
+    iterations = None if cfg.save_iterations is None else tuple(cfg.save_iterations)
+    return SavePlan(
+        names=tuple(n for n in known if signals is None or n in signals),
+        traces=cfg.save == "full",
+        every=int(cfg.save_every),
+        signals=signals,
+        iterations=iterations,
+        last_k=int(cfg.iterations),
+    )
 
 
 def ensure_room(folder: Path, need: int) -> None:
@@ -87,11 +161,15 @@ def ensure_room(folder: Path, need: int) -> None:
 class TraceWriter:
     """Writes one run's traces iteration by iteration; see the module docstring."""
 
-    def __init__(self, path: Path, loop: ClosedLoop, meta: dict[str, str | int]):
+    def __init__(self, path: Path, loop: ClosedLoop, meta: dict[str, str | int],
+                 plan: SavePlan | None = None):  # fmt: skip
+        """``plan``: what to keep (default: every state and signal of every iteration)."""
         self.path = Path(path)
         self.part = self.path.with_name(self.path.name + ".part")
         self.loop = loop
+        self.plan = plan or SavePlan(names=(*loop.states, *loop.signals))
         self.rows: list[dict[str, float]] = []
+        self.saved = 0  # iterations written
         # HDF5 complains as its objects are freed after a failed write; flush() and the read-back
         # of the closed file are what tell a failure, so those complaints are not printed
         _quiet_h5py()
@@ -106,27 +184,35 @@ class TraceWriter:
         attrs["states"] = json.dumps(loop.states)
         attrs["signals"] = json.dumps(loop.signals)
         attrs["loop_info"] = json.dumps(loop.info)
+        for key, value in self.plan.attrs().items():
+            attrs[key] = value
         self.file.create_group("iterations")
         self.file.flush()
 
     def add(self, it: Iteration, metrics: dict[str, float]) -> None:
-        """Write one iteration's traces and metrics, and flush them to disk."""
-        ensure_room(self.path.parent, iteration_bytes(self.loop, it.n_valid))
+        """Keep one iteration's metrics; write its traces (what the plan keeps of them) with
+        its metrics as attributes if the plan keeps the iteration, and flush them to disk."""
+        if self.plan.keeps(it):
+            self._write(it, metrics)
+        self.rows.append(metrics)
+
+    def _write(self, it: Iteration, metrics: dict[str, float]) -> None:
+        ensure_room(self.path.parent, self.plan.iteration_bytes(it.n_valid))
         with _hdf5_writes(self.path.parent):
             group = self.file["iterations"].create_group(f"k{it.k:03d}")
-            n = it.n_valid
-            group.create_dataset("t", data=it.t[:n])
+            rows = self.plan.rows(it.n_valid)
+            group.create_dataset("t", data=it.t[rows])
             group.create_dataset("x0", data=it.x0)
             # uncompressed: lzf (with shuffle) shrank these float64 traces by ~20 % at ~20×
             # the write time (1.15 s against 0.06 s per iteration of chapter5_error exp 2)
-            for j, name in enumerate(self.loop.states):
-                group.create_dataset(name, data=it.Y[:n, j])
-            for j, name in enumerate(self.loop.signals):
-                group.create_dataset(name, data=it.S[:n, j])
+            for trace, names in ((it.Y, self.loop.states), (it.S, self.loop.signals)):
+                for j, name in enumerate(names):
+                    if name in self.plan.names:
+                        group.create_dataset(name, data=trace[rows, j])
             for key, value in metrics.items():
                 group.attrs[key] = value
             self.file.flush()
-        self.rows.append(metrics)
+        self.saved += 1
 
     def close(self, status: str, diverged: tuple[int, float] | None = None) -> None:
         """Write the metrics table, check that the closed file reads back whole, make it
@@ -142,14 +228,14 @@ class TraceWriter:
                 self.file.attrs["diverged_k"], self.file.attrs["diverged_t"] = diverged
             self.file.flush()  # raises on a full disk, where close() would only complain
             self.file.close()
-            _verify(self.part, "running", len(self.rows))
+            _verify(self.part, "running", self.saved)
             os.replace(self.part, self.path)
             try:
                 ensure_room(self.path.parent, 0)
                 with h5py.File(self.path, "r+") as f:
                     f.attrs["status"] = status
                     f.flush()
-                _verify(self.path, status, len(self.rows))
+                _verify(self.path, status, self.saved)
             except (OSError, RuntimeError, ValueError):  # the disk filled meanwhile: not complete
                 os.replace(self.path, self.part)
                 raise
@@ -211,7 +297,7 @@ def _quiet_h5py() -> None:
 
 def _verify(path: Path, status: str, n_iterations: int) -> None:
     """Raise OSError unless the closed file opens, says ``status`` and holds every iteration
-    (HDF5 closes a file whose last writes failed without raising)."""
+    written (HDF5 closes a file whose last writes failed without raising)."""
     try:
         with h5py.File(path, "r") as f:
             ok = f.attrs["status"] == status and len(f["iterations"]) == n_iterations

@@ -21,6 +21,10 @@ x0: null                # null: drawn per iteration from x0_interval (seeded); [
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §2.5 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of the disturbance; chapter 2's d(t) = 0.1 sin t has none
 diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
+save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
+save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
+save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
+save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Controller (2.23) and boundary layer (2.6)-(2.8), §2.5 exp 1
 lam: 2.0                # λ (Hurwitz polynomial s + λ, n = 2)

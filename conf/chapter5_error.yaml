@@ -22,6 +22,10 @@ x0: null                # null: drawn per iteration from x0_interval (seeded); [
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # not given in the book: §5.3's intervals shifted by X_d(0) (spec decision), set per exp
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
 diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
+save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
+save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
+save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
+save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Error observer (5.87), filtered error (5.90), filters L(s), control (5.94)-(5.97), §5.4.3 exp 1
 K_c: [1.0, 2.0]         # K_c = [1, 2]: A_c = A − B K_cᵀ, characteristic polynomial s² + 2s + 1

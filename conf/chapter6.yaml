@@ -19,6 +19,10 @@ x0: [0.05, 0.95, 6.383185307179586, -0.1]   # not given in the book: q(0) = q_d(
 x0_interval: [[0.0, 0.1], [0.9, 1.0], [6.183185307179586, 6.583185307179586], [-0.2, 0.2]]   # not given in the book: used only with x0=null; |e_s,i(0)| ≤ ε_i (6.27) on it
 rand: uniform           # random factor of d = [0.1 rand sin t, 0.1 rand sin t]: uniform on [0, 1] per step, one per joint (spec decision)
 diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
+save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
+save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
+save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
+save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 actuator: {name: none}  # chapter 6 has no actuator nonlinearity
 
 # Manipulator (6.1), §6.5

@@ -17,6 +17,10 @@ x0: [0.0]               # not given in the book: x_k(0) = x_r(0) = 0 (identical 
 x0_interval: [[0.0, 0.0]]   # used only with x0: null
 rand: 0.0               # the plant has no random disturbance
 diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
+save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
+save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
+save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
+save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 reference: {amplitude: [1.0], omega: [1.0], phase: [0.0]}   # not given in the book: x_r(t) = sin t
 plant:
   name: scalar

@@ -37,19 +37,26 @@ def check_run_folder(folder: Path) -> None:
     run = json.loads((folder / "run.json").read_text()) if "run.json" in names else None
     if run is not None:
         assert run["status"] in STATUSES, run
+    config = folder / "config.yaml"
+    metrics_only = config.exists() and yaml.safe_load(config.read_text()).get("save") == "metrics"
+    if metrics_only:  # save=metrics: no trace file at all
+        assert not {"traces.h5", "traces.h5.part"} & names, folder
     if "traces.h5" in names:
         with h5py.File(folder / "traces.h5", "r") as f:  # a final trace file opens
             status = str(f.attrs["status"])
             assert status in STATUSES, status
-            done = len(f["iterations"])
-            if status == "complete":
+            if status == "complete":  # the iterations and names the save mode keeps
                 cfg = yaml.safe_load(f.attrs["config"])
-                assert done == cfg["iterations"], (folder, done)
-                assert len(f["metrics"]) == done
+                n, ks, kept = cfg["iterations"], cfg["save_iterations"], cfg["save_signals"]
+                saved = range(1, n + 1) if ks is None else sorted({n if k == -1 else k for k in ks})
+                assert sorted(f["iterations"]) == [f"k{k:03d}" for k in saved], folder
+                assert len(f["metrics"]) == n
+                for group in f["iterations"].values():
+                    assert kept is None or set(group) <= {"t", "x0", *kept}, (folder, set(group))
             overrides = json.loads(f.attrs["overrides"])
         hydra_overrides = folder / ".hydra" / "overrides.yaml"
         if hydra_overrides.exists():  # one run: the trace file's overrides are the folder's
             assert yaml.safe_load(hydra_overrides.read_text()) == overrides, folder
-    if run is not None and run["status"] in ("complete", "diverged"):
+    if run is not None and run["status"] in ("complete", "diverged") and not metrics_only:
         assert _status(folder / "traces.h5") == run["status"], folder
         assert (folder / "summary.csv").read_text().count("\n") == run["iterations_done"] + 1
