@@ -11,6 +11,7 @@ import hashlib
 
 import h5py
 import pytest
+import yaml
 
 from ailc_cli import book
 from ailc_cli.config import CONF_DIR
@@ -55,14 +56,39 @@ def test_every_experiment_ran_and_has_its_files(reduced):
 
 
 def test_tables_equal_the_traces_metrics(reduced):
+    """Every iteration's metrics are in the trace file's metrics table (and in the attributes
+    of each saved iteration); a run whose figures are all metrics keeps no trace file."""
     out = reduced[0]
     for e in _available():
         rows = read_csv(out / "tables" / f"{e.id}.csv")
-        with h5py.File(out / "runs" / e.id / "traces.h5") as f:
-            for row in rows:
-                attrs = f[f"iterations/k{int(float(row['k'])):03d}"].attrs
+        folder = out / "runs" / e.id
+        if "save=metrics" in e.saving():
+            assert not (folder / "traces.h5").exists(), e.id
+            summary = [{k: v for k, v in r.items() if k != "wall_s"}
+                       for r in read_csv(folder / "summary.csv")]  # fmt: skip
+            assert rows == summary, e.id
+            continue
+        with h5py.File(folder / "traces.h5") as f:
+            saved = f["iterations"]
+            assert len(saved) and len(f["metrics"]) == len(rows) == 2, e.id
+            for i, row in enumerate(rows):
+                group = saved.get(f"k{int(float(row['k'])):03d}")
                 for key, value in row.items():
-                    assert float(value) == attrs[key], (e.id, key)
+                    assert float(value) == f["metrics"][key][i], (e.id, key)
+                    assert group is None or float(value) == group.attrs[key], (e.id, key)
+
+
+def test_the_book_keeps_only_the_traces_its_figures_draw(reduced):
+    out = reduced[0]
+    for e in _available():
+        drawn = {n for f in e.figures if f.kind != "metric" for n in f.names}
+        if not drawn:
+            continue
+        with h5py.File(out / "runs" / e.id / "traces.h5") as f:
+            points = 1 + round(yaml.safe_load(f.attrs["config"])["T"] / 2e-3)
+            for group in f["iterations"].values():
+                assert set(group) == {"t", "x0", *drawn}, e.id
+                assert len(group["t"]) == points, e.id  # every grid point: the same figures
 
 
 def test_claims_read_back_what_was_written(reduced):

@@ -131,6 +131,11 @@ def test_table_and_plot_of_a_sweep_and_a_run(ailc):
         (["dt=0.003"], "dt"),  # does not divide T = 10
         (["exp=3", "sign=maybe"], "sign"),
         (["-m", "q=1,-1"], "q"),  # a bad value in one job of a sweep stops the whole sweep
+        (["save=some"], "save:"),
+        (["save_every=0"], "save_every"),
+        (["save_signals=[nope]"], "save_signals"),  # known only once the loop is built
+        (["save_iterations=[0]"], "save_iterations"),
+        (["save_iterations=[99]"], "save_iterations"),  # 10 iterations
     ],
 )
 def test_bad_input_is_refused_before_anything_runs(ailc, args, key):
@@ -198,3 +203,133 @@ def test_a_killed_run_leaves_no_complete_looking_file(ailc):
     with h5py.File(part, "r") as f:  # what was flushed is readable, and says it is unfinished
         assert f.attrs["status"] == "running"
         assert "k001" in f["iterations"]
+
+
+# ------------------------------------------------------------------ what a run stores
+
+SAVE_RUNS = {
+    "full": [],
+    "metrics": ["save=metrics"],
+    "every10": ["save_every=10", "save_signals=[s,e1]"],
+    "every7": ["save_every=7"],  # 5000 steps: the last point is not a multiple of 7
+    "first_two": ["save_iterations=[1,2]"],
+    "last": ["save_iterations=[-1]"],
+}
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    """One 3-iteration run of chapter 2 per save mode of SAVE_RUNS (name -> run folder)."""
+    root = tmp_path_factory.mktemp("save")
+    for name, args in SAVE_RUNS.items():
+        r = subprocess.run([str(AILC), "run", "chapter2", "iterations=3", "dt=2e-3", *args,
+                            f"hydra.run.dir={name}"], cwd=root, capture_output=True, text=True,
+                           timeout=300)  # fmt: skip
+        assert r.returncode == 0, (name, r.stderr)
+    return {name: root / name for name in SAVE_RUNS}
+
+
+def _without_wall(folder):
+    return [{k: v for k, v in row.items() if k != "wall_s"} for row in _summary(folder)]
+
+
+def test_save_metrics_writes_no_traces_and_the_same_summary(saved):
+    full, metrics = saved["full"], saved["metrics"]
+    names = {p.name for p in metrics.iterdir()}
+    assert not {"traces.h5", "traces.h5.part"} & names
+    assert {"run.json", "summary.csv", "summary.md", "config.yaml"} <= names
+    rows = _without_wall(metrics)
+    assert len(rows) == 3 and rows == _without_wall(full)  # the same strings: bit for bit
+    assert json.loads((metrics / "run.json").read_text())["save"] == "metrics"
+
+
+def test_save_every_keeps_every_nth_point_and_the_last(saved):
+    with h5py.File(saved["full"] / "traces.h5") as f:
+        t, s = f["iterations/k002/t"][:], f["iterations/k002/s"][:]
+        full_names = set(f["iterations/k002"])
+    assert len(t) == 5001
+    for name, every in (("every10", 10), ("every7", 7)):
+        rows = list(range(0, 5001, every))
+        rows += [] if rows[-1] == 5000 else [5000]
+        with h5py.File(saved[name] / "traces.h5") as f:
+            assert sorted(f["iterations"]) == ["k001", "k002", "k003"]
+            g = f["iterations/k002"]
+            assert np.array_equal(g["t"][:], t[rows]) and g["t"][-1] == t[-1]
+            assert np.array_equal(g["s"][:], s[rows])
+            assert f.attrs["save_every"] == every
+    assert len(rows) == 716  # 0, 7, ..., 4998 and 5000
+    with h5py.File(saved["every10"] / "traces.h5") as f:
+        assert set(f["iterations/k001"]) == {"t", "x0", "s", "e1"}
+    with h5py.File(saved["every7"] / "traces.h5") as f:
+        assert set(f["iterations/k001"]) == full_names
+
+
+def test_save_iterations_keeps_the_listed_ones_and_every_metric(saved):
+    for name, kept in (("first_two", ["k001", "k002"]), ("last", ["k003"])):
+        with h5py.File(saved[name] / "traces.h5") as f:
+            assert sorted(f["iterations"]) == kept
+            assert list(f["metrics"]["k"]) == [1, 2, 3]  # metrics of every iteration
+            for key in kept:
+                assert (
+                    f[f"iterations/{key}"].attrs["int_s2"]
+                    == f["metrics"]["int_s2"][int(key[1:]) - 1]
+                )
+        assert _without_wall(saved[name]) == _without_wall(saved["full"])
+
+
+def test_the_trace_file_records_its_save_mode_and_format(saved):
+    expected = {
+        "full": ("full", 1, None, None),
+        "every10": ("full", 10, ["s", "e1"], None),
+        "first_two": ("full", 1, None, [1, 2]),
+        "last": ("full", 1, None, [-1]),
+    }
+    for name, (mode, every, signals, iterations) in expected.items():
+        with h5py.File(saved[name] / "traces.h5") as f:
+            a = f.attrs
+            assert a["format_version"] == 2 and a["save"] == mode and a["save_every"] == every
+            assert json.loads(a["save_signals"]) == signals
+            assert json.loads(a["save_iterations"]) == iterations
+            assert a["status"] == "complete"
+
+
+def test_plot_of_a_metrics_run_is_refused_and_a_thinned_run_plots_what_it_kept(saved, ailc):
+    r = ailc("plot", str(saved["metrics"]))
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "save=metrics" in lines[0] and "no traces" in lines[0]
+    assert not (saved["metrics"] / "figures").exists()
+    for name in ("every10", "first_two"):
+        r = ailc("plot", str(saved[name]))
+        assert r.returncode == 0, r.stderr
+        assert list((saved[name] / "figures").glob("*.png"))
+
+
+def test_an_unknown_save_signal_is_refused_with_the_valid_names(ailc):
+    r = ailc("run", "chapter2", *QUICK, "save_signals=[s,nope]")
+    assert r.returncode == 2
+    (line,) = r.stderr.strip().splitlines()
+    assert line.startswith("ailc: error: save_signals: 'nope'") and "valid: t, x1, x2," in line
+    assert not (ailc.cwd / "outputs").exists()
+
+
+def test_the_disk_estimate_counts_what_the_save_mode_keeps(tmp_path):
+    from ailc_cli.cli import check, check_room
+    from ailc_cli.config import ConfigError
+    from ailc_cli.experiment import build_loop, compose, footprint
+    from ailc_cli.traces import save_plan
+
+    full = compose("chapter2", QUICK)
+    loop = build_loop(full)
+    one = 8 * 5001 * (1 + len(loop.states) + len(loop.signals))
+    assert footprint(full, loop)[0] == 2 * one
+    thin = compose("chapter2", [*QUICK, "save_every=10", "save_signals=[s,e1]",
+                                "save_iterations=[-1]"])  # fmt: skip
+    assert footprint(thin, loop) == (8 * 501 * 3, footprint(full, loop)[1])
+    assert save_plan(thin, loop).iteration_bytes(5000) == 8 * 501 * 3  # 0..4990 and 4999
+    assert footprint(compose("chapter2", [*QUICK, "save=metrics"]), loop)[0] == 0
+    # 10⁵ iterations of 10⁵ steps: 2.3 TB of traces, nothing on disk with save=metrics
+    huge = ["iterations=100000", "dt=1e-4"]
+    with pytest.raises(ConfigError, match="^dt: the traces of .* take 2.24 TB"):
+        check_room(check("chapter2", huge, multirun=False), 1, str(tmp_path))
+    check_room(check("chapter2", [*huge, "save=metrics"], multirun=False), 1, str(tmp_path))
