@@ -15,12 +15,13 @@ import re
 import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
+from omegaconf import DictConfig, open_dict
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -330,16 +331,19 @@ def experiments() -> list[Experiment]:
 # ---------------------------------------------------------------- running
 
 
-def _run_one(exp_id: str, config: str, overrides: list[str], out: str) -> dict:
-    """Worker: compose and run one experiment into ``out/runs/<id>`` and draw its figures into
-    ``out/figures``; never raises."""
+def run_overrides(e: Experiment, extra: list[str]) -> list[str]:
+    """The overrides of experiment ``e``'s run: the book's, what it saves, then ``extra``."""
+    return [*e.overrides, *e.saving(), *extra]
+
+
+def _run_one(exp_id: str, cfg: DictConfig, overrides: list[str], out: str) -> dict:
+    """Worker: run one experiment (``cfg``: composed and checked by :func:`check_overrides`)
+    into ``out/runs/<id>`` and draw its figures into ``out/figures``; never raises."""
     from ailc_cli.app import run_folder
-    from ailc_cli.experiment import compose
 
     start = time.perf_counter()
     files: list[str] = []
     try:
-        cfg = compose(config, overrides)
         status, _, diverged = run_folder(cfg, Path(out) / "runs" / exp_id, overrides)
         reason = f"diverged at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the others go on
@@ -354,8 +358,17 @@ def _run_one(exp_id: str, config: str, overrides: list[str], out: str) -> dict:
             "figures_s": time.perf_counter() - start - wall}  # fmt: skip
 
 
-def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int) -> list[dict]:
-    """Run the selected experiments in parallel into ``out/runs``; one progress bar."""
+def _pair_one(exp_id: str, out: str) -> tuple[str, list[str]]:
+    """Worker: the comparison figures of ``_book`` experiment ``exp_id`` and its partner."""
+    return exp_id, comparison_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
+
+
+def run_book(
+    chapters: list[str] | None, out: Path, extra: list[str], jobs: int, cfgs: dict[str, DictConfig]
+) -> list[dict]:
+    """Run the selected experiments (``cfgs``: their configs by id) in parallel into
+    ``out/runs``, and in the same pool each book-vs-corrected comparison once both of its
+    experiments ran (its files follow the ``_book`` experiment's own); one progress bar."""
     selected = [e for e in experiments() if chapters is None or _chapter_of(e) in chapters]
     console = Console()
     results: dict[str, dict] = {}
@@ -371,7 +384,7 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
         task = bar.add_task("book", total=len(selected), last="")
         workers = max(1, min(jobs, len(selected)))  # no idle workers (and no huge queue)
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = []
+            runs, pairs = set(), set()
             for e in _compile_order(selected):
                 if not (CONF_DIR / f"{e.config}.yaml").exists():
                     results[e.id] = {
@@ -384,21 +397,42 @@ def run_book(chapters: list[str] | None, out: Path, extra: list[str], jobs: int)
                     }
                     bar.update(task, advance=1)
                     continue
-                futures.append(
-                    pool.submit(
-                        _run_one, e.id, e.config, [*e.overrides, *e.saving(), *extra], str(out)
-                    )
-                )
-            for future in as_completed(futures):
-                r = future.result()
-                results[r["id"]] = r
-                bar.update(task, advance=1, last=f"{r['id']}: {r['status']}")
-                if not console.is_terminal:
-                    print(
-                        f"[book] {r['id']}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
-                        flush=True,
-                    )
+                overrides = run_overrides(e, extra)
+                runs.add(pool.submit(_run_one, e.id, cfgs[e.id], overrides, str(out)))
+            while runs or pairs:
+                done, _ = wait(runs | pairs, return_when=FIRST_COMPLETED)
+                for future in done:
+                    if future in pairs:
+                        pairs.discard(future)
+                        exp_id, files = future.result()
+                        results[exp_id]["files"] += files
+                        continue
+                    runs.discard(future)
+                    r = future.result()
+                    results[r["id"]] = r
+                    bar.update(task, advance=1, last=f"{r['id']}: {r['status']}")
+                    if not console.is_terminal:
+                        print(
+                            f"[book] {r['id']}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
+                            flush=True,
+                        )
+                    book_id = _pair_ready(r["id"], results)
+                    if book_id:
+                        pairs.add(pool.submit(_pair_one, book_id, str(out)))
     return [results[e.id] for e in selected]
+
+
+def _partner(book_id: str) -> str:
+    return book_id.replace("_book", "_corrected")
+
+
+def _pair_ready(exp_id: str, results: dict[str, dict]) -> str | None:
+    """The ``_book`` experiment whose comparison can be drawn now that ``exp_id`` ran: it is
+    one of the pair, and both ran (complete or diverged)."""
+    book_id = exp_id.replace("_corrected", "_book")
+    ran = (results.get(i, {}).get("status") for i in (book_id, _partner(book_id)))
+    ok = book_id.endswith("_book") and all(s in ("complete", "diverged") for s in ran)
+    return book_id if ok else None
 
 
 def _compile_order(selected: list[Experiment]) -> list[Experiment]:
@@ -795,27 +829,20 @@ def own_figures(e: Experiment, out: Path) -> list[str]:
     return files
 
 
-def comparison_figures(out: Path, results: list[dict]) -> dict[str, list[str]]:
-    """Chapters 5 and 6: each metric figure of a ``_book`` experiment with its ``_corrected``
-    partner, side by side, where both ran."""
-    done = {r["id"] for r in results if r["status"] in ("complete", "diverged")}
-    files: dict[str, list[str]] = {}
-    for e in experiments():
-        partner = e.id.replace("_book", "_corrected")
-        if not (e.id.endswith("_book") and e.id in done and partner in done):
+def comparison_figures(e: Experiment, out: Path) -> list[str]:
+    """Chapters 5 and 6: each metric figure of ``_book`` experiment ``e`` with its
+    ``_corrected`` partner's, side by side (both ran), as paths relative to ``out``."""
+    files: list[str] = []
+    for spec in e.figures:
+        if spec.kind != "metric":
             continue
-        for spec in e.figures:
-            if spec.kind != "metric":
-                continue
-            runs = {"book": out / "runs" / e.id, "corrected": out / "runs" / partner}
-            both = FigureSpec(spec.number, "metric", spec.names, spec.caption, log=spec.log,
-                              runs=runs)  # fmt: skip
-            number = spec.number.replace(".", "-")
-            stem = out / "figures" / f"fig{number}_{e.id[:-5]}_book_vs_corrected"
-            title = f"Fig. {spec.number} — {spec.caption} — {e.title} vs corrected"
-            files.setdefault(e.id, []).extend(
-                str(p.relative_to(out)) for p in save(draw(both, None, title), stem)
-            )
+        runs = {"book": out / "runs" / e.id, "corrected": out / "runs" / _partner(e.id)}
+        both = FigureSpec(spec.number, "metric", spec.names, spec.caption, log=spec.log,
+                          runs=runs)  # fmt: skip
+        number = spec.number.replace(".", "-")
+        stem = out / "figures" / f"fig{number}_{e.id[:-5]}_book_vs_corrected"
+        title = f"Fig. {spec.number} — {spec.caption} — {e.title} vs corrected"
+        files += [str(p.relative_to(out)) for p in save(draw(both, None, title), stem)]
     return files
 
 
@@ -896,18 +923,24 @@ def _out_folder(value: str) -> Path:
     return out
 
 
-def check_overrides(chapters: list[str] | None, extra: list[str]) -> None:
-    """Every selected experiment with the book's overrides passes ``ailc run``'s checks."""
+def check_overrides(chapters: list[str] | None, extra: list[str]) -> dict[str, DictConfig]:
+    """Every selected experiment with the book's overrides passes ``ailc run``'s checks;
+    returns each one's config by id, composed as a run composes it (without Hydra's node)."""
     from ailc_cli.cli import check, quote_exp
     from ailc_cli.config import ConfigError
 
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    cfgs = {}
     for e in experiments():
         if chapters is None or _chapter_of(e) in chapters:
             try:
-                check(e.config, quote_exp([*e.overrides, *e.saving(), *extra]), multirun=False)
+                ((_, cfg),) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
             except ConfigError as exc:
                 raise ConfigError(f"{exc} (in experiment {e.id})") from None
+            with open_dict(cfg):
+                del cfg["hydra"]
+            cfgs[e.id] = cfg
+    return cfgs
 
 
 def main(args: list[str]) -> int:
@@ -918,20 +951,18 @@ def main(args: list[str]) -> int:
 
     try:
         chapters, out, jobs, extra = parse_args(args)
-        check_overrides(chapters, extra)
+        cfgs = check_overrides(chapters, extra)
     except ConfigError as exc:
         print(f"ailc: error: {exc}", file=sys.stderr)
         return 2
     start = time.perf_counter()
-    results = run_book(chapters, out, extra, jobs)
+    results = run_book(chapters, out, extra, jobs, cfgs)
     by_id = {r["id"]: r for r in results}
     claim_rows = evaluate_claims(out, by_id, chapters)
     write_atomic(out / "claims.md", claims_markdown(claim_rows))
     experiment_tables(out, results)
     write_tables(out / "tables", "overview", overview(out, results), "The book's experiments")
     files = {r["id"]: list(r["files"]) for r in results}
-    for exp_id, more in comparison_figures(out, results).items():
-        files[exp_id] += more
     total = time.perf_counter() - start
     timing = [
         {
