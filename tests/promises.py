@@ -45,9 +45,9 @@ def check_run_folder(folder: Path) -> None:
         with h5py.File(folder / "traces.h5", "r") as f:  # a final trace file opens
             status = str(f.attrs["status"])
             assert status in STATUSES, status
-            if status == "complete":  # the iterations and names the save mode keeps
+            if status == "complete":  # what the save mode keeps (format 1: everything)
                 cfg = yaml.safe_load(f.attrs["config"])
-                n, ks, kept = cfg["iterations"], cfg["save_iterations"], cfg["save_signals"]
+                n, ks, kept = cfg["iterations"], cfg.get("save_iterations"), cfg.get("save_signals")
                 saved = range(1, n + 1) if ks is None else sorted({n if k == -1 else k for k in ks})
                 assert sorted(f["iterations"]) == [f"k{k:03d}" for k in saved], folder
                 assert len(f["metrics"]) == n

@@ -26,7 +26,9 @@ FAULTS = str(Path(__file__).parent / "faults")
 
 
 def _fault(spec: str) -> dict:
-    return {"PYTHONPATH": FAULTS, "AILC_FAULT": spec}
+    """The environment of a run with an injected fault (the caller's PYTHONPATH kept after it)."""
+    path = os.pathsep.join(p for p in (FAULTS, os.environ.get("PYTHONPATH")) if p)
+    return {"PYTHONPATH": path, "AILC_FAULT": spec}
 
 
 def _one_line(r: subprocess.CompletedProcess, start: str) -> str:
