@@ -365,3 +365,38 @@ def test_lock_module_refuses_a_live_owner_in_process(tmp_path):
     assert r.returncode == 2 and f"in use by process {os.getpid()}" in r.stdout
     lock.release()
     assert not (tmp_path / "f" / ".ailc.lock").exists()
+
+
+def test_of_five_simultaneous_claims_exactly_one_wins(tmp_path):
+    """Five processes claim one folder at the same instant (ten times over, half of them over a
+    lock file left by a dead process): one wins each time (flock, not a pid file)."""
+    code = ("import sys, time; from ailc_cli.folder import claim, FolderError\n"
+            "time.sleep(max(0.0, float(sys.argv[2]) - time.time()))\n"
+            "try:\n    lock = claim(sys.argv[1], 'hydra.run.dir', False)\n"
+            "except FolderError:\n    sys.exit(2)\n"
+            "time.sleep(1.0)\nlock.release()\n")  # fmt: skip
+    for trial in range(10):
+        folder = tmp_path / f"f{trial}"
+        if trial % 2:
+            folder.mkdir()
+            (folder / ".ailc.lock").write_text(json.dumps({"host": socket.gethostname(),
+                                                           "pid": 999999}))  # fmt: skip
+        at = str(time.time() + 1.5)
+        procs = [subprocess.Popen([sys.executable, "-c", code, str(folder), at])
+                 for _ in range(5)]  # fmt: skip
+        codes = sorted(p.wait(60) for p in procs)
+        assert codes == [0, 2, 2, 2, 2], (trial, codes)
+
+
+def test_replace_never_deletes_a_folder_a_live_run_holds(ailc):
+    held = _start(ailc.cwd, "run", "chapter2", *SLOW, "hydra.run.dir=outer/inner")
+    _wait_for_iteration(ailc.cwd / "outer" / "inner" / "traces.h5.part")
+    r = ailc("run", "chapter2", *QUICK, "hydra.run.dir=outer", "replace=true")
+    assert r.returncode == 2
+    assert "which a running process holds" in _one_line(r, "ailc: error: hydra.run.dir:")
+    r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=outer/inner/sweep")
+    assert r.returncode == 2
+    assert "is inside" in _one_line(r, "ailc: error: hydra.sweep.dir:")
+    held.send_signal(signal.SIGINT)
+    assert held.wait(60) == 130
+    check_run_folder(ailc.cwd / "outer" / "inner")
