@@ -27,7 +27,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from ailc_cli.config import check_values
 from ailc_cli.engine import DIVERGED
 from ailc_cli.experiment import build_loop, iterate
-from ailc_cli.folder import FolderError, own_job
+from ailc_cli.folder import LOCK, FolderError, lock_alive, own_job
 from ailc_cli.interrupt import handled, raise_pending, silence_stdout
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import (
@@ -72,8 +72,9 @@ def run_job(cfg: DictConfig) -> str:
                                             console.is_terminal and not multirun)  # fmt: skip
     except RunFailed as exc:
         FINISHED.append("failed")
-        who = f"[job {job}] {' '.join(overrides) or '(defaults)'}: failed" if multirun else "ailc"
-        _say(f"{who}: {exc}" if multirun else f"ailc: error: {exc}", sys.stderr)
+        what = ' '.join(overrides) or '(defaults)'
+        _say(f"[job {job}] {what}: failed: {exc}" if multirun else f"ailc: error: {exc}",
+             sys.stderr)  # fmt: skip
         return "failed"
     FINISHED.append(status)
     _report(console, out, rows, status, diverged, overrides, multirun, job)
@@ -274,8 +275,6 @@ def _status(folder: Path) -> str:
         return status if status in STATUSES else "failed"
     except FileNotFoundError:
         # no record: its process was killed (a lock without an owner), or it still runs
-        from ailc_cli.folder import LOCK, lock_alive
-
         return "running" if lock_alive(folder / LOCK) else "failed"
     except (OSError, ValueError, KeyError, TypeError):
         return "failed"
