@@ -409,7 +409,7 @@ def _run(args: list[str]) -> int:
             raise ConfigError("resume: resumes a sweep: needs -m and its hydra.sweep.dir")
         if flags["resume"] and flags["replace"]:
             raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
-        checked = check(name, overrides, multirun, every_job=flags["resume"])
+        checked = check(name, overrides, multirun, every_job=multirun)
         key, folder = output_folder(checked[0][1], multirun)
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
         loops = check_room(checked, len(jobs), folder)
@@ -427,6 +427,7 @@ def _run(args: list[str]) -> int:
     import hydra
 
     from ailc_cli import app
+    from hydra_plugins.ailc_launcher.ailc_launcher import hand_over
 
     @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
     def hydra_main(cfg) -> None:
@@ -436,6 +437,7 @@ def _run(args: list[str]) -> int:
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
     if multirun:
         _prepare_workers(loops)
+        hand_over({tuple(_task(job)): cfg for job, cfg in checked})
     app.FINISHED.clear()
     statuses = app.FINISHED
     try:

@@ -20,6 +20,8 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import JobStatus
 from omegaconf import OmegaConf
 
+from hydra_plugins.ailc_launcher.ailc_launcher import AilcLauncher
+
 
 @dataclass
 class AilcSweeperConf:
@@ -52,6 +54,9 @@ class AilcSweeper(BasicSweeper):
         sweep_dir = Path(self.config.hydra.sweep.dir)
         sweep_dir.mkdir(parents=True, exist_ok=True)
         OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
+        if isinstance(self.launcher, AilcLauncher):  # its progress bar counts the whole sweep
+            total = sum(len(batch) for batch in self.overrides)
+            self.launcher.expect(total - len([n for n in self.skip if n < total]))
         returns, first = [], 0
         while not self.is_done():
             batch = self.get_job_batch()

@@ -1,0 +1,83 @@
+"""ailc's own sweep path (``hydra/launcher=ailc``, the default of ``-m``): each job composed once,
+by ``ailc run``'s check, and that config the one run; one progress bar in a terminal."""
+
+from __future__ import annotations
+
+import os
+import pty
+import re
+import subprocess
+from pathlib import Path
+
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.types import RunMode
+from omegaconf import OmegaConf
+
+from ailc_cli.cli import _task, check, sweep_jobs
+from ailc_cli.config import CONF_DIR
+from hydra_plugins.ailc_launcher import ailc_launcher
+from tests.conftest import AILC
+
+FAULTS = str(Path(__file__).parent / "faults")
+
+
+def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
+    """Each job of a sweep over a value and a group, as ``ailc run -m`` checked it and hands it
+    to the launcher, equals (Hydra node included) what Hydra's ``load_sweep_config`` composes."""
+    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    overrides = ["q=0.5,2", "exp='1','2'", "iterations=2", "hydra.job.chdir=false",
+                 f"hydra.sweep.dir={tmp_path}"]  # fmt: skip
+    checked = check("chapter2", overrides, multirun=True, every_job=True)
+    jobs = sweep_jobs(overrides)
+    assert len(checked) == len(jobs) == 4
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        hydra = GlobalHydra.instance().hydra
+        master = hydra.compose_config("chapter2", overrides, run_mode=RunMode.MULTIRUN)
+        try:
+            for idx, (job, (checked_job, cfg)) in enumerate(zip(jobs, checked, strict=True)):
+                assert _task(checked_job) == job
+                ailc_launcher.hand_over({tuple(job): cfg})
+                handed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
+                ailc_launcher.hand_over({})
+                composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
+                assert handed is cfg and composed is not cfg  # the two paths were taken
+                assert OmegaConf.to_container(handed) == OmegaConf.to_container(composed)
+                assert handed.hydra.overrides.task == job
+        finally:
+            ailc_launcher.hand_over({})
+
+
+def _in_terminal(args: list[str], cwd: Path, env: dict) -> tuple[int, str]:
+    """Run ``ailc ARGS`` with its stdout and stderr on a pseudo-terminal; (exit code, output)."""
+    controller, terminal = pty.openpty()
+    env = dict(os.environ, COLUMNS="150", TERM="xterm", **env)
+    process = subprocess.Popen([str(AILC), *args], cwd=cwd, stdout=terminal, stderr=terminal,
+                               env=env)  # fmt: skip
+    os.close(terminal)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(controller, 65536)
+        except OSError:  # the terminal closed: every process on it ended
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(controller)
+    return process.wait(timeout=300), b"".join(chunks).decode(errors="replace")
+
+
+def test_a_sweep_in_a_terminal_shows_one_bar_over_its_jobs(tmp_path) -> None:
+    """Four jobs, one failing (an injected crash): the bar ends at 4/4 with 1 failed, and each
+    job's line is printed once, above it."""
+    path = os.pathsep.join(p for p in (FAULTS, os.environ.get("PYTHONPATH")) if p)
+    code, out = _in_terminal(["run", "-m", "chapter2", "q=0.5,1,2,4", "iterations=2",
+                              "save=metrics", "hydra.sweep.dir=sweep"],
+                             tmp_path, {"PYTHONPATH": path, "AILC_FAULT": "crash:q:2"})  # fmt: skip
+    text = re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", out)  # without the terminal's control codes
+    assert code == 1, text
+    assert re.search(r"sweep .*4/4 1 failed", text), text
+    for q, status in (("0.5", "complete"), ("1", "complete"), ("2", "failed"), ("4", "complete")):
+        lines = [line for line in text.splitlines() if re.search(rf"\] q={q} .*: {status}", line)]
+        assert len(lines) == 1, text
