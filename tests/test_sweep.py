@@ -81,3 +81,20 @@ def test_a_sweep_in_a_terminal_shows_one_bar_over_its_jobs(tmp_path) -> None:
     for q, status in (("0.5", "complete"), ("1", "complete"), ("2", "failed"), ("4", "complete")):
         lines = [line for line in text.splitlines() if re.search(rf"\] q={q} .*: {status}", line)]
         assert len(lines) == 1, text
+
+
+def test_each_job_of_a_sweep_records_what_the_config_run_alone_records(ailc) -> None:
+    """The default ``-m`` path, ``save=metrics``: every job's config.yaml and summary.csv (its
+    wall times aside) are those of the same overrides run alone."""
+    common = ["x0=[0.2,1.3]", "iterations=3", "save=metrics"]
+    r = ailc("run", "-m", "chapter2", "q=0.5,4", *common, "hydra.sweep.dir=s")
+    assert r.returncode == 0, r.stderr
+    for job, q in enumerate(("0.5", "4")):
+        alone = ailc("run", "chapter2", f"q={q}", *common, f"hydra.run.dir=one{job}")
+        assert alone.returncode == 0, alone.stderr
+        single, swept = ailc.cwd / f"one{job}", ailc.cwd / "s" / str(job)
+        assert (single / "config.yaml").read_text() == (swept / "config.yaml").read_text()
+        lines = [(f / "summary.csv").read_text().splitlines() for f in (single, swept)]
+        wall = lines[0][0].split(",").index("wall_s")
+        cut = [[line.split(",")[:wall] + line.split(",")[wall + 1:] for line in f] for f in lines]
+        assert len(cut[0]) == 4 and cut[0] == cut[1]
