@@ -21,7 +21,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
-from omegaconf import DictConfig, open_dict
+from omegaconf import DictConfig
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -928,12 +928,10 @@ def check_overrides(chapters: list[str] | None, extra: list[str]) -> dict[str, D
     for e in experiments():
         if chapters is None or _chapter_of(e) in chapters:
             try:
-                ((_, cfg),) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
+                (job,) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
             except ConfigError as exc:
                 raise ConfigError(f"{exc} (in experiment {e.id})") from None
-            with open_dict(cfg):
-                del cfg["hydra"]
-            cfgs[e.id] = cfg
+            cfgs[e.id] = job.cfg
     return cfgs
 
 

@@ -1,9 +1,8 @@
 """The ``ailc`` command.
 
 ``ailc run NAME [-m] [overrides...]`` composes ``conf/NAME.yaml`` with Hydra overrides and runs
-it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is checked first
-(of a sweep of more than MAX_CHECKED_JOBS jobs: every pair, or every value, of its swept keys);
-a bad key or value stops everything with exit code 2 before any simulation.
+it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is composed and
+checked first: a bad key or value stops everything with exit code 2 before any simulation.
 ``ailc list`` shows the experiments and config groups; ``ailc lmi`` solves an observer LMI.
 
 Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverged.
@@ -13,12 +12,11 @@ from __future__ import annotations
 
 import copy
 import itertools
-import math
 import os
 import re
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
 from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
@@ -38,9 +36,6 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
        ailc table SWEEP by=KEY [metric=M]    the metrics' statistics per value of a swept key
        ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws
        ailc tune NAME [key=value] KEY=interval(a,b) objective=METRIC trials=N  search gains"""
-
-MAX_CHECKED_JOBS = 512
-
 
 def _fail(message: str) -> None:
     print(f"ailc: error: {message}", file=sys.stderr)
@@ -112,35 +107,9 @@ def is_hydra(text: str) -> bool:
     return key == "hydra" or key.startswith(("hydra.", "hydra/"))
 
 
-def _sample(sizes: list[int]) -> list[tuple[int, ...]]:
-    """Which jobs of a sweep to check (indices into each key's values): all of them when there
-    are at most MAX_CHECKED_JOBS; otherwise every pair of values of every two swept keys (the
-    others at their first value) when that is at most MAX_CHECKED_JOBS jobs, so that a rule
-    tying two keys (dt and T, c and B1, ...) sees every pair; otherwise every value of every
-    swept key (the others at their first value)."""
-    if math.prod(sizes) <= MAX_CHECKED_JOBS:
-        return list(itertools.product(*(range(n) for n in sizes)))
-    pairs = _covering(sizes, 2)
-    return pairs if pairs and len(pairs) <= MAX_CHECKED_JOBS else _covering(sizes, 1)
-
-
-def _covering(sizes: list[int], width: int) -> list[tuple[int, ...]]:
-    """Jobs with every combination of values of every ``width`` swept keys, the others at 0."""
-    swept = [i for i, n in enumerate(sizes) if n > 1]
-    jobs: dict[tuple[int, ...], None] = {}
-    for keys in itertools.combinations(swept, width):
-        for values in itertools.product(*(range(sizes[i]) for i in keys)):
-            job = [0] * len(sizes)
-            for i, v in zip(keys, values, strict=True):
-                job[i] = v
-            jobs[tuple(job)] = None
-    return list(jobs)
-
-
-def _combinations(overrides: list[str], multirun: bool, sample: bool = True) -> list[list[str]]:
+def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
     """The override lists of the jobs of a run, as Hydra's basic sweeper expands a sweep (one
-    entry per key: a key given twice keeps its first place and its last value); ``sample``:
-    only the jobs :func:`_sample` picks when the sweep is large."""
+    entry per key: a key given twice keeps its first place and its last value)."""
     by_key: dict[str, list[str]] = {}
     for o in parse(overrides):
         key = o.get_key_element()
@@ -151,10 +120,7 @@ def _combinations(overrides: list[str], multirun: bool, sample: bool = True) -> 
         else:
             values = [o.get_value_element_as_str()]
         by_key[key] = [f"{key}={v}" for v in values]
-    choices = list(by_key.values())
-    picked = (_sample([len(c) for c in choices]) if sample
-              else itertools.product(*(range(len(c)) for c in choices)))  # fmt: skip
-    return [[c[i] for c, i in zip(choices, job, strict=True)] for job in picked]
+    return [list(job) for job in itertools.product(*by_key.values())]
 
 
 def _is_choice(o: Override, groups: set[str]) -> bool:
@@ -162,43 +128,71 @@ def _is_choice(o: Override, groups: set[str]) -> bool:
     return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
 
 
-def check(
-    name: str, overrides: list[str], multirun: bool, every_job: bool = False
-) -> list[tuple[list[str], DictConfig]]:
-    """Compose and validate the jobs of the run (``every_job``: all of a large sweep, not a
-    sample); raise ConfigError on the first bad one. Returns each checked job's overrides and
-    composed config (Hydra's own node included).
+class Job(NamedTuple):
+    """A job of a run, composed and checked."""
+
+    overrides: list[str]  # as typed, Hydra's own included
+    cfg: DictConfig  # its config, without Hydra's node: what it runs and writes as config.yaml
+    base: DictConfig  # the experiment composed with its group choices (shared), Hydra's node in
+
+    def with_hydra(self) -> DictConfig:
+        """``cfg`` with Hydra's node (which may interpolate its values: ``hydra.run.dir``)."""
+        from omegaconf import open_dict
+
+        cfg = copy.deepcopy(self.cfg)
+        with open_dict(cfg):
+            cfg.hydra = self.base.hydra
+        return cfg
+
+
+def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
+    """Compose and validate every job of the run; raise ConfigError on the first bad one.
 
     The experiment is composed by Hydra once per distinct group choice (``law=...``,
     ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
-    overrides are then applied to a copy by Hydra's own override step, as a run does."""
+    overrides are then applied to a copy of its task part by Hydra's own override step, as
+    Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
+    every job of a group choice)."""
+    import gc
+
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from omegaconf import open_dict
 
     groups = _groups(name)
+    collecting = gc.isenabled()
+    gc.disable()  # a big sweep's configs would be scanned again and again, to free nothing
     try:
-        jobs = _combinations(overrides, multirun, sample=not every_job)
+        jobs = _combinations(overrides, multirun)
         if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
             jobs = [list(overrides)]
         texts = sorted({o for job in jobs for o in job})
         parsed = dict(zip(texts, parse(texts), strict=True))
-        bases: dict[tuple[str, ...], DictConfig] = {}
+        bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
         checked = []
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             for job in jobs:
                 chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
                 if chosen not in bases:
-                    bases[chosen] = _compose_base(name, list(chosen))
-                cfg = copy.deepcopy(bases[chosen])
+                    base = _compose_base(name, list(chosen))
+                    task = copy.deepcopy(base)
+                    with open_dict(task):
+                        del task["hydra"]
+                    bases[chosen] = base, task
+                base, task = bases[chosen]
+                cfg = copy.deepcopy(task)
                 values = [parsed[o] for o in job if o not in chosen]
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
-                validate(cfg, bases[chosen])
-                checked.append((job, cfg))
+                validate(cfg, task)
+                checked.append(Job(job, cfg, base))
         return checked
     except ConfigError:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def _compose_base(name: str, chosen: list[str]) -> DictConfig:
@@ -273,13 +267,10 @@ def _take_flags(overrides: list[str]) -> tuple[dict[str, bool], list[str]]:
 
 
 def _resolved(cfg: DictConfig) -> str:
-    """The resolved YAML that a job of ``cfg`` writes as its config.yaml."""
-    from omegaconf import OmegaConf, open_dict
+    """The resolved YAML that a job of ``cfg`` (a :class:`Job`'s) writes as its config.yaml."""
+    from omegaconf import OmegaConf
 
-    task = copy.deepcopy(cfg)
-    with open_dict(task):
-        task.pop("hydra", None)
-    return OmegaConf.to_yaml(task, resolve=True)
+    return OmegaConf.to_yaml(cfg, resolve=True)
 
 
 def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
@@ -307,7 +298,7 @@ def _available_memory() -> int:
     return int(info["MemAvailable"].split()[0]) * 1024
 
 
-def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder: str) -> list:
+def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
     together, estimated from the checked ones, as their save mode keeps them) or in memory
     (one job), or that names a ``save_signals`` its loop lacks, before anything is written.
@@ -322,8 +313,8 @@ def check_room(checked: list[tuple[list[str], DictConfig]], n_jobs: int, folder:
 
     loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
     disk = 0
-    for job, cfg in checked:
-        kept = {k: v for k, v in cfg.items() if k != "hydra" and not k.startswith("save")
+    for job, cfg, _ in checked:
+        kept = {k: v for k, v in cfg.items() if not k.startswith("save")
                 and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
         shape = OmegaConf.to_yaml(kept)
         if shape not in loops:
@@ -383,7 +374,7 @@ def _task(overrides: list[str]) -> list[str]:
 def sweep_jobs(overrides: list[str]) -> list[list[str]]:
     """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
     sweeper (``hydra`` overrides left out)."""
-    return [_task(job) for job in _combinations(overrides, multirun=True, sample=False)]
+    return [_task(job) for job in _combinations(overrides, multirun=True)]
 
 
 def _run(args: list[str]) -> int:
@@ -409,15 +400,15 @@ def _run(args: list[str]) -> int:
             raise ConfigError("resume: resumes a sweep: needs -m and its hydra.sweep.dir")
         if flags["resume"] and flags["replace"]:
             raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
-        checked = check(name, overrides, multirun, every_job=multirun)
-        key, folder = output_folder(checked[0][1], multirun)
+        checked = check(name, overrides, multirun)
+        key, folder = output_folder(checked[0].with_hydra(), multirun)
         jobs = sweep_jobs(overrides) if multirun else [_task(overrides)]
         loops = check_room(checked, len(jobs), folder)
         folder = os.path.abspath(folder) if folder.strip() else folder
         quoted = _quote(folder, key)
         lock = claim(folder, key, flags["replace"], keep=flags["resume"])
         if flags["resume"]:
-            done = resume.plan(Path(folder), jobs, [_resolved(cfg) for _, cfg in checked])
+            done = resume.plan(Path(folder), jobs, [_resolved(job.cfg) for job in checked])
             overrides.append(f"hydra.sweeper.skip=[{','.join(map(str, done))}]")
     except (ConfigError, FolderError) as exc:
         _fail(str(exc))
@@ -437,7 +428,8 @@ def _run(args: list[str]) -> int:
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
     if multirun:
         _prepare_workers(loops)
-        hand_over({tuple(_task(job)): cfg for job, cfg in checked})
+        hand_over({tuple(_task(job.overrides)): (job.cfg, job.base.hydra.runtime.choices)
+                   for job in checked})  # fmt: skip
     app.FINISHED.clear()
     statuses = app.FINISHED
     try:

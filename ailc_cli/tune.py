@@ -39,6 +39,8 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
+    from ailc_cli.cli import Job
+
 USAGE = ("ailc tune NAME [key=value ...] KEY=interval(a,b)|range(a,b)|tag(log,interval(a,b)) "
          "... objective=METRIC trials=N [sampler_seed=S] [out=DIR]")  # fmt: skip
 STUDY = "ailc"  # the study's name in study.db
@@ -166,8 +168,7 @@ def _split(overrides: list[str]) -> tuple[dict[str, str], list[str], list[Search
     return options, fixed, space
 
 
-def _checked(name: str, fixed: list[str], space: list[Search]
-             ) -> list[tuple[list[str], DictConfig]]:  # fmt: skip
+def _checked(name: str, fixed: list[str], space: list[Search]) -> list[Job]:
     """Every corner of the search space composed and validated with the fixed overrides."""
     from ailc_cli.cli import check, quote_exp
 
@@ -272,12 +273,12 @@ def plan(args: list[str]) -> Plan:
     if not out_text:
         raise ConfigError("out: expected a folder, got an empty path")
     checked = _checked(name, fixed, space)
-    known = columns(checked[0][1])
+    known = columns(checked[0].cfg)
     if options["objective"] not in known:
         raise ConfigError(f"objective: {name} writes no column {options['objective']!r}; "
                           f"available: {', '.join(known)}")  # fmt: skip
     out = Path(os.path.abspath(out_text))
-    result = Plan(name, fixed, space, options["objective"], trials, seed, out, 0, checked[0][1])
+    result = Plan(name, fixed, space, options["objective"], trials, seed, out, 0, checked[0].cfg)
     study = _open_study(out)
     if study is not None:
         _agree(study, result)

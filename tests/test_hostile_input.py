@@ -4,14 +4,12 @@ file, before anything is simulated or written."""
 
 from __future__ import annotations
 
-import copy
 import shutil
 import subprocess
 
 import h5py
 import pytest
 
-from ailc_cli.cli import _sample
 from tests.conftest import AILC
 
 FIVE_THOUSAND_DIGITS = "q=" + "1" * 5000
@@ -80,7 +78,7 @@ def test_meaningless_values_are_refused_before_anything_runs(ailc, name, args, m
 @pytest.mark.parametrize(
     ("args", "key"),
     [
-        # in the first 512 jobs every q is 1: the bad value is in job 601
+        # every q of the first 600 jobs is 1: the bad value is in job 601
         (["q=1,-1", "seed=range(0,600)"], "q: expected"),
         # each value passes with the other key at its first value; only the pair fails
         (["T=10,9.999", "dt=1e-3,2.5e-3", "seed=range(0,130)"], "dt: expected a step"),
@@ -90,37 +88,22 @@ def test_every_value_of_a_large_sweep_is_checked_before_any_job(ailc, args, key)
     _refused(ailc("run", "-m", "chapter2", *args), key, ailc.cwd)
 
 
-def test_sweep_sample_covers_every_pair_or_every_value():
-    assert len(_sample([2, 3])) == 6  # small: the whole product
-    pairs = _sample([2, 2, 130])
-    assert len(pairs) <= 512 < 2 * 2 * 130
-    for i, j in ((0, 1), (0, 2), (1, 2)):
-        assert {(p[i], p[j]) for p in pairs} >= {(a, b) for a in range(2) for b in range(2)}
-    single = _sample([1000, 2, 3])
-    assert len(single) <= 1000 + 1 + 2
-    assert all({p[i] for p in single} == set(range(n)) for i, n in enumerate((1000, 2, 3)))
-
-
 def test_a_job_is_the_hydra_composition_applied_once(monkeypatch):
-    """check's fast path (the defaults of the group choices, then Hydra's override step on a
-    copy) gives the config that Hydra composes for the job."""
+    """check's fast path (the group choices composed once, then Hydra's override step on a
+    copy of the task part) gives the config that Hydra composes for the job."""
     from hydra import compose, initialize_config_dir
-    from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from omegaconf import OmegaConf
 
-    from ailc_cli.cli import _groups, _is_choice, parse
+    from ailc_cli.cli import check
     from ailc_cli.config import CONF_DIR
 
     monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))
     job = ["variant=corrected", "exp='2'", "q1=3", "observer.Q=[1,2]", "nn.xi={width: 3}"]
-    parsed = parse(job)
+    (checked,) = check("chapter5", job, multirun=False)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         full = compose("chapter5", overrides=job)
-        chosen = [o.input_line for o in parsed if _is_choice(o, _groups("chapter5"))]
-        cfg = copy.deepcopy(compose("chapter5", overrides=chosen))
-    ConfigLoaderImpl._apply_overrides_to_config([o for o in parsed if o.input_line not in chosen],
-                                                cfg)  # fmt: skip
-    assert OmegaConf.to_yaml(cfg) == OmegaConf.to_yaml(full)
+    assert OmegaConf.to_yaml(checked.cfg) == OmegaConf.to_yaml(full)
+    assert checked.base.hydra.runtime.choices.variant == "corrected"
 
 
 @pytest.mark.parametrize(

@@ -28,16 +28,16 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     overrides = ["q=0.5,2", "exp='1','2'", "iterations=2", "hydra.job.chdir=false",
                  f"hydra.sweep.dir={tmp_path}"]  # fmt: skip
-    checked = check("chapter2", overrides, multirun=True, every_job=True)
+    checked = check("chapter2", overrides, multirun=True)
     jobs = sweep_jobs(overrides)
     assert len(checked) == len(jobs) == 4
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         hydra = GlobalHydra.instance().hydra
         master = hydra.compose_config("chapter2", overrides, run_mode=RunMode.MULTIRUN)
         try:
-            for idx, (job, (checked_job, cfg)) in enumerate(zip(jobs, checked, strict=True)):
-                assert _task(checked_job) == job
-                ailc_launcher.hand_over({tuple(job): cfg})
+            for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
+                assert _task(typed) == job
+                ailc_launcher.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
                 handed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
                 ailc_launcher.hand_over({})
                 composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)

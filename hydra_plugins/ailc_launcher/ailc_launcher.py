@@ -72,13 +72,14 @@ class AilcLauncherConf:
 ConfigStore.instance().store(group="hydra/launcher", name="ailc", node=AilcLauncherConf)
 
 # The jobs' configs as their caller composed and checked them, by the job's overrides.
-_COMPOSED: dict[tuple[str, ...], DictConfig] = {}
+_COMPOSED: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
 
 
-def hand_over(jobs: dict[tuple[str, ...], DictConfig]) -> None:
-    """Give the launcher a sweep's jobs already composed (each with its Hydra node, as Hydra's
-    compose API returns it), keyed by the job's overrides as the sweeper words them: the worker
-    of such a job runs this config instead of composing it again."""
+def hand_over(jobs: dict[tuple[str, ...], tuple[DictConfig, DictConfig]]) -> None:
+    """Give the launcher a sweep's jobs already composed: by the job's overrides as the sweeper
+    words them, its config without Hydra's node and its group choices (Hydra's
+    ``hydra.runtime.choices``). The worker of such a job runs this config instead of composing
+    it again."""
     _COMPOSED.clear()
     _COMPOSED.update(jobs)
 
@@ -97,14 +98,11 @@ def end_with_parent(parent: int) -> None:
 
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
     """The config of job ``idx``: the one handed over, with the sweep's Hydra node (``master``'s,
-    which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it
-    (its task overrides, their ``override_dirname``, its group choices); else composed here by
+    which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it (its
+    group choices, its task overrides and their ``override_dirname``); else composed here by
     ``loader`` as Hydra's own launchers compose it."""
-    config = _COMPOSED.get(tuple(overrides))
-    if config is None:
-        config = loader.load_sweep_config(master, list(overrides))
-    else:
-        choices = config.hydra.runtime.choices
+    if tuple(overrides) in _COMPOSED:
+        config, choices = _COMPOSED[tuple(overrides)]
         job = master.hydra.job.config.override_dirname
         parsed = OverridesParser.create().parse_overrides(list(overrides))
         with open_dict(config):
@@ -115,6 +113,8 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
                 overrides=parsed, kv_sep=job.kv_sep, item_sep=job.item_sep,
                 exclude_keys=job.exclude_keys)  # fmt: skip
         OmegaConf.copy_cache(from_config=master, to_config=config)
+    else:
+        config = loader.load_sweep_config(master, list(overrides))
     with open_dict(config):
         config.hydra.job.id = idx
         config.hydra.job.num = idx
