@@ -220,8 +220,8 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     column per key of the overrides (:func:`key_columns`), its status, its last iteration's
     metrics), ``not run`` for a job without a folder; returns the statuses. Job ``i`` is folder
     ``sweep/i`` (Hydra's ``hydra.sweep.subdir``)."""
-    rows = []
-    for num, (overrides, keys) in enumerate(zip(jobs, key_columns(jobs), strict=True)):
+    rows, columns = [], key_columns(jobs)
+    for num, (overrides, keys) in enumerate(zip(jobs, columns, strict=True)):
         folder = sweep / str(num)
         row: dict = {"job": num, "overrides": " ".join(overrides), **keys,
                      "status": _status(folder)}  # fmt: skip
@@ -233,7 +233,8 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
         rows.append(row)
     if rows:
         write_tables(sweep, "sweep_summary", rows)
-        wanted = ["job", "overrides", "status", *SUMMARY_COLUMNS[:-1]]
+        swept = [k for k in columns[0] if len({str(c[k]) for c in columns}) > 1]
+        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1]]  # the keys that vary
         cols = [c for c in wanted if any(c in r for r in rows)]
         PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
     return [r["status"] for r in rows]
