@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
-from ailc_cli.config import CONF_DIR, ConfigError, experiments, validate
+from ailc_cli.config import CONF_DIR, ConfigError, check_components, experiments, validate
 from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
 
 if TYPE_CHECKING:
@@ -184,6 +184,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 values = [parsed[o] for o in job if o not in chosen]
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
                 validate(cfg, task)
+                check_components(cfg, base.hydra.runtime.choices)
                 checked.append(Job(job, cfg, base))
         return checked
     except ConfigError:

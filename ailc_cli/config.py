@@ -341,7 +341,6 @@ PLANT_OFFERS: dict[str, set[str]] = {
     "scalar": {SCALAR, MEASURED_STATE},
     "chapter5": set(),  # output feedback through an observer: only y is measured
 }
-CLASSICAL_ACTUATORS = ("dead_zone", "backlash", "none")
 
 
 def _plant_sign(cfg: DictConfig) -> float | None:
@@ -369,10 +368,6 @@ def check_law(cfg: DictConfig) -> None:
         need = "; ".join(missing)
         raise ConfigError(f"law: '{law}' cannot serve plant '{plant}': it needs {need}")
     if law in CLASSICAL_LAWS:
-        actuator = OmegaConf.select(cfg, "actuator.name")
-        if actuator not in CLASSICAL_ACTUATORS:
-            raise ConfigError(f"law: '{law}' has no loop for actuator '{actuator}' "
-                              f"(it serves {', '.join(CLASSICAL_ACTUATORS)})")  # fmt: skip
         sign, direction = _plant_sign(cfg), cfg.get("direction")
         if sign is not None and _is_number(direction) and direction * sign <= 0:
             raise ConfigError(
@@ -574,6 +569,21 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
     except lmi.LMIInfeasible as exc:
         return str(exc)
     return None
+
+
+def check_components(cfg: DictConfig, choices: DictConfig) -> None:
+    """Refuse a component option (``choices``: Hydra's ``hydra.runtime.choices``) that the
+    controller of ``cfg.scheme`` is not written for: its module's ``ACCEPTS`` maps a group to
+    (the options its loop reads, what it needs), so a run never records an option it did not
+    simulate."""
+    import importlib
+
+    scheme = cfg.get("scheme")
+    accepts = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
+    for group, (options, needs) in accepts.items():
+        chosen = choices.get(group)
+        if chosen is not None and chosen not in options:
+            raise ConfigError(f"{group}={chosen}: {scheme}'s controller needs {needs}")
 
 
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:

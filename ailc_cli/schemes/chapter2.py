@@ -20,6 +20,14 @@ from ailc_cli.plant import Chapter2Plant, chapter2_accel, chapter2_tau
 
 AILC, ADAPTIVE = 0, 1
 
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter2",), "plant (2.56)"),
+    "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
+    "law": (("aillc_ch2", "adaptive_ch2"),
+            "its learning law (2.24) or the σ-modification baseline of §2.5.2"),
+}
+
 STATES = ["x1", "x2", "beta_ode1", "beta_ode2", "beta_ode3", "beta_ode4"]
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "mu",

@@ -54,6 +54,13 @@ R_PRINTED, R_NEEDED = 0, 1
 # Candidate NN inputs, all computed from y by the controller: X̂ = ẑ + X_d, and y_τ.
 INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
 
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter5",), "plant (5.81)"),
+    "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
+    "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
+}
+
 STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_j
 _ZH1, _W, _RF, _BETA, _XI0 = 2, 4, 5, 6, 7
 SIGNALS = [

@@ -52,6 +52,7 @@ from ailc_cli.actuator import (
     actuator_update,
     make_actuator,
 )
+from ailc_cli.config import CLASSICAL_LAWS
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed, grid
 from ailc_cli.plant import (
     Chapter2Plant,
@@ -66,6 +67,14 @@ from ailc_cli.plant import (
 PLANT_CH2, PLANT_NN, PLANT_LINEAR = 0, 1, 2
 PLANTS = {"chapter2": PLANT_CH2, "chapter3": PLANT_NN, "chapter4": PLANT_NN, "linear": PLANT_LINEAR}
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter2", "chapter3", "chapter4", "linear"), "a SISO plant of chapters 2-4"),
+    "actuator": (("dead_zone", "backlash", "none"),
+                 "a dead zone (2.3), a backlash-like hysteresis (4.3) or none"),
+    "law": (CLASSICAL_LAWS, "a classical law of chapter 1 (1.2)-(1.6)"),
+}
 
 STATES = ["x1", "x2", "e_lp", "e_int"]
 SIGNALS = [

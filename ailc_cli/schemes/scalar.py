@@ -30,6 +30,12 @@ FRENCH, QU, CHIEN = 0, 1, 2
 LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
 XI = {"x2": 0, "x_sin_x": 1}
 
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
+    "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
+}
+
 STATES = ["x1", "theta_ode"]
 SIGNALS = ["y_d", "y_d1", "e1", "theta", "theta_hat", "xi", "v", "u"]
 _THETA_HAT = SIGNALS.index("theta_hat")

@@ -1,0 +1,56 @@
+"""Every experiment × exp × variant, and each component group swapped for each of its options one
+at a time, composed, checked and built without integrating (what ``ailc run`` does before it
+simulates): a choice either builds a closed loop whose controller declares it (its scheme's
+``ACCEPTS``), or is refused with one line that names the group and the option (exit 2 in the
+CLI), never by a failure inside the build."""
+
+from __future__ import annotations
+
+import importlib
+import os
+
+import pytest
+
+from ailc_cli.cli import check, check_room, quote_exp
+from ailc_cli.config import CONF_DIR, ConfigError, experiments
+
+GROUPS = ("plant", "actuator", "law")
+
+
+def _options(group: str) -> list[str]:
+    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+
+
+def _variants(name: str) -> list[str | None]:
+    folder = CONF_DIR / name / "variant"
+    return sorted(p.stem for p in folder.glob("*.yaml")) if folder.is_dir() else [None]
+
+
+CASES = [
+    *[(name, [f"exp={e}"] + ([f"variant={v}"] if v else []))
+      for name, exps in experiments().items() for e in exps for v in _variants(name)],
+    *[(name, [f"{g}={o}"]) for name in experiments() for g in GROUPS for o in _options(g)
+      if (CONF_DIR / f"{name}.yaml").read_text().count(f"- {g}:")],
+]  # fmt: skip
+
+
+@pytest.fixture(autouse=True)
+def _conf_dir(monkeypatch):
+    monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))
+
+
+@pytest.mark.parametrize(("name", "overrides"), CASES, ids=[" ".join([n, *o]) for n, o in CASES])
+def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_path) -> None:
+    try:
+        (job,) = check(name, quote_exp(overrides), multirun=False)
+        (loop,) = check_room([job], 1, str(tmp_path))
+    except ConfigError as exc:
+        group, _, option = overrides[0].partition("=")
+        assert group in GROUPS, f"{name} {overrides}: the book's own configs must build: {exc}"
+        assert str(exc).startswith((f"{group}={option}: ", f"law: '{option}' ")), str(exc)
+        return
+    choices = job.base.hydra.runtime.choices
+    scheme = importlib.import_module(f"ailc_cli.schemes.{job.cfg.scheme}")
+    for group, (accepted, _) in getattr(scheme, "ACCEPTS", {}).items():
+        assert choices.get(group) in accepted, f"{group}={choices.get(group)} ran undeclared"
+    assert loop.states and loop.signals and os.listdir(tmp_path) == []  # built, nothing written
