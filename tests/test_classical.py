@@ -83,13 +83,14 @@ def test_compare_chapter3_table_figure_and_ailc_below_p_type(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "args",
-    [("chapter2", "law=french"), ("scalar", "law=p_type"), ("chapter5", "law=pd_type"),
-     ("chapter4", "law=p_type", "g_sign=-1"), ("chapter3", "law=p_type", "actuator=saturation")],
+    ("args", "named"),
+    [(("chapter2", "law=french"), "law:"), (("scalar", "law=p_type"), "law:"),
+     (("chapter5", "law=pd_type"), "law:"), (("chapter4", "law=p_type", "g_sign=-1"), "law:"),
+     (("chapter3", "law=p_type", "actuator=saturation"), "actuator=saturation:")],
 )  # fmt: skip
-def test_a_law_the_plant_cannot_serve_is_refused_with_exit_2(ailc, args):
+def test_a_law_the_plant_cannot_serve_is_refused_with_exit_2(ailc, args, named):
     r = ailc("run", *args)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ailc: error: law:"), r.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"ailc: error: {named}"), r.stderr
     assert not (ailc.cwd / "outputs").exists()
