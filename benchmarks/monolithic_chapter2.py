@@ -21,16 +21,18 @@ import time
 import numpy as np
 from numba import njit
 
-# §2.5 experiment 1
-LAM, K, K1, B, Q = 2.0, 3.0, 2.0, 5.0, 1.0
+# §2.5 experiment 1 (its learning gain q = 1 is an argument of the kernel, so that a sweep over
+# q can run the same code: the class below reads it from the config)
+LAM, K, K1, B = 2.0, 3.0, 2.0, 5.0
 EPSILON = LAM * 1.0 + 1.0  # ε = λ ε1 + ε2 = 3
 B_R, B_L = 0.25, -0.25
 BOUND = 1.0e8
 
 
 @njit(cache=True)
-def chapter2_exp1(x0, prev_beta, dt, n_steps, X, beta, s_out):  # pragma: no cover
-    """One iteration on the grid t_n = n dt, n = 0..n_steps, from x(0) = ``x0``.
+def chapter2_exp1(x0, q, prev_beta, dt, n_steps, X, beta, s_out):  # pragma: no cover
+    """One iteration on the grid t_n = n dt, n = 0..n_steps, from x(0) = ``x0``, learning gain
+    ``q`` of (2.24).
 
     ``prev_beta`` is β̂_{k−1} on the grid (zeros for k = 1); fills ``X`` (states), ``beta``
     (β̂_k) and ``s_out`` (s_k). Returns the number of valid grid rows (n_steps + 1 unless the
@@ -94,10 +96,10 @@ def chapter2_exp1(x0, prev_beta, dt, n_steps, X, beta, s_out):  # pragma: no cov
                 p2 = (1.0 - a) * prev_beta[i, 2] + a * prev_beta[i + 1, 2]
                 p3 = (1.0 - a) * prev_beta[i, 3] + a * prev_beta[i + 1, 3]
             phi1 = mu + w
-            b0 = p0 + Q * s * 1.0
-            b1 = p1 + Q * s * phi1
-            b2 = p2 + Q * s * s
-            b3 = p3 + Q * s * w
+            b0 = p0 + q * s * 1.0
+            b1 = p1 + q * s * phi1
+            b2 = p2 + q * s * s
+            b3 = p3 + q * s * w
             v = -K1 * s
             v -= b0 * 1.0
             v -= b1 * phi1
@@ -152,6 +154,7 @@ class Chapter2Exp1:
 
     def __init__(self, cfg):
         self.dt = float(cfg.dt)
+        self.q = float(cfg.q)
         self.n_steps = int(round(float(cfg.T) / self.dt))
         self.t = np.arange(self.n_steps + 1) * self.dt
 
@@ -166,7 +169,7 @@ class Chapter2Exp1:
         """Iteration from ``x0`` learning from ``previous`` (a result of this method, or None)."""
         X, beta, s = self._arrays()
         x0 = np.asarray(x0, dtype=np.float64)
-        n_valid = chapter2_exp1(x0, self._prev(previous), self.dt, self.n_steps, X, beta, s)
+        n_valid = chapter2_exp1(x0, self.q, self._prev(previous), self.dt, self.n_steps, X, beta, s)
         return {"X": X, "beta": beta, "s": s, "n_valid": n_valid}
 
     def time(self, x0, noise, previous) -> float:
@@ -175,7 +178,7 @@ class Chapter2Exp1:
         x0 = np.asarray(x0, dtype=np.float64)
         prev = self._prev(previous)
         start = time.perf_counter()
-        chapter2_exp1(x0, prev, self.dt, self.n_steps, X, beta, s)
+        chapter2_exp1(x0, self.q, prev, self.dt, self.n_steps, X, beta, s)
         return time.perf_counter() - start
 
     def int_s2(self, result) -> float:
