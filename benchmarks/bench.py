@@ -21,9 +21,18 @@ Chapters 2, 3 and 4 (exp 1) have a monolithic yardstick (``monolithic_chapter*.p
 5 (§5.3 and §5.4, exp 1) and 6 are timed through the engine alone (steps 1 and 2 skipped), and
 run at dt = 1e-3 only, as chapters 3 and 4 do; chapter 2 runs at every ``--dts``.
 
-Requirements (issues 2 and 3): engine ≤ 1.5× the monolithic loop; cold first run < 15 s. The machine
-has 2 cores shared with other work, so single timings are noisy: only ratios measured in the
-same run, from medians, are meaningful; the load average is printed with them.
+Then (``--no-sweep`` skips it) the sweep of issue 11, ``ailc run -m`` + ``SWEEP``, in a fresh
+process (one warm-up run first, so the JIT cache is warm), against its batched yardstick
+(``batched_chapter2.py``: one ``@njit(parallel=True)`` function, ``prange`` over the 64 jobs on
+2 numba threads, each job's iterations through the monolithic chapter 2 kernel), after checking
+that the yardstick's ∫s² equals the monolithic kernel's job by job (bit for bit) and ailc's
+(every job's summary.csv, to ``AGREE``); the same sweep with ``save=full`` is timed for
+information.
+
+Requirements (issues 2, 3 and 11): engine ≤ 1.5× the monolithic loop; cold first run < 15 s;
+the sweep ≤ 10× its batched yardstick. The machine has 2 cores shared with other work, so
+single timings are noisy: only ratios measured in the same run, from medians, are meaningful;
+the load average is printed with them.
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ import argparse
 import math
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -46,6 +56,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path[:0] = [str(ROOT), str(HERE)]
 
+import batched_chapter2 as bc  # noqa: E402
 from monolithic_chapter2 import Chapter2Exp1  # noqa: E402
 from monolithic_chapter3 import Chapter3Exp1  # noqa: E402
 from monolithic_chapter4 import Chapter4Exp1  # noqa: E402
@@ -53,6 +64,9 @@ from monolithic_chapter4 import Chapter4Exp1  # noqa: E402
 AGREE = 1e-9  # same arithmetic: ∫s² per iteration agrees to this, relative
 MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
 MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
+MAX_SWEEP_RATIO = 10.0  # requirement (issue 11): the sweep within 10x its batched yardstick
+SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10")
+SWEEP_THREADS = 2  # numba threads of the batched yardstick (the machine's 2 cores)
 
 
 @dataclass(frozen=True)
@@ -228,11 +242,88 @@ def cli_start(case: Case) -> dict:
     return out
 
 
+def sweep_row(reps: int) -> dict:
+    """Issue 11: wall (and CPU) time of ``ailc run -m`` + ``SWEEP`` (``save=metrics``, and
+    ``save=full`` for information) in a fresh process, median of ``reps`` after one warm-up
+    run, against the batched yardstick warm (compiled first), median of ``reps``; the
+    yardstick, the sweep and ``save=full`` interleaved. Checks first that the yardstick's ∫s²
+    is the monolithic kernel's run job by job, bit for bit, and then ailc's (every job, every
+    iteration, every sweep run) to ``AGREE``."""
+    import numba
+
+    numba.set_num_threads(min(SWEEP_THREADS, numba.config.NUMBA_NUM_THREADS))
+    yard = bc.Batched(bc.SWEEP_X0, bc.SWEEP_QS, bc.SWEEP_ITERATIONS)
+    yard.run()  # compiles (or loads the cache)
+    if (yard.n_valid != yard.n_steps + 1).any():
+        raise MismatchError("sweep: the batched yardstick diverged")
+    int_s2 = yard.int_s2()
+    mono = bc.monolithic_int_s2(bc.SWEEP_X0, bc.SWEEP_QS, bc.SWEEP_ITERATIONS)
+    if not np.array_equal(int_s2, mono):
+        j, k = np.argwhere(int_s2 != mono)[0]
+        raise MismatchError(
+            f"sweep: batched ∫s² of q = {bc.SWEEP_QS[j]:g}, k = {k + 1} is {int_s2[j, k]!r}, the "
+            f"monolithic kernel's {mono[j, k]!r}: the batched loop no longer runs the same "
+            "arithmetic"
+        )
+
+    cmd = [sys.executable, "-m", "ailc_cli", "run", "-m", *SWEEP]
+    path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    env = dict(os.environ, PYTHONPATH=path)
+    worst = 0.0
+
+    def sweep(tmp: str, label: str, save: str) -> tuple[float, float]:
+        nonlocal worst
+        folder = os.path.join(tmp, label)
+        full = [*cmd, f"save={save}", f"hydra.sweep.dir={folder}"]
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        proc = subprocess.run(full, env=env, cwd=ROOT, capture_output=True, text=True)
+        wall = time.perf_counter() - start
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode != 0:
+            raise MismatchError(f"{' '.join(full)} failed ({proc.returncode}):\n{proc.stderr}")
+        try:
+            rel = bc.compare_sweep(yard, int_s2, folder)
+        except ValueError as exc:
+            raise MismatchError(f"sweep: {exc}") from None
+        if not rel <= AGREE:
+            raise MismatchError(
+                f"sweep ({label}): ailc's ∫s² differs from the batched yardstick's by {rel:.2e} "
+                f"relative (> {AGREE:g})"
+            )
+        worst = max(worst, rel)
+        shutil.rmtree(folder)  # save=full writes ~1.4 GB
+        return wall, ru1.ru_utime - ru.ru_utime + ru1.ru_stime - ru.ru_stime
+
+    def yardstick() -> tuple[float, float]:
+        cpu = time.process_time()
+        wall = yard.run()
+        return wall, time.process_time() - cpu
+
+    t_yard, t_metrics, t_full = [], [], []
+    with tempfile.TemporaryDirectory(prefix="ailc-bench-sweep-") as tmp:
+        sweep(tmp, "warm-up", "metrics")  # the JIT cache warm, every job's numbers checked
+        for rep in range(reps):
+            t_yard.append(yardstick())
+            t_metrics.append(sweep(tmp, f"metrics-{rep}", "metrics"))
+            t_full.append(sweep(tmp, f"full-{rep}", "full"))
+    (wy, cy), (wm, cm), (wf, cf) = (np.median(np.array(t), axis=0) for t in
+                                    (t_yard, t_metrics, t_full))  # fmt: skip
+    return {
+        "command": "ailc run -m " + " ".join(SWEEP), "jobs": len(bc.SWEEP_QS),
+        "iterations": bc.SWEEP_ITERATIONS, "threads": numba.get_num_threads(), "samples": reps,
+        "yard_s": float(wy), "yard_cpu": float(cy), "metrics_s": float(wm),
+        "metrics_cpu": float(cm), "full_s": float(wf), "full_cpu": float(cf),
+        "ratio": float(wm / wy), "full_ratio": float(wf / wy), "agree": worst,
+    }  # fmt: skip
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--dts", type=float, nargs="+", default=[1e-3, 1e-4])
     ap.add_argument("--reps", type=int, default=3, help="timed passes over the iterations")
     ap.add_argument("--no-cli", action="store_true", help="skip the cold/warm ailc runs")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the sweep against its yardstick")
     ap.add_argument("--strict", action="store_true", help="exit 1 if a requirement is not met")
     args = ap.parse_args(argv)
 
@@ -249,6 +340,7 @@ def main(argv=None) -> int:
                 rows.append(measure(case, dt, args.reps))
                 console.print(f"{case.label}, dt = {dt:g}: measured", style="dim")
         starts = [] if args.no_cli else [cli_start(case) for case in CASES]
+        sweep = None if args.no_sweep else sweep_row(args.reps)
     except MismatchError as exc:
         console.print(f"[bold red]bench: FAILED[/]: {exc}")
         return 2
@@ -289,15 +381,40 @@ def main(argv=None) -> int:
                        f"{s['warm_cpu']:.1f}")  # fmt: skip
         console.print(st)
 
+    if sweep is not None:
+        sw = Table(title="Sweep (issue 11): ailc run -m vs a batched compiled loop of the same "
+                   "arithmetic")  # fmt: skip
+        for col in ("command", "jobs × its", "yardstick s", "CPU s", "save=metrics s", "CPU s ",
+                    "sweep/yardstick", "save=full s", "CPU s  ", "full/yardstick",
+                    "∫s² agree"):  # fmt: skip
+            sw.add_column(col, justify="left" if col == "command" else "right")
+        ok = sweep["ratio"] <= MAX_SWEEP_RATIO
+        sw.add_row(sweep["command"], f"{sweep['jobs']} × {sweep['iterations']}",
+                   f"{sweep['yard_s']:.2f}", f"{sweep['yard_cpu']:.1f}",
+                   f"{sweep['metrics_s']:.1f}", f"{sweep['metrics_cpu']:.1f}",
+                   f"[{'green' if ok else 'red'}]{sweep['ratio']:.1f}×[/]",
+                   f"{sweep['full_s']:.1f}", f"{sweep['full_cpu']:.1f}",
+                   f"{sweep['full_ratio']:.1f}×", f"{sweep['agree']:.0e}")  # fmt: skip
+        console.print(sw)
+        console.print(
+            f"median of {sweep['samples']} runs each, interleaved, after a warm-up sweep (JIT "
+            f"cache warm); yardstick: benchmarks/batched_chapter2.py on {sweep['threads']} numba "
+            "threads, compiled first, its ∫s² bit-identical to the monolithic kernel job by "
+            "job; ∫s² agree: ailc's against it, every job and iteration of every sweep run"
+        )
+
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows
               if r["ratio"] > MAX_RATIO]  # fmt: skip
     failed += [f"{s['case']}: cold start {s['cold']:.1f} s ≥ {MAX_COLD_S} s" for s in starts
                if s["cold"] >= MAX_COLD_S]  # fmt: skip
+    if sweep is not None and not sweep["ratio"] <= MAX_SWEEP_RATIO:
+        failed.append(f"sweep: {sweep['ratio']:.1f}× its batched yardstick > {MAX_SWEEP_RATIO}×")
     if failed:
         console.print("[bold red]requirement not met[/]: " + "; ".join(failed))
     else:
         console.print(
             f"[green]requirements met[/]: engine ≤ {MAX_RATIO}×, cold start < {MAX_COLD_S} s"
+            + ("" if sweep is None else f", sweep ≤ {MAX_SWEEP_RATIO}× its yardstick")
         )
     return 1 if (failed and args.strict) else 0
 
