@@ -314,7 +314,9 @@ def sweep_row(reps: int) -> dict:
         "iterations": bc.SWEEP_ITERATIONS, "threads": numba.get_num_threads(), "samples": reps,
         "yard_s": float(wy), "yard_cpu": float(cy), "metrics_s": float(wm),
         "metrics_cpu": float(cm), "full_s": float(wf), "full_cpu": float(cf),
-        "ratio": float(wm / wy), "full_ratio": float(wf / wy), "agree": worst,
+        "ratio": float(wm / wy), "full_ratio": float(wf / wy), "cpu_ratio": float(cm / cy),
+        "paired_ratio": float(np.median(np.array(t_metrics)[:, 0] / np.array(t_yard)[:, 0])),
+        "agree": worst,
     }  # fmt: skip
 
 
@@ -341,6 +343,8 @@ def main(argv=None) -> int:
                 console.print(f"{case.label}, dt = {dt:g}: measured", style="dim")
         starts = [] if args.no_cli else [cli_start(case) for case in CASES]
         sweep = None if args.no_sweep else sweep_row(args.reps)
+        if sweep is not None:
+            console.print("sweep: measured", style="dim")
     except MismatchError as exc:
         console.print(f"[bold red]bench: FAILED[/]: {exc}")
         return 2
@@ -385,7 +389,7 @@ def main(argv=None) -> int:
         sw = Table(title="Sweep (issue 11): ailc run -m vs a batched compiled loop of the same "
                    "arithmetic")  # fmt: skip
         for col in ("command", "jobs × its", "yardstick s", "CPU s", "save=metrics s", "CPU s ",
-                    "sweep/yardstick", "save=full s", "CPU s  ", "full/yardstick",
+                    "sweep/yardstick", "(CPU time)", "save=full s", "CPU s  ", "full/yardstick",
                     "∫s² agree"):  # fmt: skip
             sw.add_column(col, justify="left" if col == "command" else "right")
         ok = sweep["ratio"] <= MAX_SWEEP_RATIO
@@ -393,14 +397,17 @@ def main(argv=None) -> int:
                    f"{sweep['yard_s']:.2f}", f"{sweep['yard_cpu']:.1f}",
                    f"{sweep['metrics_s']:.1f}", f"{sweep['metrics_cpu']:.1f}",
                    f"[{'green' if ok else 'red'}]{sweep['ratio']:.1f}×[/]",
+                   f"{sweep['cpu_ratio']:.1f}×",
                    f"{sweep['full_s']:.1f}", f"{sweep['full_cpu']:.1f}",
                    f"{sweep['full_ratio']:.1f}×", f"{sweep['agree']:.0e}")  # fmt: skip
         console.print(sw)
         console.print(
             f"median of {sweep['samples']} runs each, interleaved, after a warm-up sweep (JIT "
-            f"cache warm); yardstick: benchmarks/batched_chapter2.py on {sweep['threads']} numba "
-            "threads, compiled first, its ∫s² bit-identical to the monolithic kernel job by "
-            "job; ∫s² agree: ailc's against it, every job and iteration of every sweep run"
+            f"cache warm; median of the paired ratios: {sweep['paired_ratio']:.1f}×; CPU time: "
+            "of the sweep process and its workers, of the yardstick's threads); yardstick: "
+            f"benchmarks/batched_chapter2.py on {sweep['threads']} numba threads, compiled first, "
+            "its ∫s² bit-identical to the monolithic kernel job by job; ∫s² agree: ailc's "
+            "against it, every job and iteration of every sweep run"
         )
 
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows
