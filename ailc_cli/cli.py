@@ -41,6 +41,10 @@ USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a 
 
 MAX_CHECKED_JOBS = 512
 
+# choices that an optional extra of the package provides: what to say when it is not installed
+EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: "
+                                "pip install -e '.[ray]'; docs/cluster.md)"}  # fmt: skip
+
 
 def _fail(message: str) -> None:
     print(f"ailc: error: {message}", file=sys.stderr)
@@ -241,10 +245,13 @@ def _explain(name: str, exc: Exception) -> str | None:
         return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
     m = re.search(r"Could not find '([^']+)'", text)
     if m:
-        group = m.group(1).split("/")[0]
+        path = m.group(1)
+        group = path.rsplit("/", 1)[0] if path.startswith("hydra/") else path.split("/")[0]
+        option = path.split("/")[-1]
         options = re.findall(r"^\t(\S+)$", text, flags=re.M)
-        return f"{group}: no option '{m.group(1).split('/')[-1]}' for {name}; " \
-               f"available: {', '.join(options) or 'none'}"  # fmt: skip
+        extra = EXTRAS.get(f"{group}={option}", "")
+        return f"{group}: no option '{option}' for {name}; " \
+               f"available: {', '.join(options) or 'none'}{extra}"  # fmt: skip
     m = re.search(r"An item is already at '([^']+)'", text)
     if m:
         return f"{m.group(1)}: already a key of {name}: set it without the +"
@@ -450,11 +457,23 @@ def _run(args: list[str]) -> int:
         statuses = [*statuses, "failed"]
     finally:
         if multirun:
+            _stop_ray()
             statuses = app.sweep_summary(Path(folder), jobs)
         lock.release()
     if any(s != "complete" and s != "diverged" for s in statuses) or not statuses:
         return 1
     return 3 if "diverged" in statuses else 0
+
+
+def _stop_ray() -> None:
+    """A sweep under ``hydra/launcher=ray``: end (or leave) the Ray it started before the sweep
+    summary is read from the job folders. hydra-ray-launcher waits for its jobs in order and
+    stops at the first whose worker died (when Ray's retries are spent); the jobs still running
+    then (and after an interrupt, all that run) are ended here, so that the summary counts
+    them failed, not running."""
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        ray.shutdown()
 
 
 def _list() -> int:
@@ -473,7 +492,8 @@ def _list() -> int:
         options = sorted(p.stem for p in group.glob("*.yaml"))
         print(f"  {group.name:<16} {', '.join(options)}")
     print("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one worker per CPU), "
-          "hydra/launcher=basic (one job after another)")
+          "hydra/launcher=basic (one job after another), submitit_local, submitit_slurm, "
+          "ray (the ray extra; docs/cluster.md)")  # fmt: skip
     return 0
 
 

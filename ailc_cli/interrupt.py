@@ -55,13 +55,19 @@ def handled() -> None:
     _pending.clear()
 
 
+def _arrived(exc: KeyboardInterrupt) -> KeyboardInterrupt:
+    """The interrupt that arrived last: a library that catches it and raises a plain
+    KeyboardInterrupt in its place (``ray.get`` does) loses which signal it was."""
+    return _pending[0] if _pending and not isinstance(exc, Terminated) else exc
+
+
 def exit_code(exc: KeyboardInterrupt) -> int:
     """130 for SIGINT, 143 for SIGTERM (128 + the signal's number)."""
-    return 143 if isinstance(exc, Terminated) else 130
+    return 143 if isinstance(_arrived(exc), Terminated) else 130
 
 
 def signal_name(exc: KeyboardInterrupt) -> str:
-    return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
+    return "SIGTERM" if isinstance(_arrived(exc), Terminated) else "SIGINT"
 
 
 def silence_stdout() -> None:

@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import csv
 import os
+from importlib.util import find_spec
+
+import pytest
 
 QUICK = ["iterations=2", "dt=2e-3"]
 
@@ -54,3 +57,15 @@ def test_submitit_slurm_writes_the_sbatch_lines_asked_for(ailc, tmp_path):
     sweep = ailc.cwd / "s"
     assert f"#SBATCH --output={sweep}/.submitit/%A_%a/%A_%a_0_log.out" in lines  # absolute
     assert [row["status"] for row in _rows(sweep)] == ["not run", "not run"]
+
+
+RAY_EXTRA = find_spec("hydra_plugins.hydra_ray_launcher") is not None
+
+
+@pytest.mark.skipif(RAY_EXTRA, reason="the ray extra is installed: benchmarks/ray_sweep.py")
+def test_the_ray_launcher_without_its_extra_is_refused_with_the_line_that_installs_it(ailc):
+    r = ailc("run", "-m", "chapter2", "q=1,2", *QUICK, "hydra.sweep.dir=s", "hydra/launcher=ray")
+    assert r.returncode == 2
+    assert r.stderr.startswith("ailc: error: hydra/launcher: no option 'ray' for chapter2")
+    assert "pip install -e '.[ray]'" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert not (ailc.cwd / "s").exists()
