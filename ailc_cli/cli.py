@@ -158,15 +158,11 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
     overrides are then applied to a copy of its task part by Hydra's own override step, as
     Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
     every job of a group choice)."""
-    import gc
-
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from omegaconf import open_dict
 
     groups = _groups(name)
-    collecting = gc.isenabled()
-    gc.disable()  # a big sweep's configs would be scanned again and again, to free nothing
     try:
         jobs = _combinations(overrides, multirun)
         if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
@@ -196,9 +192,6 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or _first_line(exc)) from None
-    finally:
-        if collecting:
-            gc.enable()
 
 
 def _compose_base(name: str, chosen: list[str]) -> DictConfig:

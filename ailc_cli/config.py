@@ -571,19 +571,32 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
     return None
 
 
+COMPONENT_GROUPS = ("plant", "actuator", "law")
+
+
 def check_components(cfg: DictConfig, choices: DictConfig) -> None:
-    """Refuse a component option (``choices``: Hydra's ``hydra.runtime.choices``) that the
-    controller of ``cfg.scheme`` is not written for: its module's ``ACCEPTS`` maps a group to
-    (the options its loop reads, what it needs), so a run never records an option it did not
-    simulate."""
+    """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
+    run never records one it did not simulate: its module's ``ACCEPTS`` maps a group to (the
+    options its loop reads, what it needs). Checked are the option chosen (``choices``:
+    Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
+    override may set it); a component group the controller does not declare is refused."""
     import importlib
 
     scheme = cfg.get("scheme")
     accepts = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
-    for group, (options, needs) in accepts.items():
-        chosen = choices.get(group)
-        if chosen is not None and chosen not in options:
-            raise ConfigError(f"{group}={chosen}: {scheme}'s controller needs {needs}")
+    for group in COMPONENT_GROUPS:
+        node = cfg.get(group)
+        named = node.get("name") if isinstance(node, DictConfig) else node
+        given = [(f"{group}={choices.get(group)}", choices.get(group)),
+                 (f"{group}.name={named}", named)]  # fmt: skip
+        for text, option in given:
+            if option is None:
+                continue
+            if group not in accepts:
+                raise ConfigError(f"{text}: {scheme}'s controller has no {group} to choose")
+            options, needs = accepts[group]
+            if option not in options:
+                raise ConfigError(f"{text}: {scheme}'s controller needs {needs}")
 
 
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:

@@ -21,12 +21,23 @@ class Terminated(KeyboardInterrupt):
 # a weakref callback or a __del__ (where a signal handler may happen to run), so the run's
 # loop also checks this between iterations (:func:`raise_pending`).
 _pending: list[KeyboardInterrupt] = []
+_once: list[bool] = [False]
 
 
 def _interrupt(signum, frame) -> None:
+    if _once[0] and _pending:  # the first is being recorded (record_once)
+        return
     exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
     _pending[:] = [exc]
     raise exc
+
+
+def record_once() -> None:
+    """In a process that records one interrupt and ends (a sweep's job worker, which its
+    driver kills after a grace time): a second signal, while the first is being recorded, is
+    not raised into the recording (a terminal's Ctrl-C reaches the worker, and then the
+    driver passes it on as SIGTERM)."""
+    _once[0] = True
 
 
 def catch_signals() -> None:

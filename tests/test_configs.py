@@ -51,6 +51,27 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
         return
     choices = job.base.hydra.runtime.choices
     scheme = importlib.import_module(f"ailc_cli.schemes.{job.cfg.scheme}")
-    for group, (accepted, _) in getattr(scheme, "ACCEPTS", {}).items():
-        assert choices.get(group) in accepted, f"{group}={choices.get(group)} ran undeclared"
+    accepts = getattr(scheme, "ACCEPTS", {})
+    for group in GROUPS:
+        node = job.cfg.get(group)
+        named = node.get("name") if hasattr(node, "get") else node
+        for option in (choices.get(group), named):
+            assert option is None or option in accepts[group][0], f"{group}: {option} undeclared"
     assert loop.states and loop.signals and os.listdir(tmp_path) == []  # built, nothing written
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides", "message"),
+    [
+        ("chapter2", ["actuator.name=backlash"], "actuator.name=backlash: chapter2's controller"),
+        ("chapter5", ["actuator.name=none"], "actuator.name=none: chapter5's controller needs"),
+        ("chapter6", ["+actuator=saturation"], "actuator=saturation: chapter6's controller"),
+        ("chapter2", ["law=p_type", "actuator.name=saturation"], "actuator.name=saturation: "),
+    ],
+)
+def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, message) -> None:
+    """The name a group's node carries is checked as its option is: a run cannot record a
+    component (``actuator: {name: backlash}``) that its loop does not read."""
+    with pytest.raises(ConfigError) as refused:
+        check(name, overrides, multirun=False)
+    assert str(refused.value).startswith(message), str(refused.value)

@@ -60,6 +60,11 @@ INV_TRANSPOSE, INV_PRINTED = 0, 1
 INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 
 # plant x = [q, q̇]; observer x̂; driver filters w = ỹ/(τs+1); then Ŵ_f, Ŵ_g, Ŵ_Ξ (flat)
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "actuator": (("none",), "no actuator nonlinearity (the torque enters the manipulator (6.1))"),
+}
+
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
 _XH, _WF, _W0 = 4, 8, 10
 SIGNALS = [

@@ -32,6 +32,7 @@ XI = {"x2": 0, "x_sin_x": 1}
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
+    "plant": (("scalar",), "the scalar plant (1.14)"),
     "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
 }

@@ -25,6 +25,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -54,7 +55,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from ailc_cli.interrupt import handled, raise_pending
+from ailc_cli.interrupt import handled, raise_pending, record_once
 from ailc_cli.tables import PipeConsole
 
 log = logging.getLogger(__name__)
@@ -123,15 +124,16 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
 
 def _worker(conn, parent, idx, overrides, launcher, capture: bool) -> None:
     """A forked worker: take or compose job ``idx``, run it, send back its JobReturn and
-    (``capture``) what it printed."""
-    out = io.StringIO()
+    (``capture``) what it printed on stdout and on stderr."""
+    out, err = io.StringIO(), io.StringIO()
     try:
         end_with_parent(parent)
         handled()  # an interrupt pending in the driver when it forked is the driver's
+        record_once()  # the terminal's SIGINT and the driver's SIGTERM: one is recorded
         with contextlib.ExitStack() as stack:
             if capture:
                 stack.enter_context(contextlib.redirect_stdout(out))
-                stack.enter_context(contextlib.redirect_stderr(out))
+                stack.enter_context(contextlib.redirect_stderr(err))
             config = job_config(launcher.config, launcher.hydra_context.config_loader,
                                 overrides, idx)  # fmt: skip
             ret = run_job(hydra_context=launcher.hydra_context,
@@ -144,11 +146,11 @@ def _worker(conn, parent, idx, overrides, launcher, capture: bool) -> None:
         ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
         ret._return_value = exc
     try:
-        conn.send((ret, out.getvalue()))
+        conn.send((ret, out.getvalue(), err.getvalue()))
     except Exception as exc:  # noqa: BLE001 - an unpicklable return value: say so instead
         ret.status = JobStatus.FAILED
         ret._return_value = RuntimeError(f"the job's return value cannot be sent back: {exc}")
-        conn.send((ret, out.getvalue()))
+        conn.send((ret, out.getvalue(), err.getvalue()))
     conn.close()
 
 
@@ -239,9 +241,9 @@ class AilcLauncher(Launcher):
         for process in [p for p in running if p.sentinel in ready or p.receive in ready]:
             idx, overrides = running.pop(process)
             try:
-                ret, printed = process.receive.recv()
+                ret, printed, errors = process.receive.recv()
             except (EOFError, OSError):
-                ret, printed = None, ""
+                ret, printed, errors = None, "", ""
             process.join()
             process.receive.close()
             if ret is None:
@@ -254,6 +256,10 @@ class AilcLauncher(Launcher):
             self.failed += _failed(ret)
             if printed:
                 bar.console.print(printed, end="", markup=False, highlight=False)
+            if errors and sys.stderr.isatty():  # the bar's terminal: above the bar too
+                bar.console.print(errors, end="", markup=False, highlight=False)
+            elif errors:
+                sys.stderr.write(errors)
             bar.update(task, completed=self.done, failed=self.failed)
 
     def _stop(self, running: dict, results: dict, bar, task) -> None:
