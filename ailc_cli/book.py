@@ -364,12 +364,16 @@ def _pair_one(exp_id: str, out: str) -> tuple[str, list[str]]:
 
 
 def run_book(
-    chapters: list[str] | None, out: Path, extra: list[str], jobs: int, cfgs: dict[str, DictConfig]
+    chapters: list[str] | None,
+    out: Path,
+    extra: list[str],
+    cfgs: dict[str, DictConfig],
+    pool: ProcessPoolExecutor,
 ) -> list[dict]:
-    """Run the selected experiments (``cfgs``: their configs by id) in parallel into
+    """Run the selected experiments (``cfgs``: their configs by id) in ``pool`` into
     ``out/runs``, and in the same pool each book-vs-corrected comparison once both of its
     experiments ran (its files follow the ``_book`` experiment's own); one progress bar."""
-    selected = [e for e in experiments() if chapters is None or _chapter_of(e) in chapters]
+    selected = _selected(chapters)
     console = Console()
     results: dict[str, dict] = {}
     with Progress(
@@ -382,43 +386,41 @@ def run_book(
         disable=not console.is_terminal,
     ) as bar:
         task = bar.add_task("book", total=len(selected), last="")
-        workers = max(1, min(jobs, len(selected)))  # no idle workers (and no huge queue)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            runs, pairs = set(), set()
-            for e in _compile_order(selected):
-                if not (CONF_DIR / f"{e.config}.yaml").exists():
-                    results[e.id] = {
-                        "id": e.id,
-                        "status": "failed",
-                        "wall_s": 0.0,
-                        "reason": f"no config conf/{e.config}.yaml",
-                        "files": [],
-                        "figures_s": 0.0,
-                    }
-                    bar.update(task, advance=1)
+        runs, pairs = set(), set()
+        for e in _compile_order(selected):
+            if not (CONF_DIR / f"{e.config}.yaml").exists():
+                results[e.id] = {
+                    "id": e.id,
+                    "status": "failed",
+                    "wall_s": 0.0,
+                    "reason": f"no config conf/{e.config}.yaml",
+                    "files": [],
+                    "figures_s": 0.0,
+                }
+                bar.update(task, advance=1)
+                continue
+            overrides = run_overrides(e, extra)
+            runs.add(pool.submit(_run_one, e.id, cfgs[e.id], overrides, str(out)))
+        while runs or pairs:
+            done, _ = wait(runs | pairs, return_when=FIRST_COMPLETED)
+            for future in done:
+                if future in pairs:
+                    pairs.discard(future)
+                    exp_id, files = future.result()
+                    results[exp_id]["files"] += files
                     continue
-                overrides = run_overrides(e, extra)
-                runs.add(pool.submit(_run_one, e.id, cfgs[e.id], overrides, str(out)))
-            while runs or pairs:
-                done, _ = wait(runs | pairs, return_when=FIRST_COMPLETED)
-                for future in done:
-                    if future in pairs:
-                        pairs.discard(future)
-                        exp_id, files = future.result()
-                        results[exp_id]["files"] += files
-                        continue
-                    runs.discard(future)
-                    r = future.result()
-                    results[r["id"]] = r
-                    bar.update(task, advance=1, last=f"{r['id']}: {r['status']}")
-                    if not console.is_terminal:
-                        print(
-                            f"[book] {r['id']}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
-                            flush=True,
-                        )
-                    book_id = _pair_ready(r["id"], results)
-                    if book_id:
-                        pairs.add(pool.submit(_pair_one, book_id, str(out)))
+                runs.discard(future)
+                r = future.result()
+                results[r["id"]] = r
+                bar.update(task, advance=1, last=f"{r['id']}: {r['status']}")
+                if not console.is_terminal:
+                    print(
+                        f"[book] {r['id']}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
+                        flush=True,
+                    )
+                book_id = _pair_ready(r["id"], results)
+                if book_id:
+                    pairs.add(pool.submit(_pair_one, book_id, str(out)))
     return [results[e.id] for e in selected]
 
 
@@ -917,22 +919,78 @@ def _out_folder(value: str) -> Path:
     return out
 
 
-def check_overrides(chapters: list[str] | None, extra: list[str]) -> dict[str, DictConfig]:
-    """Every selected experiment with the book's overrides passes ``ailc run``'s checks;
-    returns each one's config by id, composed as a run composes it (without Hydra's node)."""
+def _selected(chapters: list[str] | None) -> list[Experiment]:
+    return [e for e in experiments() if chapters is None or _chapter_of(e) in chapters]
+
+
+def _check_one(exp_id: str, extra: list[str]) -> DictConfig:
+    """Experiment ``exp_id`` with the book's overrides and ``extra``, composed and checked as
+    ``ailc run`` composes and checks it (without Hydra's node); ConfigError names it."""
     from ailc_cli.cli import check, quote_exp
     from ailc_cli.config import ConfigError
 
+    e = next(e for e in experiments() if e.id == exp_id)
+    try:
+        (job,) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
+    except ConfigError as exc:
+        raise ConfigError(f"{exc} (in experiment {e.id})") from None
+    return job.cfg
+
+
+def check_overrides(
+    chapters: list[str] | None, extra: list[str], pool: ProcessPoolExecutor | None = None
+) -> dict[str, DictConfig]:
+    """Every selected experiment with the book's overrides passes ``ailc run``'s checks;
+    returns each one's config by id, composed as a run composes it (without Hydra's node).
+    With ``pool`` the experiments are checked in its workers at once; the error raised is
+    that of the first failing experiment in the book's order, as without."""
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
-    cfgs = {}
-    for e in experiments():
-        if chapters is None or _chapter_of(e) in chapters:
-            try:
-                (job,) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
-            except ConfigError as exc:
-                raise ConfigError(f"{exc} (in experiment {e.id})") from None
-            cfgs[e.id] = job.cfg
-    return cfgs
+    ids = [e.id for e in _selected(chapters)]
+    if pool is None:
+        return {i: _check_one(i, extra) for i in ids}
+    futures = {i: pool.submit(_check_one, i, extra) for i in ids}
+    return {i: f.result() for i, f in futures.items()}
+
+
+def _prepare() -> None:
+    """Before the workers are forked: import and load what each of them would otherwise
+    import or load on its own (the run and figure modules, numba's registries, scipy.signal
+    for §5.4's Q-filter), and read the versions and the git commit once."""
+    import scipy.signal  # noqa: F401 - imported lazily where it is used
+    from numba.core.registry import cpu_target
+
+    import ailc_cli.app  # noqa: F401
+    import ailc_cli.cli  # noqa: F401
+
+    cpu_target.target_context.refresh()  # what numba loads before its first compiled call
+    cpu_target.typing_context.refresh()
+    versions()
+    git_commit()
+
+
+def _worker_started(parent: int) -> None:
+    """A forked worker: the signal handlers of a new process (SIGTERM ends it, SIGINT raises
+    KeyboardInterrupt), as the spawned workers had, not the book process's; end when the book's
+    process dies; an interrupt pending there when it forked is not this worker's."""
+    import signal
+
+    from ailc_cli.interrupt import handled
+    from hydra_plugins.ailc_launcher.ailc_launcher import end_with_parent
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    end_with_parent(parent)
+    handled()
+
+
+def _pool(jobs: int, n: int) -> ProcessPoolExecutor:
+    """``min(jobs, n)`` worker processes (at least 1), forked from this process once it has
+    prepared them (:func:`_prepare`): no worker imports the modules or loads numba's
+    registries again. The workers are forked at the first submit, before any thread of this
+    process (the progress bar's, the pool's own) starts."""
+    _prepare()
+    return ProcessPoolExecutor(max_workers=max(1, min(jobs, n)), mp_context=get_context("fork"),
+                               initializer=_worker_started, initargs=(os.getpid(),))  # fmt: skip
 
 
 def main(args: list[str]) -> int:
@@ -943,12 +1001,18 @@ def main(args: list[str]) -> int:
 
     try:
         chapters, out, jobs, extra = parse_args(args)
-        cfgs = check_overrides(chapters, extra)
     except ConfigError as exc:
         print(f"ailc: error: {exc}", file=sys.stderr)
         return 2
-    start = time.perf_counter()
-    results = run_book(chapters, out, extra, jobs, cfgs)
+    with _pool(jobs, len(_selected(chapters))) as pool:
+        try:
+            cfgs = check_overrides(chapters, extra, pool)
+        except ConfigError as exc:
+            pool.shutdown(cancel_futures=True)
+            print(f"ailc: error: {exc}", file=sys.stderr)
+            return 2
+        start = time.perf_counter()
+        results = run_book(chapters, out, extra, cfgs, pool)
     by_id = {r["id"]: r for r in results}
     claim_rows = evaluate_claims(out, by_id, chapters)
     write_atomic(out / "claims.md", claims_markdown(claim_rows))
