@@ -387,7 +387,7 @@ def run_book(
     ) as bar:
         task = bar.add_task("book", total=len(selected), last="")
         runs, pairs = set(), set()
-        for e in _compile_order(selected):
+        for e in _order(selected, cfgs):
             if not (CONF_DIR / f"{e.config}.yaml").exists():
                 results[e.id] = {
                     "id": e.id,
@@ -437,16 +437,32 @@ def _pair_ready(exp_id: str, results: dict[str, dict]) -> str | None:
     return book_id if ok else None
 
 
-def _compile_order(selected: list[Experiment]) -> list[Experiment]:
-    """The experiments in the order they are handed to the workers: the first of each config
-    first, so that with a cold JIT cache the workers compile different schemes at once rather
-    than the same one twice (the results are reported in the book's order all the same)."""
-    seen: dict[str, int] = {}
-    rank = []
-    for e in selected:
-        rank.append(seen.get(e.config, 0))
-        seen[e.config] = rank[-1] + 1
-    return [e for _, _, e in sorted(zip(rank, range(len(selected)), selected, strict=True))]
+# Rough costs on this machine, warm: a grid step of a closed loop (measured 1-15 µs by
+# chapter, 4 µs in chapters 3-5) and a figure drawn as PNG and PDF. They only order
+# the work, so rough values do.
+STEP_S = 4e-6
+FIGURE_S = 0.2
+
+
+def _cost(e: Experiment, cfg: DictConfig | None) -> float:
+    """The estimated seconds of experiment ``e``: its grid steps and its figures."""
+    from ailc_cli.engine import steps
+
+    sim = 0.0 if cfg is None else cfg.iterations * steps(cfg.T, cfg.dt) * STEP_S
+    return sim + len(e.figures) * FIGURE_S
+
+
+def _order(selected: list[Experiment], cfgs: dict[str, DictConfig]) -> list[Experiment]:
+    """The experiments in the order they are handed to the workers: the longest of each
+    config first, so that with a cold JIT cache the workers compile different schemes at once
+    rather than the same one twice; then the others, longest first (:func:`_cost`), so that
+    the last to start are short and the workers end together (the results are reported in
+    the book's order all the same)."""
+    by_cost = sorted(selected, key=lambda e: -_cost(e, cfgs.get(e.id)))  # stable: book order
+    first = {}
+    for e in by_cost:
+        first.setdefault(e.config, e)
+    return [*first.values(), *(e for e in by_cost if first[e.config] is not e)]
 
 
 def _chapter_of(e: Experiment) -> str:
