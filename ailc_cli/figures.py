@@ -153,8 +153,19 @@ def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
     if spec.log:
         ax.set_yscale("log")
     ax.legend(fontsize=7)
-    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=7)
+    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=7, **_title_place(ax))
     return fig
+
+
+def _title_place(ax: plt.Axes) -> dict:
+    """``y=1.0`` where the y axis will show no offset text (``1e3``, ``+1``): the place that
+    matplotlib's automatic one finds there (the x axis has its ticks and label at the bottom),
+    without laying out every y tick label at each savefig to look for that text; {} (the
+    automatic place) otherwise. The tick positions, and so the offset, do not depend on the
+    dpi: one look serves the PNG and the PDF. Call it once everything is plotted."""
+    formatter = ax.yaxis.get_major_formatter()
+    formatter.set_locs(ax.yaxis.get_majorticklocs())
+    return {} if formatter.get_offset() else {"y": 1.0}
 
 
 def band_figure(x: list, stats: dict[str, np.ndarray], xlabel: str, metric: str,

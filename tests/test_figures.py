@@ -1,0 +1,61 @@
+"""What makes the figures cheaper draws the same files: the title's fixed place
+(``figures._title_place``) is where matplotlib's automatic placing puts it, with and without an
+offset text on the y axis."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ailc_cli import figures
+from ailc_cli.figures import FigureSpec, draw, save
+
+
+class FakeRun:
+    """What :func:`figures.draw` reads of a run: two iterations of signals and a metric."""
+
+    def __init__(self, offset: float = 0.0):
+        self.t = np.linspace(0.0, 10.0, 2001)
+        self.offset = offset
+        self.keys = ["k001", "k002"]
+
+    def iteration(self, which: str) -> str:
+        return self.keys[0] if which == "first" else self.keys[-1]
+
+    def trace(self, key: str, name: str):
+        k = self.keys.index(key) + 1
+        return self.t, self.offset + np.sin(self.t * (1 + len(name))) / k
+
+    def metric(self, name: str):
+        k = np.arange(1.0, 11.0)
+        return k, 3.0 * 0.4**k
+
+
+SPECS = [
+    FigureSpec("1.1", "signals", ["x1", "y_d"], "System output y_k versus y_d (k = 1)", "first"),
+    FigureSpec("1.2", "signals", ["v", "u"], "The input v_k and output u_k (k = 10)"),
+    FigureSpec("1.3", "metric", ["int_s2"], "∫s_k² dt versus the number of iterations", log=True),
+    FigureSpec("1.4", "joined", ["zeta"], "The curve of Nussbaum gain ζ"),
+]
+
+
+def _draw_all(folder, run, specs=SPECS * 2) -> dict[str, bytes]:
+    for i, spec in enumerate(specs):  # SPECS * 2: the second of each from the caches
+        title = f"Fig. {spec.number} — {spec.caption} — §9.9 Experiment {i}"
+        save(draw(spec, run, title), folder / f"fig{i}")
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+@pytest.mark.parametrize("offset", [0.0, 1.0e4])
+def test_the_fixed_title_place_is_matplotlibs_automatic_one(tmp_path, offset, monkeypatch):
+    run = FakeRun(offset)
+    places = []
+    place = figures._title_place
+    monkeypatch.setattr(figures, "_title_place", lambda ax: places.append(place(ax)) or places[-1])
+    fixed = _draw_all(tmp_path / "fixed", run, SPECS)
+    monkeypatch.setattr(figures, "_title_place", lambda ax: {})
+    automatic = _draw_all(tmp_path / "automatic", run, SPECS)
+    assert [n for n in fixed if fixed[n] != automatic[n]] == []
+    signals = [p for p, s in zip(places, SPECS, strict=True) if s.kind == "signals"]
+    # an offset of 1e4 on the signals' axis ("+1e4" above it): matplotlib places the title
+    assert signals == ([{}] * len(signals) if offset else [{"y": 1.0}] * len(signals))
