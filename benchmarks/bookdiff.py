@@ -111,6 +111,7 @@ def main(a: str, b: str) -> int:
           f"{len(files_a ^ files_b)} in one folder only")  # fmt: skip
     return 1 if differ or files_a ^ files_b else 0
 
+
 if __name__ == "__main__":
     if len(sys.argv) != 3:
         sys.exit(__doc__)
