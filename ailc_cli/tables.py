@@ -135,7 +135,7 @@ def rich_table(rows: list[dict], title: str, columns: list[str] | None = None) -
     keys = columns or (list(rows[0]) if rows else [])
     table = Table(title=title)
     for key in keys:
-        table.add_column(key, justify="right")
+        table.add_column(key, justify="right", overflow="fold")  # narrow terminal: wrapped, not cut
     for row in rows:
         table.add_row(*(_fmt(row.get(k, "")) for k in keys))
     return table
