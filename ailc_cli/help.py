@@ -89,23 +89,41 @@ def _leaves(node: DictConfig, prefix: str = ""):
             yield path, "null" if shown is None else str(shown)
 
 
+def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
+    """Whether ``group=option`` is one the controller it would run under declares (its scheme's
+    ``ACCEPTS``), the other choices (or components' names) as they are: a law may set its own
+    controller."""
+    import importlib
+
+    scheme = own
+    if group == "law":
+        scheme = OmegaConf.load(folder / f"{option}.yaml").get("scheme", own)
+    elif choices.get("law") is not None:
+        scheme = OmegaConf.load(folder.parent / "law" / f"{choices['law']}.yaml").get("scheme", own)
+    accepts = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
+    chosen = {**choices, group: option}
+    return all(chosen.get(g) in opts for g, (opts, _) in accepts.items() if g in chosen)
+
+
 def experiment_help(name: str, overrides: list[str]) -> str:
     """The groups and keys of experiment ``name`` (with ``overrides``), defaults and meaning."""
-    from hydra import compose, initialize_config_dir
-
     from ailc_cli.cli import check, quote_exp
 
-    overrides = quote_exp(overrides)
-    check(name, overrides, multirun=False)
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(name, overrides=overrides, return_hydra_config=True)
+    (job,) = check(name, quote_exp(overrides), multirun=False)
+    cfg = job.with_hydra()
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
+    own = OmegaConf.load(CONF_DIR / f"{name}.yaml").scheme  # a law may set another controller
+    given = {g: cfg[g].get("name") for g in ("plant", "actuator")
+             if isinstance(cfg.get(g), DictConfig)}  # a node's name, where it has no group
+    given.update(choices)
     meaning = comments(CONF_DIR / f"{name}.yaml")
     lines = [f"usage: ailc run {name} [-m] [key=value ...]", *_header(CONF_DIR / f"{name}.yaml")]
     lines += ["", "config groups (group=option; the option used here):"]
     for group, option in choices.items():
         path = _group_file(name, group, str(option))
         options = sorted(p.stem for p in path.parent.glob("*.yaml")) if path else []
+        if group in ("plant", "actuator", "law"):  # those a controller here takes
+            options = [o for o in options if _fits(group, o, path.parent, own, given)]
         lines.append(f"  {f'{group} = {option}':<28} options: {', '.join(options)}")
         if path:
             global_ = "@package _global_" in path.read_text().split("\n", 1)[0]

@@ -75,3 +75,23 @@ def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, mes
     with pytest.raises(ConfigError) as refused:
         check(name, overrides, multirun=False)
     assert str(refused.value).startswith(message), str(refused.value)
+
+
+@pytest.mark.parametrize("name", list(experiments()))
+def test_the_help_lists_the_component_options_that_pass_the_checks(name) -> None:
+    """``ailc run NAME --help`` lists, for plant, actuator and law, just the options that the
+    checks accept (with the other choices at their defaults)."""
+    from ailc_cli.help import experiment_help
+
+    for line in experiment_help(name, []).splitlines():
+        group = line.split("=")[0].strip()
+        if group not in GROUPS or "options:" not in line:
+            continue
+        listed = line.split("options:")[1].strip().split(", ")
+        for option in _options(group):
+            try:
+                check(name, [f"{group}={option}"], multirun=False)
+                passes = True
+            except ConfigError:
+                passes = False
+            assert passes == (option in listed), f"{name} {group}={option}: listed {listed}"
