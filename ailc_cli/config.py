@@ -574,16 +574,22 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
 COMPONENT_GROUPS = ("plant", "actuator", "law")
 
 
+def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
+    """The ``ACCEPTS`` of controller ``scheme``: per component group, (the options its loop
+    reads, what it needs)."""
+    import importlib
+
+    return getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
+
+
 def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
     run never records one it did not simulate: its module's ``ACCEPTS`` maps a group to (the
     options its loop reads, what it needs). Checked are the option chosen (``choices``:
     Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
     override may set it); a component group the controller does not declare is refused."""
-    import importlib
-
     scheme = cfg.get("scheme")
-    accepts = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
+    declared = accepts(scheme)
     for group in COMPONENT_GROUPS:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node
@@ -592,9 +598,9 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
         for text, option in given:
             if option is None:
                 continue
-            if group not in accepts:
+            if group not in declared:
                 raise ConfigError(f"{text}: {scheme}'s controller has no {group} to choose")
-            options, needs = accepts[group]
+            options, needs = declared[group]
             if option not in options:
                 raise ConfigError(f"{text}: {scheme}'s controller needs {needs}")
 

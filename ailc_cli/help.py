@@ -93,16 +93,15 @@ def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
     """Whether ``group=option`` is one the controller it would run under declares (its scheme's
     ``ACCEPTS``), the other choices (or components' names) as they are: a law may set its own
     controller."""
-    import importlib
+    from ailc_cli.config import accepts
 
     scheme = own
     if group == "law":
         scheme = OmegaConf.load(folder / f"{option}.yaml").get("scheme", own)
     elif choices.get("law") is not None:
         scheme = OmegaConf.load(folder.parent / "law" / f"{choices['law']}.yaml").get("scheme", own)
-    accepts = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
     chosen = {**choices, group: option}
-    return all(chosen.get(g) in opts for g, (opts, _) in accepts.items() if g in chosen)
+    return all(chosen.get(g) in opts for g, (opts, _) in accepts(scheme).items() if g in chosen)
 
 
 def experiment_help(name: str, overrides: list[str]) -> str:

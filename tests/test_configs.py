@@ -6,13 +6,12 @@ CLI), never by a failure inside the build."""
 
 from __future__ import annotations
 
-import importlib
 import os
 
 import pytest
 
 from ailc_cli.cli import check, check_room, quote_exp
-from ailc_cli.config import CONF_DIR, ConfigError, experiments
+from ailc_cli.config import CONF_DIR, ConfigError, accepts, experiments
 
 GROUPS = ("plant", "actuator", "law")
 
@@ -50,13 +49,12 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
         assert str(exc).startswith((f"{group}={option}: ", f"law: '{option}' ")), str(exc)
         return
     choices = job.base.hydra.runtime.choices
-    scheme = importlib.import_module(f"ailc_cli.schemes.{job.cfg.scheme}")
-    accepts = getattr(scheme, "ACCEPTS", {})
+    declared = accepts(job.cfg.scheme)
     for group in GROUPS:
         node = job.cfg.get(group)
         named = node.get("name") if hasattr(node, "get") else node
         for option in (choices.get(group), named):
-            assert option is None or option in accepts[group][0], f"{group}: {option} undeclared"
+            assert option is None or option in declared[group][0], f"{group}: {option} undeclared"
     assert loop.states and loop.signals and os.listdir(tmp_path) == []  # built, nothing written
 
 
