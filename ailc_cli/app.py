@@ -82,8 +82,12 @@ def run_job(cfg: DictConfig) -> str:
 
 
 def _say(line: str, stream) -> None:
+    """Write ``line`` in one write: the jobs of a sweep share the stream, and ``print``
+    writes the line and its newline apart when unbuffered (``PYTHONUNBUFFERED``), so two
+    jobs' lines could join into one."""
     try:
-        print(line, file=stream, flush=True)
+        stream.write(line + "\n")
+        stream.flush()
     except BrokenPipeError:
         silence_stdout()
 

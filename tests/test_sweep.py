@@ -3,6 +3,7 @@ by ``ailc run``'s check, and that config the one run; one progress bar in a term
 
 from __future__ import annotations
 
+import io
 import os
 import pty
 import re
@@ -14,6 +15,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.types import RunMode
 from omegaconf import OmegaConf
 
+from ailc_cli import app
 from ailc_cli.cli import _task, check, sweep_jobs
 from ailc_cli.config import CONF_DIR
 from hydra_plugins.ailc_launcher import ailc_launcher
@@ -98,3 +100,16 @@ def test_each_job_of_a_sweep_records_what_the_config_run_alone_records(ailc) -> 
         wall = lines[0][0].split(",").index("wall_s")
         cut = [[line.split(",")[:wall] + line.split(",")[wall + 1:] for line in f] for f in lines]
         assert len(cut[0]) == 4 and cut[0] == cut[1]
+
+
+def test_a_jobs_line_reaches_the_shared_stream_in_one_write() -> None:
+    """Unbuffered (``PYTHONUNBUFFERED``, as in CI), ``print`` writes a line and its newline
+    apart, and two jobs' lines joined into one (a job then missed from the output)."""
+    raw = io.FileIO(os.devnull, "w")
+    writes = []
+    real = raw.write
+    raw.write = lambda b: writes.append(bytes(b)) or real(b)
+    stream = io.TextIOWrapper(raw, write_through=True)  # as python -u makes sys.stdout
+    app._say("[job 1] q=4: complete -> s/1", stream)
+    stream.close()
+    assert writes == [b"[job 1] q=4: complete -> s/1\n"]
