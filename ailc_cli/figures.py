@@ -7,7 +7,9 @@ are PNG and PDF with fixed metadata, so the same traces give the same files.
 
 from __future__ import annotations
 
+import functools
 import json
+import os
 import textwrap
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -19,6 +21,8 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from ailc_cli.tables import BadFile, read_rows  # noqa: E402
 from ailc_cli.traces import read_traces  # noqa: E402
@@ -114,13 +118,35 @@ def _label(name: str) -> str:
     return LABELS.get(name, name)
 
 
-def draw(spec: FigureSpec, run: Run | None, title: str) -> plt.Figure:
-    """The figure of ``spec`` from ``run`` (or from ``spec.runs``, one line each).
+@functools.cache
+def _figure() -> Figure:
+    """The one figure of this process that :func:`draw` and :func:`band_figure` draw into.
+    Its Agg canvas keeps its renderer, and with it the text layouts and math parses, from one
+    figure to the next (a new figure laid out every tick label and parsed every label again:
+    4-11 % of the book's figure time); the files are the same byte for byte."""
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    return fig
 
-    Fixed margins instead of a layout engine: the constrained layout measured every tick label
-    and tripled the time of a savefig, and the book's figures all have the same frame."""
-    fig, ax = plt.subplots()
+
+os.register_at_fork(after_in_child=_figure.cache_clear)  # as matplotlib's font cache: a forked
+# worker draws into a figure of its own, not one whose renderer holds its parent's fonts
+
+
+def _axes() -> tuple[Figure, plt.Axes]:
+    """:func:`_figure`, cleared, with one axes in the frame every figure here has (fixed margins
+    instead of a layout engine: the constrained layout measured every tick label and tripled
+    the time of a savefig)."""
+    fig = _figure()
+    fig.clear()
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
+    return fig, fig.add_subplot()
+
+
+def draw(spec: FigureSpec, run: Run | None, title: str) -> Figure:
+    """The figure of ``spec`` from ``run`` (or from ``spec.runs``, one line each), valid until
+    the next one is drawn."""
+    fig, ax = _axes()
     runs = {label: Run(p) for label, p in spec.runs.items()} or {"": run}
     for label, r in runs.items():
         prefix = f"{label}: " if label else ""
@@ -169,14 +195,13 @@ def _title_place(ax: plt.Axes) -> dict:
 
 
 def band_figure(x: list, stats: dict[str, np.ndarray], xlabel: str, metric: str,
-                title: str) -> plt.Figure:  # fmt: skip
+                title: str) -> Figure:  # fmt: skip
     """``stats["mean"]`` against ``x`` with the min-max band and the ±std band (a sweep's
     statistics per value of a key). An axis is logarithmic where its positive values span
     more than two decades; there the std band's lower edge is the minimum where mean - std
     would be negative. Text values of ``x`` are categories, in order; for them (and a
-    single value) the bands are bars."""
-    fig, ax = plt.subplots()
-    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
+    single value) the bands are bars. Valid until the next figure is drawn."""
+    fig, ax = _axes()
     numeric = all(isinstance(v, int | float) for v in x)
     pos = np.asarray(x, dtype=float) if numeric else np.arange(len(x), dtype=float)
     mean, std, low, high = (np.asarray(stats[s], float) for s in ("mean", "std", "min", "max"))
@@ -212,7 +237,7 @@ def _spans_decades(values: np.ndarray, decades: float = 2.0) -> bool:
     return finite.size > 1 and finite.min() > 0 and finite.max() / finite.min() > 10**decades
 
 
-def save(fig: plt.Figure, stem: Path) -> list[Path]:
+def save(fig: Figure, stem: Path) -> list[Path]:
     """``stem.png`` and ``stem.pdf`` with fixed metadata (identical files for identical data)."""
     stem.parent.mkdir(parents=True, exist_ok=True)
     png, pdf = stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.pdf"
