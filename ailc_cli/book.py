@@ -137,7 +137,7 @@ def _manipulator() -> list[FigureSpec]:
     ]
 
 
-def experiments() -> list[Experiment]:
+def catalogue() -> list[Experiment]:
     """Every simulation experiment of the book, in the book's order."""
     dz, bl = "dead-zone characteristic", "backlash-like hysteresis"
     zeta = lambda n: _fig(n, "joined", ["zeta"], "The curve of Nussbaum gain ζ")  # noqa: E731
@@ -351,7 +351,7 @@ def _run_one(exp_id: str, cfg: DictConfig, overrides: list[str], out: str) -> di
     wall = time.perf_counter() - start
     if status in ("complete", "diverged"):
         try:
-            files = own_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
+            files = own_figures(next(e for e in catalogue() if e.id == exp_id), Path(out))
         except Exception as exc:  # noqa: BLE001 - reported, not raised
             status, reason = "failed", f"figures: {type(exc).__name__}: {exc}"
     return {"id": exp_id, "status": status, "reason": reason, "wall_s": wall, "files": files,
@@ -360,7 +360,7 @@ def _run_one(exp_id: str, cfg: DictConfig, overrides: list[str], out: str) -> di
 
 def _pair_one(exp_id: str, out: str) -> tuple[str, list[str]]:
     """Worker: the comparison figures of ``_book`` experiment ``exp_id`` and its partner."""
-    return exp_id, comparison_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
+    return exp_id, comparison_figures(next(e for e in catalogue() if e.id == exp_id), Path(out))
 
 
 def run_book(
@@ -762,7 +762,7 @@ def _fmt_num(x: float) -> str:
 def overview(out: Path, results: list[dict]) -> list[dict]:
     """One row per experiment: first and last of its metric, ratio, final max |e1|, bound."""
     rows = []
-    by_id = {e.id: e for e in experiments()}
+    by_id = {e.id: e for e in catalogue()}
     for r in results:
         e = by_id[r["id"]]
         row = {
@@ -899,7 +899,7 @@ def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]
     from ailc_cli.config import ConfigError
 
     chapters, out, jobs, extra = None, Path("outputs/book"), 2, []
-    known = sorted({_chapter_of(e) for e in experiments()}, key=int)
+    known = sorted({_chapter_of(e) for e in catalogue()}, key=int)
     for a in args:
         key, eq, value = a.partition("=")
         if key == "chapters":
@@ -936,16 +936,16 @@ def _out_folder(value: str) -> Path:
 
 
 def _selected(chapters: list[str] | None) -> list[Experiment]:
-    return [e for e in experiments() if chapters is None or _chapter_of(e) in chapters]
+    return [e for e in catalogue() if chapters is None or _chapter_of(e) in chapters]
 
 
 def _check_one(exp_id: str, extra: list[str]) -> DictConfig:
     """Experiment ``exp_id`` with the book's overrides and ``extra``, composed and checked as
     ``ailc run`` composes and checks it (without Hydra's node); ConfigError names it."""
-    from ailc_cli.cli import check, quote_exp
     from ailc_cli.config import ConfigError
+    from ailc_cli.jobs import check, quote_exp
 
-    e = next(e for e in experiments() if e.id == exp_id)
+    e = next(e for e in catalogue() if e.id == exp_id)
     try:
         (job,) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
     except ConfigError as exc:

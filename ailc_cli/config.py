@@ -3,7 +3,7 @@
 The experiment's defaults (its YAML files, with the same group choices) are the schema:
 
 - keys: the composed config has exactly the keys of its defaults (``+key=...`` that adds a key
-  is refused; ``~key`` is refused in ``cli.check`` before composing);
+  is refused; ``~key`` is refused in ``jobs.check`` before composing);
 - types: every leaf has the kind of its default for that key;
 - numbers: every number of the config (outside ``hydra``), list elements included, is finite
   (no nan or ±inf, no integer too large for a float) — one rule for every key;
@@ -209,7 +209,7 @@ RULES: dict[str, Callable] = {
     "diverge_bound": _positive,
     "save": _choice("full", "metrics"),
     "save_every": _count,
-    "save_signals": _names,  # the names the loop has: traces.save_plan, through cli.check_room
+    "save_signals": _names,  # names the loop has: traces.save_plan, through experiment.check_room
     "lam": _positive,
     "K": _positive,
     "K1": _positive,

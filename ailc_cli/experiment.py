@@ -8,14 +8,18 @@ from __future__ import annotations
 
 import importlib
 import os
+import shutil
 from collections.abc import Iterator, Sequence
+from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
 
-from ailc_cli.config import CONF_DIR
+from ailc_cli.config import CONF_DIR, ConfigError
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
+from ailc_cli.jobs import Job, check, first_line, quote_exp
 from ailc_cli.metrics import iteration_metrics
+from ailc_cli.tables import size_text
 from ailc_cli.traces import save_plan
 
 
@@ -23,8 +27,6 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
     """``conf/<name>.yaml`` with Hydra overrides, checked as ``ailc run`` checks it."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
-
-    from ailc_cli.cli import check, quote_exp
 
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     overrides = quote_exp(list(overrides))
@@ -50,6 +52,55 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     plan = save_plan(cfg, loop)
     disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
     return disk, 4 * one + row * max(loop.n_noise, 1)
+
+
+def _available_memory() -> int:
+    with open("/proc/meminfo") as f:
+        info = dict(line.split(":", 1) for line in f)
+    return int(info["MemAvailable"].split()[0]) * 1024
+
+
+def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
+    """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
+    together, estimated from the checked ones, as their save mode keeps them) or in memory
+    (one job), or that names a ``save_signals`` its loop lacks, before anything is written.
+    The message names dt, T, iterations and the size. Returns the closed
+    loops built for the estimate (one per distinct structure)."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    from ailc_cli.traces import SPARE_BYTES
+
+    loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
+    disk = 0
+    for job, cfg, _ in checked:
+        kept = {k: v for k, v in cfg.items() if not k.startswith("save")
+                and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
+        shape = OmegaConf.to_yaml(kept)
+        if shape not in loops:
+            try:
+                loops[shape] = build_loop(cfg)
+            except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
+                raise ConfigError(f"{cfg.scheme}: cannot build the closed loop from this config "
+                                  f"({type(exc).__name__}: {first_line(exc)})") from None
+        on_disk, in_memory = footprint(cfg, loops[shape])
+        disk += on_disk
+        what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
+        key = next((k for k in ("dt", "T", "iterations")
+                    if any(o.startswith(f"{k}=") for o in job)), "dt")  # fmt: skip
+        if in_memory > _available_memory():
+            raise ConfigError(f"{key}: one iteration of {what} needs {size_text(in_memory)} of "
+                              f"memory, more than the {size_text(_available_memory())} "
+                              "available")  # fmt: skip
+    disk = disk * n_jobs // len(checked)
+    place = Path(os.path.abspath(folder))
+    while not place.exists():
+        place = place.parent
+    free = shutil.disk_usage(place).free
+    if disk + SPARE_BYTES > free:
+        jobs_text = f" ({n_jobs} jobs)" if n_jobs > 1 else ""
+        raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {size_text(disk)}, more "
+                          f"than the {size_text(free)} free on the disk of {place}")  # fmt: skip
+    return list(loops.values())
 
 
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:

@@ -106,7 +106,7 @@ def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
 
 def experiment_help(name: str, overrides: list[str]) -> str:
     """The groups and keys of experiment ``name`` (with ``overrides``), defaults and meaning."""
-    from ailc_cli.cli import check, quote_exp
+    from ailc_cli.jobs import check, quote_exp
 
     (job,) = check(name, quote_exp(overrides), multirun=False)
     cfg = job.with_hydra()

@@ -19,6 +19,15 @@ def _fmt(value) -> str:
     return str(value)
 
 
+def size_text(n: float) -> str:
+    """A number of bytes for people: ``1.5 MB``."""
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return ""
+
+
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary name, so a reader never sees half a file."""
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,7 @@ Searches the keys given as ``KEY=interval(a,b)`` (floats in [a, b]), ``KEY=range
 TPE sampler, minimising METRIC (a column of ``summary.csv``) of the last iteration.
 
 Before anything runs, every other override is checked as ``ailc run`` checks it, with every
-search key at each end of its range (every corner, :func:`ailc_cli.cli.check`), the disk room
+search key at each end of its range (every corner, :func:`ailc_cli.jobs.check`), the disk room
 of the trials and METRIC against the columns the scheme writes. Each trial is one run folder
 ``DIR/trials/NNNN`` (written by :func:`ailc_cli.app.run_folder`, so ``ailc run`` reproduces it)
 run in a forked worker, as many at once as this process has CPUs: a batch is asked from the
@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
-    from ailc_cli.cli import Job
+    from ailc_cli.jobs import Job
 
 USAGE = ("ailc tune NAME [key=value ...] KEY=interval(a,b)|range(a,b)|tag(log,interval(a,b)) "
          "... objective=METRIC trials=N [sampler_seed=S] [out=DIR]")  # fmt: skip
@@ -138,7 +138,7 @@ def search_of(o: Override) -> Search:
 
 def _split(overrides: list[str]) -> tuple[dict[str, str], list[str], list[Search]]:
     """(tune's own options, the fixed overrides as typed, the search keys)."""
-    from ailc_cli.cli import is_hydra, parse
+    from ailc_cli.jobs import is_hydra, parse
 
     options: dict[str, str] = {}
     rest = []
@@ -170,7 +170,7 @@ def _split(overrides: list[str]) -> tuple[dict[str, str], list[str], list[Search
 
 def _checked(name: str, fixed: list[str], space: list[Search]) -> list[Job]:
     """Every corner of the search space composed and validated with the fixed overrides."""
-    from ailc_cli.cli import check, quote_exp
+    from ailc_cli.jobs import check, quote_exp
 
     ends = [f"{s.key}={_text(s.low, s)},{_text(s.high, s)}" for s in space]
     try:
@@ -259,7 +259,7 @@ def _finished(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
 
 def plan(args: list[str]) -> Plan:
     """Parse and check a tune command line; ConfigError or FolderError (exit 2) on bad input."""
-    from ailc_cli.cli import check_room
+    from ailc_cli.experiment import check_room
 
     name = args[0]
     options, fixed, space = _split(args[1:])  # as typed: exp=2 is quoted where it is composed

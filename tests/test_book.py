@@ -36,7 +36,7 @@ def reduced(tmp_path_factory):
 
 
 def _available():
-    return [e for e in book.experiments() if (CONF_DIR / f"{e.config}.yaml").exists()]
+    return [e for e in book.catalogue() if (CONF_DIR / f"{e.config}.yaml").exists()]
 
 
 def test_every_experiment_ran_and_has_its_files(reduced):
@@ -51,7 +51,7 @@ def test_every_experiment_ran_and_has_its_files(reduced):
             assert list((out / "figures").glob(f"fig{spec.number.replace('.', '-')}_{e.id}.png"))
     for name in ("book.md", "claims.md", "timing.md", "tables/overview.md", "tables/overview.tex"):
         assert (out / name).exists()
-    missing = [e for e in book.experiments() if e not in _available()]
+    missing = [e for e in book.catalogue() if e not in _available()]
     assert codes[0] == (1 if missing else 0)  # a missing chapter is reported, not hidden
 
 
@@ -124,7 +124,7 @@ def test_a_diverging_experiment_is_reported_and_the_book_exits_nonzero(tmp_path)
                       "diverge_bound=0.05"])  # fmt: skip
     assert code == 1
     overview = {r["experiment"]: r for r in read_csv(tmp_path / "tables" / "overview.csv")}
-    ids = [e.id for e in book.experiments() if e.id.startswith("ch2_")]
+    ids = [e.id for e in book.catalogue() if e.id.startswith("ch2_")]
     assert sorted(overview) == sorted(ids)
     assert {overview[i]["status"] for i in ids} == {"diverged"}
     index = (tmp_path / "book.md").read_text()

@@ -314,9 +314,9 @@ def test_an_unknown_save_signal_is_refused_with_the_valid_names(ailc):
 
 
 def test_the_disk_estimate_counts_what_the_save_mode_keeps(tmp_path):
-    from ailc_cli.cli import check, check_room
     from ailc_cli.config import ConfigError
-    from ailc_cli.experiment import build_loop, compose, footprint
+    from ailc_cli.experiment import build_loop, check_room, compose, footprint
+    from ailc_cli.jobs import check
     from ailc_cli.traces import save_plan
 
     full = compose("chapter2", QUICK)

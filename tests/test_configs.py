@@ -10,8 +10,9 @@ import os
 
 import pytest
 
-from ailc_cli.cli import check, check_room, quote_exp
 from ailc_cli.config import CONF_DIR, ConfigError, accepts, experiments
+from ailc_cli.experiment import check_room
+from ailc_cli.jobs import check, quote_exp
 
 GROUPS = ("plant", "actuator", "law")
 

@@ -16,8 +16,8 @@ from hydra.types import RunMode
 from omegaconf import OmegaConf
 
 from ailc_cli import app
-from ailc_cli.cli import _task, check, sweep_jobs
 from ailc_cli.config import CONF_DIR
+from ailc_cli.jobs import check, sweep_jobs, task_overrides
 from hydra_plugins.ailc_launcher import ailc_launcher
 from tests.conftest import AILC
 
@@ -38,7 +38,7 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
         master = hydra.compose_config("chapter2", overrides, run_mode=RunMode.MULTIRUN)
         try:
             for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
-                assert _task(typed) == job
+                assert task_overrides(typed) == job
                 ailc_launcher.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
                 handed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
                 ailc_launcher.hand_over({})

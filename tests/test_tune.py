@@ -10,7 +10,7 @@ import optuna
 import pytest
 import yaml
 
-from ailc_cli import cli
+from ailc_cli import cli, jobs
 from ailc_cli.tune import search_of
 from tests.conftest import run_folders
 
@@ -105,7 +105,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(args, key, tmp_path, mo
 
 
 def test_ranges_follow_hydra():
-    (k, n, g) = cli.parse(["K=range(1,5)", "n=range(1,10,3)", "g=tag(log,interval(0.1,10))"])
+    (k, n, g) = jobs.parse(["K=range(1,5)", "n=range(1,10,3)", "g=tag(log,interval(0.1,10))"])
     assert (search_of(k).distribution().low, search_of(k).distribution().high) == (1, 4)
     assert search_of(n).distribution().high == 7 and search_of(n).spec() == "range(1,8,3)"
     assert search_of(g).distribution().log and search_of(g).spec() == "tag(log,interval(0.1,10.0))"
