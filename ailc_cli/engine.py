@@ -25,7 +25,8 @@ from __future__ import annotations
 import math
 import time
 import types
-from collections.abc import Callable
+from collections import namedtuple
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,6 +34,14 @@ from numba import njit
 
 COMPLETE = 0
 DIVERGED = 1
+
+
+def columns(names: Sequence[str]) -> tuple:
+    """Each name's column in ``names`` as an attribute (``SIG.v == names.index("v")``): a loop
+    writes its states and signals by name, never by a counted position, so a name inserted in
+    the list moves every column with it. A namedtuple of ints: numba compiles it in as
+    constants."""
+    return namedtuple("Columns", names)(*range(len(names)))
 
 
 @njit(cache=True, inline="always")  # array arguments: inlined, no reference counting

@@ -98,3 +98,25 @@ def test_reference_derivatives():
         assert ref.derivative(r, t, 0) == pytest.approx(math.sin(t) + math.sin(1.5 * t))
         assert ref.derivative(r, t, 1) == pytest.approx(math.cos(t) + 1.5 * math.cos(1.5 * t))
         assert ref.derivative(r, t, 2) == pytest.approx(-math.sin(t) - 2.25 * math.sin(1.5 * t))
+
+
+SCHEMES = ["chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "chapter6",
+           "classical", "scalar"]  # fmt: skip
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme):
+    """``SIG.name`` is the name's column in ``SIGNALS`` (so inserting a name moves every
+    column with it), and no loop writes or reads a signal column by a literal number."""
+    import importlib
+    import inspect
+    import re
+
+    from ailc_cli.engine import columns
+
+    module = importlib.import_module(f"ailc_cli.schemes.{scheme}")
+    assert tuple(module.SIG) == tuple(range(len(module.SIGNALS)))
+    assert all(getattr(module.SIG, n) == i for i, n in enumerate(module.SIGNALS))
+    assert columns(["a", "b"]).b == 1
+    literal = re.findall(r"\b(?:sig|out)\[\s*\d", inspect.getsource(module))
+    assert literal == [], literal

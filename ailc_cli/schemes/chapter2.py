@@ -14,7 +14,7 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import difference, sigma_modification_rate
 from ailc_cli.plant import Chapter2Plant, chapter2_accel, chapter2_tau
 
@@ -34,8 +34,8 @@ SIGNALS = [
     "Phi1", "Phi2", "Phi3", "Phi4", "beta_hat1", "beta_hat2", "beta_hat3", "beta_hat4",
     "v", "u", "x1_tau", "x2_tau",
 ]  # fmt: skip
-_PHI = SIGNALS.index("Phi1")
-_BETA = SIGNALS.index("beta_hat1")
+SIG = columns(SIGNALS)
+_PHI, _BETA = SIG.Phi1, SIG.beta_hat1  # the first of four
 
 
 class Gains(NamedTuple):
@@ -94,9 +94,9 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     x2_tau = delayed(Y, n, p.dt, t, y, td, 1)
     dy[0] = x2  # (2.56)
     dy[1] = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, p.plant)
-    sig[0], sig[1], sig[2] = yd, yd1, yd2
-    sig[3], sig[4], sig[5], sig[6], sig[7], sig[8] = e1, e2, e_s, eta_t, s, mu
-    sig[17], sig[18], sig[19], sig[20] = v, u, x1_tau, x2_tau
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
 
 
 integrate = bind("integrate_chapter2", rhs)

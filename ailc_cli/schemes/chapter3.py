@@ -17,7 +17,7 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
@@ -42,7 +42,7 @@ SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "mu", "v", "u",
     "beta_hat", "xi_out", "psi_out", "W_xi_norm", "W_psi_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_xi_1..l_Ξ, W_psi_1..l_Ψ (the weights on the grid, for the next iteration)
-_V, _U = SIGNALS.index("v"), SIGNALS.index("u")
+SIG = columns(SIGNALS)
 _BETA_Y = STATES.index("beta_ode")  # β̂, an ODE state in both laws
 
 
@@ -137,17 +137,18 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (3.59)
     dy[1] = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
-    sig[0], sig[1], sig[2] = yd, yd1, yd2
-    sig[3], sig[4], sig[5], sig[6], sig[7], sig[8] = e1, e2, e_s, eta_t, s, mu
-    sig[9], sig[10], sig[11], sig[12], sig[13] = v, u, beta, xi_out, psi_out
-    sig[14] = _norm(sig, g.col_xi, phi_xi.shape[0])
-    sig[15] = _norm(sig, g.col_psi, phi_psi.shape[0])
-    sig[16], sig[17] = x1_tau, x2_tau
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.beta_hat] = mu, v, u, beta
+    sig[SIG.xi_out], sig[SIG.psi_out] = xi_out, psi_out
+    sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
+    sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
+    sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
 @njit(cache=True)
 def update(z, sig, p):
-    actuator_update(p.actuator, z, sig[_U], sig[_V])  # hysteresis memory (u_n, v_n)
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
 integrate = bind("integrate_chapter3", rhs, update)

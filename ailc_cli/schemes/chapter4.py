@@ -18,7 +18,7 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.nussbaum import kind_of, nussbaum
 from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
@@ -44,7 +44,7 @@ SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "alpha", "zeta", "N_zeta", "v", "u",
     "eps_hat", "W_out", "W_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_1..l (the weights on the grid, for the next iteration)
-_V, _U = SIGNALS.index("v"), SIGNALS.index("u")
+SIG = columns(SIGNALS)
 _EPS_Y, _ZETA_Y = STATES.index("eps_ode"), STATES.index("zeta_ode")  # ε̂, ζ: ODE states
 
 
@@ -120,16 +120,17 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     norm = 0.0
     for j in range(l):
         norm += sig[g.col_w + j] * sig[g.col_w + j]
-    sig[0], sig[1], sig[2] = yd, yd1, yd2
-    sig[3], sig[4], sig[5], sig[6], sig[7] = e1, e2, e_s, eta_t, s
-    sig[8], sig[9], sig[10], sig[11], sig[12] = alpha, zeta, n_zeta, v, u
-    sig[13], sig[14], sig[15] = eps_hat, w_out, math.sqrt(norm)
-    sig[16], sig[17] = x1_tau, x2_tau
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.alpha], sig[SIG.zeta], sig[SIG.N_zeta], sig[SIG.v], sig[SIG.u] = (
+        alpha, zeta, n_zeta, v, u)  # fmt: skip
+    sig[SIG.eps_hat], sig[SIG.W_out], sig[SIG.W_norm] = eps_hat, w_out, math.sqrt(norm)
+    sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
 @njit(cache=True)
 def update(z, sig, p):
-    actuator_update(p.actuator, z, sig[_U], sig[_V])  # hysteresis memory (u_n, v_n)
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
 integrate = bind("integrate_chapter4", rhs, update)

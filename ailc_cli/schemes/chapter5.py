@@ -30,7 +30,7 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import saturation
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import mixed_rate, sigma_modification_rate
 from ailc_cli.plant import Chapter5Plant, chapter5_accel, chapter5_tau1, chapter5_tau2
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
@@ -57,7 +57,7 @@ SIGNALS = [
     "W2phi2", "z2", "v", "u", "saturated", "y_err", "y_tau1", "y_tau2", "alpha1",
     "W_norm", "W2_norm",
 ]  # fmt: skip
-_V, _U = SIGNALS.index("v"), SIGNALS.index("u")
+SIG = columns(SIGNALS)
 
 
 class Gains(NamedTuple):
@@ -155,9 +155,10 @@ def controller(t, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
             dW2[j] = mixed_rate(W2[j], prev, g.gamma2, g.q2 * g.b * th2 * phi2)
         else:  # §5.3.4.2: Ŵ2' = q2 s φ2(y) − γ Ŵ2
             dW2[j] = sigma_modification_rate(W2[j], 1.0, g.q2 * s * phi2, g.gamma, 1.0)
-    out[0], out[1], out[2], out[3], out[4], out[5] = yd, yd1, yd2, e1, e2, e_s
-    out[6], out[7], out[8], out[9], out[10], out[11], out[12] = (
-        eta_t, s, z1, zhat2, xi, Psi, W2phi2)  # fmt: skip
+    out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
+    out[SIG.e1], out[SIG.e2], out[SIG.e_s], out[SIG.eta], out[SIG.s] = e1, e2, e_s, eta_t, s
+    out[SIG.z1], out[SIG.zhat2], out[SIG.xi], out[SIG.Psi] = z1, zhat2, xi, Psi
+    out[SIG.W2phi2] = W2phi2
     return v, dxh1, dxh2, dwf
 
 
@@ -186,14 +187,14 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     y_tau2 = delayed(Y, n, p.dt, t, y, t - chapter5_tau2(t, p.plant), 0)  # y(t − τ2(t))
     dy[0] = x2  # (5.81)
     dy[1] = chapter5_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)
-    # sig[0..12] were written by the controller; what follows is for traces and metrics
-    sig[13] = x2 - y[_XH1 + 1]  # z2: true, unmeasured (traces only)
-    sig[_V], sig[_U] = v, u
-    sig[16] = 1.0 if math.fabs(v) >= g.u_M else 0.0
-    sig[17] = x1 - sig[0]  # y − y_d: the true tracking error
-    sig[18], sig[19], sig[20] = y_tau1, y_tau2, z[0]
-    sig[21] = _norm(W)
-    sig[22] = _norm(W2)
+    # y_d .. W2phi2 were written by the controller; what follows is for traces and metrics
+    sig[SIG.z2] = x2 - y[_XH1 + 1]  # z2: true, unmeasured (traces only)
+    sig[SIG.v], sig[SIG.u] = v, u
+    sig[SIG.saturated] = 1.0 if math.fabs(v) >= g.u_M else 0.0
+    sig[SIG.y_err] = x1 - sig[SIG.y_d]  # y − y_d: the true tracking error
+    sig[SIG.y_tau1], sig[SIG.y_tau2], sig[SIG.alpha1] = y_tau1, y_tau2, z[0]
+    sig[SIG.W_norm] = _norm(W)
+    sig[SIG.W2_norm] = _norm(W2)
 
 
 integrate = bind("integrate_chapter5", rhs)

@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from ailc_cli import reference as ref
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import difference_weights, mixed_rate
 from ailc_cli.plant import Chapter5Plant, chapter5_accel, chapter5_tau1, chapter5_tau2
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
@@ -69,7 +69,7 @@ SIGNALS = [
 ]  # fmt: skip
 # + Wh_1..Wh_lh: the difference-type Ŵ_h,k(t) of (5.99), appended by build()
 _N_SIG = len(SIGNALS)
-_U = SIGNALS.index("u")
+SIG = columns(SIGNALS)
 
 
 class Gains(NamedTuple):
@@ -151,9 +151,10 @@ def controller(t, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf,
         dxi_h[j] = -g.lam * xi_h[j] + g.alpha0 * phi_h[j]
     prev_b = at_time(prev_Y, p.dt, t, _BETA)
     dbeta = mixed_rate(beta, prev_b, g.gamma2, g.q3 * math.fabs(e_a))  # (5.100)
-    out[0], out[1], out[2], out[3], out[4], out[5] = yd, yd1, yd2, z1, e1, e_a
-    out[6], out[7], out[8], out[9], out[10], out[11] = xh1, xh2, r, u_c, u_r, u
-    out[12], out[13], out[14] = Wf_phi, Wh_phi, Delta
+    out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
+    out[SIG.z1], out[SIG.e1], out[SIG.e_a], out[SIG.xh1], out[SIG.xh2] = z1, e1, e_a, xh1, xh2
+    out[SIG.r], out[SIG.u_c], out[SIG.u_r], out[SIG.u] = r, u_c, u_r, u
+    out[SIG.Wf_phi], out[SIG.Wh_phi], out[SIG.Delta] = Wf_phi, Wh_phi, Delta
     return u, dzh1, dzh2, dw, drf, dbeta
 
 
@@ -180,13 +181,13 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     dy[_ZH1], dy[_ZH1 + 1], dy[_W], dy[_RF], dy[_BETA] = dzh1, dzh2, dw, drf, dbeta
     dy[0] = x2  # (5.81), no saturation in §5.4
     dy[1] = chapter5_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)
-    # sig[0..14] and the Ŵ_h columns were written by the controller; the rest: traces, metrics
-    sig[15] = x2 - sig[1]  # z2: true, unmeasured (traces only)
-    sig[16] = sig[15] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
-    sig[17], sig[18] = y_tau1, y_tau2
-    sig[19] = _norm(y[c : c + nf])
-    sig[20] = _norm(sig[_N_SIG : _N_SIG + nh])
-    sig[21] = y[_BETA]
+    # y_d .. Delta and the Ŵ_h columns were written by the controller; the rest: traces, metrics
+    sig[SIG.z2] = x2 - sig[SIG.y_d1]  # z2: true, unmeasured (traces only)
+    sig[SIG.e2] = sig[SIG.z2] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
+    sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
+    sig[SIG.Wf_norm] = _norm(y[c : c + nf])
+    sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
+    sig[SIG.beta_hat] = y[_BETA]
 
 
 integrate = bind("integrate_chapter5_error", rhs)

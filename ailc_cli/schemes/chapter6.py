@@ -49,7 +49,7 @@ from numba import njit
 from ailc_cli import manipulator as mp
 from ailc_cli import reference as ref
 from ailc_cli.boundary_layer import eta, s_error
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
 from ailc_cli.law import mixed_rate
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
@@ -74,7 +74,7 @@ SIGNALS = [
     "ur_1", "ur_2", "sv_min_G", "det_G", "z2_1", "z2_2", "y_tau1", "y_tau2",
     "Wf_norm", "Wg_norm", "WXi_norm",
 ]  # fmt: skip
-_NCTRL = SIGNALS.index("z2_1")  # the controller writes the signals before this one
+SIG = columns(SIGNALS)
 
 
 class Gains(NamedTuple):
@@ -126,7 +126,7 @@ def controller(t, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi
 
     ``xh`` = x̂ (4,), ``wf`` the driver filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
     first-iteration flag]; ``prev_Y`` the previous iteration's states. Writes the derivatives
-    of x̂, w_f and the weights, returns (u1, u2) and fills ``out[:_NCTRL]``.
+    of x̂, w_f and the weights, returns (u1, u2) and fills ``out`` up to ``det_G``.
     """
     g = p.gains
     P = g.P
@@ -240,13 +240,15 @@ def controller(t, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi
     fro = G11 * G11 + G12 * G12 + G21 * G21 + G22 * G22
     smax2 = 0.5 * (fro + math.sqrt(max(fro * fro - 4.0 * det * det, 0.0)))
     svmin = math.fabs(det) / math.sqrt(smax2) if smax2 > 0.0 else 0.0
-    out[0], out[1], out[2], out[3] = yd0, yd1, dyd0, dyd1
-    out[4], out[5] = q[0] - yd0, q[1] - yd1  # the true tracking error (q is measured)
-    out[6], out[7], out[8], out[9], out[10], out[11] = z11, z12, zh1, zh2, xi1, xi2
-    out[12], out[13], out[14], out[15], out[16], out[17] = es1, es2, eta_t, eta_t, s1, s2
-    out[18], out[19], out[20], out[21], out[22], out[23] = F1, F2, G11, G12, G21, G22
-    out[24], out[25], out[26], out[27], out[28], out[29] = X1, X2, U1, U2, u1, u2
-    out[30], out[31], out[32], out[33] = ur1, ur2, svmin, det
+    out[SIG.yd_1], out[SIG.yd_2], out[SIG.dyd_1], out[SIG.dyd_2] = yd0, yd1, dyd0, dyd1
+    out[SIG.e_q1], out[SIG.e_q2] = q[0] - yd0, q[1] - yd1  # the true tracking error (q measured)
+    out[SIG.z1_1], out[SIG.z1_2], out[SIG.zh2_1], out[SIG.zh2_2] = z11, z12, zh1, zh2
+    out[SIG.xi_1], out[SIG.xi_2], out[SIG.e_s_1], out[SIG.e_s_2] = xi1, xi2, es1, es2
+    out[SIG.eta_1], out[SIG.eta_2], out[SIG.s_1], out[SIG.s_2] = eta_t, eta_t, s1, s2
+    out[SIG.F_1], out[SIG.F_2], out[SIG.G_11], out[SIG.G_12] = F1, F2, G11, G12
+    out[SIG.G_21], out[SIG.G_22], out[SIG.Xi_1], out[SIG.Xi_2] = G21, G22, X1, X2
+    out[SIG.Ups_1], out[SIG.Ups_2], out[SIG.u_1], out[SIG.u_2] = U1, U2, u1, u2
+    out[SIG.ur_1], out[SIG.ur_2], out[SIG.sv_min_G], out[SIG.det_G] = ur1, ur2, svmin, det
     return u1, u2
 
 
@@ -282,9 +284,9 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     dy[2], dy[3] = mp.accel(t, y[0], y[1], y[2], y[3], y_tau1, y_tau2, u1, u2, noise[0],
                             noise[1], P)  # fmt: skip
     # what follows is for traces and metrics only
-    sig[_NCTRL], sig[_NCTRL + 1] = y[2] - y[_XH + 2], y[3] - y[_XH + 3]  # z2: unmeasured
-    sig[_NCTRL + 2], sig[_NCTRL + 3] = y_tau1, y_tau2
-    sig[_NCTRL + 4], sig[_NCTRL + 5], sig[_NCTRL + 6] = _norm(Wf), _norm(Wg), _norm(WXi)
+    sig[SIG.z2_1], sig[SIG.z2_2] = y[2] - y[_XH + 2], y[3] - y[_XH + 3]  # z2: unmeasured
+    sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
+    sig[SIG.Wf_norm], sig[SIG.Wg_norm], sig[SIG.WXi_norm] = _norm(Wf), _norm(Wg), _norm(WXi)
 
 
 integrate = bind("integrate_chapter6", rhs)

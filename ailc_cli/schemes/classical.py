@@ -53,7 +53,7 @@ from ailc_cli.actuator import (
     make_actuator,
 )
 from ailc_cli.config import CLASSICAL_LAWS
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, delayed, grid
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, grid
 from ailc_cli.plant import (
     Chapter2Plant,
     NNPlant,
@@ -81,7 +81,7 @@ SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e", "de", "ie", "ff", "fb", "v", "u",
     "x1_tau1", "x2_tau2",
 ]  # fmt: skip
-_E, _DE, _IE, _V, _U = (SIGNALS.index(n) for n in ("e", "de", "ie", "v", "u"))
+SIG = columns(SIGNALS)
 
 # the classical laws and what each one sets (see the module docstring)
 LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order", "filtered",
@@ -157,14 +157,14 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     dy[1] = acc
     dy[2] = de  # w' = (e − w)/τ_d
     dy[3] = e  # ∫ e
-    sig[0], sig[1], sig[2], sig[3], sig[4] = yd, yd1, yd2, e1, e2
-    sig[5], sig[6], sig[7], sig[8], sig[9] = e, de, ie, ff, fb
-    sig[10], sig[11], sig[12], sig[13] = v, u, x1_tau, x2_tau
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2], sig[SIG.e1], sig[SIG.e2] = yd, yd1, yd2, e1, e2
+    sig[SIG.e], sig[SIG.de], sig[SIG.ie], sig[SIG.ff], sig[SIG.fb] = e, de, ie, ff, fb
+    sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
 
 
 @njit(cache=True)
 def update(z, sig, p):
-    actuator_update(p.actuator, z, sig[_U], sig[_V])  # hysteresis memory (u_n, v_n)
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
 integrate = bind("integrate_classical", rhs, update)
@@ -275,8 +275,8 @@ def build(cfg) -> ClosedLoop:
             S = previous.S
             if previous.n_valid < S.shape[0]:  # a diverged iteration: nothing sensible to learn
                 raise RuntimeError("classical ILC: the previous iteration did not complete")
-            history.insert(0, {name: S[:, idx].copy() for name, idx in
-                               (("v", _V), ("e", _E), ("de", _DE), ("ie", _IE))})  # fmt: skip
+            history.insert(0, {name: S[:, getattr(SIG, name)].copy()
+                               for name in ("v", "e", "de", "ie")})  # fmt: skip
             del history[n_hist:]
             ff[:, 0] = feedforward()
         y0 = np.zeros(len(STATES))

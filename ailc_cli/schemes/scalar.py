@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from ailc_cli import reference as ref
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns
 from ailc_cli.law import difference, mixed_rate
 
 FRENCH, QU, CHIEN = 0, 1, 2
@@ -39,7 +39,7 @@ ACCEPTS = {
 
 STATES = ["x1", "theta_ode"]
 SIGNALS = ["y_d", "y_d1", "e1", "theta", "theta_hat", "xi", "v", "u"]
-_THETA_HAT = SIGNALS.index("theta_hat")
+SIG = columns(SIGNALS)
 
 
 class Params(NamedTuple):
@@ -71,7 +71,7 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     e = x - xr  # e_k = x_k − x_r (§1.2.2)
     xi = xi_of(x, p.xi_kind)
     theta = p.theta0 + p.theta1 * math.sin(p.omega_theta * t)
-    prev = at_time(prev_S, p.dt, t, _THETA_HAT)  # θ̂_{k−1}(t), θ̂_0 ≡ 0
+    prev = at_time(prev_S, p.dt, t, SIG.theta_hat)  # θ̂_{k−1}(t), θ̂_0 ≡ 0
     drive = p.q * xi * e
     dy[1] = 0.0
     if p.law == FRENCH:  # (1.8): θ̂' = q ξ e
@@ -86,8 +86,8 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
         dy[1] = mixed_rate(th_ode, prev, p.gamma, drive)
     u = -p.K * e + xr1 - th * xi  # (1.15)
     dy[0] = theta * xi + u  # (1.14)
-    sig[0], sig[1], sig[2], sig[3] = xr, xr1, e, theta
-    sig[4], sig[5], sig[6], sig[7] = th, xi, u, u
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.e1], sig[SIG.theta] = xr, xr1, e, theta
+    sig[SIG.theta_hat], sig[SIG.xi], sig[SIG.v], sig[SIG.u] = th, xi, u, u
 
 
 integrate = bind("integrate_scalar", rhs)
@@ -108,7 +108,7 @@ def build(cfg) -> ClosedLoop:
         y0 = np.zeros(len(STATES))
         y0[0] = x0[0]
         if previous is not None:  # (1.10): θ̂_k(0) = θ̂_{k−1}(T); θ̂_1(0) = 0
-            y0[1] = previous.S[previous.n_valid - 1, _THETA_HAT]
+            y0[1] = previous.S[previous.n_valid - 1, SIG.theta_hat]
         return y0, np.zeros(1)
 
     info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
