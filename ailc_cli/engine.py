@@ -146,14 +146,24 @@ def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
     return njit(cache=True)(loop)
 
 
+def passes(ended: Iteration, learned: Iteration | None) -> Iteration:
+    """The step between iterations of most loops: the next one learns from the one that ended."""
+    return ended
+
+
 @dataclass
 class ClosedLoop:
     """A compiled closed loop and how to start each of its iterations.
 
     ``states`` names the columns of the state trace ``Y`` (the plant's states first),
     ``signals`` those of the signal trace ``S``. ``initial(x0, previous)`` returns ``(y0, z0)``
-    for an iteration from the plant's initial state and the previous iteration (``None`` for
-    k = 1): this is where end values are carried over, e.g. β̂_k(0) = β̂_{k−1}(T).
+    for an iteration from the plant's initial state and the iteration it learns from (``None``
+    for k = 1): this is where end values are carried over, e.g. β̂_k(0) = β̂_{k−1}(T).
+    ``between(ended, learned)`` is the step between two iterations: from the iteration that
+    ended and the one it learned from, the iteration the next one learns from (its previous
+    traces and ``initial``'s ``previous``). It returns a new :class:`Iteration` and never edits
+    ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
+    traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
     """
 
     name: str
@@ -165,6 +175,7 @@ class ClosedLoop:
     n_plant: int
     n_noise: int = 0
     info: dict = field(default_factory=dict)
+    between: Callable[[Iteration, Iteration | None], Iteration] = passes
 
 
 @dataclass
@@ -179,6 +190,7 @@ class Iteration:
     status: int
     n_valid: int
     wall_s: float
+    learned: dict = field(default_factory=dict)  # what a loop's ``between`` carries forward
 
     def signal(self, loop: ClosedLoop, name: str) -> np.ndarray:
         return self.S[: self.n_valid, loop.signals.index(name)]
@@ -217,7 +229,8 @@ def run_iteration(
     dt: float,
     bound: float,
 ) -> Iteration:
-    """Simulate iteration ``k`` from plant state ``x0``, learning from ``previous``."""
+    """Simulate iteration ``k`` from plant state ``x0``, learning from ``previous`` (what the
+    loop's ``between`` step returned after the iteration before; None for k = 1)."""
     t, n_steps = grid(T, dt)
     y0, z0 = loop.initial(np.asarray(x0, dtype=np.float64), previous)
     Y = np.zeros((n_steps + 1, y0.size))

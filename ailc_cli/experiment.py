@@ -133,14 +133,14 @@ def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict
     noise_rng = np.random.default_rng(noise_seq)
     n_steps = steps(cfg.T, cfg.dt)
     warm_up(loop)  # so that wall_s of iteration 1 is simulation, not compilation
-    previous = None
+    learned = None  # what the next iteration learns from (the loop's step between iterations)
     for k in range(1, cfg.iterations + 1):
         noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
-        it = run_iteration(loop, k, next(x0s), noise, previous, cfg.T, cfg.dt, cfg.diverge_bound)
+        it = run_iteration(loop, k, next(x0s), noise, learned, cfg.T, cfg.dt, cfg.diverge_bound)
         yield it, iteration_metrics(loop, it)
         if it.status == DIVERGED:
             return
-        previous = it
+        learned = loop.between(it, learned)
 
 
 def simulate(name: str, overrides: Sequence[str] = ()) -> tuple[ClosedLoop, list[Iteration], list]:

@@ -117,10 +117,11 @@ def engine_iterations(cfg, loop):
     _, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)  # as iterate() spawns them
     noise_rng = np.random.default_rng(noise_seq)
     _, n_steps = grid(cfg.T, cfg.dt)
-    out = []
+    out, learned = [], None
     for it, metrics in iterate(cfg, loop):
         noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
-        out.append((it, metrics, noise))
+        out.append((it, metrics, noise, learned))
+        learned = loop.between(it, learned)  # what the next one learned from, as iterate() has
     return out
 
 
@@ -140,11 +141,11 @@ def measure(case: Case, dt: float, reps: int) -> dict:
     # 1. the same arithmetic: the monolithic chain reproduces ∫s² of every iteration
     mono = case.monolithic(cfg)
     results, previous = [], None
-    for it, _, noise in runs:
+    for it, _, noise, _ in runs:
         previous = mono.run(it.x0, noise, previous)
         results.append(previous)
     worst = 0.0
-    for (it, metrics, _), res in zip(runs, results, strict=True):
+    for (it, metrics, _, _), res in zip(runs, results, strict=True):
         a, b = metrics["int_s2"], mono.int_s2(res)
         rel = abs(a - b) / max(abs(a), 1e-300)
         worst = max(worst, rel)
@@ -161,8 +162,7 @@ def measure(case: Case, dt: float, reps: int) -> dict:
     t_engine: list[tuple[float, float]] = []  # (wall, CPU) of each timed iteration
     t_mono: list[tuple[float, float]] = []
     for rep in range(reps):
-        for j, (it, _, noise) in enumerate(runs):
-            prev_it = its[j - 1] if j else None
+        for j, (it, _, noise, prev_it) in enumerate(runs):
             prev_res = results[j - 1] if j else None
 
             def engine_once(it=it, noise=noise, prev_it=prev_it):
@@ -210,8 +210,8 @@ def rerun(case: Case, cfg, loop, it, noise, previous) -> tuple[float, float]:
 def measure_engine(case: Case, cfg, loop, runs, reps: int) -> dict:
     """The engine alone: every iteration rerun ``reps`` times (deterministic rerun checked)."""
     its = [r[0] for r in runs]
-    walls = [rerun(case, cfg, loop, it, noise, its[j - 1] if j else None)[0]
-             for _ in range(reps) for j, (it, _, noise) in enumerate(runs)]  # fmt: skip
+    walls = [rerun(case, cfg, loop, it, noise, learned)[0]
+             for _ in range(reps) for it, _, noise, learned in runs]  # fmt: skip
     nan = float("nan")
     return {
         "case": case.label, "dt": float(cfg.dt), "n_steps": its[0].t.size - 1,

@@ -187,3 +187,26 @@ def test_only_y_reaches_observer_controller_and_laws():
     wh = slice(loop.signals.index("Wh_1"), ns)
     assert np.array_equal(sig_a[wh], sig_b[wh])  # Ŵ_h of (5.99)
     assert dy_a[0] != dy_b[0] and dy_a[1] != dy_b[1]  # the plant does see x2
+
+
+def test_the_q_filter_is_a_step_between_iterations_that_never_edits_what_was_recorded():
+    """Iteration k+1 learns from a filtered copy of Ŵ_h,k; iteration k itself (what ailc
+    records) keeps the Ŵ_h that it simulated."""
+    import re
+
+    from ailc_cli.experiment import iterate
+
+    cfg = compose("chapter5_error", ["variant=corrected", "iterations=3", "dt=2e-3"])
+    loop = build_loop(cfg)
+    wh = [i for i, n in enumerate(loop.signals) if re.fullmatch(r"Wh_\d+", n)]
+    its, recorded, learned = [], [], None
+    for it, _ in iterate(cfg, loop):
+        its.append(it)
+        recorded.append(it.S.copy())
+    for it, S in zip(its, recorded, strict=True):
+        assert np.array_equal(it.S, S)  # untouched after the next iteration ran
+        learned = loop.between(it, learned)
+        filtered = ch.q_filter(S[:, wh], cfg.qfilter.cutoff, cfg.qfilter.order, cfg.dt)
+        assert np.array_equal(learned.S[:, wh], filtered)
+        assert not np.array_equal(filtered, S[:, wh])  # the filter does act
+        assert np.array_equal(np.delete(learned.S, wh, axis=1), np.delete(S, wh, axis=1))

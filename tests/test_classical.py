@@ -94,3 +94,22 @@ def test_a_law_the_plant_cannot_serve_is_refused_with_exit_2(ailc, args, named):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"ailc: error: {named}"), r.stderr
     assert not (ailc.cwd / "outputs").exists()
+
+
+def test_a_laws_memory_is_carried_by_the_step_between_iterations_not_by_the_loop():
+    """A high-order law (n = 2) learns from its last two iterations. Its memory travels with
+    the iterations (``between``): starting the loop again in between (as a warm-up does)
+    changes nothing, where a memory kept inside the loop was reset by it."""
+    from ailc_cli.engine import warm_up
+    from ailc_cli.experiment import build_loop, compose, iterate
+
+    cfg = compose("chapter2", ["law=high_order", "iterations=4", "dt=2e-3"])
+    plain = [it.S.copy() for it, _ in iterate(cfg, build_loop(cfg))]
+    loop = build_loop(cfg)
+    restarted = []
+    for it, _ in iterate(cfg, loop):
+        restarted.append(it.S.copy())
+        warm_up(loop)
+    assert len(plain) == 4
+    assert all(np.array_equal(a, b) for a, b in zip(plain, restarted, strict=True))
+    assert not np.array_equal(plain[2], plain[3])  # it learns: the iterations differ

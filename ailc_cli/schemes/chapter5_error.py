@@ -37,6 +37,7 @@ never x2. The true x2 is read only by the plant and by the trace signal ``z2``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import NamedTuple
 
@@ -250,12 +251,16 @@ def build(cfg) -> ClosedLoop:
             last = previous.Y[previous.n_valid - 1]
             y0[c:] = last[c:]
             y0[_BETA] = last[_BETA]
-            if cutoff is not None and not getattr(previous, "q_filtered", False):
-                n = previous.n_valid
-                previous.S[:n, wh] = q_filter(previous.S[:n, wh], cutoff, order, dt)
-                previous.q_filtered = True  # once only, however often initial is called
         k = 1 if previous is None else previous.k + 1
         return y0, np.array([Delta_q / k**Delta_p])  # Δ_k = q/k^p (Property 5.1)
+
+    def between(ended: Iteration, learned: Iteration | None) -> Iteration:
+        """§5.4's Q-filter: the next iteration learns from Ŵ_h,k filtered (a copy)."""
+        if cutoff is None:
+            return ended
+        n, S = ended.n_valid, ended.S.copy()
+        S[:n, wh] = q_filter(ended.S[:n, wh], cutoff, order, dt)
+        return dataclasses.replace(ended, S=S)
 
     info = {
         "variant": str(cfg.get("variant_name", "")), "r_form": str(cfg.r_form),
@@ -265,5 +270,5 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
-        integrate=integrate, initial=initial, n_plant=2, n_noise=1, info=info,
+        integrate=integrate, initial=initial, n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip

@@ -38,6 +38,7 @@ chapter4; ``actuator.name`` dead_zone, backlash, none), from :mod:`ailc_cli.plan
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple
 
 import numpy as np
@@ -254,9 +255,9 @@ def build(cfg) -> ClosedLoop:
     cutoff = None if cfg.qfilter.cutoff is None else float(cfg.qfilter.cutoff)
     order = int(cfg.qfilter.order)
     n_hist = len(co.a)
-    history: list[dict[str, np.ndarray]] = []  # newest first: the last n iterations' traces
 
-    def feedforward() -> np.ndarray:
+    def feedforward(history: list[dict[str, np.ndarray]]) -> np.ndarray:
+        """The feedforward of the next iteration from the last n iterations (newest first)."""
         total = np.zeros(n_steps + 1)
         learn = np.zeros(n_steps + 1)
         for i in range(n_hist):
@@ -267,18 +268,20 @@ def build(cfg) -> ClosedLoop:
             return q_filter(total, cutoff, order, dt) + learn
         return q_filter(total + learn, cutoff, order, dt)
 
+    def between(ended: Iteration, learned: Iteration | None) -> Iteration:
+        """The law's memory: the last n iterations' v, e, ė, ∫e (newest first) and the
+        feedforward they give the next iteration, in ``learned`` of a new Iteration."""
+        S = ended.S
+        if ended.n_valid < S.shape[0]:  # a diverged iteration: nothing sensible to learn
+            raise RuntimeError("classical ILC: the previous iteration did not complete")
+        traces = {name: S[:, getattr(SIG, name)].copy() for name in ("v", "e", "de", "ie")}
+        history = [traces, *(learned.learned["history"] if learned else [])][:n_hist]
+        return dataclasses.replace(ended, learned={"history": history,
+                                                   "ff": feedforward(history)})  # fmt: skip
+
     def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
-        if previous is None:  # k = 1 (or a warm-up): v_0 ≡ 0, nothing learned yet
-            history.clear()
-            ff[:] = 0.0
-        else:
-            S = previous.S
-            if previous.n_valid < S.shape[0]:  # a diverged iteration: nothing sensible to learn
-                raise RuntimeError("classical ILC: the previous iteration did not complete")
-            history.insert(0, {name: S[:, getattr(SIG, name)].copy()
-                               for name in ("v", "e", "de", "ie")})  # fmt: skip
-            del history[n_hist:]
-            ff[:, 0] = feedforward()
+        # k = 1 (or a warm-up): v_0 ≡ 0, nothing learned yet
+        ff[:, 0] = 0.0 if previous is None else previous.learned["ff"]
         y0 = np.zeros(len(STATES))
         y0[:2] = x0
         t0 = 0.0
@@ -291,7 +294,7 @@ def build(cfg) -> ClosedLoop:
     info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
     return ClosedLoop(
         name="classical", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
-        initial=initial, n_plant=2, n_noise=1, info=info,
+        initial=initial, n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip
 
 
