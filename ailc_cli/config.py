@@ -31,7 +31,10 @@ from omegaconf.errors import OmegaConfBaseException
 
 from ailc_cli import PACKAGE_DIR
 
-CONF_DIR = Path(PACKAGE_DIR).parent / "conf"
+# The experiments' YAML: conf/ at the top of a source checkout (an editable install), or the copy
+# that a wheel ships inside the package (pyproject's package-dir: a non-editable install).
+_SHIPPED = Path(PACKAGE_DIR) / "conf"
+CONF_DIR = _SHIPPED if _SHIPPED.is_dir() else Path(PACKAGE_DIR).parent / "conf"
 
 
 class ConfigError(ValueError):

@@ -1,0 +1,285 @@
+"""The run function that Hydra (and any Hydra launcher) calls once per job, and the sweep table.
+
+:func:`run_job` takes a composed config and writes one run folder: ``traces.h5``,
+``summary.csv``, ``summary.md``, ``config.yaml`` (resolved) and ``run.json`` (status). It
+depends only on its config and its Hydra output folder, so the basic, ailc, submitit or Ray
+launcher can each run it.
+
+One status vocabulary is used by traces.h5, run.json and the sweep summary (:data:`STATUSES`):
+``running`` (being written, or killed while written), ``complete``, ``diverged``,
+``interrupted`` (SIGINT or SIGTERM), ``failed`` (an error, a full disk, a killed worker) and
+``not run`` (a sweep job that never started).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+from pathlib import Path
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from ailc_cli.config import check_values
+from ailc_cli.engine import DIVERGED
+from ailc_cli.experiment import build_loop, iterate
+from ailc_cli.folder import LOCK, FolderError, lock_alive, own_job
+from ailc_cli.interrupt import handled, raise_pending, silence_stdout
+from ailc_cli.metrics import theorem_bounds
+from ailc_cli.tables import (
+    PipeConsole,
+    numbers_or_text,
+    read_csv,
+    rich_table,
+    write_atomic,
+    write_tables,
+)
+from ailc_cli.traces import TraceWriter, save_plan
+
+STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
+
+# Statuses of the runs finished in this process (the CLI's exit code reads them).
+FINISHED: list[str] = []
+
+SUMMARY_COLUMNS = [
+    "k", "int_s2", "int_z1_sq", "int_e_q1_sq", "int_e_q2_sq", "int_e1_sq", "max_abs_e1",
+    "max_abs_v", "wall_s",
+]  # fmt: skip
+
+
+class RunFailed(RuntimeError):
+    """A run that stopped on an error; its folder records ``failed`` and the one-line reason."""
+
+
+def run_job(cfg: DictConfig) -> str:
+    """Hydra's task function: one job into its Hydra output folder; returns the status.
+
+    A failed job does not raise: it prints one line (and a sweep goes on, its summary listing
+    the job as ``failed``); an interrupt (SIGINT, SIGTERM) does, after the folder recorded it.
+    """
+    hc = HydraConfig.get()
+    out = Path(hc.runtime.output_dir)
+    multirun = hc.mode == RunMode.MULTIRUN
+    overrides = list(hc.overrides.task)
+    console = PipeConsole()
+    job = hc.job.num if multirun else 0
+    try:
+        status, rows, diverged = run_folder(cfg, out, overrides,
+                                            console.is_terminal and not multirun)  # fmt: skip
+    except RunFailed as exc:
+        FINISHED.append("failed")
+        what = ' '.join(overrides) or '(defaults)'
+        _say(f"[job {job}] {what}: failed: {exc}" if multirun else f"ailc: error: {exc}",
+             sys.stderr)  # fmt: skip
+        return "failed"
+    FINISHED.append(status)
+    _report(console, out, rows, status, diverged, overrides, multirun, job)
+    return status
+
+
+def _say(line: str, stream) -> None:
+    """Write ``line`` in one write: the jobs of a sweep share the stream, and ``print``
+    writes the line and its newline apart when unbuffered (``PYTHONUNBUFFERED``), so two
+    jobs' lines could join into one."""
+    try:
+        stream.write(line + "\n")
+        stream.flush()
+    except BrokenPipeError:
+        silence_stdout()
+
+
+def run_folder(
+    cfg: DictConfig, out: Path, overrides: list[str], show_bar: bool = False
+) -> tuple[str, list[dict], tuple[int, float] | None]:
+    """Simulate ``cfg.iterations`` iterations into the run folder ``out``.
+
+    Writes ``config.yaml``, ``traces.h5`` (unless ``save=metrics``), ``summary.csv``/``.md``
+    and ``run.json``; returns
+    (status, per-iteration metrics, (k, t) of a divergence or None). An error raises
+    :class:`RunFailed` and an interrupt re-raises, each after run.json recorded it.
+    """
+    check_values(cfg)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        lock = own_job(out)
+    except (OSError, FolderError) as exc:
+        raise RunFailed(_reason(exc, out) if isinstance(exc, OSError) else str(exc)) from None
+    try:
+        return _simulate(cfg, out, overrides, show_bar)
+    finally:
+        lock.release()
+
+
+def _simulate(cfg, out, overrides, show_bar):
+    record = {"status": "running", "iterations_done": 0, "overrides": overrides,
+              "scheme": cfg.scheme, "experiment": cfg.experiment.number,
+              "save": cfg.save}  # fmt: skip
+    rows: list[dict] = []
+    writer = None
+    try:
+        loop = build_loop(cfg)
+        record["info"] = json.loads(json.dumps(loop.info, default=_plain))
+        resolved = OmegaConf.to_yaml(cfg, resolve=True)
+        write_atomic(out / "config.yaml", resolved)
+        meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
+                "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip
+        plan = save_plan(cfg, loop)
+        if plan.traces:  # save=metrics: no trace file, the summary tables only
+            writer = TraceWriter(out / "traces.h5", loop, meta, plan)
+            rows = writer.rows  # what the writer took in, so that run.json counts its iterations
+        status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
+        if writer is not None:
+            writer.close(status, diverged)
+        write_tables(out, "summary", rows)
+        record.update(status=status, iterations_done=len(rows))
+        if diverged:
+            record["diverged_k"], record["diverged_t"] = diverged
+        write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
+    except BaseException as exc:
+        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+        if status == "interrupted":
+            handled()
+        if writer is not None:
+            writer.abort(status)
+        reason = _reason(exc, out)
+        record.update(status=status, iterations_done=len(rows), error=reason)
+        try:
+            write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
+        except OSError:
+            pass  # the disk is full: the .part trace (and no run.json) say it is unfinished
+        if isinstance(exc, Exception):
+            kept = next((f for f in (out / "traces.h5.part", out / "traces.h5") if f.exists()),
+                        None)  # fmt: skip
+            where = f", kept in {kept}" if kept and rows else ""
+            raise RunFailed(f"{reason}; {len(rows)} iteration(s) done{where}") from exc
+        raise
+    return status, rows, diverged
+
+
+def record_interrupted(out: Path) -> None:
+    """An interrupt before the run's loop began (Hydra was setting up): say so in run.json."""
+    if out.is_dir() and not (out / "run.json").exists():
+        with contextlib.suppress(OSError):
+            write_atomic(out / "run.json", json.dumps({"status": "interrupted",
+                                                       "iterations_done": 0}) + "\n")
+
+
+def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, float] | None]:
+    """Run the iterations and write them (``writer``: None for ``save=metrics``); (status,
+    (k, t) of a divergence or None)."""
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TextColumn("{task.fields[last]}"),
+                  disable=not show_bar) as bar:  # fmt: skip
+        task = bar.add_task(f"{cfg.scheme} exp {cfg.experiment.number}", total=cfg.iterations,
+                            last="")  # fmt: skip
+        for it, metrics in iterate(cfg, loop):
+            raise_pending()
+            if writer is not None:
+                writer.add(it, metrics)  # takes the metrics into writer.rows, which is rows
+            else:
+                rows.append(metrics)
+            if it.status == DIVERGED:
+                return "diverged", (it.k, float(it.t[it.n_valid]))
+            last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
+            bar.update(task, advance=1, last=last)
+    return "complete", None
+
+
+def _reason(exc: BaseException, out: Path) -> str:
+    """One line saying why a run stopped."""
+    if isinstance(exc, KeyboardInterrupt):
+        return "interrupted"
+    if isinstance(exc, OSError) and exc.errno is not None:
+        return f"{os.strerror(exc.errno)} (errno {exc.errno}) while writing into {out}"
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}"
+
+
+def _plain(value):
+    """JSON for numpy values in ``loop.info``."""
+    return value.tolist() if hasattr(value, "tolist") else str(value)
+
+
+def _report(console, out, rows, status, diverged, overrides, multirun, job_num) -> None:
+    where = f" at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
+    if multirun:
+        last = rows[-1] if rows else {}
+        metric = f", int_s2[k={last['k']}] = {last['int_s2']:.4g}" if "int_s2" in last else ""
+        _say(f"[job {job_num}] {' '.join(overrides) or '(defaults)'}: {status}{where}{metric}"
+             f" -> {out}", sys.stdout)  # fmt: skip
+        return
+    cols = [c for c in SUMMARY_COLUMNS if rows and c in rows[0]]
+    console.print(rich_table(rows, f"{out}  ({status}{where})", cols))
+    console.print(f"run folder: {out}")
+    if diverged:
+        _say(f"ailc: the simulation diverged{where}; iterations so far are in {out}", sys.stderr)
+
+
+def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
+    """``sweep_summary.csv``/``.md`` of the sweep folder: one row per job (its overrides, one
+    column per key of the overrides (:func:`key_columns`), its status, its last iteration's
+    metrics), ``not run`` for a job without a folder; returns the statuses. Job ``i`` is folder
+    ``sweep/i`` (Hydra's ``hydra.sweep.subdir``)."""
+    rows, columns = [], key_columns(jobs)
+    for num, (overrides, keys) in enumerate(zip(jobs, columns, strict=True)):
+        folder = sweep / str(num)
+        row: dict = {"job": num, "overrides": " ".join(overrides), **keys,
+                     "status": _status(folder)}  # fmt: skip
+        summary = folder / "summary.csv"
+        if row["status"] in ("complete", "diverged") and summary.exists():
+            metrics = read_csv(summary)
+            if metrics:
+                row.update({k: float(v) for k, v in metrics[-1].items()})
+        rows.append(row)
+    if rows:
+        write_tables(sweep, "sweep_summary", rows)
+        swept = [k for k in columns[0] if len({str(c[k]) for c in columns}) > 1]
+        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1]]  # the keys that vary
+        cols = [c for c in wanted if any(c in r for r in rows)]
+        PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
+    return [r["status"] for r in rows]
+
+
+def sweep_status(sweep: Path, jobs: list[list[str]]) -> tuple[dict[str, int], int]:
+    """(how many of the sweep's jobs have each status, the bytes the sweep folder holds)."""
+    counts = dict.fromkeys(STATUSES, 0)
+    for num in range(len(jobs)):
+        counts[_status(sweep / str(num))] += 1
+    size = sum(p.stat().st_size for p in sweep.rglob("*") if p.is_file() and not p.is_symlink())
+    return counts, size
+
+
+def key_columns(jobs: list[list[str]]) -> list[dict[str, int | float | str]]:
+    """Each job's overrides as ``{key: value}``: every key given on the command line (swept or
+    not, so a column does not depend on the values), its values numbers where all the jobs'
+    values are (:func:`~ailc_cli.tables.numbers_or_text`), quotes taken off (``exp='2'``)."""
+    parsed = []
+    for overrides in jobs:
+        pairs = (o.split("=", 1) for o in overrides if "=" in o)
+        parsed.append({k.lstrip("+"): _unquoted(v.strip()) for k, v in pairs})
+    keys = list(dict.fromkeys(k for job in parsed for k in job))
+    columns = {k: numbers_or_text([job.get(k, "") for job in parsed]) for k in keys}
+    return [{k: columns[k][i] for k in keys} for i in range(len(jobs))]
+
+
+def _unquoted(value: str) -> str:
+    quoted = len(value) >= 2 and value[0] == value[-1] and value[0] in "'\""
+    return value[1:-1] if quoted else value
+
+
+def _status(folder: Path) -> str:
+    """A job folder's status: run.json's, else ``running`` / ``failed`` / ``not run``."""
+    if not folder.is_dir():
+        return "not run"
+    try:
+        status = json.loads((folder / "run.json").read_text())["status"]
+        return status if status in STATUSES else "failed"
+    except FileNotFoundError:
+        # no record: its process was killed (a lock without an owner), or it still runs
+        return "running" if lock_alive(folder / LOCK) else "failed"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "failed"

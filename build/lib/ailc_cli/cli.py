@@ -1,0 +1,340 @@
+"""The ``ailc`` command.
+
+``ailc run NAME [-m] [overrides...]`` composes ``conf/NAME.yaml`` with Hydra overrides and runs
+it (``-m``: a multirun sweep through Hydra's launcher). Every job of the run is composed and
+checked first: a bad key or value stops everything with exit code 2 before any simulation.
+``ailc list`` shows the experiments and config groups; ``ailc lmi`` solves an observer LMI.
+
+Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverged.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ailc_cli.config import CONF_DIR, ConfigError, experiments
+from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
+from ailc_cli.jobs import check, first_line, quote_exp, resolved, sweep_jobs, task_overrides, typed
+
+if TYPE_CHECKING:
+    from omegaconf import DictConfig
+
+USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
+       ailc list                             the experiments and config groups
+       ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)
+       ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
+       ailc plot RUN_FOLDER                  the figures of a run
+       ailc plot SWEEP x=KEY metric=METRIC   a metric's mean and spread against a swept key
+       ailc table FOLDER                     Markdown, CSV and LaTeX tables of a run or sweep
+       ailc status SWEEP_DIR                 how many jobs are complete, running, failed, ...
+       ailc table SWEEP by=KEY [metric=M]    the metrics' statistics per value of a swept key
+       ailc compare NAME laws=[book,p_type,...] [out=DIR] [key=value]  one experiment, many laws
+       ailc tune NAME [key=value] KEY=interval(a,b) objective=METRIC trials=N  search gains"""
+
+
+def _fail(message: str) -> None:
+    print(f"ailc: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def _take_flags(overrides: list[str]) -> tuple[dict[str, bool], list[str]]:
+    """ailc's own options ``replace=true|false`` (a finished run folder is replaced as a
+    whole) and ``resume=true|false`` (a sweep runs only its jobs that are not complete), taken
+    out of the overrides before Hydra sees them."""
+    flags, rest = {"replace": False, "resume": False}, []
+    for o in overrides:
+        name, _, value = o.partition("=")
+        if name in flags:
+            if value.lower() not in ("true", "false"):
+                raise ConfigError(f"{name}: expected true or false, got {value!r}")
+            flags[name] = value.lower() == "true"
+        else:
+            rest.append(o)
+    return flags, rest
+
+
+def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
+    """(key, folder): ``hydra.run.dir`` or ``hydra.sweep.dir`` of a composed job, resolved."""
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf
+
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    setup_globals()  # the ${now:...} resolver
+    value = OmegaConf.select(cfg, key)
+    return key, "" if value is None else str(value)
+
+
+def _prepare_workers(loops: list) -> None:
+    """Before a sweep forks its workers: compile (or load) its closed loops and read the
+    versions and the git commit once, so that every worker inherits them."""
+    from ailc_cli.engine import warm_up
+    from ailc_cli.traces import git_commit, versions
+
+    for loop in loops:
+        warm_up(loop)
+    versions()
+    git_commit()
+
+
+def _quote(path: str, key: str) -> str:
+    """``path`` as a quoted Hydra override value; a path with characters that Hydra would read
+    again (``$``, a backslash, a quote) is refused."""
+    bad = sorted(set(path) & set("$\\'\""))
+    if bad:
+        raise ConfigError(f"{key}: a folder whose path holds {' '.join(bad)} is not supported, "
+                          f"got {path!r}")  # fmt: skip
+    return f"'{path}'"
+
+
+def _run(args: list[str]) -> int:
+    if "-h" in args or "--help" in args:
+        from ailc_cli.help import run_help
+
+        return run_help(args)
+    multirun = any(a in ("-m", "--multirun") for a in args)
+    rest = [a for a in args if a not in ("-m", "--multirun")]
+    if not rest or rest[0].startswith("-") or "=" in rest[0]:
+        _fail("ailc run needs an experiment NAME first\n" + USAGE)
+    name, overrides = rest[0], quote_exp(rest[1:])
+    known = experiments()
+    if name not in known:
+        _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
+    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    from ailc_cli import resume
+    from ailc_cli.experiment import check_room
+    from ailc_cli.folder import FolderError, claim
+
+    try:
+        flags, overrides = _take_flags(overrides)
+        if flags["resume"] and not multirun:
+            raise ConfigError("resume: resumes a sweep: needs -m and its hydra.sweep.dir")
+        if flags["resume"] and flags["replace"]:
+            raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
+        checked = check(name, overrides, multirun)
+        key, folder = output_folder(checked[0].with_hydra(), multirun)
+        jobs = sweep_jobs(overrides) if multirun else [task_overrides(overrides)]
+        loops = check_room(checked, len(jobs), folder)
+        folder = os.path.abspath(folder) if folder.strip() else folder
+        quoted = _quote(folder, key)
+        lock = claim(folder, key, flags["replace"], keep=flags["resume"])
+        if flags["resume"]:
+            done = resume.plan(Path(folder), jobs, [resolved(job.cfg) for job in checked])
+            overrides.append(f"hydra.sweeper.skip=[{','.join(map(str, done))}]")
+    except (ConfigError, FolderError) as exc:
+        _fail(str(exc))
+    overrides = [o for o in overrides if not o.startswith(key + "=")]
+    overrides.append(f"{key}={quoted}")
+
+    import hydra
+
+    from ailc_cli import app
+    from hydra_plugins.ailc_launcher.ailc_launcher import hand_over
+
+    @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
+    def hydra_main(cfg) -> None:
+        return app.run_job(cfg)
+
+    sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
+    if multirun:
+        _prepare_workers(loops)
+        hand_over({tuple(task_overrides(job.overrides)): (job.cfg, job.base.hydra.runtime.choices)
+                   for job in checked})  # fmt: skip
+    app.FINISHED.clear()
+    statuses = app.FINISHED
+    try:
+        hydra_main()
+    except KeyboardInterrupt as exc:
+        if not multirun:
+            app.record_interrupted(Path(folder))
+        print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
+        return exit_code(exc)
+    except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR below)
+        print(f"ailc: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+        statuses = [*statuses, "failed"]
+    finally:
+        if multirun:
+            _stop_ray()
+            statuses = app.sweep_summary(Path(folder), jobs)
+        lock.release()
+    if any(s != "complete" and s != "diverged" for s in statuses) or not statuses:
+        return 1
+    return 3 if "diverged" in statuses else 0
+
+
+def _stop_ray() -> None:
+    """A sweep under ``hydra/launcher=ray``: end (or leave) the Ray it started before the sweep
+    summary is read from the job folders. hydra-ray-launcher waits for its jobs in order and
+    stops at the first whose worker died (when Ray's retries are spent); the jobs still running
+    then (and after an interrupt, all that run) are ended here, so that the summary counts
+    them failed, not running."""
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        ray.shutdown()
+
+
+def _list() -> int:
+    print("experiments (ailc run NAME exp=N):")
+    for name, exps in experiments().items():
+        own = [f"exp = {', '.join(exps) or '(one experiment)'}"]
+        for group in sorted(
+            p for p in (CONF_DIR / name).glob("*") if p.is_dir() and p.name != "exp"
+        ):
+            own.append(f"{group.name} = {', '.join(sorted(q.stem for q in group.glob('*.yaml')))}")
+        print(f"  {name:<16} {'   '.join(own)}")
+    print("config groups (key=option):")
+    for group in sorted(p for p in CONF_DIR.iterdir() if p.is_dir() and p.name != "hydra"):
+        if (group.parent / f"{group.name}.yaml").exists():
+            continue
+        options = sorted(p.stem for p in group.glob("*.yaml"))
+        print(f"  {group.name:<16} {', '.join(options)}")
+    print("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one worker per CPU), "
+          "hydra/launcher=basic (one job after another), submitit_local, submitit_slurm, "
+          "ray (the ray extra; docs/cluster.md)")  # fmt: skip
+    return 0
+
+
+def _sweep_status(rest: list[str]) -> int:
+    """``ailc status SWEEP_DIR``: how many jobs are complete, running, failed, not started."""
+    from omegaconf import OmegaConf
+
+    from ailc_cli.app import sweep_status
+    from ailc_cli.tables import size_text
+
+    if len(rest) != 1 or not (Path(rest[0]) / "multirun.yaml").is_file():
+        _fail(f"ailc status needs one sweep folder (with its multirun.yaml), got {rest}")
+    sweep = Path(rest[0])
+    try:
+        task = list(OmegaConf.load(sweep / "multirun.yaml").hydra.overrides.task)
+        jobs = sweep_jobs(task)
+    except Exception as exc:  # noqa: BLE001 - a damaged multirun.yaml
+        _fail(f"{sweep / 'multirun.yaml'}: cannot read its sweep ({first_line(exc)})")
+    counts, size = sweep_status(sweep, jobs)
+    told = ", ".join(f"{n} {status}" for status, n in counts.items() if status != "not run")
+    print(f"sweep {sweep}: {len(jobs)} jobs: {told}, {counts['not run']} not started; "
+          f"{size_text(size)} on disk")  # fmt: skip
+    return 0
+
+
+# the arguments of ailc plot / table that ask for a sweep's statistics over one of its keys
+STATISTICS = {"plot": ("x", "metric"), "table": ("by", "metric")}
+
+
+def _plot_or_table(command: str, rest: list[str]) -> int:
+    from ailc_cli.tables import BadFile, read_rows, write_tables
+
+    if not rest or not Path(rest[0]).is_dir():
+        _fail(f"ailc {command} needs one existing folder, got {rest}")
+    folder = Path(rest[0])
+    options = _statistics_options(command, rest[1:])
+    try:
+        if options:
+            return _statistics(command, folder, options)
+        if command == "plot":
+            from ailc_cli.figures import plot_run
+
+            files = plot_run(folder)
+            print(f"{len(files)} files in {folder / 'figures'}")
+            return 0
+        for stem in ("sweep_summary", "summary"):
+            if (folder / f"{stem}.csv").exists():
+                rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
+                write_tables(folder / "tables", stem, rows, str(folder))
+                print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
+                return 0
+    except BadFile as exc:
+        _fail(str(exc))
+    _fail(f"{folder}: no summary.csv or sweep_summary.csv")
+    return 2
+
+
+def _statistics_options(command: str, args: list[str]) -> dict[str, str]:
+    """``by=KEY`` / ``x=KEY`` and ``metric=METRIC`` of ailc table / plot (exit 2 on others)."""
+    key, _ = allowed = STATISTICS[command]
+    options = {}
+    for arg in args:
+        name, _, value = arg.partition("=")
+        if name not in allowed:
+            _fail(f"{typed(name)}: not an argument of ailc {command}; expected FOLDER "
+                  f"[{key}=KEY metric=METRIC]")  # fmt: skip
+        if not value:
+            _fail(f"{name}: needs a value ({arg!r})")
+        options[name] = value
+    if options and key not in options:
+        _fail(f"metric: needs {key}=KEY as well (the key of the sweep to aggregate over)")
+    return options
+
+
+def _statistics(command: str, folder: Path, options: dict[str, str]) -> int:
+    """A sweep's last-iteration metrics per value of one key: a table or a figure."""
+    from ailc_cli.analysis import UnknownName, plot_by, table_by
+    from ailc_cli.tables import to_markdown
+
+    try:
+        if command == "plot":
+            files = plot_by(folder, options["x"], options.get("metric"))
+            print(f"{len(files)} files in {folder / 'figures'}")
+            return 0
+        rows, stem = table_by(folder, options["by"], options.get("metric"))
+    except UnknownName as exc:
+        _fail(str(exc))
+    print(to_markdown(rows), end="")
+    print(f"{stem}.md, .csv, .tex")
+    return 0
+
+
+def _dispatch(args: list[str]) -> int:
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(USAGE)
+        return 0 if args else 2
+    command, rest = args[0], args[1:]
+    if command == "run":
+        return _run(rest)
+    if command == "list":
+        return _list()
+    if command == "lmi":
+        from ailc_cli import lmi
+
+        return lmi.main(rest)
+    if command == "book":
+        from ailc_cli import book
+
+        return book.main(rest)
+    if command in ("plot", "table"):
+        return _plot_or_table(command, rest)
+    if command == "status":
+        return _sweep_status(rest)
+    if command == "compare":
+        from ailc_cli import compare
+
+        return compare.main(rest)
+    if command == "tune":
+        from ailc_cli import tune
+
+        return tune.main(rest)
+    _fail(f"unknown command '{command}'\n{USAGE}")
+    return 2
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``ailc``: exits with the command's code. A closed output pipe (``| head``) does not
+    change it; SIGINT exits 130 and SIGTERM 143 with one line, never a traceback."""
+    catch_signals()
+    try:
+        code = _dispatch(sys.argv[1:] if argv is None else argv)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        silence_stdout()
+        code = 0
+    except KeyboardInterrupt as exc:
+        print(f"ailc: interrupted ({signal_name(exc)})", file=sys.stderr)
+        code = exit_code(exc)
+    traces = sys.modules.get("ailc_cli.traces")
+    if traces is not None and traces.hdf5_failed():  # skip HDF5's exit handler: it can crash
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)

@@ -1,0 +1,3 @@
+# No actuator nonlinearity: u enters the plant directly (§5.4: "we will not consider the
+# influence of saturation input").
+name: none

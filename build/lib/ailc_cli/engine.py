@@ -1,0 +1,246 @@
+"""The simulation engine: one iteration of a closed loop on [0, T], and the iteration axis.
+
+A closed loop (a *model*) is two compiled functions with fixed signatures:
+
+``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig)``
+    writes the time derivative of the continuous state ``y`` into ``dy`` and every algebraic
+    signal (controller output, actuator output, errors, difference-type estimates, ...) into
+    ``sig``. ``Y`` is this iteration's state trajectory so far (rows ``0..n`` are valid): the
+    history that delayed states are read from with :func:`delayed`. ``prev_Y`` and ``prev_S``
+    are the previous iteration's state and signal traces on the same grid, read with
+    :func:`at_time`: what difference- and mixed-type learning laws need. ``noise`` is the row
+    of seeded random numbers held over the current step. ``z`` is a small discrete state
+    (actuator memory such as backlash-like hysteresis), constant inside a step.
+``update(z, sig, p)``
+    advances ``z`` from the signals at a grid point; called once per step, after the signals at
+    ``t_n`` have been computed.
+
+:func:`bind` compiles the fixed-step RK4 loop :func:`_integrate` for a model. The loop is
+written once; binding it gives every model its own compiled copy (with the model inlined) that
+numba can cache on disk, because the copy is an ordinary module-level function to numba.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import types
+from collections import namedtuple
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+COMPLETE = 0
+DIVERGED = 1
+
+
+def columns(names: Sequence[str]) -> tuple:
+    """Each name's column in ``names`` as an attribute (``SIG.v == names.index("v")``): a loop
+    writes its states and signals by name, never by a counted position, so a name inserted in
+    the list moves every column with it. A namedtuple of ints: numba compiles it in as
+    constants."""
+    return namedtuple("Columns", names)(*range(len(names)))
+
+
+@njit(cache=True, inline="always")  # array arguments: inlined, no reference counting
+def delayed(Y: np.ndarray, n: int, dt: float, t: float, y: np.ndarray, td: float, j: int) -> float:
+    """State component ``j`` at the delayed time ``td = t - tau(t)``.
+
+    Before t = 0 the initial function is the constant x(0) (spec decision). Inside the step
+    being taken (``td`` past the last stored grid point ``n``) the value is interpolated between
+    ``Y[n]`` and the current stage value ``y``; no unwritten grid slot is ever read.
+    """
+    if td <= 0.0:
+        return Y[0, j]
+    tn = n * dt
+    if td >= tn:
+        if t <= tn:
+            return Y[n, j]
+        w = (td - tn) / (t - tn)
+        return (1.0 - w) * Y[n, j] + w * y[j]
+    pos = td / dt
+    i = int(pos)
+    if i >= n:
+        i = n - 1
+    w = pos - i
+    return (1.0 - w) * Y[i, j] + w * Y[i + 1, j]
+
+
+@njit(cache=True, inline="always")  # as delayed
+def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
+    """Column ``j`` of a grid trace (the previous iteration's) at time ``t``, interpolated."""
+    last = trace.shape[0] - 1
+    pos = t / dt
+    i = int(pos)
+    if i >= last:
+        return trace[last, j]
+    w = pos - i
+    return (1.0 - w) * trace[i, j] + w * trace[i + 1, j]
+
+
+@njit(cache=True)
+def _healthy(v: np.ndarray, bound: float) -> bool:
+    for x in v:
+        if not (math.fabs(x) <= bound):  # False for nan as well
+            return False
+    return True
+
+
+def _integrate(y0, z0, p, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S):  # pragma: no cover
+    """Classical fixed-step RK4 over one iteration; fills ``Y`` and ``S`` on the grid.
+
+    Returns ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first
+    grid index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows
+    before ``n`` are valid.
+    """
+    ny = y0.shape[0]
+    z = z0.copy()
+    k1 = np.empty(ny)
+    k2 = np.empty(ny)
+    k3 = np.empty(ny)
+    k4 = np.empty(ny)
+    ys = np.empty(ny)
+    scratch = np.empty(S.shape[1])
+    Y[0, :] = y0
+    h = 0.5 * dt
+    for n in range(n_steps):
+        t = n * dt
+        y = Y[n]
+        rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise[n], k1, S[n])  # noqa: F821
+        if not _healthy(S[n], bound):
+            return DIVERGED, n
+        update(z, S[n], p)  # noqa: F821
+        for i in range(ny):
+            ys[i] = y[i] + h * k1[i]
+        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k2, scratch)  # noqa: F821
+        for i in range(ny):
+            ys[i] = y[i] + h * k2[i]
+        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k3, scratch)  # noqa: F821
+        for i in range(ny):
+            ys[i] = y[i] + dt * k3[i]
+        rhs(t + dt, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k4, scratch)  # noqa: F821
+        for i in range(ny):
+            Y[n + 1, i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        if not _healthy(Y[n + 1], bound):
+            return DIVERGED, n + 1
+    last = n_steps * dt
+    rhs(last, Y[n_steps], z, p, Y, n_steps, prev_Y, prev_S, noise[n_steps], k1, S[n_steps])  # noqa: F821
+    if not _healthy(S[n_steps], bound):
+        return DIVERGED, n_steps
+    return COMPLETE, n_steps
+
+
+@njit(cache=True)
+def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
+    """The ``update`` of a model without discrete state."""
+
+
+def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
+    """Compile the RK4 loop for one model; ``name`` must be unique per (rhs, update) pair."""
+    scope = dict(_integrate.__globals__, rhs=rhs, update=update)
+    loop = types.FunctionType(_integrate.__code__, scope, name)
+    loop.__qualname__ = name
+    loop.__doc__ = _integrate.__doc__
+    return njit(cache=True)(loop)
+
+
+def passes(ended: Iteration, learned: Iteration | None) -> Iteration:
+    """The step between iterations of most loops: the next one learns from the one that ended."""
+    return ended
+
+
+@dataclass
+class ClosedLoop:
+    """A compiled closed loop and how to start each of its iterations.
+
+    ``states`` names the columns of the state trace ``Y`` (the plant's states first),
+    ``signals`` those of the signal trace ``S``. ``initial(x0, previous)`` returns ``(y0, z0)``
+    for an iteration from the plant's initial state and the iteration it learns from (``None``
+    for k = 1): this is where end values are carried over, e.g. β̂_k(0) = β̂_{k−1}(T).
+    ``between(ended, learned)`` is the step between two iterations: from the iteration that
+    ended and the one it learned from, the iteration the next one learns from (its previous
+    traces and ``initial``'s ``previous``). It returns a new :class:`Iteration` and never edits
+    ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
+    traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
+    """
+
+    name: str
+    states: list[str]
+    signals: list[str]
+    params: tuple
+    integrate: Callable
+    initial: Callable[[np.ndarray, Iteration | None], tuple[np.ndarray, np.ndarray]]
+    n_plant: int
+    n_noise: int = 0
+    info: dict = field(default_factory=dict)
+    between: Callable[[Iteration, Iteration | None], Iteration] = passes
+
+
+@dataclass
+class Iteration:
+    """One iteration's traces on the grid t = 0, dt, ..., T; rows ``n_valid`` on are unset."""
+
+    k: int
+    t: np.ndarray
+    Y: np.ndarray
+    S: np.ndarray
+    x0: np.ndarray
+    status: int
+    n_valid: int
+    wall_s: float
+    learned: dict = field(default_factory=dict)  # what a loop's ``between`` carries forward
+
+    def signal(self, loop: ClosedLoop, name: str) -> np.ndarray:
+        return self.S[: self.n_valid, loop.signals.index(name)]
+
+    def state(self, loop: ClosedLoop, name: str) -> np.ndarray:
+        return self.Y[: self.n_valid, loop.states.index(name)]
+
+
+def steps(T: float, dt: float) -> int:
+    """N = round(T/dt), the number of steps of an iteration."""
+    return int(round(T / dt))
+
+
+def grid(T: float, dt: float) -> tuple[np.ndarray, int]:
+    """The time grid of an iteration: N = round(T/dt) steps of exactly dt."""
+    n_steps = steps(T, dt)
+    return np.arange(n_steps + 1) * dt, n_steps
+
+
+def warm_up(loop: ClosedLoop) -> None:
+    """Compile (or load from the cache) ``loop.integrate`` with one step, outside any timing."""
+    y0, z0 = loop.initial(np.zeros(loop.n_plant), None)
+    Y = np.zeros((2, y0.size))
+    S = np.zeros((2, len(loop.signals)))
+    noise = np.zeros((2, max(loop.n_noise, 1)))
+    loop.integrate(y0, z0, loop.params, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S)
+
+
+def run_iteration(
+    loop: ClosedLoop,
+    k: int,
+    x0: np.ndarray,
+    noise: np.ndarray,
+    previous: Iteration | None,
+    T: float,
+    dt: float,
+    bound: float,
+) -> Iteration:
+    """Simulate iteration ``k`` from plant state ``x0``, learning from ``previous`` (what the
+    loop's ``between`` step returned after the iteration before; None for k = 1)."""
+    t, n_steps = grid(T, dt)
+    y0, z0 = loop.initial(np.asarray(x0, dtype=np.float64), previous)
+    Y = np.zeros((n_steps + 1, y0.size))
+    S = np.zeros((n_steps + 1, len(loop.signals)))
+    if previous is None:  # every estimate of iteration 0 is zero, e.g. β̂_0 ≡ 0 (2.24)
+        prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
+    else:
+        prev_Y, prev_S = previous.Y, previous.S
+    start = time.perf_counter()
+    status, n = loop.integrate(y0, z0, loop.params, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S)
+    wall = time.perf_counter() - start
+    n_valid = n_steps + 1 if status == COMPLETE else n
+    return Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)

@@ -1,0 +1,248 @@
+"""The jobs of a run, composed and checked before anything runs.
+
+:func:`check` turns an experiment's name and its overrides (a sweep's included) into the list
+of its jobs, each composed by Hydra and validated (:func:`ailc_cli.config.validate`, the
+components its controller accepts): the first bad key, value or combination raises a
+:class:`ConfigError` that names it, in one line. ``ailc run``, the book, ``ailc tune``, the
+help and the Python API (:func:`ailc_cli.experiment.compose`) all check through it.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import re
+from typing import TYPE_CHECKING, NamedTuple
+
+from ailc_cli.config import CONF_DIR, ConfigError, check_components, validate
+
+if TYPE_CHECKING:
+    from hydra.core.override_parser.types import Override
+    from omegaconf import DictConfig
+
+# choices that an optional extra of the package provides: what to say when it is not installed
+EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: "
+                                "pip install -e '.[ray]'; docs/cluster.md)"}  # fmt: skip
+
+
+def quote_exp(overrides: list[str]) -> list[str]:
+    """``exp=2`` selects config group ``exp`` option ``2``; Hydra needs a string there."""
+    out = []
+    for o in overrides:
+        m = re.fullmatch(r"exp=([0-9][0-9,]*)", o)
+        out.append("exp=" + ",".join(f"'{v}'" for v in m.group(1).split(",")) if m else o)
+    return out
+
+
+def _groups(name: str) -> set[str]:
+    """The config groups of experiment ``name``: conf's folders and its own (exp, variant)."""
+    own = CONF_DIR / name
+    found = {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name}
+    return found | ({p.name for p in own.iterdir() if p.is_dir()} if own.is_dir() else set())
+
+
+def typed(text: str) -> str:
+    """An override as typed, shortened if it is very long."""
+    return text if len(text) <= 80 else f"{text[:60]}… ({len(text)} characters)"
+
+
+def _parse_reason(exc: Exception, text: str) -> str:
+    """The short reason of a parser error: its message without Hydra's boilerplate."""
+    raw = str(exc).splitlines()
+    head = "LexerNoViableAltException: "
+    if len(raw) > 1 and raw[0].startswith(head) and "^" in raw[1]:
+        at = raw[1].index("^") - len(head)
+        if 0 <= at < len(text):
+            return f"unexpected character {text[at]!r} at position {at + 1}"
+    lines = [ln.strip() for ln in raw if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith(("See https", "Error parsing override"))]
+    reason = (lines[0] if lines else type(exc).__name__).split("; use ")[0]
+    return reason if len(reason) <= 120 else reason[:117] + "..."
+
+
+def parse(overrides: list[str]) -> list[Override]:
+    """Each override parsed alone (so that a bad one is named as typed); ``~key`` outside
+    ``hydra`` is refused: every key of an experiment's config is used."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parser = OverridesParser.create()
+    parsed = []
+    for text in overrides:
+        try:
+            (o,) = parser.parse_overrides([text])
+        except (OverrideParseException, ValueError) as exc:  # ValueError: a 5000-digit int
+            raise ConfigError(f"{typed(text)}: cannot parse this override "
+                              f"({_parse_reason(exc, text)})") from None  # fmt: skip
+        key = o.key_or_group
+        if not key:
+            raise ConfigError(f"{typed(text)}: cannot parse this override (no key before '=')")
+        if o.is_delete() and not is_hydra(key):
+            raise ConfigError(f"{key}: deleting a key is refused ({typed(text)}); every key "
+                              "of the experiment is used: set a value instead")  # fmt: skip
+        parsed.append(o)
+    return parsed
+
+
+def is_hydra(text: str) -> bool:
+    """A key or override of Hydra's own config (``hydra.run.dir=...``, ``hydra/launcher``)."""
+    key = text.lstrip("+~").split("=", 1)[0]
+    return key == "hydra" or key.startswith(("hydra.", "hydra/"))
+
+
+def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
+    """The override lists of the jobs of a run, as Hydra's basic sweeper expands a sweep (one
+    entry per key: a key given twice keeps its first place and its last value)."""
+    by_key: dict[str, list[str]] = {}
+    for o in parse(overrides):
+        key = o.get_key_element()
+        if o.is_sweep_override():
+            if not multirun:
+                raise ConfigError(f"{o.key_or_group}: a sweep ({o.input_line}) needs -m")
+            values = list(o.sweep_string_iterator())
+        else:
+            values = [o.get_value_element_as_str()]
+        by_key[key] = [f"{key}={v}" for v in values]
+    return [list(job) for job in itertools.product(*by_key.values())]
+
+
+def _is_choice(o: Override, groups: set[str]) -> bool:
+    """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
+    return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
+
+
+class Job(NamedTuple):
+    """A job of a run, composed and checked."""
+
+    overrides: list[str]  # as typed, Hydra's own included
+    cfg: DictConfig  # its config, without Hydra's node: what it runs and writes as config.yaml
+    base: DictConfig  # the experiment composed with its group choices (shared), Hydra's node in
+
+    def with_hydra(self) -> DictConfig:
+        """``cfg`` with Hydra's node (which may interpolate its values: ``hydra.run.dir``)."""
+        from omegaconf import open_dict
+
+        cfg = copy.deepcopy(self.cfg)
+        with open_dict(cfg):
+            cfg.hydra = self.base.hydra
+        return cfg
+
+
+def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
+    """Compose and validate every job of the run; raise ConfigError on the first bad one.
+
+    The experiment is composed by Hydra once per distinct group choice (``law=...``,
+    ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
+    overrides are then applied to a copy of its task part by Hydra's own override step, as
+    Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
+    every job of a group choice)."""
+    from hydra import initialize_config_dir
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from omegaconf import open_dict
+
+    groups = _groups(name)
+    try:
+        jobs = _combinations(overrides, multirun)
+        if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
+            jobs = [list(overrides)]
+        texts = sorted({o for job in jobs for o in job})
+        parsed = dict(zip(texts, parse(texts), strict=True))
+        bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
+        checked = []
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            for job in jobs:
+                chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
+                if chosen not in bases:
+                    base = _compose_base(name, list(chosen))
+                    task = copy.deepcopy(base)
+                    with open_dict(task):
+                        del task["hydra"]
+                    bases[chosen] = base, task
+                base, task = bases[chosen]
+                cfg = copy.deepcopy(task)
+                values = [parsed[o] for o in job if o not in chosen]
+                ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+                validate(cfg, task)
+                check_components(cfg, base.hydra.runtime.choices)
+                checked.append(Job(job, cfg, base))
+        return checked
+    except ConfigError:
+        raise
+    except _compose_errors() as exc:
+        raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+def _compose_base(name: str, chosen: list[str]) -> DictConfig:
+    """``name`` composed with its group choices; an error that names no key is pinned on the
+    first choice that fails alone."""
+    from hydra import compose
+
+    try:
+        return compose(name, overrides=chosen, return_hydra_config=True)
+    except _compose_errors() as exc:
+        message = _explain(name, exc)
+        if message:
+            raise ConfigError(message) from None
+        for o in chosen:
+            try:
+                compose(name, overrides=[o])
+            except _compose_errors():  # this one is the culprit
+                raise ConfigError(f"{typed(o)}: {first_line(exc)}") from None
+        raise ConfigError(f"{' '.join(chosen)}: {first_line(exc)}") from None
+
+
+def _compose_errors() -> tuple[type[Exception], ...]:
+    """What Hydra and OmegaConf raise for a config they cannot compose."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    return HydraException, OmegaConfBaseException, ValueError
+
+
+def first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _explain(name: str, exc: Exception) -> str | None:
+    """A Hydra error as one line that names its key, or None when it names none."""
+    text = str(exc).strip()
+    m = re.search(r"Could not override '([^']+)'", text)
+    if m:
+        return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
+    m = re.search(r"Could not find '([^']+)'", text)
+    if m:
+        path = m.group(1)
+        group = path.rsplit("/", 1)[0] if path.startswith("hydra/") else path.split("/")[0]
+        option = path.split("/")[-1]
+        options = re.findall(r"^\t(\S+)$", text, flags=re.M)
+        extra = EXTRAS.get(f"{group}={option}", "")
+        return f"{group}: no option '{option}' for {name}; " \
+               f"available: {', '.join(options) or 'none'}{extra}"  # fmt: skip
+    m = re.search(r"An item is already at '([^']+)'", text)
+    if m:
+        return f"{m.group(1)}: already a key of {name}: set it without the +"
+    m = re.match(r"Error merging override (.+)", text)
+    if m:
+        cause = f" ({first_line(exc.__cause__)})" if exc.__cause__ else ""
+        return f"{typed(m.group(1))}: cannot apply this override{cause}"
+    key = getattr(exc, "full_key", None)  # OmegaConf's errors know their key
+    return f"{key}: {first_line(exc)}" if key else None
+
+
+def resolved(cfg: DictConfig) -> str:
+    """The resolved YAML that a job of ``cfg`` (a :class:`Job`'s) writes as its config.yaml."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_yaml(cfg, resolve=True)
+
+
+def task_overrides(overrides: list[str]) -> list[str]:
+    """The overrides of the task, without Hydra's own."""
+    return [o for o in overrides if not is_hydra(o)]
+
+
+def sweep_jobs(overrides: list[str]) -> list[list[str]]:
+    """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
+    sweeper (``hydra`` overrides left out)."""
+    return [task_overrides(job) for job in _combinations(overrides, multirun=True)]

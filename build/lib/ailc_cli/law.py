@@ -1,0 +1,59 @@
+"""Learning- and adaptation-law pieces shared by the chapters, each written once.
+
+* Difference type (along the iteration axis, algebraic in the current signals):
+  θ̂_k(t) = θ̂_{k−1}(t) + q s_k(t) ψ(t)  — (2.24), (3.26), (3.27), (4.31); θ̂_0 ≡ 0.
+* Mixed (differential-difference) type: (1−γ) θ̂_k'(t) = −γ θ̂_k(t) + γ θ̂_{k−1}(t) + drive(t),
+  θ̂_k(0) = θ̂_{k−1}(T), θ̂_0 ≡ 0 — (3.28), (4.32), Chien's (1.20). An ODE state of the closed
+  loop; γ → 0 gives the differential law (1.8), γ → 1 the difference law (1.11).
+* σ-modification (time-domain adaptive baselines): θ̂' = Γ(drive − σ θ̂), the sign the
+  Lyapunov argument supports; ``sign = −1`` gives the printed θ̂' = −Γ(drive + σ θ̂)
+  (§2.5.2, §3.5.2, §4.5.2; spec decision).
+
+The previous iteration's values come from its grid traces, interpolated as
+:func:`engine.at_time` interpolates them.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(cache=True)
+def difference(prev: float, q: float, s: float, drive: float) -> float:
+    """θ̂_k(t) = θ̂_{k−1}(t) + q s_k(t) drive(t)  — (2.24), (3.26), (3.27), (4.31)."""
+    return prev + q * s * drive
+
+
+@njit(cache=True)
+def mixed_rate(x: float, prev: float, gamma: float, drive: float) -> float:
+    """θ̂_k' from (1−γ) θ̂_k' = −γ θ̂_k + γ θ̂_{k−1}(t) + drive  — (3.28), (4.32), (1.20)."""
+    return (-gamma * x + gamma * prev + drive) / (1.0 - gamma)
+
+
+@njit(cache=True)
+def sigma_modification_rate(x: float, Gamma: float, drive: float, sigma: float, sign: float):
+    """θ̂' = sign Γ (drive − sign σ θ̂): Γ(drive − σθ̂) for ``sign = +1`` (derived), the printed
+    −Γ(drive + σθ̂) for ``sign = −1`` — §2.5.2, §3.5.2 exp 4, §4.5.2 exp 4."""
+    return sign * Gamma * (drive - sign * sigma * x)
+
+
+@njit(cache=True, inline="always")
+def difference_weights(prev_S, dt, t, col, q, s, phi, sig) -> float:
+    """The difference law (3.26)/(3.27)/(4.31) for a weight vector Ŵ of ``len(phi)`` entries kept
+    in signal columns ``col, col+1, ...``: writes Ŵ_k(t) = Ŵ_{k−1}(t) + q s φ into ``sig`` (so
+    the next iteration can read it from this one's trace) and returns Ŵ_k(t)ᵀ φ."""
+    # Ŵ_{k−1}(t) by the interpolation of engine.at_time, with the grid position found once
+    last = prev_S.shape[0] - 1
+    pos = t / dt
+    i = int(pos)
+    a = pos - i
+    out = 0.0
+    for j in range(phi.shape[0]):
+        if i >= last:
+            prev = prev_S[last, col + j]
+        else:
+            prev = (1.0 - a) * prev_S[i, col + j] + a * prev_S[i + 1, col + j]
+        w = difference(prev, q, s, phi[j])
+        sig[col + j] = w
+        out += w * phi[j]
+    return out

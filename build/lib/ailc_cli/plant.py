@@ -1,0 +1,166 @@
+"""The book's plants: the right-hand sides of their last state equation."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from numba import njit
+
+
+class Chapter2Plant(NamedTuple):
+    """Coefficients of plant (2.56): g(t) = g0 + g_amp sin t, d(t) = d_amp sin t,
+    τ(t) = tau_amp (1 + sin t), θ(t) = |cos t|; ``g_sign`` flips the control direction."""
+
+    g0: float
+    g_amp: float
+    d_amp: float
+    tau_amp: float
+    g_sign: float
+
+
+@njit(cache=True)
+def chapter2_tau(t: float, P: Chapter2Plant) -> float:
+    """τ(t) = 0.5 (1 + sin t)  (§2.5)."""
+    return P.tau_amp * (1.0 + math.sin(t))
+
+
+@njit(cache=True)
+def chapter2_accel(
+    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, P: Chapter2Plant
+) -> float:
+    """ẋ2 = f(X, X_τ, θ) + g(t) u + d(t)  (2.56),
+    f = −(x1 + x2) θ + exp(−θ (x1τ² + x2τ²)), θ = |cos t|."""
+    theta = math.fabs(math.cos(t))
+    f = -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
+    g = P.g_sign * (P.g0 + P.g_amp * math.sin(t))
+    d = P.d_amp * math.sin(t)
+    return f + g * u + d
+
+
+class NNPlant(NamedTuple):
+    """Coefficients of plants (3.59) and (4.59), which share f, h and d:
+    f = −x1 x2 sin(x1 x2);  g = g_sign (g0 + g_amp |cos(g_omega t)|² sin²(x1 x2));
+    h = h_amp sin t e^{−|cos(h_omega t)|} [x1(t−τ1) sin x1(t−τ1) + x2(t−τ2) sin x2(t−τ2)];
+    d = d_amp · rand · sin t;  τ_i(t) = tau_i_c + tau_i_sin sin(tau_i_omega t)
+    + tau_i_cos cos(tau_i_omega t). ``g_sign`` flips the (unknown) control direction."""
+
+    g0: float
+    g_amp: float
+    g_omega: float
+    h_amp: float
+    h_omega: float
+    d_amp: float
+    tau1_c: float
+    tau1_sin: float
+    tau1_cos: float
+    tau1_omega: float
+    tau2_c: float
+    tau2_sin: float
+    tau2_cos: float
+    tau2_omega: float
+    g_sign: float
+
+
+def make_nn_plant(cfg, g_sign: float = 1.0) -> NNPlant:
+    """An :class:`NNPlant` from a ``plant`` config group (conf/plant/chapter3.yaml, ...4.yaml)."""
+    t1, t2 = cfg.tau1, cfg.tau2
+    return NNPlant(
+        float(cfg.g0), float(cfg.g_amp), float(cfg.g_omega), float(cfg.h_amp),
+        float(cfg.h_omega), float(cfg.d_amp),
+        float(t1.c), float(t1.sin), float(t1.cos), float(t1.omega),
+        float(t2.c), float(t2.sin), float(t2.cos), float(t2.omega), float(g_sign),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def nn_plant_taus(t: float, P: NNPlant) -> tuple[float, float]:
+    """(τ1(t), τ2(t)): (3.59) τ1 = 0.5(1 + sin t), τ2 = 1 − 0.5 cos t;
+    (4.59) τ1 = 0.5(1 + sin 0.3t), τ2 = 0.8(1 + sin 0.5t)."""
+    tau1 = (
+        P.tau1_c + P.tau1_sin * math.sin(P.tau1_omega * t) + P.tau1_cos * math.cos(P.tau1_omega * t)
+    )
+    tau2 = (
+        P.tau2_c + P.tau2_sin * math.sin(P.tau2_omega * t) + P.tau2_cos * math.cos(P.tau2_omega * t)
+    )
+    return tau1, tau2
+
+
+@njit(cache=True)
+def nn_plant_accel(
+    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
+    P: NNPlant,
+) -> float:  # fmt: skip
+    """ẋ2 = f(X) + h(X_τ, t) + g(X, t) u + d(t)  (3.59), (4.59); ``rand`` is the random factor
+    of d(t) = 0.5 · rand · sin t."""
+    p = x1 * x2
+    f = -p * math.sin(p)
+    sp = math.sin(p)
+    cg = math.cos(P.g_omega * t)
+    g = P.g_sign * (P.g0 + P.g_amp * cg * cg * sp * sp)
+    h = (
+        P.h_amp
+        * math.sin(t)
+        * math.exp(-math.fabs(math.cos(P.h_omega * t)))
+        * (x1_tau * math.sin(x1_tau) + x2_tau * math.sin(x2_tau))
+    )
+    d = P.d_amp * rand * math.sin(t)
+    return f + h + g * u + d
+
+
+class Chapter5Plant(NamedTuple):
+    """Coefficients of plant (5.81): h = h_amp sin t e^{−|cos 0.5t|}(y_τ1 sin y_τ1 + y_τ2 sin y_τ2),
+    τ_i(t) = tau_i_amp (1 + sin(tau_i_omega t)) and d = d_amp · rand · sin t (as chapter 4)."""
+
+    h_amp: float
+    d_amp: float
+    tau1_amp: float
+    tau1_omega: float
+    tau2_amp: float
+    tau2_omega: float
+
+
+@njit(cache=True)
+def chapter5_tau1(t: float, P: Chapter5Plant) -> float:
+    """τ1(t) = 0.5 (1 + sin 0.3t)  (§4.4, used by §5.3.4)."""
+    return P.tau1_amp * (1.0 + math.sin(P.tau1_omega * t))
+
+
+@njit(cache=True)
+def chapter5_tau2(t: float, P: Chapter5Plant) -> float:
+    """τ2(t) = 0.8 (1 + sin 0.5t)  (§4.4, used by §5.3.4)."""
+    return P.tau2_amp * (1.0 + math.sin(P.tau2_omega * t))
+
+
+@njit(cache=True)
+def chapter5_f(x1: float, x2: float) -> float:
+    """f(X) = −x1 x2 sin(x1 x2)  (5.81)."""
+    return -x1 * x2 * math.sin(x1 * x2)
+
+
+@njit(cache=True)
+def chapter5_h(t: float, y_tau1: float, y_tau2: float, P: Chapter5Plant) -> float:
+    """h(y_τ, t) = 0.5 sin t e^{−|cos 0.5t|} (y_τ1 sin y_τ1 + y_τ2 sin y_τ2)  (5.81)."""
+    return (
+        P.h_amp
+        * math.sin(t)
+        * math.exp(-math.fabs(math.cos(0.5 * t)))
+        * (y_tau1 * math.sin(y_tau1) + y_tau2 * math.sin(y_tau2))
+    )
+
+
+@njit(cache=True)
+def chapter5_accel(
+    t: float,
+    x1: float,
+    x2: float,
+    y_tau1: float,
+    y_tau2: float,
+    u: float,
+    rand: float,
+    P: Chapter5Plant,
+) -> float:
+    """ẋ2 = f(X) + h(y_τ, t) + u + d(t)  (5.81), d = 0.5 · rand · sin t; ``u`` is the
+    saturated input (5.3) and ``rand`` the random factor held over the step."""
+    d = P.d_amp * rand * math.sin(t)
+    return chapter5_f(x1, x2) + chapter5_h(t, y_tau1, y_tau2, P) + u + d

@@ -1,0 +1,139 @@
+"""Chapter 2: parametric AILC with dead-zone input and unknown time-varying delays.
+
+Controller (2.23), learning law (2.24), and the σ-modification adaptive baseline of §2.5.2,
+closed around plant (2.56) behind the dead zone (2.3).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.actuator import DeadZone, dead_zone
+from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.law import difference, sigma_modification_rate
+from ailc_cli.plant import Chapter2Plant, chapter2_accel, chapter2_tau
+
+AILC, ADAPTIVE = 0, 1
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter2",), "plant (2.56)"),
+    "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
+    "law": (("aillc_ch2", "adaptive_ch2"),
+            "its learning law (2.24) or the σ-modification baseline of §2.5.2"),
+}
+
+STATES = ["x1", "x2", "beta_ode1", "beta_ode2", "beta_ode3", "beta_ode4"]
+SIGNALS = [
+    "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "mu",
+    "Phi1", "Phi2", "Phi3", "Phi4", "beta_hat1", "beta_hat2", "beta_hat3", "beta_hat4",
+    "v", "u", "x1_tau", "x2_tau",
+]  # fmt: skip
+SIG = columns(SIGNALS)
+_PHI, _BETA = SIG.Phi1, SIG.beta_hat1  # the first of four
+
+
+class Gains(NamedTuple):
+    lam: float
+    K: float
+    K1: float
+    b: float
+    epsilon: float
+    h1: float
+    h2: float
+    law: int  # AILC (2.24) or ADAPTIVE (§2.5.2)
+    q: float
+    Gamma: float
+    sigma: float
+    sign: float  # +1: β̂' = Γ[Φs − σβ̂] (derived); −1: β̂' = −Γ[Φs + σβ̂] (printed)
+
+
+class Params(NamedTuple):
+    plant: Chapter2Plant
+    actuator: DeadZone
+    reference: ref.Reference
+    gains: Gains
+    dt: float
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    g = p.gains
+    x1, x2 = y[0], y[1]
+    yd = ref.derivative(p.reference, t, 0)
+    yd1 = ref.derivative(p.reference, t, 1)
+    yd2 = ref.derivative(p.reference, t, 2)
+    e1, e2 = x1 - yd, x2 - yd1
+    e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
+    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    s = s_error(e_s, eta_t)  # (2.6)
+    mu = g.lam * e2 + g.K * e_s - yd2  # μ (2.12)
+    w = 0.5 * g.b * tanh2_over_s(s, eta_t) * (e1 * e1 + e2 * e2)  # (b/2s) tanh²(s/η) ‖e‖²
+    sig[_PHI] = 1.0  # Φ (2.22)
+    sig[_PHI + 1] = mu + w * g.h1 * g.h1
+    sig[_PHI + 2] = s
+    sig[_PHI + 3] = w * g.h2 * g.h2
+    v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
+    for i in range(4):
+        if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ
+            beta = difference(at_time(prev_S, p.dt, t, _BETA + i), g.q, s, sig[_PHI + i])
+            dy[2 + i] = 0.0
+        else:  # §2.5.2 σ-modification
+            beta = y[2 + i]
+            dy[2 + i] = sigma_modification_rate(beta, g.Gamma, sig[_PHI + i] * s, g.sigma, g.sign)
+        sig[_BETA + i] = beta
+        v -= beta * sig[_PHI + i]
+    u = dead_zone(v, t, p.actuator)  # (2.3)
+    td = t - chapter2_tau(t, p.plant)
+    x1_tau = delayed(Y, n, p.dt, t, y, td, 0)
+    x2_tau = delayed(Y, n, p.dt, t, y, td, 1)
+    dy[0] = x2  # (2.56)
+    dy[1] = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, p.plant)
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
+
+
+integrate = bind("integrate_chapter2", rhs)
+
+
+def build(cfg) -> ClosedLoop:
+    """The chapter 2 closed loop for a validated config."""
+    epsilon = cfg.epsilon if cfg.epsilon is not None else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2
+    adaptive = cfg.law == "adaptive_ch2"
+    gains = Gains(
+        lam=float(cfg.lam), K=float(cfg.K), K1=float(cfg.K1), b=float(cfg.b),
+        epsilon=float(epsilon), h1=float(cfg.h1), h2=float(cfg.h2),
+        law=ADAPTIVE if adaptive else AILC,
+        q=0.0 if adaptive else float(cfg.q),
+        Gamma=float(cfg.Gamma) if adaptive else 0.0,
+        sigma=float(cfg.sigma) if adaptive else 0.0,
+        sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
+    )  # fmt: skip
+    pl, ac, rf = cfg.plant, cfg.actuator, cfg.reference
+    params = Params(
+        plant=Chapter2Plant(float(pl.g0), float(pl.g_amp), float(pl.d_amp), float(pl.tau_amp),
+                            float(pl.g_sign)),
+        actuator=DeadZone(float(ac.m0), float(ac.m_amp), float(ac.m_omega), float(ac.b_r),
+                          float(ac.b_l)),
+        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
+        gains=gains,
+        dt=float(cfg.dt),
+    )  # fmt: skip
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        y0 = np.zeros(len(STATES))
+        y0[:2] = x0
+        if adaptive and previous is not None:  # no iteration axis: continue from the last estimate
+            y0[2:] = previous.Y[previous.n_valid - 1, 2:]
+        return y0, np.zeros(1)
+
+    return ClosedLoop(
+        name="chapter2", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
+        initial=initial, n_plant=2, info={"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)},
+    )  # fmt: skip

@@ -1,0 +1,215 @@
+"""Chapter 3: RBF-NN AILC of nonparameterized time-delay systems with dead-zone input.
+
+Controller (3.25) with the difference laws (3.26)-(3.27) for the time-varying NN weights and
+the mixed law (3.28) for the robust gain β̂, and the adaptive-NN baseline of §3.5.2 (exp 4),
+closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator of
+:mod:`ailc_cli.actuator` (``actuator=backlash`` puts chapter 4's hysteresis in front).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
+from ailc_cli.boundary_layer import eta, s_error, sat
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
+from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
+from ailc_cli.rbf import RBF, evaluate_inputs, from_config
+
+AILC, ADAPTIVE = 0, 1
+
+# Candidate NN inputs, in the order rhs fills them: Z_Ξ = [X, X_d] = [x1, x2, y_d, y_d'] and
+# X_Ψ = X = [x1, x2] by default (3.18)-(3.21); a config may pick others (nn.*.inputs).
+INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter3", "chapter4"), "a plant of the form (3.59) (plant=chapter3 or chapter4)"),
+    "actuator": (("dead_zone", "backlash"),
+                 "a dead zone (2.3) or a backlash-like hysteresis (4.3)"),
+    "law": (("aillc_ch3", "adaptive_ch3"),
+            "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2"),
+}
+
+STATES = ["x1", "x2", "beta_ode"]  # + W_xi_ode_j, W_psi_ode_j for the adaptive baseline
+SIGNALS = [
+    "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "mu", "v", "u",
+    "beta_hat", "xi_out", "psi_out", "W_xi_norm", "W_psi_norm", "x1_tau1", "x2_tau2",
+]  # fmt: skip  # + W_xi_1..l_Ξ, W_psi_1..l_Ψ (the weights on the grid, for the next iteration)
+SIG = columns(SIGNALS)
+_BETA_Y = STATES.index("beta_ode")  # β̂, an ODE state in both laws
+
+
+class Gains(NamedTuple):
+    lam: float
+    K: float
+    epsilon: float
+    law: int  # AILC (3.26)-(3.28) or ADAPTIVE (§3.5.2)
+    q1: float
+    q2: float
+    q3: float
+    gamma: float
+    Gamma: float
+    sigma_1: float
+    sigma_2: float
+    sign: float  # +1: Ŵ' = Γ[Φ s − σ Ŵ] (derived); −1: Ŵ' = −Γ[Φ s + σ Ŵ] (printed)
+    col_xi: int  # first signal column of Ŵ_Ξ, then Ŵ_Ψ
+    col_psi: int
+    y_xi: int  # first state of Ŵ_Ξ, Ŵ_Ψ (adaptive baseline only)
+    y_psi: int
+
+
+class Params(NamedTuple):
+    plant: NNPlant
+    actuator: Actuator
+    reference: ref.Reference
+    gains: Gains
+    xi: RBF  # Φ_Ξ (3.20)
+    psi: RBF  # Φ_Ψ (3.21)
+    cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
+    dt: float
+
+
+@njit(cache=True)
+def _adaptive_weights(y, dy, sig, y0, col, phi, drive, Gamma, sigma, sign) -> float:
+    """§3.5.2: Ŵ' = Γ[Φ drive − σ Ŵ] (sign +1) for weights in states y0..; returns ŴᵀΦ."""
+    out = 0.0
+    for j in range(phi.shape[0]):
+        w = y[y0 + j]
+        dy[y0 + j] = sigma_modification_rate(w, Gamma, phi[j] * drive, sigma, sign)
+        sig[col + j] = w
+        out += w * phi[j]
+    return out
+
+
+@njit(cache=True)
+def _norm(sig, col, l) -> float:
+    total = 0.0
+    for j in range(l):
+        total += sig[col + j] * sig[col + j]
+    return math.sqrt(total)
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    g = p.gains
+    x1, x2, beta = y[0], y[1], y[_BETA_Y]
+    yd = ref.derivative(p.reference, t, 0)
+    yd1 = ref.derivative(p.reference, t, 1)
+    yd2 = ref.derivative(p.reference, t, 2)
+    e1, e2 = x1 - yd, x2 - yd1
+    e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
+    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    s = s_error(e_s, eta_t)  # (2.6)
+    mu = g.lam * e2 + g.K * e_s - yd2  # μ_k (3.8), as (2.12)
+    c = p.cand
+    c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
+    phi_xi = evaluate_inputs(p.xi, c)  # Φ_Ξ(X^Ξ) (3.20), X^Ξ = [X, X_d]
+    phi_psi = evaluate_inputs(p.psi, c)  # Φ_Ψ(X^Ψ) (3.21), X^Ψ = X
+    robust = 1.0 + math.fabs(mu)
+    if g.law == AILC:
+        # (3.26): Ŵ_Ξ,k(t) = Ŵ_Ξ,k−1(t) + q1 s_k Φ_Ξ,  Ŵ_Ξ,0 = 0
+        xi_out = difference_weights(prev_S, p.dt, t, g.col_xi, g.q1, s, phi_xi, sig)
+        # (3.27): Ŵ_Ψ,k(t) = Ŵ_Ψ,k−1(t) + q2 s_k μ_k Φ_Ψ,  Ŵ_Ψ,0 = 0
+        psi_out = difference_weights(prev_S, p.dt, t, g.col_psi, g.q2, s * mu, phi_psi, sig)
+        # (3.28): (1−γ) β̂_k' = −γ β̂_k + γ β̂_{k−1}(t) + q3 |s_k|(1 + |μ_k|),  β̂_0 ≡ 0
+        beta_prev = at_time(prev_Y, p.dt, t, _BETA_Y)
+        dy[_BETA_Y] = mixed_rate(beta, beta_prev, g.gamma, g.q3 * math.fabs(s) * robust)
+    else:
+        # §3.5.2: Ŵ_Ξ' = Γ[Φ_Ξ s − σ1 Ŵ_Ξ],  Ŵ_Ψ' = Γ[s μ Φ_Ψ − σ2 Ŵ_Ψ]  (sign: spec decision)
+        xi_out = _adaptive_weights(y, dy, sig, g.y_xi, g.col_xi, phi_xi, s, g.Gamma,
+                                   g.sigma_1, g.sign)  # fmt: skip
+        psi_out = _adaptive_weights(y, dy, sig, g.y_psi, g.col_psi, phi_psi, s * mu, g.Gamma,
+                                    g.sigma_2, g.sign)  # fmt: skip
+        # §3.5.2: β̂' = −γ β̂ + q3 |s|(1 + |μ|)  (as printed: no (1−γ) factor)
+        dy[_BETA_Y] = -g.gamma * beta + g.q3 * math.fabs(s) * robust
+    # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
+    v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
+    u = actuate(p.actuator, v, t, z)  # u = D(v) (2.3), or the hysteresis (4.3)
+    tau1, tau2 = nn_plant_taus(t, p.plant)
+    x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
+    x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
+    dy[0] = x2  # (3.59)
+    dy[1] = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.beta_hat] = mu, v, u, beta
+    sig[SIG.xi_out], sig[SIG.psi_out] = xi_out, psi_out
+    sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
+    sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
+    sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
+
+
+@njit(cache=True)
+def update(z, sig, p):
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+
+
+integrate = bind("integrate_chapter3", rhs, update)
+
+
+def epsilon_of(cfg) -> float:
+    """ε of (2.7): the config's ``epsilon``, or λ ε1 + ε2 (§3.5: ε = λ ε1 + ε2)."""
+    return float(
+        cfg.epsilon if cfg.epsilon is not None else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2
+    )
+
+
+def build(cfg) -> ClosedLoop:
+    """The chapter 3 closed loop for a validated config."""
+    epsilon = epsilon_of(cfg)
+    adaptive = cfg.law == "adaptive_ch3"
+    xi, psi = from_config(cfg.nn.xi, INPUTS), from_config(cfg.nn.psi, INPUTS)
+    l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
+    w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]
+    w_psi = [f"W_psi_{j}" for j in range(1, l_psi + 1)]
+    ode = [f"W_xi_ode_{j}" for j in range(1, l_xi + 1)] + [
+        f"W_psi_ode_{j}" for j in range(1, l_psi + 1)
+    ]  # the baseline's weights as states (their values are also the W_* signals)
+    states = STATES + (ode if adaptive else [])
+    signals = SIGNALS + w_xi + w_psi
+    gains = Gains(
+        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon,
+        law=ADAPTIVE if adaptive else AILC,
+        q1=0.0 if adaptive else float(cfg.q1), q2=0.0 if adaptive else float(cfg.q2),
+        q3=float(cfg.q3), gamma=float(cfg.gamma),
+        Gamma=float(cfg.Gamma) if adaptive else 0.0,
+        sigma_1=float(cfg.sigma_1) if adaptive else 0.0,
+        sigma_2=float(cfg.sigma_2) if adaptive else 0.0,
+        sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
+        col_xi=len(SIGNALS), col_psi=len(SIGNALS) + l_xi,
+        y_xi=len(STATES), y_psi=len(STATES) + l_xi,
+    )  # fmt: skip
+    rf = cfg.reference
+    params = Params(
+        plant=make_nn_plant(cfg.plant, float(cfg.g_sign)),
+        actuator=make_actuator(cfg.actuator),
+        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
+        gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
+    )  # fmt: skip
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        y0 = np.zeros(len(states))
+        y0[:2] = x0
+        if previous is not None:
+            last = previous.Y[previous.n_valid - 1]
+            y0[_BETA_Y] = last[_BETA_Y]  # (3.28): β̂_k(0) = β̂_{k−1}(T); β̂_1(0) = 0
+            if adaptive:  # no iteration axis: continue from the last estimates (spec decision)
+                y0[len(STATES) :] = last[len(STATES) :]
+        return y0, actuator_state(params.actuator)
+
+    info = {
+        "epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K),
+        "end_values": ["beta_hat", "W_xi_norm", "W_psi_norm"],
+        "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
+    }  # fmt: skip
+    return ClosedLoop(
+        name="chapter3", states=states, signals=signals, params=params, integrate=integrate,
+        initial=initial, n_plant=2, n_noise=1, info=info,
+    )  # fmt: skip

@@ -1,0 +1,189 @@
+"""Chapter 4: Nussbaum-gain NN AILC with unknown control direction and backlash-like hysteresis.
+
+Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1 s + Ŵᵀφ(Z) + sat(e_s/η) ε̂
+— with the difference law (4.31) for the time-varying NN weight and the mixed law (4.32) for ε̂,
+and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
+backlash-like hysteresis (4.3) (or any actuator of :mod:`ailc_cli.actuator`). ``g_sign``
+multiplies the plant's control gain; the controller never sees it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
+from ailc_cli.boundary_layer import eta, s_error, sat
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
+from ailc_cli.nussbaum import kind_of, nussbaum
+from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
+from ailc_cli.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.schemes.chapter3 import epsilon_of
+
+AILC, ADAPTIVE = 0, 1
+
+# Candidate NN inputs, in the order rhs fills them: Z = [X, X_d, y_d^(n)] (4.28) by default.
+INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter3", "chapter4"), "a plant of the form (4.59) (plant=chapter3 or chapter4)"),
+    "actuator": (("dead_zone", "backlash"),
+                 "a dead zone (2.3) or a backlash-like hysteresis (4.3)"),
+    "law": (("aillc_ch4", "adaptive_ch4"),
+            "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2"),
+}
+
+STATES = ["x1", "x2", "eps_ode", "zeta_ode"]  # + W_ode_j for the adaptive baseline
+SIGNALS = [
+    "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "alpha", "zeta", "N_zeta", "v", "u",
+    "eps_hat", "W_out", "W_norm", "x1_tau1", "x2_tau2",
+]  # fmt: skip  # + W_1..l (the weights on the grid, for the next iteration)
+SIG = columns(SIGNALS)
+_EPS_Y, _ZETA_Y = STATES.index("eps_ode"), STATES.index("zeta_ode")  # ε̂, ζ: ODE states
+
+
+class Gains(NamedTuple):
+    lam: float
+    K: float
+    epsilon: float
+    k1: float
+    law: int  # AILC (4.31)-(4.32) or ADAPTIVE (§4.5.2)
+    q1: float
+    q2: float
+    gamma: float
+    Gamma: float
+    sigma_W: float
+    sign: float  # +1: Ŵ' = Γ[φ s − σ_W Ŵ] (derived); −1: Ŵ' = −Γ[φ s + σ_W Ŵ] (printed)
+    nussbaum: int  # which N(ζ) (ailc_cli.nussbaum)
+    col_w: int  # first signal column of Ŵ
+    y_w: int  # first state of Ŵ (adaptive baseline only)
+
+
+class Params(NamedTuple):
+    plant: NNPlant
+    actuator: Actuator
+    reference: ref.Reference
+    gains: Gains
+    net: RBF  # φ(Z) (4.28)
+    cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
+    dt: float
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    g = p.gains
+    x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
+    yd = ref.derivative(p.reference, t, 0)
+    yd1 = ref.derivative(p.reference, t, 1)
+    yd2 = ref.derivative(p.reference, t, 2)
+    e1, e2 = x1 - yd, x2 - yd1
+    e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
+    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    s = s_error(e_s, eta_t)  # (2.6)
+    c = p.cand
+    c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
+    phi = evaluate_inputs(p.net, c)  # φ(Z) (4.28), Z = [X, X_d, y_d^(n)]
+    l = phi.shape[0]
+    if g.law == AILC:
+        # (4.31): Ŵ_k(t) = Ŵ_{k−1}(t) + q1 s_k φ(Z_k),  Ŵ_0 = 0
+        w_out = difference_weights(prev_S, p.dt, t, g.col_w, g.q1, s, phi, sig)
+        # (4.32): (1−γ) ε̂_k' = −γ ε̂_k + γ ε̂_{k−1}(t) + q2 |s_k|,  ε̂_k(0) = ε̂_{k−1}(T), ε̂_0 ≡ 0
+        eps_prev = at_time(prev_Y, p.dt, t, _EPS_Y)
+        dy[_EPS_Y] = mixed_rate(eps_hat, eps_prev, g.gamma, g.q2 * math.fabs(s))
+    else:
+        # §4.5.2: Ŵ' = Γ[φ s − σ_W Ŵ]  (sign: spec decision), Ŵ(0) = 0
+        w_out = 0.0
+        for j in range(l):
+            w = y[g.y_w + j]
+            dy[g.y_w + j] = sigma_modification_rate(w, g.Gamma, phi[j] * s, g.sigma_W, g.sign)
+            sig[g.col_w + j] = w
+            w_out += w * phi[j]
+        # §4.5.2: (1−γ) ε̂' = −γ ε̂ + q2 |s|  (the mixed law with no previous iteration)
+        dy[_EPS_Y] = mixed_rate(eps_hat, 0.0, g.gamma, g.q2 * math.fabs(s))
+    # (4.30): α_k = k1 s_k + Ŵ_kᵀ φ(Z_k) + sat(e_s/η) ε̂_k,  v_k = N(ζ_k) α_k,  ζ_k' = s_k α_k
+    alpha = g.k1 * s + w_out + sat(e_s / eta_t) * eps_hat
+    n_zeta = nussbaum(g.nussbaum, zeta)
+    v = n_zeta * alpha
+    dy[_ZETA_Y] = s * alpha
+    u = actuate(p.actuator, v, t, z)  # backlash-like hysteresis (4.3), or the dead zone (2.3)
+    tau1, tau2 = nn_plant_taus(t, p.plant)
+    x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
+    x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
+    dy[0] = x2  # (4.59)
+    dy[1] = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
+    norm = 0.0
+    for j in range(l):
+        norm += sig[g.col_w + j] * sig[g.col_w + j]
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
+    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
+    sig[SIG.alpha], sig[SIG.zeta], sig[SIG.N_zeta], sig[SIG.v], sig[SIG.u] = (
+        alpha, zeta, n_zeta, v, u)  # fmt: skip
+    sig[SIG.eps_hat], sig[SIG.W_out], sig[SIG.W_norm] = eps_hat, w_out, math.sqrt(norm)
+    sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
+
+
+@njit(cache=True)
+def update(z, sig, p):
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+
+
+integrate = bind("integrate_chapter4", rhs, update)
+
+
+def build(cfg) -> ClosedLoop:
+    """The chapter 4 closed loop for a validated config."""
+    epsilon = epsilon_of(cfg)
+    adaptive = cfg.law == "adaptive_ch4"
+    net = from_config(cfg.nn.phi, INPUTS)
+    l = net.centres.shape[0]
+    w_names = [f"W_{j}" for j in range(1, l + 1)]
+    ode = [f"W_ode_{j}" for j in range(1, l + 1)]  # the baseline's weights as states
+    states = STATES + (ode if adaptive else [])
+    signals = SIGNALS + w_names
+    gains = Gains(
+        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, k1=float(cfg.k1),
+        law=ADAPTIVE if adaptive else AILC,
+        q1=0.0 if adaptive else float(cfg.q1), q2=float(cfg.q2), gamma=float(cfg.gamma),
+        Gamma=float(cfg.Gamma) if adaptive else 0.0,
+        sigma_W=float(cfg.sigma_W) if adaptive else 0.0,
+        sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
+        nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
+    )  # fmt: skip
+    rf = cfg.reference
+    params = Params(
+        plant=make_nn_plant(cfg.plant, float(cfg.g_sign)),
+        actuator=make_actuator(cfg.actuator),
+        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
+        gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
+    )  # fmt: skip
+    zeta0 = float(cfg.zeta0)
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        y0 = np.zeros(len(states))
+        y0[:2] = x0
+        if previous is None:
+            y0[_ZETA_Y] = zeta0  # ζ_1(0) (the book: 0)
+        else:
+            last = previous.Y[previous.n_valid - 1]
+            y0[_ZETA_Y] = last[_ZETA_Y]  # (4.30): ζ_k(0) = ζ_{k−1}(T)
+            y0[_EPS_Y] = last[_EPS_Y]  # (4.32): ε̂_k(0) = ε̂_{k−1}(T); ε̂_1(0) = 0
+            if adaptive:  # no iteration axis: continue from the last estimates (spec decision)
+                y0[len(STATES) :] = last[len(STATES) :]
+        return y0, actuator_state(params.actuator)
+
+    info = {
+        "epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K),
+        "end_values": ["zeta", "N_zeta", "eps_hat", "W_norm"],
+        "change_values": ["zeta"],
+        "peak_values": ["W_norm", "zeta"],
+    }  # fmt: skip
+    return ClosedLoop(
+        name="chapter4", states=states, signals=signals, params=params, integrate=integrate,
+        initial=initial, n_plant=2, n_noise=1, info=info,
+    )  # fmt: skip

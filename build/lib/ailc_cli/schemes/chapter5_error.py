@@ -1,0 +1,274 @@
+"""Chapter 5, §5.4: error-observer AILC of a time-delay system (known delays, no saturation).
+
+Error observer (5.87), filtered error (5.90), regressor filters L(s), control (5.94)-(5.97)
+and the learning laws (5.98)-(5.100), closed around plant (5.81) (u enters directly).
+
+n = 2 throughout (the plant (5.81) is second order), so L(s) = α0/(s + λ)^{n−1} = α0/(s + λ).
+
+Realisations (none differentiates a measured signal):
+
+* observer (5.87): ẑ' = A_c ẑ + K_o(z1 − ẑ1), A_c = A − B K_cᵀ, z1 = y − y_d measured;
+* e_a of (5.90)-(5.91), e_a = α0(s + λ)/(s + K_a) e1, as e_a = α0 e1 + w,
+  w' = −K_a w + α0(λ − K_a) e1; w(0) = −α0 e1(0) gives e_a(0) = 0 as (5.90) prints (``w0=ea0``),
+  ``w0=zero`` starts the filter at rest instead (then e_a(0) = α0 e1(0));
+* ξ_f = L(s) φ_f(X̂), ξ_h = L(s) φ_h(y_τ): ξ' = −λ ξ + α0 φ, ξ(0) = 0 every iteration;
+* u_r = −(1/L(s)) r of (5.97) with the improper 1/L(s) = (s + λ)/α0 replaced by
+  (s + λ)/(α0(τ_f s + 1)): r_f' = (r − r_f)/τ_f, u_r = −[(r − r_f)/τ_f + λ r_f]/α0, r_f(0) = 0.
+
+r of (5.97): ``r_form=printed`` is r = e_a β̂ tanh(e_a β̂/Δ_k), as printed (never negative for
+β̂ ≥ 0); ``r_form=needed`` is r = β̂ tanh(e_a β̂/Δ_k), the term the Lyapunov step (5.101) uses.
+Δ_k = q/k^p (Property 5.1) is the loop's discrete state, set per iteration by ``initial``.
+
+Laws: Ŵ_f mixed (5.98) and β̂ mixed (5.100) are ODE states starting from the previous end
+values; Ŵ_h of (5.99) is of difference type, Ŵ_h,k(t) = Ŵ_h,k−1(t) + q2 e_a ξ_h, kept in the
+signal columns ``Wh_j`` so that the next iteration reads it from this one's trace.
+
+The Q-filter (``qfilter.cutoff``, rad/s; null = off) acts between iterations: ``initial`` of
+iteration k+1 replaces the Ŵ_h columns of iteration k's in-memory signal trace (``previous.S``)
+by their zero-phase low-pass filtered copy (scipy.signal.filtfilt of a Butterworth of order
+``qfilter.order``), so the difference law reads Q[Ŵ_h,k](t). The traces.h5 file keeps the
+unfiltered Ŵ_h (it is written before the next iteration starts); in memory (``simulate``) the
+iteration's ``Wh_j`` columns hold the filtered trace once the next iteration has started.
+
+Only the output y (and its delayed values y(t − τ1(t)), y(t − τ2(t))) reaches observer,
+controller and laws: :func:`controller` receives y, y_τ1, y_τ2 and the controller's own states,
+never x2. The true x2 is read only by the plant and by the trace signal ``z2``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.law import difference_weights, mixed_rate
+from ailc_cli.plant import Chapter5Plant, chapter5_accel, chapter5_tau1, chapter5_tau2
+from ailc_cli.rbf import RBF, evaluate_inputs, from_config
+
+R_PRINTED, R_NEEDED = 0, 1
+
+# Candidate NN inputs, all computed from y by the controller: X̂ = ẑ + X_d, and y_τ.
+INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter5",), "plant (5.81)"),
+    "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
+    "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
+}
+
+STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_j
+_ZH1, _W, _RF, _BETA, _XI0 = 2, 4, 5, 6, 7
+SIGNALS = [
+    "y_d", "y_d1", "y_d2", "z1", "e1", "e_a", "xh1", "xh2", "r", "u_c", "u_r", "u",
+    "Wf_phi", "Wh_phi", "Delta", "z2", "e2", "y_tau1", "y_tau2", "Wf_norm", "Wh_norm", "beta_hat",
+]  # fmt: skip
+# + Wh_1..Wh_lh: the difference-type Ŵ_h,k(t) of (5.99), appended by build()
+_N_SIG = len(SIGNALS)
+SIG = columns(SIGNALS)
+
+
+class Gains(NamedTuple):
+    kc1: float  # K_c = [k_c1, k_c2]: A_c = A − B K_cᵀ
+    kc2: float
+    ko1: float  # K_o = [k_o1, k_o2]
+    ko2: float
+    lam: float  # λ of H(s) = 1/(s + λ)², L(s) = α0/(s + λ)
+    K_a: float
+    alpha0: float
+    tau_f: float  # 1/L(s) ≈ (s + λ)/(α0(τ_f s + 1))
+    q1: float
+    q2: float
+    q3: float
+    gamma1: float
+    gamma2: float
+    r_form: int  # R_PRINTED or R_NEEDED
+    n_f: int  # l_f
+    n_h: int  # l_h
+
+
+class Params(NamedTuple):
+    plant: Chapter5Plant
+    reference: ref.Reference
+    gains: Gains
+    phi_f: RBF  # φ_f(X̂) (5.84)
+    phi_h: RBF  # φ_h(y_τ) (5.85)
+    cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
+    dt: float
+
+
+@njit(cache=True)
+def controller(t, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
+               prev_Y, prev_S, dxi_f, dxi_h, dWf, out):  # fmt: skip
+    """Observer (5.87), e_a (5.90), filters L(s), control (5.94)-(5.97), laws (5.98)-(5.100),
+    from the *measured* output only.
+
+    ``y_out`` = y, ``y_tau1``/``y_tau2`` its delayed values; the rest are the controller's own
+    states. Writes the derivatives of ξ_f, ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t)
+    into ``out[_N_SIG:]``; returns (u, ẑ1', ẑ2', w', r_f', β̂').
+    """
+    g = p.gains
+    yd = ref.derivative(p.reference, t, 0)
+    yd1 = ref.derivative(p.reference, t, 1)
+    yd2 = ref.derivative(p.reference, t, 2)
+    z1 = y_out - yd  # measured tracking error
+    e1 = z1 - zh1  # measured estimation error
+    e_a = g.alpha0 * e1 + w  # (5.91): e_a = α0(s + λ)/(s + K_a) e1
+    xh1, xh2 = zh1 + yd, zh2 + yd1  # X̂ = ẑ + X_d
+    c = p.cand
+    c[0], c[1], c[2], c[3] = xh1, xh2, y_tau1, y_tau2
+    phi_f = evaluate_inputs(p.phi_f, c)
+    phi_h = evaluate_inputs(p.phi_h, c)
+    Wf_phi = 0.0
+    for i in range(g.n_f):
+        Wf_phi += Wf[i] * phi_f[i]
+    # (5.99): Ŵ_h,k(t) = Ŵ_h,k−1(t) + q2 e_a ξ_h, into out[_N_SIG + j]
+    difference_weights(prev_S, p.dt, t, _N_SIG, g.q2, e_a, xi_h, out)
+    Wh_phi = 0.0
+    for j in range(g.n_h):
+        Wh_phi += out[_N_SIG + j] * phi_h[j]
+    # (5.95): u_c = −Ŵ_fᵀφ_f(X̂) − Ŵ_hᵀφ_h(y_τ) + y_d'' − K_cᵀ ẑ
+    u_c = -Wf_phi - Wh_phi + yd2 - (g.kc1 * zh1 + g.kc2 * zh2)
+    # (5.97): u_r = −(1/L(s)) r, 1/L(s) ≈ (s + λ)/(α0(τ_f s + 1))
+    th = math.tanh(e_a * beta / Delta)
+    r = beta * th if g.r_form == R_NEEDED else e_a * beta * th
+    drf = (r - r_f) / g.tau_f
+    u_r = -(drf + g.lam * r_f) / g.alpha0
+    u = u_c + u_r  # (5.94)
+    # observer (5.87), n = 2: ẑ1' = ẑ2 + k_o1 e1, ẑ2' = −k_c1 ẑ1 − k_c2 ẑ2 + k_o2 e1
+    dzh1 = zh2 + g.ko1 * e1
+    dzh2 = -g.kc1 * zh1 - g.kc2 * zh2 + g.ko2 * e1
+    dw = -g.K_a * w + g.alpha0 * (g.lam - g.K_a) * e1
+    for i in range(g.n_f):  # ξ_f = L(s) φ_f: ξ' = −λ ξ + α0 φ
+        dxi_f[i] = -g.lam * xi_f[i] + g.alpha0 * phi_f[i]
+        prev = at_time(prev_Y, p.dt, t, _XI0 + g.n_f + g.n_h + i)
+        dWf[i] = mixed_rate(Wf[i], prev, g.gamma1, g.q1 * e_a * xi_f[i])  # (5.98)
+    for j in range(g.n_h):
+        dxi_h[j] = -g.lam * xi_h[j] + g.alpha0 * phi_h[j]
+    prev_b = at_time(prev_Y, p.dt, t, _BETA)
+    dbeta = mixed_rate(beta, prev_b, g.gamma2, g.q3 * math.fabs(e_a))  # (5.100)
+    out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
+    out[SIG.z1], out[SIG.e1], out[SIG.e_a], out[SIG.xh1], out[SIG.xh2] = z1, e1, e_a, xh1, xh2
+    out[SIG.r], out[SIG.u_c], out[SIG.u_r], out[SIG.u] = r, u_c, u_r, u
+    out[SIG.Wf_phi], out[SIG.Wh_phi], out[SIG.Delta] = Wf_phi, Wh_phi, Delta
+    return u, dzh1, dzh2, dw, drf, dbeta
+
+
+@njit(cache=True)
+def _norm(w) -> float:
+    total = 0.0
+    for x in w:
+        total += x * x
+    return math.sqrt(total)
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    g = p.gains
+    x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
+    nf, nh = g.n_f, g.n_h
+    a, b, c = _XI0, _XI0 + nf, _XI0 + nf + nh
+    y_tau1 = delayed(Y, n, p.dt, t, y, t - chapter5_tau1(t, p.plant), 0)  # y(t − τ1(t))
+    y_tau2 = delayed(Y, n, p.dt, t, y, t - chapter5_tau2(t, p.plant), 0)  # y(t − τ2(t))
+    u, dzh1, dzh2, dw, drf, dbeta = controller(
+        t, x1, y_tau1, y_tau2, y[_ZH1], y[_ZH1 + 1], y[_W], y[_RF], y[_BETA], y[a:b], y[b:c],
+        y[c : c + nf], z[0], p, prev_Y, prev_S, dy[a:b], dy[b:c], dy[c : c + nf], sig,
+    )  # fmt: skip
+    dy[_ZH1], dy[_ZH1 + 1], dy[_W], dy[_RF], dy[_BETA] = dzh1, dzh2, dw, drf, dbeta
+    dy[0] = x2  # (5.81), no saturation in §5.4
+    dy[1] = chapter5_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)
+    # y_d .. Delta and the Ŵ_h columns were written by the controller; the rest: traces, metrics
+    sig[SIG.z2] = x2 - sig[SIG.y_d1]  # z2: true, unmeasured (traces only)
+    sig[SIG.e2] = sig[SIG.z2] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
+    sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
+    sig[SIG.Wf_norm] = _norm(y[c : c + nf])
+    sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
+    sig[SIG.beta_hat] = y[_BETA]
+
+
+integrate = bind("integrate_chapter5_error", rhs)
+
+
+def q_filter(trace: np.ndarray, cutoff: float, order: int, dt: float) -> np.ndarray:
+    """Zero-phase low-pass Q-filter of a trace along time (axis 0): filtfilt of a digital
+    Butterworth of ``order`` with cutoff ``cutoff`` rad/s (gain 1/2 there: −3 dB each pass)."""
+    from scipy.signal import butter, filtfilt
+
+    wn = cutoff * dt / math.pi  # rad/s → fraction of the Nyquist frequency π/dt
+    b, a = butter(order, wn)
+    return filtfilt(b, a, trace, axis=0)
+
+
+def build(cfg) -> ClosedLoop:
+    """The §5.4 closed loop for a validated config."""
+    phi_f, phi_h = from_config(cfg.nn.phi_f, INPUTS), from_config(cfg.nn.phi_h, INPUTS)
+    n_f, n_h = phi_f.centres.shape[0], phi_h.centres.shape[0]
+    states = (STATES + [f"xi_f_{j}" for j in range(1, n_f + 1)]
+              + [f"xi_h_{j}" for j in range(1, n_h + 1)]
+              + [f"Wf_{j}" for j in range(1, n_f + 1)])  # fmt: skip
+    signals = SIGNALS + [f"Wh_{j}" for j in range(1, n_h + 1)]
+    gains = Gains(
+        kc1=float(cfg.K_c[0]), kc2=float(cfg.K_c[1]), ko1=float(cfg.K_o[0]),
+        ko2=float(cfg.K_o[1]), lam=float(cfg.lam), K_a=float(cfg.K_a),
+        alpha0=float(cfg.alpha0), tau_f=float(cfg.tau_f), q1=float(cfg.q1), q2=float(cfg.q2),
+        q3=float(cfg.q3), gamma1=float(cfg.gamma1), gamma2=float(cfg.gamma2),
+        r_form=R_NEEDED if cfg.r_form == "needed" else R_PRINTED, n_f=n_f, n_h=n_h,
+    )  # fmt: skip
+    pl, rf = cfg.plant, cfg.reference
+    reference = ref.make_reference(rf.amplitude, rf.omega, rf.phase)
+    dt = float(cfg.dt)
+    params = Params(
+        plant=Chapter5Plant(float(pl.h_amp), float(pl.d_amp), float(pl.tau1_amp),
+                            float(pl.tau1_omega), float(pl.tau2_amp), float(pl.tau2_omega)),
+        reference=reference, gains=gains, phi_f=phi_f, phi_h=phi_h,
+        cand=np.zeros(len(INPUTS)), dt=dt,
+    )  # fmt: skip
+    Delta_q, Delta_p = float(cfg.Delta_q), float(cfg.Delta_p)
+    measured = cfg.zhat0 == "measured"
+    w_ea0 = cfg.w0 == "ea0"
+    cutoff = None if cfg.qfilter.cutoff is None else float(cfg.qfilter.cutoff)
+    order = int(cfg.qfilter.order)
+    a, c = _XI0, _XI0 + n_f + n_h
+    wh = slice(_N_SIG, _N_SIG + n_h)
+    yd0 = ref.derivative(reference, 0.0, 0)
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        y0 = np.zeros(len(states))
+        y0[:2] = x0
+        z1_0 = float(x0[0]) - yd0  # measured: y(0) − y_d(0)
+        zh1_0 = z1_0 if measured else 0.0  # ẑ_k(0) = [z1,k(0), 0] or 0 (spec decision)
+        y0[_ZH1], y0[_ZH1 + 1] = zh1_0, 0.0
+        e1_0 = z1_0 - zh1_0
+        y0[_W] = -gains.alpha0 * e1_0 if w_ea0 else 0.0  # e_a(0) = α0 e1(0) + w(0)
+        y0[_RF] = 0.0  # the 1/L(s) filter at rest
+        y0[a:c] = 0.0  # ξ_f, ξ_h: L(s) at rest every iteration
+        if previous is not None:  # Ŵ_f,k(0) = Ŵ_f,k−1(T), β̂_k(0) = β̂_k−1(T)
+            last = previous.Y[previous.n_valid - 1]
+            y0[c:] = last[c:]
+            y0[_BETA] = last[_BETA]
+        k = 1 if previous is None else previous.k + 1
+        return y0, np.array([Delta_q / k**Delta_p])  # Δ_k = q/k^p (Property 5.1)
+
+    def between(ended: Iteration, learned: Iteration | None) -> Iteration:
+        """§5.4's Q-filter: the next iteration learns from Ŵ_h,k filtered (a copy)."""
+        if cutoff is None:
+            return ended
+        n, S = ended.n_valid, ended.S.copy()
+        S[:n, wh] = q_filter(ended.S[:n, wh], cutoff, order, dt)
+        return dataclasses.replace(ended, S=S)
+
+    info = {
+        "variant": str(cfg.get("variant_name", "")), "r_form": str(cfg.r_form),
+        "zhat0": str(cfg.zhat0), "w0": str(cfg.w0), "qfilter_cutoff": cutoff,
+        "tau_f": float(cfg.tau_f), "end_values": ["Wf_norm", "Wh_norm", "beta_hat"],
+        "peak_values": ["Wf_norm", "Wh_norm", "z1"],
+    }  # fmt: skip
+    return ClosedLoop(
+        name="chapter5_error", states=states, signals=signals, params=params,
+        integrate=integrate, initial=initial, n_plant=2, n_noise=1, info=info, between=between,
+    )  # fmt: skip

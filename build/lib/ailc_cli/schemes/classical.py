@@ -1,0 +1,304 @@
+"""Chapter 1: the classical (contraction-mapping) ILC laws of §1.2.1 on the book's SISO plants.
+
+Every law is one instance of the filtered form (1.5), split into a *learned feedforward*
+computed between iterations and a *current-iteration feedback*:
+
+    v_k(t) = ff_k(t) + σ [c_p e_k(t) + c_d ė_k(t) + c_i ∫_0^t e_k],
+    ff_k   = Q[ Σ_i a_i v_{k−i} + σ Σ_i (b_i e_{k−i} + bd_i ė_{k−i} + bi_i ∫e_{k−i}) ],
+
+with e = y_d − y the book's error sign ((1.2): e_k = y_d − y_k), σ = ``direction`` the known
+sign of the control gain, and Q the zero-phase low-pass Q-filter (``qfilter``; identity when
+``qfilter.cutoff`` is null). The laws of ``conf/law`` set the coefficients:
+
+* ``p_type`` (1.3)         a = [1], b = [q]                       (open loop)
+* ``p_type_closed`` (1.2)  a = [1], c_p = q                       (closed loop)
+* ``d_type``               a = [1], bd = [kd]                     (Arimoto's D-type)
+* ``pd_type``/``pid_type`` a = [1], b = [kp], bd = [kd] (, bi = [ki])
+* ``high_order`` (1.4)     a = [a_1..a_n], b = [b_1..b_n]
+* ``filtered`` (1.5)       A = Q (low-pass on v_{k−1} only), B = q1, C = q2
+* ``forgetting`` (1.6)     a = [p], b = [q1], c_p = q2
+
+The feedforward is computed in Python in ``initial(x0, previous)`` from the traces of the last
+n iterations kept in this closure (the engine hands over only the previous one), and written
+into the array ``Params.ff`` that the compiled loop reads on the grid. While fewer than n past
+iterations exist (k ≤ n), the missing ones are taken equal to the oldest one stored, so that
+Σ a_i = 1 keeps the whole feedforward; k = 1 starts from v_0 ≡ 0.
+
+Derivatives of the measured error are realised as a practitioner would: the filter
+s/(τ_d s + 1) on e (a first-order state w' = (e − w)/τ_d, ė ≈ (e − w)/τ_d, w(0) = e(0)), so no
+signal is differentiated numerically. ``error: output`` learns on e = y_d − x1 (the book);
+``error: filtered`` on e = λ(y_d − x1) + (ẏ_d − x2), which needs the measured state x2 and has
+relative degree one, so the D-type contraction condition |1 − kd g| < 1 applies to it.
+
+The plant and the actuator are those of chapters 2-4 (``plant.name`` chapter2, chapter3,
+chapter4; ``actuator.name`` dead_zone, backlash, none), from :mod:`ailc_cli.plant` and
+:mod:`ailc_cli.actuator`; ``plant=linear`` is the linear test plant ẋ1 = x2,
+ẋ2 = −a1 x2 + g u (no delay, no disturbance) on which the predicted contraction rate is exact.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.actuator import (
+    Actuator,
+    DeadZone,
+    actuate,
+    actuator_state,
+    actuator_update,
+    make_actuator,
+)
+from ailc_cli.config import CLASSICAL_LAWS
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, grid
+from ailc_cli.plant import (
+    Chapter2Plant,
+    NNPlant,
+    chapter2_accel,
+    chapter2_tau,
+    make_nn_plant,
+    nn_plant_accel,
+    nn_plant_taus,
+)
+
+PLANT_CH2, PLANT_NN, PLANT_LINEAR = 0, 1, 2
+PLANTS = {"chapter2": PLANT_CH2, "chapter3": PLANT_NN, "chapter4": PLANT_NN, "linear": PLANT_LINEAR}
+ERROR_OUTPUT, ERROR_FILTERED = 0, 1
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("chapter2", "chapter3", "chapter4", "linear"), "a SISO plant of chapters 2-4"),
+    "actuator": (("dead_zone", "backlash", "none"),
+                 "a dead zone (2.3), a backlash-like hysteresis (4.3) or none"),
+    "law": (CLASSICAL_LAWS, "a classical law of chapter 1 (1.2)-(1.6)"),
+}
+
+STATES = ["x1", "x2", "e_lp", "e_int"]
+SIGNALS = [
+    "y_d", "y_d1", "y_d2", "e1", "e2", "e", "de", "ie", "ff", "fb", "v", "u",
+    "x1_tau1", "x2_tau2",
+]  # fmt: skip
+SIG = columns(SIGNALS)
+
+# the classical laws and what each one sets (see the module docstring)
+LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order", "filtered",
+        "forgetting")  # fmt: skip
+
+
+class Linear(NamedTuple):
+    """The linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (not in the book)."""
+
+    a1: float
+    g: float
+
+
+class Gains(NamedTuple):
+    c_p: float  # current-iteration feedback on e_k, ė_k, ∫e_k
+    c_d: float
+    c_i: float
+    tau_d: float  # derivative filter s/(τ_d s + 1)
+    direction: float  # σ: the known sign of the control gain
+    error: int  # ERROR_OUTPUT or ERROR_FILTERED
+    lam: float  # λ of the filtered error
+
+
+class Params(NamedTuple):
+    kind: int
+    ch2: Chapter2Plant
+    nn: NNPlant
+    linear: Linear
+    actuator: Actuator
+    reference: ref.Reference
+    gains: Gains
+    ff: np.ndarray  # (N+1, 1): the learned feedforward of this iteration, set by initial()
+    dt: float
+
+
+@njit(cache=True)
+def linear_accel(x2: float, u: float, P: Linear) -> float:
+    """ẋ2 = −a1 x2 + g u (the linear test plant)."""
+    return -P.a1 * x2 + P.g * u
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    g = p.gains
+    x1, x2, w, ie = y[0], y[1], y[2], y[3]
+    yd = ref.derivative(p.reference, t, 0)
+    yd1 = ref.derivative(p.reference, t, 1)
+    yd2 = ref.derivative(p.reference, t, 2)
+    e1, e2 = x1 - yd, x2 - yd1  # the chapters' convention e = X − X_d (metrics)
+    if g.error == ERROR_OUTPUT:
+        e = yd - x1  # (1.2): e_k = y_d − y_k
+    else:
+        e = g.lam * (yd - x1) + (yd1 - x2)  # filtered error, needs the measured x2
+    de = (e - w) / g.tau_d  # ė through s/(τ_d s + 1)
+    ff = at_time(p.ff, p.dt, t, 0)
+    fb = g.direction * (g.c_p * e + g.c_d * de + g.c_i * ie)
+    v = ff + fb
+    u = actuate(p.actuator, v, t, z)
+    if p.kind == PLANT_CH2:
+        tau = chapter2_tau(t, p.ch2)
+        x1_tau = delayed(Y, n, p.dt, t, y, t - tau, 0)
+        x2_tau = delayed(Y, n, p.dt, t, y, t - tau, 1)
+        acc = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, p.ch2)  # (2.56)
+    elif p.kind == PLANT_NN:
+        tau1, tau2 = nn_plant_taus(t, p.nn)
+        x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
+        x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
+        acc = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.nn)  # (3.59), (4.59)
+    else:
+        x1_tau, x2_tau = x1, x2
+        acc = linear_accel(x2, u, p.linear)
+    dy[0] = x2
+    dy[1] = acc
+    dy[2] = de  # w' = (e − w)/τ_d
+    dy[3] = e  # ∫ e
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2], sig[SIG.e1], sig[SIG.e2] = yd, yd1, yd2, e1, e2
+    sig[SIG.e], sig[SIG.de], sig[SIG.ie], sig[SIG.ff], sig[SIG.fb] = e, de, ie, ff, fb
+    sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
+
+
+@njit(cache=True)
+def update(z, sig, p):
+    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+
+
+integrate = bind("integrate_classical", rhs, update)
+
+
+def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:
+    """Zero-phase low-pass Q-filter along time: filtfilt of a digital Butterworth of ``order``
+    with cutoff ``cutoff`` rad/s (−3 dB per pass there); a copy when ``cutoff`` is None."""
+    if cutoff is None:
+        return np.array(trace, dtype=np.float64)
+    from scipy.signal import butter, filtfilt
+
+    wn = min(cutoff * dt / np.pi, 0.99)  # rad/s → fraction of the Nyquist frequency π/dt
+    b, a = butter(order, wn)
+    return filtfilt(b, a, np.asarray(trace, dtype=np.float64), axis=0)
+
+
+class Coefficients(NamedTuple):
+    a: list[float]  # on v_{k−i}
+    b: list[float]  # on e_{k−i}
+    bd: list[float]  # on ė_{k−i}
+    bi: list[float]  # on ∫e_{k−i}
+    c_p: float
+    c_d: float
+    c_i: float
+    filter_u_only: bool  # (1.5): A = Q acts on v_{k−1} only
+
+
+def coefficients(cfg) -> Coefficients:
+    """The coefficients of the filtered form (1.5) for ``cfg.law``."""
+    law = cfg.law
+    zero = Coefficients([1.0], [0.0], [0.0], [0.0], 0.0, 0.0, 0.0, False)
+    if law == "p_type":  # (1.3)
+        return zero._replace(b=[float(cfg.q)])
+    if law == "p_type_closed":  # (1.2)
+        return zero._replace(c_p=float(cfg.q))
+    if law == "d_type":
+        return zero._replace(bd=[float(cfg.kd)])
+    if law == "pd_type":
+        return zero._replace(b=[float(cfg.kp)], bd=[float(cfg.kd)])
+    if law == "pid_type":
+        return zero._replace(b=[float(cfg.kp)], bd=[float(cfg.kd)], bi=[float(cfg.ki)])
+    if law == "high_order":  # (1.4)
+        a, b = [float(x) for x in cfg.a], [float(x) for x in cfg.b]
+        n = max(len(a), len(b))
+        a, b = a + [0.0] * (n - len(a)), b + [0.0] * (n - len(b))
+        return zero._replace(a=a, b=b, bd=[0.0] * n, bi=[0.0] * n)
+    if law == "filtered":  # (1.5) with A = Q, B = q1, C = q2
+        return zero._replace(b=[float(cfg.q1)], c_p=float(cfg.q2), filter_u_only=True)
+    if law == "forgetting":  # (1.6)
+        return zero._replace(a=[float(cfg.p)], b=[float(cfg.q1)], c_p=float(cfg.q2))
+    raise ValueError(f"law: '{law}' is not a classical ILC law ({', '.join(LAWS)})")
+
+
+def build(cfg) -> ClosedLoop:
+    """The classical ILC closed loop for a validated config."""
+    co = coefficients(cfg)
+    kind = PLANTS[cfg.plant.name]
+    pl = cfg.plant
+    ch2 = Chapter2Plant(2.0, 0.0, 0.0, 0.0, 1.0)
+    nn = make_nn_plant(pl, float(cfg.get("g_sign", 1.0))) if kind == PLANT_NN else None
+    if kind == PLANT_CH2:
+        ch2 = Chapter2Plant(float(pl.g0), float(pl.g_amp), float(pl.d_amp), float(pl.tau_amp),
+                            float(pl.g_sign))  # fmt: skip
+    if nn is None:
+        nn = NNPlant(*([1.0] + [0.0] * 13 + [1.0]))
+    linear = Linear(float(pl.a1), float(pl.g)) if kind == PLANT_LINEAR else Linear(0.0, 1.0)
+    if cfg.actuator.name == "none":  # identity: a dead zone of slope 1 and no gap
+        actuator = Actuator(0, DeadZone(1.0, 0.0, 0.0, 0.0, 0.0), make_actuator_dummy())
+    else:
+        actuator = make_actuator(cfg.actuator)
+    direction = float(cfg.direction)
+    gains = Gains(
+        c_p=co.c_p, c_d=co.c_d, c_i=co.c_i, tau_d=float(cfg.tau_d), direction=direction,
+        error=ERROR_FILTERED if cfg.error == "filtered" else ERROR_OUTPUT,
+        lam=float(cfg.get("lam", 1.0)),
+    )  # fmt: skip
+    _, n_steps = grid(cfg.T, cfg.dt)
+    dt = float(cfg.dt)
+    ff = np.zeros((n_steps + 1, 1))
+    rf = cfg.reference
+    params = Params(
+        kind=kind, ch2=ch2, nn=nn, linear=linear, actuator=actuator,
+        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
+        gains=gains, ff=ff, dt=dt,
+    )  # fmt: skip
+    cutoff = None if cfg.qfilter.cutoff is None else float(cfg.qfilter.cutoff)
+    order = int(cfg.qfilter.order)
+    n_hist = len(co.a)
+
+    def feedforward(history: list[dict[str, np.ndarray]]) -> np.ndarray:
+        """The feedforward of the next iteration from the last n iterations (newest first)."""
+        total = np.zeros(n_steps + 1)
+        learn = np.zeros(n_steps + 1)
+        for i in range(n_hist):
+            h = history[min(i, len(history) - 1)]  # k ≤ n: the oldest stored stands in
+            total += co.a[i] * h["v"]
+            learn += direction * (co.b[i] * h["e"] + co.bd[i] * h["de"] + co.bi[i] * h["ie"])
+        if co.filter_u_only:  # (1.5): A(t) = Q acting on v_{k−1}
+            return q_filter(total, cutoff, order, dt) + learn
+        return q_filter(total + learn, cutoff, order, dt)
+
+    def between(ended: Iteration, learned: Iteration | None) -> Iteration:
+        """The law's memory: the last n iterations' v, e, ė, ∫e (newest first) and the
+        feedforward they give the next iteration, in ``learned`` of a new Iteration."""
+        S = ended.S
+        if ended.n_valid < S.shape[0]:  # a diverged iteration: nothing sensible to learn
+            raise RuntimeError("classical ILC: the previous iteration did not complete")
+        traces = {name: S[:, getattr(SIG, name)].copy() for name in ("v", "e", "de", "ie")}
+        history = [traces, *(learned.learned["history"] if learned else [])][:n_hist]
+        return dataclasses.replace(ended, learned={"history": history,
+                                                   "ff": feedforward(history)})  # fmt: skip
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        # k = 1 (or a warm-up): v_0 ≡ 0, nothing learned yet
+        ff[:, 0] = 0.0 if previous is None else previous.learned["ff"]
+        y0 = np.zeros(len(STATES))
+        y0[:2] = x0
+        t0 = 0.0
+        yd = ref.derivative(params.reference, t0, 0)
+        yd1 = ref.derivative(params.reference, t0, 1)
+        e0 = yd - x0[0] if gains.error == ERROR_OUTPUT else gains.lam * (yd - x0[0]) + yd1 - x0[1]
+        y0[2] = e0  # w(0) = e(0): the filtered derivative starts at 0
+        return y0, actuator_state(actuator)
+
+    info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
+    return ClosedLoop(
+        name="classical", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
+        initial=initial, n_plant=2, n_noise=1, info=info, between=between,
+    )  # fmt: skip
+
+
+def make_actuator_dummy():
+    from ailc_cli.actuator import Backlash
+
+    return Backlash(0.0, 1.0, 0.0, 0.0)

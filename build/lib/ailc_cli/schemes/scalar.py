@@ -1,0 +1,118 @@
+"""Chapter 1: the adaptive-learning examples of §1.2.2 on the scalar plant (1.14).
+
+Plant (1.14): ẋ_k = θ(t) ξ(x_k) + u_k, with θ(t) = θ0 + θ1 sin(ω_θ t) and ξ(x) = x² or x sin x
+(the book names both ξ examples; θ, x_r, T and x0 are not given: conf/scalar.yaml).
+Controller (1.15) for every law: u_k = −K e_k + ẋ_r − θ̂_k ξ(x_k), e_k = x_k − x_r. The book gives
+no other controller for French's or Qu's law, so the laws differ only in how θ̂_k is learned:
+
+* ``french`` (1.8)+(1.10): θ̂_k' = q ξ(x) e_k, θ̂_k(0) = θ̂_{k−1}(T), θ̂_1(0) = 0 — differential;
+* ``qu`` (1.11): θ̂_k(t) = θ̂_{k−1}(t) + q ξ(x) e_k(t), θ̂_0 ≡ 0 — difference;
+* ``xu`` (1.15)-(1.16): Xu's controller with the difference law (1.16) — the same loop as ``qu``
+  here, since (1.16) is (1.11) with θ̂_0 ≡ 0 stated;
+* ``chien`` (1.20): (1−γ) θ̂_k' = −γ θ̂_k + γ θ̂_{k−1}(t) + q ξ(x) e_k, θ̂_k(0) = θ̂_{k−1}(T), for
+  0 ≤ γ < 1 (an ODE state); at γ = 1 the left side vanishes and (1.20) is the algebraic
+  θ̂_k = θ̂_{k−1}(t) + q ξ e_k, solved as such. γ = 0 is (1.8), γ = 1 is (1.11).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli import reference as ref
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns
+from ailc_cli.law import difference, mixed_rate
+
+FRENCH, QU, CHIEN = 0, 1, 2
+LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
+XI = {"x2": 0, "x_sin_x": 1}
+
+# The component options this controller is written for (any other is refused before a run).
+ACCEPTS = {
+    "plant": (("scalar",), "the scalar plant (1.14)"),
+    "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
+    "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
+}
+
+STATES = ["x1", "theta_ode"]
+SIGNALS = ["y_d", "y_d1", "e1", "theta", "theta_hat", "xi", "v", "u"]
+SIG = columns(SIGNALS)
+
+
+class Params(NamedTuple):
+    theta0: float
+    theta1: float
+    omega_theta: float
+    xi_kind: int
+    K: float
+    q: float
+    gamma: float
+    law: int
+    reference: ref.Reference
+    dt: float
+
+
+@njit(cache=True)
+def xi_of(x: float, kind: int) -> float:
+    """ξ(x) = x² or x sin x (§1.2.2)."""
+    if kind == 0:
+        return x * x
+    return x * math.sin(x)
+
+
+@njit(cache=True)
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+    x, th_ode = y[0], y[1]
+    xr = ref.derivative(p.reference, t, 0)
+    xr1 = ref.derivative(p.reference, t, 1)
+    e = x - xr  # e_k = x_k − x_r (§1.2.2)
+    xi = xi_of(x, p.xi_kind)
+    theta = p.theta0 + p.theta1 * math.sin(p.omega_theta * t)
+    prev = at_time(prev_S, p.dt, t, SIG.theta_hat)  # θ̂_{k−1}(t), θ̂_0 ≡ 0
+    drive = p.q * xi * e
+    dy[1] = 0.0
+    if p.law == FRENCH:  # (1.8): θ̂' = q ξ e
+        th = th_ode
+        dy[1] = drive
+    elif p.law == QU:  # (1.11)/(1.16): θ̂_k = θ̂_{k−1} + q ξ e_k
+        th = difference(prev, p.q, e, xi)
+    elif p.gamma >= 1.0:  # (1.20) at γ = 1: 0 = −θ̂_k + θ̂_{k−1} + q ξ e_k
+        th = prev + drive
+    else:  # (1.20): (1−γ) θ̂' = −γ θ̂ + γ θ̂_{k−1} + q ξ e
+        th = th_ode
+        dy[1] = mixed_rate(th_ode, prev, p.gamma, drive)
+    u = -p.K * e + xr1 - th * xi  # (1.15)
+    dy[0] = theta * xi + u  # (1.14)
+    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.e1], sig[SIG.theta] = xr, xr1, e, theta
+    sig[SIG.theta_hat], sig[SIG.xi], sig[SIG.v], sig[SIG.u] = th, xi, u, u
+
+
+integrate = bind("integrate_scalar", rhs)
+
+
+def build(cfg) -> ClosedLoop:
+    """The (1.14) closed loop for a validated config."""
+    law = LAWS[cfg.law]
+    pl, rf = cfg.plant, cfg.reference
+    params = Params(
+        theta0=float(pl.theta0), theta1=float(pl.theta1), omega_theta=float(pl.omega_theta),
+        xi_kind=XI[pl.xi], K=float(cfg.K), q=float(cfg.q),
+        gamma=float(cfg.gamma) if law == CHIEN else 0.0, law=law,
+        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase), dt=float(cfg.dt),
+    )  # fmt: skip
+
+    def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
+        y0 = np.zeros(len(STATES))
+        y0[0] = x0[0]
+        if previous is not None:  # (1.10): θ̂_k(0) = θ̂_{k−1}(T); θ̂_1(0) = 0
+            y0[1] = previous.S[previous.n_valid - 1, SIG.theta_hat]
+        return y0, np.zeros(1)
+
+    info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
+    return ClosedLoop(
+        name="scalar", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
+        initial=initial, n_plant=1, info=info,
+    )  # fmt: skip

@@ -1,0 +1,1 @@
+"""ailc's Hydra launcher: ``hydra/launcher=ailc`` (the default of ``ailc run -m``)."""

@@ -1,0 +1,1 @@
+"""ailc's Hydra sweeper: ``hydra/sweeper=ailc`` (the default of ``ailc run -m``)."""
