@@ -1,3 +1,0 @@
-# No actuator nonlinearity: u enters the plant directly (§5.4: "we will not consider the
-# influence of saturation input").
-name: none

@@ -1,1 +1,0 @@
-"""ailc's Hydra launcher: ``hydra/launcher=ailc`` (the default of ``ailc run -m``)."""

@@ -1,1 +1,0 @@
-"""ailc's Hydra sweeper: ``hydra/sweeper=ailc`` (the default of ``ailc run -m``)."""
