@@ -585,15 +585,42 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
 
 
+def check_plant_module(cfg: DictConfig, scheme: str) -> None:
+    """A plant of one's own (``plant.module``): importable, with the contract of
+    :mod:`ailc_cli.plant`, and of the form the controller needs (its ``PLANT_FORM``)."""
+    import importlib
+
+    from ailc_cli.plant import plant_module
+
+    text = f"plant.module={cfg.plant.module}"
+    needs = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "PLANT_FORM", None)
+    if needs is None:
+        raise ConfigError(f"{text}: {scheme}'s controller takes only its own plants "
+                          f"({accepts(scheme)['plant'][1]})")  # fmt: skip
+    try:
+        module = plant_module(str(cfg.plant.module))
+    except ValueError as exc:
+        raise ConfigError(f"{text}: {exc}") from None
+    if module.FORM != needs:
+        raise ConfigError(f"{text}: the module offers a plant of the form {module.FORM}; "
+                          f"{scheme}'s controller needs {needs}")  # fmt: skip
+
+
 def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
     run never records one it did not simulate: its module's ``ACCEPTS`` maps a group to (the
     options its loop reads, what it needs). Checked are the option chosen (``choices``:
     Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
-    override may set it); a component group the controller does not declare is refused."""
+    override may set it); a component group the controller does not declare is refused. A
+    plant whose node names a ``module`` of one's own is checked by what that module offers
+    (:func:`check_plant_module`) instead of by its option."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
-    for group in COMPONENT_GROUPS:
+    groups = COMPONENT_GROUPS
+    if OmegaConf.select(cfg, "plant.module") is not None:
+        check_plant_module(cfg, scheme)
+        groups = tuple(g for g in groups if g != "plant")
+    for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node
         given = [(f"{group}={choices.get(group)}", choices.get(group)),

@@ -137,13 +137,20 @@ def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
     """The ``update`` of a model without discrete state."""
 
 
+def specialise(func: Callable, name: str, **names: Callable) -> Callable:
+    """``func`` (a plain Python function) compiled with ``names`` in place of the globals of
+    those names, as a function of its own: ``name`` must be unique per choice of ``names``,
+    for it names the copy's entry in numba's on-disk cache."""
+    scope = dict(func.__globals__, **names)
+    copy = types.FunctionType(func.__code__, scope, name)
+    copy.__qualname__ = name
+    copy.__doc__ = func.__doc__
+    return njit(cache=True)(copy)
+
+
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
     """Compile the RK4 loop for one model; ``name`` must be unique per (rhs, update) pair."""
-    scope = dict(_integrate.__globals__, rhs=rhs, update=update)
-    loop = types.FunctionType(_integrate.__code__, scope, name)
-    loop.__qualname__ = name
-    loop.__doc__ = _integrate.__doc__
-    return njit(cache=True)(loop)
+    return specialise(_integrate, name, rhs=rhs, update=update)
 
 
 def passes(ended: Iteration, learned: Iteration | None) -> Iteration:

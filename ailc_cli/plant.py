@@ -1,11 +1,35 @@
-"""The book's plants: the right-hand sides of their last state equation."""
+"""The book's plants: the right-hand sides of their last state equation.
+
+**The contract of a plant of the form (3.59)**, ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1(t)),
+x2(t − τ2(t)), u, rand), which chapter 3's controller closes its loop around
+(:func:`second_order_plant`). The book's (plant=chapter3, chapter4) are :class:`NNPlant`. A plant
+of one's own is a Python module that the plant's YAML names by import path
+(``module: my_plant``, the module found through ``ailc run ... user=DIR``) and that defines
+
+- ``FORM = "(3.59)"``: the form it offers (a controller refuses any other, before a run);
+- ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
+  (``g_sign``: the experiment's sign of the control gain, for a controller that takes one);
+- ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x1_tau, x2_tau, u, rand, P) -> F``: two
+  ``numba.njit`` functions; ``rand`` is the step's random number on [0, 1] (seeded), for a
+  disturbance. The delays must stay in [0, t_max]: the history before t = 0 is x(0).
+
+The controller's loop is compiled with these two functions in it, cached under a key made
+from the module's name and a hash of its source file: editing the module compiles again.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import importlib
+import inspect
 import math
+import re
+from collections.abc import Callable
 from typing import NamedTuple
 
 from numba import njit
+
+FORM_3_59 = "(3.59)"
 
 
 class Chapter2Plant(NamedTuple):
@@ -106,6 +130,42 @@ def nn_plant_accel(
     )
     d = P.d_amp * rand * math.sin(t)
     return f + h + g * u + d
+
+
+class SecondOrderPlant(NamedTuple):
+    """A plant of the form (3.59) as a controller assembles it: its parameters, its two
+    compiled functions, and ``key``: unique per source of those (the compiled loop's name)."""
+
+    params: tuple
+    taus: Callable
+    accel: Callable
+    key: str
+
+
+def plant_module(name: str):
+    """The module of a plant of one's own (``plant.module``), checked against the contract;
+    ValueError names what is missing."""
+    try:
+        module = importlib.import_module(name)
+    except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
+        raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
+                         "given with user=DIR?") from None  # fmt: skip
+    missing = [a for a in ("FORM", "make", "taus", "accel") if not hasattr(module, a)]
+    if missing:
+        raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see ailc_cli.plant)")
+    return module
+
+
+def second_order_plant(cfg) -> SecondOrderPlant:
+    """The plant of form (3.59) that ``cfg`` chooses: the book's (3.59)/(4.59), or the module
+    that its node names (``plant.module``)."""
+    node, g_sign = cfg.plant, float(cfg.get("g_sign", 1.0))
+    if node.get("module") is None:
+        return SecondOrderPlant(make_nn_plant(node, g_sign), nn_plant_taus, nn_plant_accel, "nn")
+    module = plant_module(str(node.module))
+    digest = hashlib.sha256(open(inspect.getsourcefile(module), "rb").read()).hexdigest()[:12]
+    key = f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"
+    return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel, key)
 
 
 class Chapter5Plant(NamedTuple):

@@ -3,12 +3,16 @@
 Controller (3.25) with the difference laws (3.26)-(3.27) for the time-varying NN weights and
 the mixed law (3.28) for the robust gain β̂, and the adaptive-NN baseline of §3.5.2 (exp 4),
 closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator of
-:mod:`ailc_cli.actuator` (``actuator=backlash`` puts chapter 4's hysteresis in front).
+:mod:`ailc_cli.actuator` (``actuator=backlash`` puts chapter 4's hysteresis in front). The plant
+is any plant of the form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's, or a
+module of one's own; the loop is compiled once per plant.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -17,9 +21,9 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
-from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
+from ailc_cli.plant import FORM_3_59, SecondOrderPlant, second_order_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 AILC, ADAPTIVE = 0, 1
@@ -30,7 +34,8 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter3", "chapter4"), "a plant of the form (3.59) (plant=chapter3 or chapter4)"),
+    "plant": (("chapter3", "chapter4"), "a plant of the form (3.59) (plant=chapter3 or chapter4, "
+              "or a module of one's own: ailc_cli.plant)"),
     "actuator": (("dead_zone", "backlash"),
                  "a dead zone (2.3) or a backlash-like hysteresis (4.3)"),
     "law": (("aillc_ch3", "adaptive_ch3"),
@@ -65,8 +70,11 @@ class Gains(NamedTuple):
     y_psi: int
 
 
+PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+
+
 class Params(NamedTuple):
-    plant: NNPlant
+    plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, or a module's own)
     actuator: Actuator
     reference: ref.Reference
     gains: Gains
@@ -96,8 +104,9 @@ def _norm(sig, col, l) -> float:
     return math.sqrt(total)
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd = ref.derivative(p.reference, t, 0)
@@ -132,11 +141,11 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
     v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
     u = actuate(p.actuator, v, t, z)  # u = D(v) (2.3), or the hysteresis (4.3)
-    tau1, tau2 = nn_plant_taus(t, p.plant)
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (3.59)
-    dy[1] = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
+    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.beta_hat] = mu, v, u, beta
@@ -146,12 +155,19 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
-@njit(cache=True)
-def update(z, sig, p):
+def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
     actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
-integrate = bind("integrate_chapter3", rhs, update)
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
+    :attr:`SecondOrderPlant.key`, unique per their source). Every compiled function that takes
+    the loop's params is compiled per plant: numba's cache index of a function lists the
+    types it was compiled for, and a plant module's parameter type in a shared index would
+    have to be imported to read the index in any run."""
+    rhs = specialise(_rhs, f"rhs_chapter3_{key}", plant_taus=taus, plant_accel=accel)
+    return bind(f"integrate_chapter3_{key}", rhs, specialise(_update, f"update_chapter3_{key}"))
 
 
 def epsilon_of(cfg) -> float:
@@ -187,8 +203,9 @@ def build(cfg) -> ClosedLoop:
         y_xi=len(STATES), y_psi=len(STATES) + l_xi,
     )  # fmt: skip
     rf = cfg.reference
+    plant: SecondOrderPlant = second_order_plant(cfg)
     params = Params(
-        plant=make_nn_plant(cfg.plant, float(cfg.g_sign)),
+        plant=plant.params,
         actuator=make_actuator(cfg.actuator),
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -209,7 +226,10 @@ def build(cfg) -> ClosedLoop:
         "end_values": ["beta_hat", "W_xi_norm", "W_psi_norm"],
         "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
     }  # fmt: skip
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="chapter3", states=states, signals=signals, params=params, integrate=integrate,
+        name="chapter3", states=states, signals=signals, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

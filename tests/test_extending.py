@@ -1,0 +1,97 @@
+"""A plant of one's own (examples/pendulum): one module and one YAML, joined with user=DIR."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import shlex
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import AILC
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "pendulum"
+
+
+def _example(tmp_path: Path) -> Path:
+    folder = tmp_path / "pendulum"
+    shutil.copytree(EXAMPLE, folder, ignore=shutil.ignore_patterns("__pycache__"))
+    return folder
+
+
+def _ailc(folder: Path, args: list[str]) -> subprocess.CompletedProcess:
+    return subprocess.run([str(AILC), *args], cwd=folder, capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+
+
+def _metric(run: Path, name: str) -> list[float]:
+    with open(run / "summary.csv") as f:
+        return [float(row[name]) for row in csv.DictReader(f)]
+
+
+def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
+    folder = _example(tmp_path)
+    lines = [ln for ln in (folder / "README.md").read_text().splitlines()
+             if ln.startswith("ailc run ")]  # fmt: skip
+    assert len(lines) >= 2 and all("plant=pendulum" in ln for ln in lines)
+    for i, line in enumerate(lines):
+        run = tmp_path / f"run{i}"
+        r = _ailc(folder, [*shlex.split(line)[1:], f"hydra.run.dir={run}"])
+        assert r.returncode == 0, (line, r.stderr)
+        e1 = _metric(run, "int_e1_sq")
+        assert e1[-1] <= e1[0] / 5, (line, e1)  # ∫e1² falls at least 5× over the run
+        recorded = (run / "config.yaml").read_text()
+        assert "module: pendulum" in recorded and "g_over_l: 2.0" in recorded
+        digest = hashlib.sha256((folder / "pendulum.py").read_bytes()).hexdigest()[:12]
+        assert json.loads((run / "run.json").read_text())["info"]["plant_module"] == \
+            f"pendulum_{digest}"  # fmt: skip
+
+
+def test_editing_the_module_compiles_the_loop_again(tmp_path):
+    folder = _example(tmp_path)
+    args = ["run", "chapter3", "user=.", "plant=pendulum", "iterations=1", "dt=2e-3"]
+    assert _ailc(folder, [*args, f"hydra.run.dir={tmp_path / 'a'}"]).returncode == 0
+    source = folder / "pendulum.py"
+    text = source.read_text()
+    assert "gravity = -P.g_over_l * math.sin(x1)" in text
+    source.write_text(text.replace("gravity = -P.g_over_l * math.sin(x1)",
+                                   "gravity = -3.0 * P.g_over_l * math.sin(x1)"))  # fmt: skip
+    assert _ailc(folder, [*args, f"hydra.run.dir={tmp_path / 'b'}"]).returncode == 0
+    assert _metric(tmp_path / "a", "int_s2") != _metric(tmp_path / "b", "int_s2")
+    source.write_text(text)  # back: the first result again (the cache keeps both)
+    assert _ailc(folder, [*args, f"hydra.run.dir={tmp_path / 'c'}"]).returncode == 0
+    assert _metric(tmp_path / "a", "int_s2") == _metric(tmp_path / "c", "int_s2")
+
+
+@pytest.mark.parametrize(("args", "edit", "told"), [
+    (["chapter3", "user=.", "plant=pendulum"], ('FORM = "(3.59)"', 'FORM = "(5.81)"'),
+     "plant.module=pendulum: the module offers a plant of the form (5.81); chapter3's "
+     "controller needs (3.59)"),
+    (["chapter3", "user=.", "plant=pendulum"], ("def accel(", "def acceleration("),
+     "plant.module=pendulum: module 'pendulum' lacks accel"),
+    (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
+    (["chapter5", "user=.", "plant=pendulum"], None,
+     "plant.module=pendulum: chapter5's controller takes only its own plants"),
+    (["chapter3", "user=no_such_folder", "plant=pendulum"], None,
+     "user: expected a folder of one's own components, got 'no_such_folder'"),
+])  # fmt: skip
+def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_path, args,
+                                                                           edit, told):  # fmt: skip
+    folder = _example(tmp_path)
+    if edit:
+        source = folder / "pendulum.py"
+        source.write_text(source.read_text().replace(*edit))
+    r = _ailc(folder, ["run", *args, f"hydra.run.dir={tmp_path / 'run'}"])
+    assert r.returncode == 2 and r.stderr.startswith(f"ailc: error: {told}"), r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "run").exists()
+
+
+def test_nothing_in_the_package_or_its_configs_names_the_example():
+    named = [p for d in ("ailc_cli", "conf") for p in (ROOT / d).rglob("*")
+             if p.is_file() and p.suffix in (".py", ".yaml") and "pendulum" in p.read_text()]
+    assert named == []
