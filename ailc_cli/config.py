@@ -585,24 +585,29 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
 
 
-def check_plant_module(cfg: DictConfig, scheme: str) -> None:
-    """A plant of one's own (``plant.module``): importable, with the contract of
-    :mod:`ailc_cli.plant`, and of the form the controller needs (its ``PLANT_FORM``)."""
+def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
+    """A plant (``plant.module``) or a weight law (``law_module``) of one's own: importable,
+    with the contract of :mod:`ailc_cli.plant` or :mod:`ailc_cli.law`, and of the form the
+    controller needs (its ``PLANT_FORM`` or ``LAW_FORM``)."""
     import importlib
 
+    from ailc_cli.law import law_module
     from ailc_cli.plant import plant_module
 
-    text = f"plant.module={cfg.plant.module}"
-    needs = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "PLANT_FORM", None)
+    key, load, form = {"plant": ("plant.module", plant_module, "PLANT_FORM"),
+                       "law": ("law_module", law_module, "LAW_FORM")}[group]  # fmt: skip
+    name = OmegaConf.select(cfg, key)
+    text = f"{key}={name}"
+    needs = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), form, None)
     if needs is None:
-        raise ConfigError(f"{text}: {scheme}'s controller takes only its own plants "
-                          f"({accepts(scheme)['plant'][1]})")  # fmt: skip
+        raise ConfigError(f"{text}: {scheme}'s controller takes only its own {group}s "
+                          f"({accepts(scheme)[group][1]})")  # fmt: skip
     try:
-        module = plant_module(str(cfg.plant.module))
+        module = load(str(name))
     except ValueError as exc:
         raise ConfigError(f"{text}: {exc}") from None
     if module.FORM != needs:
-        raise ConfigError(f"{text}: the module offers a plant of the form {module.FORM}; "
+        raise ConfigError(f"{text}: the module offers a {group} of the form {module.FORM}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
 
 
@@ -612,14 +617,15 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     options its loop reads, what it needs). Checked are the option chosen (``choices``:
     Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
     override may set it); a component group the controller does not declare is refused. A
-    plant whose node names a ``module`` of one's own is checked by what that module offers
-    (:func:`check_plant_module`) instead of by its option."""
+    plant whose node names a ``module`` of one's own, or a law with a ``law_module``, is
+    checked by what that module offers (:func:`check_module`) instead of by its option."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
     groups = COMPONENT_GROUPS
-    if OmegaConf.select(cfg, "plant.module") is not None:
-        check_plant_module(cfg, scheme)
-        groups = tuple(g for g in groups if g != "plant")
+    for group, key in (("plant", "plant.module"), ("law", "law_module")):
+        if OmegaConf.select(cfg, key) is not None:
+            check_module(cfg, scheme, group)
+            groups = tuple(g for g in groups if g != group)
     for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node

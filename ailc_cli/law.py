@@ -11,11 +11,36 @@
 
 The previous iteration's values come from its grid traces, interpolated as
 :func:`engine.at_time` interpolates them.
+
+**The contract of a weight law** for chapter 3's NN weights Ŵ_Ξ, Ŵ_Ψ, which its controller
+(3.25) learns along the iterations (:func:`weight_law`). The book's is the difference law
+(3.26)/(3.27) (:func:`difference_law`). A law of one's own is a Python module that the law's
+YAML names by import path (``law_module: my_law``, found through ``ailc run ... user=DIR``),
+beside the law's name (``law: my_law``), the gains the controller reads (q1, q2, q3, γ of
+(3.28), which still learns β̂) and its own keys; the module defines
+
+- ``FORM = "(3.26)"``: the form it offers (a controller refuses any other, before a run);
+- ``make(cfg) -> L``: its parameters, a NamedTuple of numbers, from the run's config;
+- ``weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> Ŵ_k(t)ᵀφ``: a ``numba.njit``
+  function that writes Ŵ_k(t) into ``sig[col + j]`` (j < len(phi)) from Ŵ_{k−1}(t) (the
+  previous iteration's trace ``prev_S``, same columns, on the grid of step ``dt``: read it
+  with :func:`ailc_cli.engine.at_time`), the gain ``q``, the drive (s_k, or s_k μ_k) and φ.
+
+As with a plant of one's own (:mod:`ailc_cli.plant`), the loop is compiled with it and cached
+under the module's name and a hash of its source file.
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
+import re
+from collections.abc import Callable
+from typing import NamedTuple
+
 from numba import njit
+
+FORM_3_26 = "(3.26)"
 
 
 @njit(cache=True)
@@ -57,3 +82,51 @@ def difference_weights(prev_S, dt, t, col, q, s, phi, sig) -> float:
         sig[col + j] = w
         out += w * phi[j]
     return out
+
+
+class NoParams(NamedTuple):
+    """The parameters of a law that has none of its own."""
+
+    none: float = 0.0
+
+
+@njit(cache=True)
+def difference_law(prev_S, dt, t, col, q, drive, phi, sig, L) -> float:
+    """(3.26)/(3.27) in the weight-law contract (``L`` unused)."""
+    return difference_weights(prev_S, dt, t, col, q, drive, phi, sig)
+
+
+class WeightLaw(NamedTuple):
+    """A weight law as a controller assembles it: its parameters, its compiled ``weights``,
+    and ``key``: unique per its source (the compiled loop's name)."""
+
+    params: tuple
+    weights: Callable
+    key: str
+
+
+def law_module(name: str):
+    """The module of a law of one's own (``law_module``), checked against the contract;
+    ValueError names what is missing."""
+    import importlib
+
+    try:
+        module = importlib.import_module(name)
+    except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
+        raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
+                         "given with user=DIR?") from None  # fmt: skip
+    missing = [a for a in ("FORM", "make", "weights") if not hasattr(module, a)]
+    if missing:
+        raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see ailc_cli.law)")
+    return module
+
+
+def weight_law(cfg) -> WeightLaw:
+    """The weight law that ``cfg`` chooses: the difference law (3.26)/(3.27), or the module
+    that ``law_module`` names."""
+    if cfg.get("law_module") is None:
+        return WeightLaw(NoParams(), difference_law, "difference")
+    module = law_module(str(cfg.law_module))
+    digest = hashlib.sha256(open(inspect.getsourcefile(module), "rb").read()).hexdigest()[:12]
+    key = f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"
+    return WeightLaw(module.make(cfg), module.weights, key)

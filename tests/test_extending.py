@@ -34,6 +34,10 @@ def _metric(run: Path, name: str) -> list[float]:
         return [float(row[name]) for row in csv.DictReader(f)]
 
 
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+
+
 def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
     folder = _example(tmp_path)
     lines = [ln for ln in (folder / "README.md").read_text().splitlines()
@@ -47,9 +51,12 @@ def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
         assert e1[-1] <= e1[0] / 5, (line, e1)  # ∫e1² falls at least 5× over the run
         recorded = (run / "config.yaml").read_text()
         assert "module: pendulum" in recorded and "g_over_l: 2.0" in recorded
-        digest = hashlib.sha256((folder / "pendulum.py").read_bytes()).hexdigest()[:12]
-        assert json.loads((run / "run.json").read_text())["info"]["plant_module"] == \
-            f"pendulum_{digest}"  # fmt: skip
+        info = json.loads((run / "run.json").read_text())["info"]
+        assert info["plant_module"] == f"pendulum_{_digest(folder / 'pendulum.py')}"
+        if "law=saturated_difference" in line:  # the law of one's own: its source recorded
+            assert info["law_module"] == f"saturated_law_{_digest(folder / 'saturated_law.py')}"
+            assert "w_max: 0.1" in recorded
+    assert any("law=saturated_difference" in ln for ln in lines)
 
 
 def test_editing_the_module_compiles_the_loop_again(tmp_path):
@@ -75,6 +82,11 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
     (["chapter3", "user=.", "plant=pendulum"], ("def accel(", "def acceleration("),
      "plant.module=pendulum: module 'pendulum' lacks accel"),
     (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
+    (["chapter3", "user=.", "law=saturated_difference"], ('FORM = "(3.26)"', 'FORM = "(2.24)"'),
+     "law_module=saturated_law: the module offers a law of the form (2.24); chapter3's "
+     "controller needs (3.26)"),
+    (["chapter4", "user=.", "law=saturated_difference"], None,
+     "law_module=saturated_law: chapter4's controller takes only its own laws"),
     (["chapter5", "user=.", "plant=pendulum"], None,
      "plant.module=pendulum: chapter5's controller takes only its own plants"),
     (["chapter3", "user=no_such_folder", "plant=pendulum"], None,
@@ -84,7 +96,8 @@ def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_
                                                                            edit, told):  # fmt: skip
     folder = _example(tmp_path)
     if edit:
-        source = folder / "pendulum.py"
+        source = folder / ("saturated_law.py" if "law=" in " ".join(args) else "pendulum.py")
+        assert edit[0] in source.read_text()
         source.write_text(source.read_text().replace(*edit))
     r = _ailc(folder, ["run", *args, f"hydra.run.dir={tmp_path / 'run'}"])
     assert r.returncode == 2 and r.stderr.startswith(f"ailc: error: {told}"), r.stderr
@@ -93,5 +106,6 @@ def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_
 
 def test_nothing_in_the_package_or_its_configs_names_the_example():
     named = [p for d in ("ailc_cli", "conf") for p in (ROOT / d).rglob("*")
-             if p.is_file() and p.suffix in (".py", ".yaml") and "pendulum" in p.read_text()]
+             if p.is_file() and p.suffix in (".py", ".yaml")
+             and ("pendulum" in p.read_text() or "saturated_law" in p.read_text())]
     assert named == []

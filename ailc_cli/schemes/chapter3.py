@@ -22,8 +22,8 @@ from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
-from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
-from ailc_cli.plant import FORM_3_59, SecondOrderPlant, second_order_plant
+from ailc_cli.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
+from ailc_cli.plant import FORM_3_59, second_order_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 AILC, ADAPTIVE = 0, 1
@@ -71,10 +71,12 @@ class Gains(NamedTuple):
 
 
 PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+LAW_FORM = FORM_3_26  # what a weight-law module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, or a module's own)
+    law: tuple  # the weight law's parameters (ailc_cli.law)
     actuator: Actuator
     reference: ref.Reference
     gains: Gains
@@ -105,8 +107,9 @@ def _norm(sig, col, l) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
-    ``plant_taus`` and ``plant_accel``."""
+    """Compiled per plant and weight law by :func:`integrate_for`, with the plant's ``taus``
+    and ``accel`` for ``plant_taus`` and ``plant_accel`` and the law's ``weights`` for
+    ``weight_law``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd = ref.derivative(p.reference, t, 0)
@@ -123,10 +126,11 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     phi_psi = evaluate_inputs(p.psi, c)  # Φ_Ψ(X^Ψ) (3.21), X^Ψ = X
     robust = 1.0 + math.fabs(mu)
     if g.law == AILC:
-        # (3.26): Ŵ_Ξ,k(t) = Ŵ_Ξ,k−1(t) + q1 s_k Φ_Ξ,  Ŵ_Ξ,0 = 0
-        xi_out = difference_weights(prev_S, p.dt, t, g.col_xi, g.q1, s, phi_xi, sig)
-        # (3.27): Ŵ_Ψ,k(t) = Ŵ_Ψ,k−1(t) + q2 s_k μ_k Φ_Ψ,  Ŵ_Ψ,0 = 0
-        psi_out = difference_weights(prev_S, p.dt, t, g.col_psi, g.q2, s * mu, phi_psi, sig)
+        # (3.26): Ŵ_Ξ,k(t) = Ŵ_Ξ,k−1(t) + q1 s_k Φ_Ξ,  Ŵ_Ξ,0 = 0 (or the weight law's own)
+        xi_out = weight_law(prev_S, p.dt, t, g.col_xi, g.q1, s, phi_xi, sig, p.law)  # noqa: F821
+        # (3.27): Ŵ_Ψ,k(t) = Ŵ_Ψ,k−1(t) + q2 s_k μ_k Φ_Ψ,  Ŵ_Ψ,0 = 0 (or the weight law's own)
+        psi_out = weight_law(prev_S, p.dt, t, g.col_psi, g.q2, s * mu, phi_psi, sig,  # noqa: F821
+                             p.law)  # fmt: skip
         # (3.28): (1−γ) β̂_k' = −γ β̂_k + γ β̂_{k−1}(t) + q3 |s_k|(1 + |μ_k|),  β̂_0 ≡ 0
         beta_prev = at_time(prev_Y, p.dt, t, _BETA_Y)
         dy[_BETA_Y] = mixed_rate(beta, beta_prev, g.gamma, g.q3 * math.fabs(s) * robust)
@@ -160,13 +164,14 @@ def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_fo
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
-    :attr:`SecondOrderPlant.key`, unique per their source). Every compiled function that takes
-    the loop's params is compiled per plant: numba's cache index of a function lists the
-    types it was compiled for, and a plant module's parameter type in a shared index would
-    have to be imported to read the index in any run."""
-    rhs = specialise(_rhs, f"rhs_chapter3_{key}", plant_taus=taus, plant_accel=accel)
+def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
+    """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel``, with the
+    weight law ``weights`` (``key``: the plant's and the law's keys, unique per their source).
+    Every compiled function that takes the loop's params is compiled per combination: numba's
+    cache index of a function lists the types it was compiled for, and a module's parameter
+    type in a shared index would have to be imported to read the index in any run."""
+    rhs = specialise(_rhs, f"rhs_chapter3_{key}", plant_taus=taus, plant_accel=accel,
+                     weight_law=weights)  # fmt: skip
     return bind(f"integrate_chapter3_{key}", rhs, specialise(_update, f"update_chapter3_{key}"))
 
 
@@ -203,9 +208,9 @@ def build(cfg) -> ClosedLoop:
         y_xi=len(STATES), y_psi=len(STATES) + l_xi,
     )  # fmt: skip
     rf = cfg.reference
-    plant: SecondOrderPlant = second_order_plant(cfg)
+    plant, law = second_order_plant(cfg), weight_law(cfg)
     params = Params(
-        plant=plant.params,
+        plant=plant.params, law=law.params,
         actuator=make_actuator(cfg.actuator),
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -228,8 +233,10 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    if cfg.get("law_module") is not None:  # a weight law of one's own: which source ran
+        info["law_module"] = law.key
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        integrate=integrate_for(f"{plant.key}_{law.key}", plant.taus, plant.accel, law.weights),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip
