@@ -32,13 +32,12 @@ under the module's name and a hash of its source file.
 
 from __future__ import annotations
 
-import hashlib
-import inspect
-import re
 from collections.abc import Callable
 from typing import NamedTuple
 
 from numba import njit
+
+from ailc_cli.extension import load, source_key
 
 FORM_3_26 = "(3.26)"
 
@@ -106,19 +105,8 @@ class WeightLaw(NamedTuple):
 
 
 def law_module(name: str):
-    """The module of a law of one's own (``law_module``), checked against the contract;
-    ValueError names what is missing."""
-    import importlib
-
-    try:
-        module = importlib.import_module(name)
-    except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
-        raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
-                         "given with user=DIR?") from None  # fmt: skip
-    missing = [a for a in ("FORM", "make", "weights") if not hasattr(module, a)]
-    if missing:
-        raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see ailc_cli.law)")
-    return module
+    """The module of a weight law of one's own (``law_module``), checked against the contract."""
+    return load(name, ("FORM", "make", "weights"), "ailc_cli.law")
 
 
 def weight_law(cfg) -> WeightLaw:
@@ -127,6 +115,4 @@ def weight_law(cfg) -> WeightLaw:
     if cfg.get("law_module") is None:
         return WeightLaw(NoParams(), difference_law, "difference")
     module = law_module(str(cfg.law_module))
-    digest = hashlib.sha256(open(inspect.getsourcefile(module), "rb").read()).hexdigest()[:12]
-    key = f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"
-    return WeightLaw(module.make(cfg), module.weights, key)
+    return WeightLaw(module.make(cfg), module.weights, source_key(module))

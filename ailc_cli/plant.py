@@ -19,15 +19,13 @@ from the module's name and a hash of its source file: editing the module compile
 
 from __future__ import annotations
 
-import hashlib
-import importlib
-import inspect
 import math
-import re
 from collections.abc import Callable
 from typing import NamedTuple
 
 from numba import njit
+
+from ailc_cli.extension import load, source_key
 
 FORM_3_59 = "(3.59)"
 
@@ -143,17 +141,8 @@ class SecondOrderPlant(NamedTuple):
 
 
 def plant_module(name: str):
-    """The module of a plant of one's own (``plant.module``), checked against the contract;
-    ValueError names what is missing."""
-    try:
-        module = importlib.import_module(name)
-    except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
-        raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
-                         "given with user=DIR?") from None  # fmt: skip
-    missing = [a for a in ("FORM", "make", "taus", "accel") if not hasattr(module, a)]
-    if missing:
-        raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see ailc_cli.plant)")
-    return module
+    """The module of a plant of one's own (``plant.module``), checked against the contract."""
+    return load(name, ("FORM", "make", "taus", "accel"), "ailc_cli.plant")
 
 
 def second_order_plant(cfg) -> SecondOrderPlant:
@@ -163,9 +152,8 @@ def second_order_plant(cfg) -> SecondOrderPlant:
     if node.get("module") is None:
         return SecondOrderPlant(make_nn_plant(node, g_sign), nn_plant_taus, nn_plant_accel, "nn")
     module = plant_module(str(node.module))
-    digest = hashlib.sha256(open(inspect.getsourcefile(module), "rb").read()).hexdigest()[:12]
-    key = f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"
-    return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel, key)
+    return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel,
+                            source_key(module))  # fmt: skip
 
 
 class Chapter5Plant(NamedTuple):

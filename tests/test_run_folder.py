@@ -368,23 +368,27 @@ def test_lock_module_refuses_a_live_owner_in_process(tmp_path):
 
 
 def test_of_five_simultaneous_claims_exactly_one_wins(tmp_path):
-    """Five processes claim one folder at the same instant (ten times over, half of them over a
-    lock file left by a dead process): one wins each time (flock, not a pid file)."""
+    """Five processes claim one folder at the same instant (ten folders at once, half of them
+    over a lock file left by a dead process): one wins each (flock, not a pid file). The
+    winner holds its folder 3 s past the instant, so a process that starts late still meets
+    a held folder."""
     code = ("import sys, time; from ailc_cli.folder import claim, FolderError\n"
-            "time.sleep(max(0.0, float(sys.argv[2]) - time.time()))\n"
+            "at = float(sys.argv[2])\n"
+            "time.sleep(max(0.0, at - time.time()))\n"
             "try:\n    lock = claim(sys.argv[1], 'hydra.run.dir', False)\n"
             "except FolderError:\n    sys.exit(2)\n"
-            "time.sleep(1.0)\nlock.release()\n")  # fmt: skip
-    for trial in range(10):
-        folder = tmp_path / f"f{trial}"
+            "time.sleep(max(0.0, at + 3.0 - time.time()))\nlock.release()\n")  # fmt: skip
+    folders = [tmp_path / f"f{trial}" for trial in range(10)]
+    for trial, folder in enumerate(folders):
         if trial % 2:
             folder.mkdir()
             (folder / ".ailc.lock").write_text(json.dumps({"host": socket.gethostname(),
                                                            "pid": 999999}))  # fmt: skip
-        at = str(time.time() + 1.5)
-        procs = [subprocess.Popen([sys.executable, "-c", code, str(folder), at])
-                 for _ in range(5)]  # fmt: skip
-        codes = sorted(p.wait(60) for p in procs)
+    at = str(time.time() + 4.0)  # 50 processes start on 2 cores before it
+    procs = {folder: [subprocess.Popen([sys.executable, "-c", code, str(folder), at])
+                      for _ in range(5)] for folder in folders}  # fmt: skip
+    for trial, folder in enumerate(folders):
+        codes = sorted(p.wait(60) for p in procs[folder])
         assert codes == [0, 2, 2, 2, 2], (trial, codes)
 
 
