@@ -577,20 +577,23 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
 COMPONENT_GROUPS = ("plant", "actuator", "law")
 
 
+def controller(scheme: str):
+    """The module of controller ``scheme`` (``ailc_cli/schemes/<scheme>.py``)."""
+    import importlib
+
+    return importlib.import_module(f"ailc_cli.schemes.{scheme}")
+
+
 def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     """The ``ACCEPTS`` of controller ``scheme``: per component group, (the options its loop
     reads, what it needs)."""
-    import importlib
-
-    return getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), "ACCEPTS", {})
+    return getattr(controller(scheme), "ACCEPTS", {})
 
 
 def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
     """A plant (``plant.module``) or a weight law (``law_module``) of one's own: importable,
     with the contract of :mod:`ailc_cli.plant` or :mod:`ailc_cli.law`, and of the form the
     controller needs (its ``PLANT_FORM`` or ``LAW_FORM``)."""
-    import importlib
-
     from ailc_cli.law import law_module
     from ailc_cli.plant import plant_module
 
@@ -598,7 +601,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
                        "law": ("law_module", law_module, "LAW_FORM")}[group]  # fmt: skip
     name = OmegaConf.select(cfg, key)
     text = f"{key}={name}"
-    needs = getattr(importlib.import_module(f"ailc_cli.schemes.{scheme}"), form, None)
+    needs = getattr(controller(scheme), form, None)
     if needs is None:
         raise ConfigError(f"{text}: {scheme}'s controller takes only its own {group}s "
                           f"({accepts(scheme)[group][1]})")  # fmt: skip

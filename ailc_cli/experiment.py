@@ -6,7 +6,6 @@ an experiment is simulated the same way wherever it is started.
 
 from __future__ import annotations
 
-import importlib
 import os
 import shutil
 from collections.abc import Iterator, Sequence
@@ -15,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig
 
-from ailc_cli.config import CONF_DIR, ConfigError
+from ailc_cli.config import CONF_DIR, ConfigError, controller
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
 from ailc_cli.jobs import Job, check, first_line, quote_exp
 from ailc_cli.metrics import iteration_metrics
@@ -37,7 +36,7 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
 
 def build_loop(cfg: DictConfig) -> ClosedLoop:
     """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``)."""
-    return importlib.import_module(f"ailc_cli.schemes.{cfg.scheme}").build(cfg)
+    return controller(cfg.scheme).build(cfg)
 
 
 def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
