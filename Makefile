@@ -15,9 +15,10 @@ $(VENV)/.installed: pyproject.toml
 run: setup            ## chapter 2 experiment 1 (Fig. 2.4-2.8), prints its summary table
 	$(BIN)/ailc run chapter2
 
-test: setup           ## lint, then the whole test suite
+test: setup           ## lint, then the whole test suite: on both cores, then the serial tests alone
 	$(BIN)/ruff check .
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q -n 2 --dist loadfile -m "not serial"
+	$(BIN)/pytest -q -m serial
 
 bench: setup          ## per-iteration wall time and steps/s of the compiled core
 	$(BIN)/python benchmarks/bench.py

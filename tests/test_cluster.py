@@ -10,6 +10,8 @@ from importlib.util import find_spec
 
 import pytest
 
+pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)
+
 QUICK = ["iterations=2", "dt=2e-3"]
 
 

@@ -7,8 +7,12 @@ import json
 import socket
 import subprocess
 
+import pytest
+
 from ailc_cli.folder import take
 from tests.promises import check_run_folder
+
+pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)
 
 QUICK = ["iterations=2", "dt=2e-3"]
 

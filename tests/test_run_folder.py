@@ -20,6 +20,8 @@ import yaml
 from tests.conftest import AILC
 from tests.promises import check_run_folder
 
+pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)
+
 QUICK = ["iterations=2", "dt=2e-3"]
 SLOW = ["iterations=400", "dt=1e-4"]  # ~0.2 s an iteration: long enough to be caught running
 FAULTS = str(Path(__file__).parent / "faults")

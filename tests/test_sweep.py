@@ -10,6 +10,7 @@ import re
 import subprocess
 from pathlib import Path
 
+import pytest
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.types import RunMode
@@ -20,6 +21,8 @@ from ailc_cli.config import CONF_DIR
 from ailc_cli.jobs import check, sweep_jobs, task_overrides
 from hydra_plugins.ailc_launcher import ailc_launcher
 from tests.conftest import AILC
+
+pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)
 
 FAULTS = str(Path(__file__).parent / "faults")
 
