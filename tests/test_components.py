@@ -120,3 +120,24 @@ def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme
     assert columns(["a", "b"]).b == 1
     literal = re.findall(r"\b(?:sig|out)\[\s*\d", inspect.getsource(module))
     assert literal == [], literal
+
+
+def test_a_loop_is_cached_under_the_digest_of_every_module_of_the_package(tmp_path):
+    """An edit to any module of the package (here a helper that the loops call) changes the
+    digest that every compiled loop's cache entry is named with: numba keys a cached function
+    by its own file alone, and a loop holds the code of the functions it calls."""
+    import shutil
+    from pathlib import Path
+
+    import ailc_cli.schemes.chapter2 as chapter2
+    from ailc_cli import engine
+
+    package = Path(engine.__file__).parent
+    assert engine._digest(package) == engine.PACKAGE
+    assert chapter2.integrate.py_func.__name__ == f"integrate_chapter2_{engine.PACKAGE}"
+    copy = tmp_path / "ailc_cli"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__", "conf"))
+    assert engine._digest(copy) == engine.PACKAGE
+    helper = copy / "boundary_layer.py"
+    helper.write_text(helper.read_text() + "\n# an edit\n")
+    assert engine._digest(copy) != engine.PACKAGE
