@@ -16,9 +16,10 @@ __version__ = "0.1.0"
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def _source_hash() -> str:
+def _source_hash(package: Path = PACKAGE_DIR) -> str:
+    """sha256 (16 digits) of the package's compiled modules (those that import numba)."""
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+    for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
         if b"from numba import" in text:  # only the compiled modules matter to the cache
             digest.update(path.name.encode())

@@ -18,21 +18,18 @@ A closed loop (a *model*) is two compiled functions with fixed signatures:
 :func:`bind` compiles the fixed-step RK4 loop :func:`_integrate` for a model. The loop is
 written once; binding it gives every model its own compiled copy, with the model's ``rhs``
 inlined into it, that numba can cache on disk, because the copy is an ordinary module-level
-function to numba. The copy is cached under its model's name and :data:`PACKAGE`, the digest of
-the package's sources: numba keys a cached function by its own file alone, while a compiled
-loop holds the code of every function it calls.
+function to numba (in the cache folder of this version of the package's sources:
+:mod:`ailc_cli`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 import types
 from collections import namedtuple
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -153,26 +150,13 @@ def specialise(func: Callable, name: str, **names: Callable) -> Callable:
     return njit(cache=True)(copy)
 
 
-def _digest(package: Path) -> str:
-    """sha256 (12 digits) of the package's modules, by path and bytes."""
-    h = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        h.update(str(path.relative_to(package)).encode() + b"\0" + path.read_bytes())
-    return h.hexdigest()[:12]
-
-
-# What every compiled loop's cache entry is named with: an edit anywhere in the package (a
-# plant's, a law's, a helper's) compiles the loops again rather than run a stale one.
-PACKAGE = _digest(Path(__file__).parent)
-
-
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
     """Compile the RK4 loop for one model, its ``rhs`` inlined (numba ``inline="always"``: no
     call per stage, and no reference counting of the arrays it is passed; measured 1.2-2.1×
     less time per iteration, 2-3 s more to compile cold). ``name`` must be unique per
-    (rhs, update) pair; the loop is cached under it and :data:`PACKAGE`."""
+    (rhs, update) pair: the loop is cached under it."""
     stage = njit(inline="always")(rhs.py_func)
-    return specialise(_integrate, f"{name}_{PACKAGE}", rhs=stage, update=update)
+    return specialise(_integrate, name, rhs=stage, update=update)
 
 
 def passes(ended: Iteration, learned: Iteration | None) -> Iteration:

@@ -122,22 +122,27 @@ def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme
     assert literal == [], literal
 
 
-def test_a_loop_is_cached_under_the_digest_of_every_module_of_the_package(tmp_path):
-    """An edit to any module of the package (here a helper that the loops call) changes the
-    digest that every compiled loop's cache entry is named with: numba keys a cached function
-    by its own file alone, and a loop holds the code of the functions it calls."""
+def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tmp_path):
+    """An edit to a compiled module of the package (here a helper that the loops call and
+    inline) moves numba's cache to another folder: numba keys a cached function by its own
+    file alone, and a loop holds the code of the functions it calls."""
+    import os
     import shutil
-    from pathlib import Path
+    import subprocess
+    import sys
 
-    import ailc_cli.schemes.chapter2 as chapter2
-    from ailc_cli import engine
+    import ailc_cli
 
-    package = Path(engine.__file__).parent
-    assert engine._digest(package) == engine.PACKAGE
-    assert chapter2.integrate.py_func.__name__ == f"integrate_chapter2_{engine.PACKAGE}"
     copy = tmp_path / "ailc_cli"
-    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__", "conf"))
-    assert engine._digest(copy) == engine.PACKAGE
+    shutil.copytree(ailc_cli.PACKAGE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    key = ailc_cli._source_hash(copy)
+    assert key == ailc_cli._source_hash()
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    code = "import os, ailc_cli; print(os.environ['NUMBA_CACHE_DIR'])"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.strip()  # fmt: skip
+    assert out == str(tmp_path / "cache" / "ailc" / "numba" / key)
     helper = copy / "boundary_layer.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
-    assert engine._digest(copy) != engine.PACKAGE
+    assert ailc_cli._source_hash(copy) != key
