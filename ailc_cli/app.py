@@ -72,7 +72,7 @@ def run_job(cfg: DictConfig) -> str:
                                             console.is_terminal and not multirun)  # fmt: skip
     except RunFailed as exc:
         FINISHED.append("failed")
-        what = ' '.join(overrides) or '(defaults)'
+        what = " ".join(overrides) or "(defaults)"
         _say(f"[job {job}] {what}: failed: {exc}" if multirun else f"ailc: error: {exc}",
              sys.stderr)  # fmt: skip
         return "failed"
@@ -164,8 +164,9 @@ def record_interrupted(out: Path) -> None:
     """An interrupt before the run's loop began (Hydra was setting up): say so in run.json."""
     if out.is_dir() and not (out / "run.json").exists():
         with contextlib.suppress(OSError):
-            write_atomic(out / "run.json", json.dumps({"status": "interrupted",
-                                                       "iterations_done": 0}) + "\n")
+            write_atomic(
+                out / "run.json", json.dumps({"status": "interrupted", "iterations_done": 0}) + "\n"
+            )
 
 
 def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, float] | None]:

@@ -78,8 +78,9 @@ def _user_folder(name: str, folder: str) -> str:
     entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
                for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
     sys.path.insert(0, str(path))
-    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(path),
-                                                              os.environ.get("PYTHONPATH")]))
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        filter(None, [str(path), os.environ.get("PYTHONPATH")])
+    )
     return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in [*entries, f"file://{path}"]) + "]"
 
 

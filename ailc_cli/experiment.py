@@ -79,8 +79,10 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
             try:
                 loops[shape] = build_loop(cfg)
             except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
-                raise ConfigError(f"{cfg.scheme}: cannot build the closed loop from this config "
-                                  f"({type(exc).__name__}: {first_line(exc)})") from None
+                raise ConfigError(
+                    f"{cfg.scheme}: cannot build the closed loop from this config "
+                    f"({type(exc).__name__}: {first_line(exc)})"
+                ) from None
         on_disk, in_memory = footprint(cfg, loops[shape])
         disk += on_disk
         what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"

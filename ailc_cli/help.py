@@ -112,8 +112,9 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     cfg = job.with_hydra()
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
     own = OmegaConf.load(CONF_DIR / f"{name}.yaml").scheme  # a law may set another controller
-    given = {g: cfg[g].get("name") for g in ("plant", "actuator")
-             if isinstance(cfg.get(g), DictConfig)}  # a node's name, where it has no group
+    given = {
+        g: cfg[g].get("name") for g in ("plant", "actuator") if isinstance(cfg.get(g), DictConfig)
+    }  # a node's name, where it has no group
     given.update(choices)
     meaning = comments(CONF_DIR / f"{name}.yaml")
     lines = [f"usage: ailc run {name} [-m] [key=value ...]", *_header(CONF_DIR / f"{name}.yaml")]

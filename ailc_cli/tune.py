@@ -476,7 +476,7 @@ def _tell(job: Plan, study: optuna.Study, trial: optuna.Trial, outcome: tuple) -
                                                     for s in job.space)])  # fmt: skip
     if why:
         trial.set_user_attr("error", why)
-    searched = " ".join(trial.user_attrs["overrides"][len(job.fixed):])
+    searched = " ".join(trial.user_attrs["overrides"][len(job.fixed) :])
     if status == "complete" and math.isfinite(value):
         study.tell(trial, value)
         print(f"[trial {trial.number}] {searched}: complete, {job.objective} = {value:.6g} "

@@ -250,8 +250,10 @@ def main() -> int:
             from ray._private.services import canonicalize_bootstrap_address
 
             joined = canonicalize_bootstrap_address(None)  # what ray.init(address=None) joins
-            report.check(joined is not None and joined.endswith(stale.split(":")[1]),
-                         f"c: ray.init's default would not join the stale {stale}: {joined}")
+            report.check(
+                joined is not None and joined.endswith(stale.split(":")[1]),
+                f"c: ray.init's default would not join the stale {stale}: {joined}",
+            )
             report.sweep("c  stale ray_current_cluster", tmp, ["q=1,2", *QUICK])
             report.check(CURRENT.read_text() == stale, "c: the sweep rewrote the stale file")
             # (d) the worker of job 0 killed (SIGKILL) in its first iteration: Ray reruns it
@@ -259,8 +261,9 @@ def main() -> int:
                                 during=lambda cwd, _: report.killed.append(
                                     kill_worker(cwd / "s" / "0")))  # fmt: skip
             report.check(report.killed[-1], "d: no worker to kill (job 0 ended too soon)")
-            report.check("worker died or was killed" in r.stdout + r.stderr,
-                         "d: Ray saw no dead worker")
+            report.check(
+                "worker died or was killed" in r.stdout + r.stderr, "d: Ray saw no dead worker"
+            )
             # (e) SIGTERM to the driver (SLURM preemption) while job 0 runs: exit 143
             r, _ = report.sweep("e  SIGTERM to the driver", tmp, ["q=1,2,4", *LONG], code=143,
                                 statuses=("failed", "failed", "not run"),

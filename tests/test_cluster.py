@@ -40,8 +40,10 @@ def test_submitit_local_runs_a_sweep_end_to_end(ailc):
 def test_submitit_slurm_writes_the_sbatch_lines_asked_for(ailc, tmp_path):
     bin_dir = tmp_path / "bin"
     bin_dir.mkdir()
-    (bin_dir / "sbatch").write_text('#!/bin/bash\ncp "${@: -1}" "$SBATCH_CAPTURE"\n'
-                                    'echo "Submitted batch job 4242"\nkill -TERM $PPID\n')
+    (bin_dir / "sbatch").write_text(
+        '#!/bin/bash\ncp "${@: -1}" "$SBATCH_CAPTURE"\n'
+        'echo "Submitted batch job 4242"\nkill -TERM $PPID\n'
+    )
     for tool in ("srun", "sacct"):
         (bin_dir / tool).write_text("#!/bin/bash\nexit 0\n")
     for tool in bin_dir.iterdir():

@@ -105,7 +105,12 @@ def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_
 
 
 def test_nothing_in_the_package_or_its_configs_names_the_example():
-    named = [p for d in ("ailc_cli", "conf") for p in (ROOT / d).rglob("*")
-             if p.is_file() and p.suffix in (".py", ".yaml")
-             and ("pendulum" in p.read_text() or "saturated_law" in p.read_text())]
+    named = [
+        p
+        for d in ("ailc_cli", "conf")
+        for p in (ROOT / d).rglob("*")
+        if p.is_file()
+        and p.suffix in (".py", ".yaml")
+        and ("pendulum" in p.read_text() or "saturated_law" in p.read_text())
+    ]
     assert named == []

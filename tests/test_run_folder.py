@@ -92,8 +92,9 @@ def _sweep_rows(sweep: Path) -> list[dict]:
 # ------------------------------------------------------------------ one run per folder
 
 
-@pytest.mark.parametrize(("sig", "code", "name"), [(signal.SIGINT, 130, "SIGINT"),
-                                                   (signal.SIGTERM, 143, "SIGTERM")])
+@pytest.mark.parametrize(
+    ("sig", "code", "name"), [(signal.SIGINT, 130, "SIGINT"), (signal.SIGTERM, 143, "SIGTERM")]
+)
 def test_a_busy_folder_is_refused_and_an_interrupt_is_recorded(ailc, sig, code, name):
     first = _start(ailc.cwd, "run", "chapter2", *SLOW, "hydra.run.dir=busy")
     folder = ailc.cwd / "busy"

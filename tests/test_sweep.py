@@ -101,7 +101,7 @@ def test_each_job_of_a_sweep_records_what_the_config_run_alone_records(ailc) -> 
         assert (single / "config.yaml").read_text() == (swept / "config.yaml").read_text()
         lines = [(f / "summary.csv").read_text().splitlines() for f in (single, swept)]
         wall = lines[0][0].split(",").index("wall_s")
-        cut = [[line.split(",")[:wall] + line.split(",")[wall + 1:] for line in f] for f in lines]
+        cut = [[line.split(",")[:wall] + line.split(",")[wall + 1 :] for line in f] for f in lines]
         assert len(cut[0]) == 4 and cut[0] == cut[1]
 
 

@@ -67,9 +67,11 @@ def test_a_study_is_reproducible_by_ailc_run_and_continues(ailc):
     assert r.returncode == 0 and "[trial " not in r.stdout
     assert _rows(out / "trials.csv") == rows6
 
-    for args, key in ((["q=interval(0.5,8)", "objective=int_e1_sq"], "objective"),
-                      (["q=interval(0.5,4)", "objective=int_s2"], "q"),
-                      (["q=interval(0.5,8)", "K1=3", "objective=int_s2"], "overrides")):
+    for args, key in (
+        (["q=interval(0.5,8)", "objective=int_e1_sq"], "objective"),
+        (["q=interval(0.5,4)", "objective=int_s2"], "q"),
+        (["q=interval(0.5,8)", "K1=3", "objective=int_s2"], "overrides"),
+    ):
         r = ailc("tune", "chapter2", *QUICK, *args, "trials=8", "out=study")
         assert r.returncode == 2 and r.stderr.startswith(f"ailc: error: {key}: "), r.stderr
         assert len(r.stderr.splitlines()) == 1

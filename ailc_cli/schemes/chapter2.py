@@ -24,8 +24,10 @@ AILC, ADAPTIVE = 0, 1
 ACCEPTS = {
     "plant": (("chapter2",), "plant (2.56)"),
     "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
-    "law": (("aillc_ch2", "adaptive_ch2"),
-            "its learning law (2.24) or the σ-modification baseline of §2.5.2"),
+    "law": (
+        ("aillc_ch2", "adaptive_ch2"),
+        "its learning law (2.24) or the σ-modification baseline of §2.5.2",
+    ),
 }
 
 STATES = ["x1", "x2", "beta_ode1", "beta_ode2", "beta_ode3", "beta_ode4"]

@@ -34,12 +34,19 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter3", "chapter4"), "a plant of the form (3.59) (plant=chapter3 or chapter4, "
-              "or a module of one's own: ailc_cli.plant)"),
-    "actuator": (("dead_zone", "backlash"),
-                 "a dead zone (2.3) or a backlash-like hysteresis (4.3)"),
-    "law": (("aillc_ch3", "adaptive_ch3"),
-            "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2"),
+    "plant": (
+        ("chapter3", "chapter4"),
+        "a plant of the form (3.59) (plant=chapter3 or chapter4, "
+        "or a module of one's own: ailc_cli.plant)",
+    ),
+    "actuator": (
+        ("dead_zone", "backlash"),
+        "a dead zone (2.3) or a backlash-like hysteresis (4.3)",
+    ),
+    "law": (
+        ("aillc_ch3", "adaptive_ch3"),
+        "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2",
+    ),
 }
 
 STATES = ["x1", "x2", "beta_ode"]  # + W_xi_ode_j, W_psi_ode_j for the adaptive baseline

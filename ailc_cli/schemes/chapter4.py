@@ -33,10 +33,14 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "plant": (("chapter3", "chapter4"), "a plant of the form (4.59) (plant=chapter3 or chapter4)"),
-    "actuator": (("dead_zone", "backlash"),
-                 "a dead zone (2.3) or a backlash-like hysteresis (4.3)"),
-    "law": (("aillc_ch4", "adaptive_ch4"),
-            "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2"),
+    "actuator": (
+        ("dead_zone", "backlash"),
+        "a dead zone (2.3) or a backlash-like hysteresis (4.3)",
+    ),
+    "law": (
+        ("aillc_ch4", "adaptive_ch4"),
+        "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2",
+    ),
 }
 
 STATES = ["x1", "x2", "eps_ode", "zeta_ode"]  # + W_ode_j for the adaptive baseline

@@ -46,8 +46,10 @@ INPUTS = ["xh1", "xh2", "y"]
 ACCEPTS = {
     "plant": (("chapter5",), "plant (5.81)"),
     "actuator": (("saturation",), "a saturation actuator (5.3) (its smooth model (5.4))"),
-    "law": (("aillc_ch5", "adaptive_ch5"),
-            "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2"),
+    "law": (
+        ("aillc_ch5", "adaptive_ch5"),
+        "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2",
+    ),
 }
 
 STATES = ["x1", "x2", "xh1", "xh2", "w_f"]  # + W_1..W_l, W2_1..W2_{lΞ+1}

@@ -72,8 +72,10 @@ ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "plant": (("chapter2", "chapter3", "chapter4", "linear"), "a SISO plant of chapters 2-4"),
-    "actuator": (("dead_zone", "backlash", "none"),
-                 "a dead zone (2.3), a backlash-like hysteresis (4.3) or none"),
+    "actuator": (
+        ("dead_zone", "backlash", "none"),
+        "a dead zone (2.3), a backlash-like hysteresis (4.3) or none",
+    ),
     "law": (CLASSICAL_LAWS, "a classical law of chapter 1 (1.2)-(1.6)"),
 }
 

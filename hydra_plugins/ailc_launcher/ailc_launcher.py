@@ -17,7 +17,6 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
   the interrupt goes on.
 """
 
-
 import contextlib
 import ctypes
 import io
@@ -164,7 +163,8 @@ def _failed(ret: JobReturn) -> bool:
     """A job that raised, or an ailc job that recorded a failure (its task returns the status)."""
     value = ret._return_value
     return ret.status == JobStatus.FAILED or (
-        isinstance(value, str) and value in ("failed", "interrupted"))
+        isinstance(value, str) and value in ("failed", "interrupted")
+    )
 
 
 class AilcLauncher(Launcher):

@@ -56,7 +56,5 @@ if RayLauncher is not None:
     ConfigStore.instance().store(
         group="hydra/launcher",
         name="ray",
-        node=RayLauncherConf(
-            _target_=f"{__name__}.AilcRayLauncher", ray=RayConf(init=dict(INIT))
-        ),
+        node=RayLauncherConf(_target_=f"{__name__}.AilcRayLauncher", ray=RayConf(init=dict(INIT))),
     )

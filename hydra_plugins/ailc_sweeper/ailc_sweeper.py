@@ -36,8 +36,10 @@ ConfigStore.instance().store(group="hydra/sweeper", name="ailc", node=AilcSweepe
 
 def _runs(numbers: List[int]) -> List[List[int]]:
     """Consecutive runs of sorted job numbers: [0, 1, 3, 4, 7] -> [[0, 1], [3, 4], [7]]."""
-    return [[n for _, n in group]
-            for _, group in itertools.groupby(enumerate(numbers), lambda p: p[1] - p[0])]
+    return [
+        [n for _, n in group]
+        for _, group in itertools.groupby(enumerate(numbers), lambda p: p[1] - p[0])
+    ]
 
 
 class AilcSweeper(BasicSweeper):
