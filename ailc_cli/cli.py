@@ -17,7 +17,16 @@ from typing import TYPE_CHECKING
 
 from ailc_cli.config import CONF_DIR, ConfigError, experiments
 from ailc_cli.interrupt import catch_signals, exit_code, signal_name, silence_stdout
-from ailc_cli.jobs import check, first_line, quote_exp, resolved, sweep_jobs, task_overrides, typed
+from ailc_cli.jobs import (
+    check,
+    first_line,
+    quote_exp,
+    resolved,
+    sweep_jobs,
+    task_overrides,
+    typed,
+    user_folder,
+)
 
 if TYPE_CHECKING:
     from omegaconf import DictConfig
@@ -43,8 +52,8 @@ def _fail(message: str) -> None:
 def _take_flags(overrides: list[str]) -> tuple[dict, list[str]]:
     """ailc's own options ``replace=true|false`` (a finished run folder is replaced as a
     whole), ``resume=true|false`` (a sweep runs only its jobs that are not complete) and
-    ``user=DIR`` (a folder of one's own components: :func:`_user_folder`), taken out of the
-    overrides before Hydra sees them."""
+    ``user=DIR`` (a folder of one's own components: :func:`ailc_cli.jobs.user_folder`), taken
+    out of the overrides before Hydra sees them."""
     flags, rest = {"replace": False, "resume": False, "user": None}, []
     for o in overrides:
         name, _, value = o.partition("=")
@@ -57,31 +66,6 @@ def _take_flags(overrides: list[str]) -> tuple[dict, list[str]]:
         else:
             rest.append(o)
     return flags, rest
-
-
-def _user_folder(name: str, folder: str) -> str:
-    """``user=DIR``: a folder of one's own components joins the run. Its YAML (``DIR/plant/
-    my_plant.yaml``: option ``plant=my_plant``) is found after the experiment's own: the
-    override returned appends DIR to the experiment's ``hydra.searchpath`` (a plain
-    ``hydra.searchpath=[...]`` would replace that list, which holds the experiment's ``exp``
-    and ``variant`` groups). Its modules (``module: my_plant``) are found through
-    ``sys.path`` and, for the jobs a launcher starts, ``PYTHONPATH``."""
-    import yaml
-
-    path = Path(folder).expanduser().resolve()
-    if not folder or not path.is_dir():
-        raise ConfigError(f"user: expected a folder of one's own components, got {folder!r}")
-    if set(str(path)) & set("$\\'\",[]"):
-        raise ConfigError(f"user: a folder whose path holds $ \\ ' \" , [ ] is not supported, "
-                          f"got {str(path)!r}")  # fmt: skip
-    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
-    entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
-               for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
-    sys.path.insert(0, str(path))
-    os.environ["PYTHONPATH"] = os.pathsep.join(
-        filter(None, [str(path), os.environ.get("PYTHONPATH")])
-    )
-    return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in [*entries, f"file://{path}"]) + "]"
 
 
 def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
@@ -142,7 +126,7 @@ def _run(args: list[str]) -> int:
         if flags["resume"] and flags["replace"]:
             raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
         if flags["user"] is not None:
-            overrides.append(_user_folder(name, flags["user"]))
+            overrides.append(user_folder(name, flags["user"]))
         checked = check(name, overrides, multirun)
         key, folder = output_folder(checked[0].with_hydra(), multirun)
         jobs = sweep_jobs(overrides) if multirun else [task_overrides(overrides)]

@@ -16,19 +16,20 @@ from omegaconf import DictConfig
 
 from ailc_cli.config import CONF_DIR, ConfigError, controller
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
-from ailc_cli.jobs import Job, check, first_line, quote_exp
+from ailc_cli.jobs import Job, check, first_line, quote_exp, with_user
 from ailc_cli.metrics import iteration_metrics
 from ailc_cli.tables import size_text
 from ailc_cli.traces import save_plan
 
 
 def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
-    """``conf/<name>.yaml`` with Hydra overrides, checked as ``ailc run`` checks it."""
+    """``conf/<name>.yaml`` with Hydra overrides, checked as ``ailc run`` checks it
+    (``user=DIR`` among them: a folder of one's own components, as ``ailc run`` takes it)."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
 
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
-    overrides = quote_exp(list(overrides))
+    overrides = quote_exp(with_user(name, list(overrides)))
     check(name, overrides, multirun=False)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(name, overrides=overrides)

@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import copy
 import itertools
+import os
 import re
+import sys
+from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
 from ailc_cli.config import CONF_DIR, ConfigError, check_components, validate
@@ -39,6 +42,40 @@ def _groups(name: str) -> set[str]:
     own = CONF_DIR / name
     found = {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name}
     return found | ({p.name for p in own.iterdir() if p.is_dir()} if own.is_dir() else set())
+
+
+def user_folder(name: str, folder: str) -> str:
+    """``user=DIR``: a folder of one's own components joins the run. Its YAML (``DIR/plant/
+    my_plant.yaml``: option ``plant=my_plant``) is found after the experiment's own: the
+    override returned appends DIR to the experiment's ``hydra.searchpath`` (a plain
+    ``hydra.searchpath=[...]`` would replace that list, which holds the experiment's ``exp``
+    and ``variant`` groups). Its modules (``module: my_plant``) are found through
+    ``sys.path`` and, for the jobs a launcher starts, ``PYTHONPATH``."""
+    import yaml
+
+    path = Path(folder).expanduser().resolve()
+    if not folder or not path.is_dir():
+        raise ConfigError(f"user: expected a folder of one's own components, got {folder!r}")
+    if set(str(path)) & set("$\\'\",[]"):
+        raise ConfigError(f"user: a folder whose path holds $ \\ ' \" , [ ] is not supported, "
+                          f"got {str(path)!r}")  # fmt: skip
+    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
+    entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
+               for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+    known = os.environ.get("PYTHONPATH", "")
+    if str(path) not in known.split(os.pathsep):
+        os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(path), known]))
+    return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in [*entries, f"file://{path}"]) + "]"
+
+
+def with_user(name: str, overrides: list[str]) -> list[str]:
+    """``overrides`` with a ``user=DIR`` among them replaced by :func:`user_folder`'s override:
+    how ``ailc tune`` and :func:`ailc_cli.experiment.compose` take ``user=DIR`` as ``ailc run``
+    does (which takes it out with its other flags)."""
+    return [user_folder(name, o.split("=", 1)[1]) if o.startswith("user=") else o
+            for o in overrides]  # fmt: skip
 
 
 def typed(text: str) -> str:

@@ -14,6 +14,8 @@ study, run, and told. A diverged or failed trial (a killed worker included) is a
 ``FAIL``. The study is ``DIR/study.db``: a rerun with a larger ``trials=N`` (the total)
 continues it; one with another experiment, other overrides, search space or objective is
 refused. ``DIR`` gets ``trials.csv``, ``best.yaml`` and ``objective.png``/``.pdf``.
+``user=FOLDER`` (components of one's own, docs/extending.md) is an override like the others:
+it joins every check and trial as it joins ``ailc run``, and best.yaml keeps it.
 
 Exit codes: 0 done (some trial complete), 1 every trial failed, 2 bad input, 130/143 an
 interrupt (after the finished trials were recorded).
@@ -170,11 +172,11 @@ def _split(overrides: list[str]) -> tuple[dict[str, str], list[str], list[Search
 
 def _checked(name: str, fixed: list[str], space: list[Search]) -> list[Job]:
     """Every corner of the search space composed and validated with the fixed overrides."""
-    from ailc_cli.jobs import check, quote_exp
+    from ailc_cli.jobs import check, quote_exp, with_user
 
     ends = [f"{s.key}={_text(s.low, s)},{_text(s.high, s)}" for s in space]
     try:
-        return check(name, quote_exp([*fixed, *ends]), multirun=True)
+        return check(name, quote_exp(with_user(name, [*fixed, *ends])), multirun=True)
     except ConfigError as exc:
         s = next((s for s in space if str(exc).startswith(f"{s.key}:")), None)
         raise ConfigError(f"{exc} (an end of {s.key}={s.spec()})" if s else str(exc)) from None

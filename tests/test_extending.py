@@ -5,9 +5,11 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import os
 import shlex
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -114,3 +116,29 @@ def test_nothing_in_the_package_or_its_configs_names_the_example():
         and ("pendulum" in p.read_text() or "saturated_law" in p.read_text())
     ]
     assert named == []
+
+
+def test_tune_and_the_api_take_the_folder_as_ailc_run_does(tmp_path, monkeypatch):
+    """``ailc tune ... user=DIR`` searches a gain of chapter 3's controller on the plant of one's
+    own; its best.yaml, given to ``ailc run``, reproduces the best trial's objective; and
+    ``experiment.compose`` takes ``user=DIR`` too (the Python API)."""
+    import yaml
+
+    from ailc_cli.experiment import compose
+
+    folder = _example(tmp_path)
+    study = tmp_path / "study"
+    args = ["tune", "chapter3", f"user={folder}", "plant=pendulum", "iterations=3",
+            "q1=interval(1,4)", "objective=int_e1_sq", "trials=2", f"out={study}"]  # fmt: skip
+    r = _ailc(tmp_path, args)
+    assert r.returncode == 0, r.stderr
+    best = yaml.safe_load((study / "best.yaml").read_text())
+    assert f"user={folder}" in best["overrides"] and "plant=pendulum" in best["overrides"]
+    run = tmp_path / "best"
+    r = _ailc(tmp_path, ["run", "chapter3", *best["overrides"], f"hydra.run.dir={run}"])
+    assert r.returncode == 0, r.stderr
+    assert _metric(run, "int_e1_sq")[-1] == best["value"]
+    monkeypatch.setattr(sys, "path", list(sys.path))  # compose puts the folder on both
+    monkeypatch.setenv("PYTHONPATH", os.environ.get("PYTHONPATH", ""))
+    cfg = compose("chapter3", [f"user={folder}", "plant=pendulum"])
+    assert cfg.plant.module == "pendulum" and cfg.plant.g_over_l == 2.0
