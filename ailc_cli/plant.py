@@ -1,10 +1,12 @@
 """The book's plants: the right-hand sides of their last state equation.
 
 **The contract of a plant of the form (3.59)**, ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1(t)),
-x2(t − τ2(t)), u, rand), which chapter 3's controller closes its loop around
-(:func:`second_order_plant`). The book's (plant=chapter3, chapter4) are :class:`NNPlant`. A plant
-of one's own is a Python module that the plant's YAML names by import path
-(``module: my_plant``, the module found through ``ailc run ... user=DIR``) and that defines
+x2(t − τ2(t)), u, rand), which the controllers of chapters 2, 3 and 4 close their loops around
+(:func:`second_order_plant`). The book's are of this form: (2.56) (plant=chapter2, one delay:
+τ1 = τ2 = τ, no random factor), (3.59) and (4.59) (plant=chapter3, chapter4: :class:`NNPlant`);
+:data:`BOOK_PLANTS` lists them by name. A plant of one's own is a Python module that the
+plant's YAML names by import path (``module: my_plant``, the module found through
+``ailc run ... user=DIR``) and that defines
 
 - ``FORM = "(3.59)"``: the form it offers (a controller refuses any other, before a run);
 - ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
@@ -48,11 +50,20 @@ def chapter2_tau(t: float, P: Chapter2Plant) -> float:
 
 
 @njit(cache=True)
+def chapter2_taus(t: float, P: Chapter2Plant) -> tuple[float, float]:
+    """(τ, τ): plant (2.56) delays x1 and x2 by the same τ(t)."""
+    tau = chapter2_tau(t, P)
+    return tau, tau
+
+
+@njit(cache=True)
 def chapter2_accel(
-    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, P: Chapter2Plant
-) -> float:
+    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
+    P: Chapter2Plant,
+) -> float:  # fmt: skip
     """ẋ2 = f(X, X_τ, θ) + g(t) u + d(t)  (2.56),
-    f = −(x1 + x2) θ + exp(−θ (x1τ² + x2τ²)), θ = |cos t|."""
+    f = −(x1 + x2) θ + exp(−θ (x1τ² + x2τ²)), θ = |cos t|; d has no random factor
+    (``rand`` unused)."""
     theta = math.fabs(math.cos(t))
     f = -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
     g = P.g_sign * (P.g0 + P.g_amp * math.sin(t))
@@ -130,6 +141,13 @@ def nn_plant_accel(
     return f + h + g * u + d
 
 
+def make_chapter2_plant(node, g_sign: float = 1.0) -> Chapter2Plant:
+    """A :class:`Chapter2Plant` from conf/plant/chapter2.yaml; its own ``g_sign`` times the
+    experiment's (chapters 3 and 4 have one at the top level)."""
+    return Chapter2Plant(float(node.g0), float(node.g_amp), float(node.d_amp),
+                         float(node.tau_amp), float(node.g_sign) * g_sign)  # fmt: skip
+
+
 class SecondOrderPlant(NamedTuple):
     """A plant of the form (3.59) as a controller assembles it: its parameters, its two
     compiled functions, and ``key``: unique per source of those (the compiled loop's name)."""
@@ -145,12 +163,23 @@ def plant_module(name: str):
     return load(name, ("FORM", "make", "taus", "accel"), "ailc_cli.plant")
 
 
+# The book's plants of the form (3.59) by name: (make, taus, accel, key). The key names the
+# compiled loop: plants that share their functions share it.
+BOOK_PLANTS = {
+    "chapter2": (make_chapter2_plant, chapter2_taus, chapter2_accel, "p2_56"),
+    "chapter3": (make_nn_plant, nn_plant_taus, nn_plant_accel, "nn"),
+    "chapter4": (make_nn_plant, nn_plant_taus, nn_plant_accel, "nn"),
+}
+
+
 def second_order_plant(cfg) -> SecondOrderPlant:
-    """The plant of form (3.59) that ``cfg`` chooses: the book's (3.59)/(4.59), or the module
-    that its node names (``plant.module``)."""
+    """The plant of form (3.59) that ``cfg`` chooses: one of :data:`BOOK_PLANTS` (by the
+    node's ``name``), or the module that its node names (``plant.module``). ``g_sign``: the
+    experiment's top-level key where it has one (chapters 3 and 4), else +1."""
     node, g_sign = cfg.plant, float(cfg.get("g_sign", 1.0))
     if node.get("module") is None:
-        return SecondOrderPlant(make_nn_plant(node, g_sign), nn_plant_taus, nn_plant_accel, "nn")
+        make, taus, accel, key = BOOK_PLANTS[str(node.name)]
+        return SecondOrderPlant(make(node, g_sign), taus, accel, key)
     module = plant_module(str(node.module))
     return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel,
                             source_key(module))  # fmt: skip

@@ -83,6 +83,9 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
      "controller needs (3.59)"),
     (["chapter3", "user=.", "plant=pendulum"], ("def accel(", "def acceleration("),
      "plant.module=pendulum: module 'pendulum' lacks accel"),
+    (["chapter2", "user=.", "plant=pendulum"], ('FORM = "(3.59)"', 'FORM = "(2.56)"'),
+     "plant.module=pendulum: the module offers a plant of the form (2.56); chapter2's "
+     "controller needs (3.59)"),
     (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
     (["chapter3", "user=.", "law=saturated_difference"], ('FORM = "(3.26)"', 'FORM = "(2.24)"'),
      "law_module=saturated_law: the module offers a law of the form (2.24); chapter3's "

@@ -1,28 +1,45 @@
 """Chapter 2: parametric AILC with dead-zone input and unknown time-varying delays.
 
 Controller (2.23), learning law (2.24), and the σ-modification adaptive baseline of §2.5.2,
-closed around plant (2.56) behind the dead zone (2.3).
+closed around plant (2.56) behind the dead zone (2.3). The plant is any plant of the form (3.59)
+(:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), or a module of
+one's own; the loop is compiled once per plant's functions. The gains h1, h2, b of (2.22) are
+the bounds of Assumption 2.2 for (2.56): on another plant they are the user's to set.
 """
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import (
+    ClosedLoop,
+    Iteration,
+    at_time,
+    bind,
+    columns,
+    delayed,
+    no_update,
+    specialise,
+)
 from ailc_cli.law import difference, sigma_modification_rate
-from ailc_cli.plant import Chapter2Plant, chapter2_accel, chapter2_tau
+from ailc_cli.plant import FORM_3_59, second_order_plant
 
 AILC, ADAPTIVE = 0, 1
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter2",), "plant (2.56)"),
+    "plant": (
+        ("chapter2", "chapter3", "chapter4"),
+        "a plant of the form (3.59) (plant=chapter2, chapter3 or chapter4, "
+        "or a module of one's own: ailc_cli.plant)",
+    ),
     "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
     "law": (
         ("aillc_ch2", "adaptive_ch2"),
@@ -55,16 +72,20 @@ class Gains(NamedTuple):
     sign: float  # +1: β̂' = Γ[Φs − σβ̂] (derived); −1: β̂' = −Γ[Φs + σβ̂] (printed)
 
 
+PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+
+
 class Params(NamedTuple):
-    plant: Chapter2Plant
+    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter2Plant, NNPlant, a module's)
     actuator: DeadZone
     reference: ref.Reference
     gains: Gains
     dt: float
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd = ref.derivative(p.reference, t, 0)
@@ -91,17 +112,24 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
         sig[_BETA + i] = beta
         v -= beta * sig[_PHI + i]
     u = dead_zone(v, t, p.actuator)  # (2.3)
-    td = t - chapter2_tau(t, p.plant)
-    x1_tau = delayed(Y, n, p.dt, t, y, td, 0)
-    x2_tau = delayed(Y, n, p.dt, t, y, td, 1)
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821 - (2.56): τ1 = τ2 = τ(t)
+    x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
+    x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (2.56)
-    dy[1] = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, p.plant)
+    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
 
 
-integrate = bind("integrate_chapter2", rhs)
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The chapter 2 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
+    unique per their source); every function that takes the loop's params is compiled per
+    plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    rhs = specialise(_rhs, f"rhs_chapter2_{key}", plant_taus=taus, plant_accel=accel)
+    update = specialise(no_update.py_func, f"update_chapter2_{key}")
+    return bind(f"integrate_chapter2_{key}", rhs, update)
 
 
 def build(cfg) -> ClosedLoop:
@@ -117,10 +145,10 @@ def build(cfg) -> ClosedLoop:
         sigma=float(cfg.sigma) if adaptive else 0.0,
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
     )  # fmt: skip
-    pl, ac, rf = cfg.plant, cfg.actuator, cfg.reference
+    ac, rf = cfg.actuator, cfg.reference
+    plant = second_order_plant(cfg)
     params = Params(
-        plant=Chapter2Plant(float(pl.g0), float(pl.g_amp), float(pl.d_amp), float(pl.tau_amp),
-                            float(pl.g_sign)),
+        plant=plant.params,
         actuator=DeadZone(float(ac.m0), float(ac.m_amp), float(ac.m_omega), float(ac.b_r),
                           float(ac.b_l)),
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
@@ -135,7 +163,11 @@ def build(cfg) -> ClosedLoop:
             y0[2:] = previous.Y[previous.n_valid - 1, 2:]
         return y0, np.zeros(1)
 
+    info = {"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)}
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="chapter2", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
-        initial=initial, n_plant=2, info={"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)},
+        name="chapter2", states=STATES, signals=SIGNALS, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

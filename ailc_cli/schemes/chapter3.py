@@ -35,8 +35,8 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "plant": (
-        ("chapter3", "chapter4"),
-        "a plant of the form (3.59) (plant=chapter3 or chapter4, "
+        ("chapter2", "chapter3", "chapter4"),
+        "a plant of the form (3.59) (plant=chapter2, chapter3 or chapter4, "
         "or a module of one's own: ailc_cli.plant)",
     ),
     "actuator": (

@@ -4,24 +4,27 @@ Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1
 — with the difference law (4.31) for the time-varying NN weight and the mixed law (4.32) for ε̂,
 and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
 backlash-like hysteresis (4.3) (or any actuator of :mod:`ailc_cli.actuator`). ``g_sign``
-multiplies the plant's control gain; the controller never sees it.
+multiplies the plant's control gain; the controller never sees it. The plant is any plant of the
+form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), or a
+module of one's own; the loop is compiled once per plant's functions.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.nussbaum import kind_of, nussbaum
-from ailc_cli.plant import NNPlant, make_nn_plant, nn_plant_accel, nn_plant_taus
+from ailc_cli.plant import FORM_3_59, second_order_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 from ailc_cli.schemes.chapter3 import epsilon_of
 
@@ -32,7 +35,11 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter3", "chapter4"), "a plant of the form (4.59) (plant=chapter3 or chapter4)"),
+    "plant": (
+        ("chapter2", "chapter3", "chapter4"),
+        "a plant of the form (3.59) (plant=chapter2, chapter3 or chapter4, "
+        "or a module of one's own: ailc_cli.plant)",
+    ),
     "actuator": (
         ("dead_zone", "backlash"),
         "a dead zone (2.3) or a backlash-like hysteresis (4.3)",
@@ -69,8 +76,11 @@ class Gains(NamedTuple):
     y_w: int  # first state of Ŵ (adaptive baseline only)
 
 
+PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+
+
 class Params(NamedTuple):
-    plant: NNPlant
+    plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, Chapter2Plant, a module's)
     actuator: Actuator
     reference: ref.Reference
     gains: Gains
@@ -79,8 +89,9 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
     yd = ref.derivative(p.reference, t, 0)
@@ -116,11 +127,11 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     v = n_zeta * alpha
     dy[_ZETA_Y] = s * alpha
     u = actuate(p.actuator, v, t, z)  # backlash-like hysteresis (4.3), or the dead zone (2.3)
-    tau1, tau2 = nn_plant_taus(t, p.plant)
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (4.59)
-    dy[1] = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
+    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     norm = 0.0
     for j in range(l):
         norm += sig[g.col_w + j] * sig[g.col_w + j]
@@ -132,12 +143,17 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
-@njit(cache=True)
-def update(z, sig, p):
+def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
     actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
-integrate = bind("integrate_chapter4", rhs, update)
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The chapter 4 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
+    unique per their source); every function that takes the loop's params is compiled per
+    plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    rhs = specialise(_rhs, f"rhs_chapter4_{key}", plant_taus=taus, plant_accel=accel)
+    return bind(f"integrate_chapter4_{key}", rhs, specialise(_update, f"update_chapter4_{key}"))
 
 
 def build(cfg) -> ClosedLoop:
@@ -160,8 +176,9 @@ def build(cfg) -> ClosedLoop:
         nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
     )  # fmt: skip
     rf = cfg.reference
+    plant = second_order_plant(cfg)
     params = Params(
-        plant=make_nn_plant(cfg.plant, float(cfg.g_sign)),
+        plant=plant.params,
         actuator=make_actuator(cfg.actuator),
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -187,7 +204,10 @@ def build(cfg) -> ClosedLoop:
         "change_values": ["zeta"],
         "peak_values": ["W_norm", "zeta"],
     }  # fmt: skip
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="chapter4", states=states, signals=signals, params=params, integrate=integrate,
+        name="chapter4", states=states, signals=signals, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

@@ -147,7 +147,7 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
         tau = chapter2_tau(t, p.ch2)
         x1_tau = delayed(Y, n, p.dt, t, y, t - tau, 0)
         x2_tau = delayed(Y, n, p.dt, t, y, t - tau, 1)
-        acc = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, p.ch2)  # (2.56)
+        acc = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.ch2)  # (2.56)
     elif p.kind == PLANT_NN:
         tau1, tau2 = nn_plant_taus(t, p.nn)
         x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
