@@ -326,7 +326,7 @@ def check_values(cfg: DictConfig) -> None:
 
 # Chapter 1 (issue 7): what each law needs, and what each plant offers. A law is refused, with
 # one line naming `law`, on a plant that lacks one of its needs.
-SISO_2_4 = "a SISO plant of chapters 2-4 (chapter2, chapter3, chapter4, linear)"
+SISO_2_4 = "a SISO plant of the form (3.59) (chapter2, chapter3, chapter4, linear, or a module)"
 SCALAR = "the scalar plant (1.14) ẋ = θ(t)ξ(x) + u"
 MEASURED_STATE = "a measured state"
 CLASSICAL_LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order",
@@ -347,14 +347,14 @@ PLANT_OFFERS: dict[str, set[str]] = {
 
 
 def _plant_sign(cfg: DictConfig) -> float | None:
-    """The sign of the plant's control gain g, as the config sets it."""
-    if cfg.get("g_sign") is not None and _is_number(cfg.g_sign):
-        return float(cfg.g_sign)
-    sign = OmegaConf.select(cfg, "plant.g_sign")
-    if _is_number(sign):
-        return float(sign)
+    """The sign of the plant's control gain g, as the config sets it: the product of the
+    experiment's ``g_sign``, the plant's own ``g_sign`` and the sign of its ``g``, those that
+    are set (:func:`ailc_cli.plant.second_order_plant` multiplies them); None if none is."""
     g = OmegaConf.select(cfg, "plant.g")
-    return (1.0 if g > 0 else -1.0) if _is_number(g) and g != 0 else None
+    factors = [cfg.get("g_sign"), OmegaConf.select(cfg, "plant.g_sign"),
+               None if not _is_number(g) or g == 0 else (1.0 if g > 0 else -1.0)]  # fmt: skip
+    set_ = [float(f) for f in factors if f is not None and _is_number(f)]
+    return math.prod(set_) if set_ else None
 
 
 def check_law(cfg: DictConfig) -> None:
@@ -363,10 +363,13 @@ def check_law(cfg: DictConfig) -> None:
     if law not in LAW_NEEDS:
         return
     plant = OmegaConf.select(cfg, "plant.name") or cfg.get("scheme")
+    offers = PLANT_OFFERS.get(plant, set())
+    if OmegaConf.select(cfg, "plant.module") is not None:  # its form is checked by check_module
+        offers = PLANT_OFFERS["chapter2"]  # a SISO plant of the form (3.59), as (2.56)
     needs = set(LAW_NEEDS[law])
     if law in CLASSICAL_LAWS and cfg.get("error") == "filtered":
         needs.add(MEASURED_STATE)
-    missing = sorted(needs - PLANT_OFFERS.get(plant, set()))
+    missing = sorted(needs - offers)
     if missing:
         need = "; ".join(missing)
         raise ConfigError(f"law: '{law}' cannot serve plant '{plant}': it needs {need}")

@@ -1,9 +1,10 @@
 """The book's plants: the right-hand sides of their last state equation.
 
 **The contract of a plant of the form (3.59)**, ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1(t)),
-x2(t − τ2(t)), u, rand), which the controllers of chapters 2, 3 and 4 close their loops around
-(:func:`second_order_plant`). The book's are of this form: (2.56) (plant=chapter2, one delay:
-τ1 = τ2 = τ, no random factor), (3.59) and (4.59) (plant=chapter3, chapter4: :class:`NNPlant`);
+x2(t − τ2(t)), u, rand), which the controllers of chapters 2, 3 and 4 and the classical laws
+close their loops around (:func:`second_order_plant`). The book's plants are of this form:
+(2.56) (plant=chapter2, one delay: τ1 = τ2 = τ, no random factor), (3.59) and (4.59)
+(plant=chapter3, chapter4: :class:`NNPlant`); so is the linear test plant (plant=linear).
 :data:`BOOK_PLANTS` lists them by name. A plant of one's own is a Python module that the
 plant's YAML names by import path (``module: my_plant``, the module found through
 ``ailc run ... user=DIR``) and that defines
@@ -163,12 +164,41 @@ def plant_module(name: str):
     return load(name, ("FORM", "make", "taus", "accel"), "ailc_cli.plant")
 
 
-# The book's plants of the form (3.59) by name: (make, taus, accel, key). The key names the
-# compiled loop: plants that share their functions share it.
+class Linear(NamedTuple):
+    """The linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (not in the book; conf/plant/linear.yaml),
+    on which the classical laws' contraction rate is exact."""
+
+    a1: float
+    g: float
+
+
+def make_linear_plant(node, g_sign: float = 1.0) -> Linear:
+    """A :class:`Linear` from conf/plant/linear.yaml; g times the experiment's ``g_sign``."""
+    return Linear(float(node.a1), float(node.g) * g_sign)
+
+
+@njit(cache=True)
+def linear_taus(t: float, P: Linear) -> tuple[float, float]:
+    """No delay: τ1 = τ2 = 0."""
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def linear_accel(
+    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
+    P: Linear,
+) -> float:  # fmt: skip
+    """ẋ2 = −a1 x2 + g u (the linear test plant: no delay, no disturbance)."""
+    return -P.a1 * x2 + P.g * u
+
+
+# The plants of the form (3.59) that ship with ailc, by name: (make, taus, accel, key). The key
+# names the compiled loop: plants that share their functions share it.
 BOOK_PLANTS = {
     "chapter2": (make_chapter2_plant, chapter2_taus, chapter2_accel, "p2_56"),
     "chapter3": (make_nn_plant, nn_plant_taus, nn_plant_accel, "nn"),
     "chapter4": (make_nn_plant, nn_plant_taus, nn_plant_accel, "nn"),
+    "linear": (make_linear_plant, linear_taus, linear_accel, "linear"),
 }
 
 

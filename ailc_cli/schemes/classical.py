@@ -30,19 +30,21 @@ signal is differentiated numerically. ``error: output`` learns on e = y_d − x1
 ``error: filtered`` on e = λ(y_d − x1) + (ẏ_d − x2), which needs the measured state x2 and has
 relative degree one, so the D-type contraction condition |1 − kd g| < 1 applies to it.
 
-The plant and the actuator are those of chapters 2-4 (``plant.name`` chapter2, chapter3,
-chapter4; ``actuator.name`` dead_zone, backlash, none), from :mod:`ailc_cli.plant` and
-:mod:`ailc_cli.actuator`; ``plant=linear`` is the linear test plant ẋ1 = x2,
-ẋ2 = −a1 x2 + g u (no delay, no disturbance) on which the predicted contraction rate is exact.
+The plant is any plant of the form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the
+book's of chapters 2-4, the linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (``plant=linear``: no
+delay, no disturbance; the predicted contraction rate is exact on it), or a module of one's own;
+the loop is compiled once per plant's functions. The actuator is one of chapters 2-4
+(``actuator.name`` dead_zone, backlash, none) from :mod:`ailc_cli.actuator`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from ailc_cli import reference as ref
 from ailc_cli.actuator import (
@@ -54,24 +56,27 @@ from ailc_cli.actuator import (
     make_actuator,
 )
 from ailc_cli.config import CLASSICAL_LAWS
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, grid
-from ailc_cli.plant import (
-    Chapter2Plant,
-    NNPlant,
-    chapter2_accel,
-    chapter2_tau,
-    make_nn_plant,
-    nn_plant_accel,
-    nn_plant_taus,
+from ailc_cli.engine import (
+    ClosedLoop,
+    Iteration,
+    at_time,
+    bind,
+    columns,
+    delayed,
+    grid,
+    specialise,
 )
+from ailc_cli.plant import BOOK_PLANTS, FORM_3_59, second_order_plant
 
-PLANT_CH2, PLANT_NN, PLANT_LINEAR = 0, 1, 2
-PLANTS = {"chapter2": PLANT_CH2, "chapter3": PLANT_NN, "chapter4": PLANT_NN, "linear": PLANT_LINEAR}
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter2", "chapter3", "chapter4", "linear"), "a SISO plant of chapters 2-4"),
+    "plant": (
+        tuple(BOOK_PLANTS),
+        "a SISO plant of the form (3.59) (plant=chapter2, chapter3, chapter4 or linear, "
+        "or a module of one's own: ailc_cli.plant)",
+    ),
     "actuator": (
         ("dead_zone", "backlash", "none"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3) or none",
@@ -91,13 +96,6 @@ LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order"
         "forgetting")  # fmt: skip
 
 
-class Linear(NamedTuple):
-    """The linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (not in the book)."""
-
-    a1: float
-    g: float
-
-
 class Gains(NamedTuple):
     c_p: float  # current-iteration feedback on e_k, ė_k, ∫e_k
     c_d: float
@@ -108,11 +106,11 @@ class Gains(NamedTuple):
     lam: float  # λ of the filtered error
 
 
+PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+
+
 class Params(NamedTuple):
-    kind: int
-    ch2: Chapter2Plant
-    nn: NNPlant
-    linear: Linear
+    plant: tuple  # the plant's parameters (ailc_cli.plant)
     actuator: Actuator
     reference: ref.Reference
     gains: Gains
@@ -120,14 +118,9 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def linear_accel(x2: float, u: float, P: Linear) -> float:
-    """ẋ2 = −a1 x2 + g u (the linear test plant)."""
-    return -P.a1 * x2 + P.g * u
-
-
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2, w, ie = y[0], y[1], y[2], y[3]
     yd = ref.derivative(p.reference, t, 0)
@@ -143,21 +136,11 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     fb = g.direction * (g.c_p * e + g.c_d * de + g.c_i * ie)
     v = ff + fb
     u = actuate(p.actuator, v, t, z)
-    if p.kind == PLANT_CH2:
-        tau = chapter2_tau(t, p.ch2)
-        x1_tau = delayed(Y, n, p.dt, t, y, t - tau, 0)
-        x2_tau = delayed(Y, n, p.dt, t, y, t - tau, 1)
-        acc = chapter2_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.ch2)  # (2.56)
-    elif p.kind == PLANT_NN:
-        tau1, tau2 = nn_plant_taus(t, p.nn)
-        x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
-        x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
-        acc = nn_plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.nn)  # (3.59), (4.59)
-    else:
-        x1_tau, x2_tau = x1, x2
-        acc = linear_accel(x2, u, p.linear)
-    dy[0] = x2
-    dy[1] = acc
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
+    x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
+    dy[0] = x2  # (2.56), (3.59), (4.59), the linear plant
+    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     dy[2] = de  # w' = (e − w)/τ_d
     dy[3] = e  # ∫ e
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2], sig[SIG.e1], sig[SIG.e2] = yd, yd1, yd2, e1, e2
@@ -165,12 +148,17 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
 
 
-@njit(cache=True)
-def update(z, sig, p):
+def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
     actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
 
 
-integrate = bind("integrate_classical", rhs, update)
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The classical loop around the plant whose functions are ``taus`` and ``accel``
+    (``key``: unique per their source); every function that takes the loop's params is
+    compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    rhs = specialise(_rhs, f"rhs_classical_{key}", plant_taus=taus, plant_accel=accel)
+    return bind(f"integrate_classical_{key}", rhs, specialise(_update, f"update_classical_{key}"))
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:
@@ -225,16 +213,7 @@ def coefficients(cfg) -> Coefficients:
 def build(cfg) -> ClosedLoop:
     """The classical ILC closed loop for a validated config."""
     co = coefficients(cfg)
-    kind = PLANTS[cfg.plant.name]
-    pl = cfg.plant
-    ch2 = Chapter2Plant(2.0, 0.0, 0.0, 0.0, 1.0)
-    nn = make_nn_plant(pl, float(cfg.get("g_sign", 1.0))) if kind == PLANT_NN else None
-    if kind == PLANT_CH2:
-        ch2 = Chapter2Plant(float(pl.g0), float(pl.g_amp), float(pl.d_amp), float(pl.tau_amp),
-                            float(pl.g_sign))  # fmt: skip
-    if nn is None:
-        nn = NNPlant(*([1.0] + [0.0] * 13 + [1.0]))
-    linear = Linear(float(pl.a1), float(pl.g)) if kind == PLANT_LINEAR else Linear(0.0, 1.0)
+    plant = second_order_plant(cfg)
     if cfg.actuator.name == "none":  # identity: a dead zone of slope 1 and no gap
         actuator = Actuator(0, DeadZone(1.0, 0.0, 0.0, 0.0, 0.0), make_actuator_dummy())
     else:
@@ -250,7 +229,7 @@ def build(cfg) -> ClosedLoop:
     ff = np.zeros((n_steps + 1, 1))
     rf = cfg.reference
     params = Params(
-        kind=kind, ch2=ch2, nn=nn, linear=linear, actuator=actuator,
+        plant=plant.params, actuator=actuator,
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, ff=ff, dt=dt,
     )  # fmt: skip
@@ -294,8 +273,11 @@ def build(cfg) -> ClosedLoop:
         return y0, actuator_state(actuator)
 
     info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="classical", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
+        name="classical", states=STATES, signals=SIGNALS, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel),
         initial=initial, n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip
 
