@@ -1,4 +1,25 @@
-"""Actuator nonlinearities between the controller output v and the plant input u."""
+"""Actuator nonlinearities between the controller output v and the plant input u.
+
+**The contract of an actuator.** A controller computes v; the actuator gives the plant its
+input u = A(v, t, memory). An actuator is
+
+- *memoryless* (u from v and t alone): the dead zone (2.3) (:func:`dead_zone`), the
+  saturation (5.3) (:func:`saturation`, with its smooth model (5.4) :func:`saturation_smooth`
+  that chapter 5's controller compensates), or none (u = v);
+- or *with discrete memory*: the backlash-like hysteresis (4.3) (:func:`backlash_advance`),
+  whose state ``z = [u_n, v_n, started]`` is that of the last grid point.
+
+A loop reads it through three functions: ``actuate(a, v, t, z) -> u`` at every RK4 stage (it
+never writes ``z``), ``actuator_update(a, z, u, v)`` once per grid point after the first stage
+(the engine's ``update``: the memory rolls to the point just computed), and
+``actuator_state(a) -> z`` at the start of each iteration (u_k(0) = ``u0``). Its parameters
+come from the ``actuator`` config group (``conf/actuator/*.yaml``, ``name`` choosing the kind)
+through :func:`make_actuator`. Which kinds a controller accepts is its ``ACCEPTS["actuator"]``
+(any other is refused before a run): chapters 3 and 4 and the classical laws take the
+dead zone or the backlash (the classical laws also none), chapter 2 the dead zone its
+controller (2.23) compensates, chapter 5 the saturation, §5.4, chapter 6 and the scalar laws
+of §1.2.2 none.
+"""
 
 from __future__ import annotations
 

@@ -3,6 +3,14 @@
 y_d(t) = Σ_i a_i sin(ω_i t + φ_i), so y_d^{(r)}(t) = Σ_i a_i ω_i^r sin(ω_i t + φ_i + rπ/2).
 The book's references are all of this form: sin t (X_d = [sin t, cos t]), sin t + sin 1.5t,
 sin t + cos 0.5t = sin t + sin(0.5t + π/2), ...
+
+**The contract of a reference.** A controller of relative degree n reads y_d and its first n
+derivatives at any t (Assumption 2.5: bounded, known, n times differentiable) through
+``derivative(ref, t, r, channel)``, a compiled function of a :class:`Reference` (for each output
+``channel`` of a multi-output plant, 0 for SISO). The ``reference`` node of an experiment gives
+``amplitude``, ``omega``, ``phase`` (lists of equal length; ``channel`` for chapter 6's two
+joints), made into a :class:`Reference` by :func:`make_reference`; the derivatives are exact,
+never differenced numerically.
 """
 
 from __future__ import annotations

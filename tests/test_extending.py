@@ -109,6 +109,22 @@ def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_
     assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "run").exists()
 
 
+def test_a_classical_law_closes_its_loop_around_the_plant_of_ones_own(tmp_path):
+    """The classical laws of chapter 1 take any plant of the form (3.59), the module too."""
+    folder = _example(tmp_path)
+    run = tmp_path / "run"
+    args = ["run", "chapter3", "user=.", "plant=pendulum", "law=p_type_closed", "q=2",
+            "x0=[0.0,1.0]", "iterations=3", "dt=2e-3", f"hydra.run.dir={run}"]  # fmt: skip
+    r = _ailc(folder, args)
+    assert r.returncode == 0, r.stderr
+    info = json.loads((run / "run.json").read_text())["info"]
+    assert info["plant_module"] == f"pendulum_{_digest(folder / 'pendulum.py')}"
+    recorded = (run / "config.yaml").read_text()
+    assert info["law"] == "p_type_closed" and "module: pendulum" in recorded
+    e1 = _metric(run, "int_e1_sq")
+    assert len(e1) == 3 and all(0 < v < 10 for v in e1), e1
+
+
 def test_nothing_in_the_package_or_its_configs_names_the_example():
     named = [
         p
