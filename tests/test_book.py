@@ -14,6 +14,8 @@ import pytest
 import yaml
 
 from ailc_cli import book
+from ailc_cli.catalogue import claims, experiments
+from ailc_cli.claims import claims_markdown, parse_claims
 from ailc_cli.config import CONF_DIR
 from ailc_cli.tables import read_csv
 
@@ -36,7 +38,7 @@ def reduced(tmp_path_factory):
 
 
 def _available():
-    return [e for e in book.catalogue() if (CONF_DIR / f"{e.config}.yaml").exists()]
+    return [e for e in experiments() if (CONF_DIR / f"{e.config}.yaml").exists()]
 
 
 def test_every_experiment_ran_and_has_its_files(reduced):
@@ -51,7 +53,7 @@ def test_every_experiment_ran_and_has_its_files(reduced):
             assert list((out / "figures").glob(f"fig{spec.number.replace('.', '-')}_{e.id}.png"))
     for name in ("book.md", "claims.md", "timing.md", "tables/overview.md", "tables/overview.tex"):
         assert (out / name).exists()
-    missing = [e for e in book.catalogue() if e not in _available()]
+    missing = [e for e in experiments() if e not in _available()]
     assert codes[0] == (1 if missing else 0)  # a missing chapter is reported, not hidden
 
 
@@ -94,10 +96,10 @@ def test_the_book_keeps_only_the_traces_its_figures_draw(reduced):
 def test_claims_read_back_what_was_written(reduced):
     out = reduced[0]
     text = (out / "claims.md").read_text()
-    rows = book.parse_claims(text)
-    assert book.claims_markdown(rows) == text
+    rows = parse_claims(text)
+    assert claims_markdown(rows) == text
     assert {r["verdict"] for r in rows} <= {"reproduced", "not reproduced", "not run"}
-    assert len(rows) == len(book.claims())
+    assert len(rows) == len(claims())
 
 
 def test_same_seed_gives_byte_identical_tables_claims_and_figures(reduced):
@@ -112,8 +114,8 @@ def test_same_seed_gives_byte_identical_tables_claims_and_figures(reduced):
     overview_a = {r["experiment"]: r for r in read_csv(a / "tables" / "overview.csv")}
     overview_b = read_csv(b / "tables" / "overview.csv")
     assert len(overview_b) == 5 and all(overview_a[r["experiment"]] == r for r in overview_b)
-    claims_a = {r["id"]: r for r in book.parse_claims((a / "claims.md").read_text())}
-    claims_b = book.parse_claims((b / "claims.md").read_text())
+    claims_a = {r["id"]: r for r in parse_claims((a / "claims.md").read_text())}
+    claims_b = parse_claims((b / "claims.md").read_text())
     assert claims_b and all(claims_a[r["id"]] == r for r in claims_b)
 
 
@@ -124,12 +126,12 @@ def test_a_diverging_experiment_is_reported_and_the_book_exits_nonzero(tmp_path)
                       "diverge_bound=0.05"])  # fmt: skip
     assert code == 1
     overview = {r["experiment"]: r for r in read_csv(tmp_path / "tables" / "overview.csv")}
-    ids = [e.id for e in book.catalogue() if e.id.startswith("ch2_")]
+    ids = [e.id for e in experiments() if e.id.startswith("ch2_")]
     assert sorted(overview) == sorted(ids)
     assert {overview[i]["status"] for i in ids} == {"diverged"}
     index = (tmp_path / "book.md").read_text()
     for i in ids:
         assert f"| {i} | diverged | diverged at k = 1, t = " in index
-    rows = book.parse_claims((tmp_path / "claims.md").read_text())
+    rows = parse_claims((tmp_path / "claims.md").read_text())
     assert rows and all(r["verdict"] == "not run" and "diverged at k = 1" in r["measured"]
                         for r in rows)  # fmt: skip
