@@ -1,18 +1,25 @@
 """The book's plants: the right-hand sides of their last state equation.
 
-**The contract of a plant of the form (3.59)**, ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1(t)),
-x2(t − τ2(t)), u, rand), which the controllers of chapters 2, 3 and 4 and the classical laws
-close their loops around (:func:`second_order_plant`). The book's plants are of this form:
-(2.56) (plant=chapter2, one delay: τ1 = τ2 = τ, no random factor), (3.59) and (4.59)
-(plant=chapter3, chapter4: :class:`NNPlant`); so is the linear test plant (plant=linear).
-:data:`BOOK_PLANTS` lists them by name. A plant of one's own is a Python module that the
-plant's YAML names by import path (``module: my_plant``, the module found through
-``ailc run ... user=DIR``) and that defines
+**The contract of a second-order plant**, ẋ1 = x2, ẋ2 = F(t, x1, x2, x_τ1, x_τ2, u, rand), of
+one of two forms:
 
-- ``FORM = "(3.59)"``: the form it offers (a controller refuses any other, before a run);
+- (3.59): x_τ1 = x1(t − τ1(t)), x_τ2 = x2(t − τ2(t)) — the controllers of chapters 2, 3 and 4
+  and the classical laws close their loops around it (:func:`second_order_plant`). The book's
+  (2.56) (plant=chapter2, one delay: τ1 = τ2 = τ, no random factor), (3.59) and (4.59)
+  (plant=chapter3, chapter4: :class:`NNPlant`) are of this form, and so is the linear test
+  plant (plant=linear): :data:`BOOK_PLANTS`;
+- (5.81): x_τ1 = y(t − τ1(t)), x_τ2 = y(t − τ2(t)), y = x1 — only the output is delayed, as
+  the observer-based controllers of chapter 5 (§5.3, §5.4) need (:func:`output_plant`); the
+  book's (5.81) (plant=chapter5): :data:`OUTPUT_PLANTS`.
+
+A plant of one's own is a Python module that the plant's YAML names by import path
+(``module: my_plant``, the module found through ``ailc run ... user=DIR``) and that defines
+
+- ``FORM = "(3.59)"`` or ``"(5.81)"``: the form it offers (a controller refuses any other,
+  before a run);
 - ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
   (``g_sign``: the experiment's sign of the control gain, for a controller that takes one);
-- ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x1_tau, x2_tau, u, rand, P) -> F``: two
+- ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x_tau1, x_tau2, u, rand, P) -> F``: two
   ``numba.njit`` functions; ``rand`` is the step's random number on [0, 1] (seeded), for a
   disturbance. The delays must stay in [0, t_max]: the history before t = 0 is x(0).
 
@@ -31,6 +38,7 @@ from numba import njit
 from ailc_cli.extension import load, source_key
 
 FORM_3_59 = "(3.59)"
+FORM_5_81 = "(5.81)"
 
 
 class Chapter2Plant(NamedTuple):
@@ -202,17 +210,27 @@ BOOK_PLANTS = {
 }
 
 
-def second_order_plant(cfg) -> SecondOrderPlant:
-    """The plant of form (3.59) that ``cfg`` chooses: one of :data:`BOOK_PLANTS` (by the
-    node's ``name``), or the module that its node names (``plant.module``). ``g_sign``: the
-    experiment's top-level key where it has one (chapters 3 and 4), else +1."""
+def _chosen(cfg, book: dict) -> SecondOrderPlant:
+    """The plant that ``cfg`` chooses: one of ``book`` (by the node's ``name``), or the module
+    that its node names (``plant.module``). ``g_sign``: the experiment's top-level key where it
+    has one (chapters 3 and 4), else +1."""
     node, g_sign = cfg.plant, float(cfg.get("g_sign", 1.0))
     if node.get("module") is None:
-        make, taus, accel, key = BOOK_PLANTS[str(node.name)]
+        make, taus, accel, key = book[str(node.name)]
         return SecondOrderPlant(make(node, g_sign), taus, accel, key)
     module = plant_module(str(node.module))
     return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel,
                             source_key(module))  # fmt: skip
+
+
+def second_order_plant(cfg) -> SecondOrderPlant:
+    """The plant of the form (3.59) that ``cfg`` chooses (:data:`BOOK_PLANTS` or a module)."""
+    return _chosen(cfg, BOOK_PLANTS)
+
+
+def output_plant(cfg) -> SecondOrderPlant:
+    """The plant of the form (5.81) that ``cfg`` chooses (:data:`OUTPUT_PLANTS` or a module)."""
+    return _chosen(cfg, OUTPUT_PLANTS)
 
 
 class Chapter5Plant(NamedTuple):
@@ -237,6 +255,19 @@ def chapter5_tau1(t: float, P: Chapter5Plant) -> float:
 def chapter5_tau2(t: float, P: Chapter5Plant) -> float:
     """τ2(t) = 0.8 (1 + sin 0.5t)  (§4.4, used by §5.3.4)."""
     return P.tau2_amp * (1.0 + math.sin(P.tau2_omega * t))
+
+
+@njit(cache=True)
+def chapter5_taus(t: float, P: Chapter5Plant) -> tuple[float, float]:
+    """(τ1(t), τ2(t)) of plant (5.81)."""
+    return chapter5_tau1(t, P), chapter5_tau2(t, P)
+
+
+def make_chapter5_plant(node, g_sign: float = 1.0) -> Chapter5Plant:
+    """A :class:`Chapter5Plant` from conf/plant/chapter5.yaml (u enters with gain 1: no
+    ``g_sign``)."""
+    keys = ("h_amp", "d_amp", "tau1_amp", "tau1_omega", "tau2_amp", "tau2_omega")
+    return Chapter5Plant(*(float(node[k]) for k in keys))
 
 
 @njit(cache=True)
@@ -271,3 +302,7 @@ def chapter5_accel(
     saturated input (5.3) and ``rand`` the random factor held over the step."""
     d = P.d_amp * rand * math.sin(t)
     return chapter5_f(x1, x2) + chapter5_h(t, y_tau1, y_tau2, P) + u + d
+
+
+# The plants of the form (5.81) that ship with ailc, by name (as BOOK_PLANTS).
+OUTPUT_PLANTS = {"chapter5": (make_chapter5_plant, chapter5_taus, chapter5_accel, "p5_81")}

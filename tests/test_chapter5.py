@@ -19,6 +19,7 @@ from ailc_cli.actuator import (
 )
 from ailc_cli.engine import COMPLETE
 from ailc_cli.experiment import build_loop, compose, simulate
+from ailc_cli.plant import output_plant
 from ailc_cli.schemes import chapter5
 
 FIXED = ["x0=[0.2,1.0]", "rand=0"]
@@ -112,6 +113,8 @@ def test_only_y_reaches_observer_controller_and_laws():
     the laws' derivatives must not move; the plant's derivative must."""
     cfg = compose("chapter5", [*FIXED, "variant=corrected"])
     loop = build_loop(cfg)
+    plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
+    rhs = chapter5.rhs_for(plant.key, plant.taus, plant.accel)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))
@@ -126,7 +129,7 @@ def test_only_y_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, x2
         y[2:] = np.linspace(-0.5, 0.5, ny - 2)  # observer, filter, weights: the same both times
         dy, sig = np.zeros(ny), np.zeros(ns)
-        chapter5.rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
+        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     v = loop.signals.index("v")

@@ -13,6 +13,7 @@ from scipy import signal
 
 from ailc_cli.engine import COMPLETE
 from ailc_cli.experiment import build_loop, compose, simulate
+from ailc_cli.plant import output_plant
 from ailc_cli.rbf import phi as rbf_phi
 from ailc_cli.schemes import chapter5_error as ch
 
@@ -164,6 +165,8 @@ def test_only_y_reaches_observer_controller_and_laws():
     states: u and every controller derivative must not move; the plant's derivative must."""
     cfg = compose("chapter5_error", [*FIXED, "variant=corrected"])
     loop = build_loop(cfg)
+    plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
+    rhs = ch.rhs_for(plant.key, plant.taus, plant.accel)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))
@@ -178,7 +181,7 @@ def test_only_y_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, x2
         Y[:, 1] = x2  # the unmeasured history differs too
         dy, sig = np.zeros(ny), np.zeros(ns)
-        ch.rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
+        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     u = loop.signals.index("u")

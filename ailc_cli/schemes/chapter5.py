@@ -5,7 +5,7 @@ and the σ-modification adaptive baseline of §5.3.4.2 (exp 3), closed around pl
 behind the input saturation (5.3).
 
 Only the output y = x1 (and its delayed values, inside the plant) reaches the observer, the
-controller and the laws: :func:`controller` receives y, the observer state X̂, the driver
+controller and the laws: :func:`_controller` receives y, the observer state X̂, the driver
 filter state and the weights, never x2. The true state is read only by the plant and by the
 signals ``z2`` and ``y_err`` that the metrics and the book's figures need.
 
@@ -21,7 +21,9 @@ Every correction of the spec's "§5.3" finding is a switch of its own:
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -30,9 +32,18 @@ from numba import njit
 from ailc_cli import reference as ref
 from ailc_cli.actuator import saturation
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import (
+    ClosedLoop,
+    Iteration,
+    at_time,
+    bind,
+    columns,
+    delayed,
+    no_update,
+    specialise,
+)
 from ailc_cli.law import mixed_rate, sigma_modification_rate
-from ailc_cli.plant import Chapter5Plant, chapter5_accel, chapter5_tau1, chapter5_tau2
+from ailc_cli.plant import FORM_5_81, OUTPUT_PLANTS, output_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 AILC, ADAPTIVE = 0, 1
@@ -44,7 +55,10 @@ INPUTS = ["xh1", "xh2", "y"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter5",), "plant (5.81)"),
+    "plant": (
+        tuple(OUTPUT_PLANTS),
+        "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
+    ),
     "actuator": (("saturation",), "a saturation actuator (5.3) (its smooth model (5.4))"),
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
@@ -90,7 +104,7 @@ class Gains(NamedTuple):
 
 
 class Params(NamedTuple):
-    plant: Chapter5Plant
+    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
     reference: ref.Reference
     gains: Gains
     phi: RBF  # φ(X̂) (5.20), (5.23)
@@ -99,9 +113,12 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def controller(t, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
-    """Observer, controller and learning laws from the *measured* output only.
+PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
+
+
+def _controller(t, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
+    """Observer, controller and learning laws from the *measured* output only (compiled per
+    plant by :func:`rhs_for`, as every function that takes the loop's params).
 
     ``y_out`` is y = x1; ``W``, ``W2`` the current weights; ``prev_Y`` the previous iteration's
     states (for Ŵ_{k−1}(t)). Writes the weight derivatives into ``dW``, ``dW2``; returns
@@ -172,8 +189,9 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nw, nw2 = g.n_w, g.n_w2
@@ -181,14 +199,15 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     W2 = y[_W0 + nw : _W0 + nw + nw2]
     dW = dy[_W0 : _W0 + nw]
     dW2 = dy[_W0 + nw : _W0 + nw + nw2]
-    v, dxh1, dxh2, dwf = controller(t, x1, y[_XH1], y[_XH1 + 1], y[_WF], W, W2, z[0], p,
-                                    prev_Y, dW, dW2, sig)  # fmt: skip
+    v, dxh1, dxh2, dwf = controller(t, x1, y[_XH1], y[_XH1 + 1], y[_WF], W, W2,  # noqa: F821
+                                    z[0], p, prev_Y, dW, dW2, sig)  # fmt: skip
     dy[_XH1], dy[_XH1 + 1], dy[_WF] = dxh1, dxh2, dwf
     u = saturation(v, g.u_M)  # (5.3)
-    y_tau1 = delayed(Y, n, p.dt, t, y, t - chapter5_tau1(t, p.plant), 0)  # y(t − τ1(t))
-    y_tau2 = delayed(Y, n, p.dt, t, y, t - chapter5_tau2(t, p.plant), 0)  # y(t − τ2(t))
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
+    y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
     dy[0] = x2  # (5.81)
-    dy[1] = chapter5_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)
+    dy[1] = plant_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
     # y_d .. W2phi2 were written by the controller; what follows is for traces and metrics
     sig[SIG.z2] = x2 - y[_XH1 + 1]  # z2: true, unmeasured (traces only)
     sig[SIG.v], sig[SIG.u] = v, u
@@ -199,7 +218,21 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     sig[SIG.W2_norm] = _norm(W2)
 
 
-integrate = bind("integrate_chapter5", rhs)
+@functools.cache
+def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The compiled rhs of the §5.3 loop around the plant whose functions are ``taus`` and
+    ``accel`` (``key``: unique per their source)."""
+    controller = specialise(_controller, f"controller_chapter5_{key}")
+    return specialise(_rhs, f"rhs_chapter5_{key}", plant_taus=taus, plant_accel=accel,
+                      controller=controller)  # fmt: skip
+
+
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The §5.3 loop around that plant; every function that takes the loop's params is
+    compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    update = specialise(no_update.py_func, f"update_chapter5_{key}")
+    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel), update)
 
 
 def epsilon_of(cfg) -> float:
@@ -256,10 +289,10 @@ def build(cfg) -> ClosedLoop:
         u_M=float(cfg.u_M), observer_u=1 if cfg.observer.input == "u" else 0,
         n_w=n_w, n_w2=n_w2,
     )  # fmt: skip
-    pl, rf = cfg.plant, cfg.reference
+    rf = cfg.reference
+    plant = output_plant(cfg)
     params = Params(
-        plant=Chapter5Plant(float(pl.h_amp), float(pl.d_amp), float(pl.tau1_amp),
-                            float(pl.tau1_omega), float(pl.tau2_amp), float(pl.tau2_omega)),
+        plant=plant.params,
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, phi=phi, xi=xi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
@@ -282,7 +315,10 @@ def build(cfg) -> ClosedLoop:
         "end_values": ["W_norm", "W2_norm"], "peak_values": ["W_norm", "W2_norm", "z1"],
         **lmi_info,
     }  # fmt: skip
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="chapter5", states=states, signals=SIGNALS, params=params, integrate=integrate,
+        name="chapter5", states=states, signals=SIGNALS, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

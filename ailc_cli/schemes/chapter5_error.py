@@ -31,23 +31,34 @@ unfiltered Ŵ_h (it is written before the next iteration starts); in memory (``s
 iteration's ``Wh_j`` columns hold the filtered trace once the next iteration has started.
 
 Only the output y (and its delayed values y(t − τ1(t)), y(t − τ2(t))) reaches observer,
-controller and laws: :func:`controller` receives y, y_τ1, y_τ2 and the controller's own states,
+controller and laws: :func:`_controller` receives y, y_τ1, y_τ2 and the controller's own states,
 never x2. The true x2 is read only by the plant and by the trace signal ``z2``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from ailc_cli import reference as ref
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import (
+    ClosedLoop,
+    Iteration,
+    at_time,
+    bind,
+    columns,
+    delayed,
+    no_update,
+    specialise,
+)
 from ailc_cli.law import difference_weights, mixed_rate
-from ailc_cli.plant import Chapter5Plant, chapter5_accel, chapter5_tau1, chapter5_tau2
+from ailc_cli.plant import FORM_5_81, OUTPUT_PLANTS, output_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 R_PRINTED, R_NEEDED = 0, 1
@@ -57,7 +68,10 @@ INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("chapter5",), "plant (5.81)"),
+    "plant": (
+        tuple(OUTPUT_PLANTS),
+        "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
+    ),
     "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
     "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
 }
@@ -93,7 +107,7 @@ class Gains(NamedTuple):
 
 
 class Params(NamedTuple):
-    plant: Chapter5Plant
+    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
     reference: ref.Reference
     gains: Gains
     phi_f: RBF  # φ_f(X̂) (5.84)
@@ -102,11 +116,14 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def controller(t, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
-               prev_Y, prev_S, dxi_f, dxi_h, dWf, out):  # fmt: skip
+PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
+
+
+def _controller(t, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
+                prev_Y, prev_S, dxi_f, dxi_h, dWf, out):  # fmt: skip
     """Observer (5.87), e_a (5.90), filters L(s), control (5.94)-(5.97), laws (5.98)-(5.100),
-    from the *measured* output only.
+    from the *measured* output only (compiled per plant by :func:`rhs_for`, as every
+    function that takes the loop's params).
 
     ``y_out`` = y, ``y_tau1``/``y_tau2`` its delayed values; the rest are the controller's own
     states. Writes the derivatives of ξ_f, ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t)
@@ -167,21 +184,23 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
+    ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nf, nh = g.n_f, g.n_h
     a, b, c = _XI0, _XI0 + nf, _XI0 + nf + nh
-    y_tau1 = delayed(Y, n, p.dt, t, y, t - chapter5_tau1(t, p.plant), 0)  # y(t − τ1(t))
-    y_tau2 = delayed(Y, n, p.dt, t, y, t - chapter5_tau2(t, p.plant), 0)  # y(t − τ2(t))
-    u, dzh1, dzh2, dw, drf, dbeta = controller(
+    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
+    y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
+    u, dzh1, dzh2, dw, drf, dbeta = controller(  # noqa: F821
         t, x1, y_tau1, y_tau2, y[_ZH1], y[_ZH1 + 1], y[_W], y[_RF], y[_BETA], y[a:b], y[b:c],
         y[c : c + nf], z[0], p, prev_Y, prev_S, dy[a:b], dy[b:c], dy[c : c + nf], sig,
     )  # fmt: skip
     dy[_ZH1], dy[_ZH1 + 1], dy[_W], dy[_RF], dy[_BETA] = dzh1, dzh2, dw, drf, dbeta
     dy[0] = x2  # (5.81), no saturation in §5.4
-    dy[1] = chapter5_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)
+    dy[1] = plant_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
     # y_d .. Delta and the Ŵ_h columns were written by the controller; the rest: traces, metrics
     sig[SIG.z2] = x2 - sig[SIG.y_d1]  # z2: true, unmeasured (traces only)
     sig[SIG.e2] = sig[SIG.z2] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
@@ -191,7 +210,21 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
     sig[SIG.beta_hat] = y[_BETA]
 
 
-integrate = bind("integrate_chapter5_error", rhs)
+@functools.cache
+def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The compiled rhs of the §5.4 loop around the plant whose functions are ``taus`` and
+    ``accel`` (``key``: unique per their source)."""
+    controller = specialise(_controller, f"controller_chapter5_error_{key}")
+    return specialise(_rhs, f"rhs_chapter5_error_{key}", plant_taus=taus, plant_accel=accel,
+                      controller=controller)  # fmt: skip
+
+
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
+    """The §5.4 loop around that plant; every function that takes the loop's params is
+    compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    update = specialise(no_update.py_func, f"update_chapter5_error_{key}")
+    return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel), update)
 
 
 def q_filter(trace: np.ndarray, cutoff: float, order: int, dt: float) -> np.ndarray:
@@ -219,12 +252,12 @@ def build(cfg) -> ClosedLoop:
         q3=float(cfg.q3), gamma1=float(cfg.gamma1), gamma2=float(cfg.gamma2),
         r_form=R_NEEDED if cfg.r_form == "needed" else R_PRINTED, n_f=n_f, n_h=n_h,
     )  # fmt: skip
-    pl, rf = cfg.plant, cfg.reference
+    rf = cfg.reference
     reference = ref.make_reference(rf.amplitude, rf.omega, rf.phase)
     dt = float(cfg.dt)
+    plant = output_plant(cfg)
     params = Params(
-        plant=Chapter5Plant(float(pl.h_amp), float(pl.d_amp), float(pl.tau1_amp),
-                            float(pl.tau1_omega), float(pl.tau2_amp), float(pl.tau2_omega)),
+        plant=plant.params,
         reference=reference, gains=gains, phi_f=phi_f, phi_h=phi_h,
         cand=np.zeros(len(INPUTS)), dt=dt,
     )  # fmt: skip
@@ -268,7 +301,10 @@ def build(cfg) -> ClosedLoop:
         "tau_f": float(cfg.tau_f), "end_values": ["Wf_norm", "Wh_norm", "beta_hat"],
         "peak_values": ["Wf_norm", "Wh_norm", "z1"],
     }  # fmt: skip
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
-        integrate=integrate, initial=initial, n_plant=2, n_noise=1, info=info, between=between,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel), initial=initial,
+        n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip
