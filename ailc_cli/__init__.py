@@ -3,6 +3,8 @@
 Importing the package points numba's on-disk cache at a folder keyed by a hash of the
 package's compiled modules' sources: numba does not notice when a function that a cached
 function calls changes in another file, so a cache per source version is the only safe one.
+Inside it the package's functions are found by their place in the package
+(:mod:`ailc_cli.jitcache`), so every checkout of the same sources shares them.
 """
 
 from __future__ import annotations
@@ -30,6 +32,12 @@ def _source_hash(package: Path = PACKAGE_DIR) -> str:
 if "NUMBA_CACHE_DIR" not in os.environ:
     _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
     os.environ["NUMBA_CACHE_DIR"] = str(_cache_root / "ailc" / "numba" / _source_hash())
+# The package's own functions are cached by their file's place in the package, not its
+# absolute path (ailc_cli/jitcache.py); any other file as numba caches it.
+os.environ.setdefault("NUMBA_CACHE_LOCATOR_CLASSES", ",".join([
+    "ailc_cli.jitcache.PackageCacheLocator", "UserProvidedCacheLocator", "InTreeCacheLocator",
+    "UserWideCacheLocator", "IPythonCacheLocator", "ZipCacheLocator",
+]))  # fmt: skip
 
 
 def __getattr__(name: str):

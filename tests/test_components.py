@@ -122,6 +122,40 @@ def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme
     assert literal == [], literal
 
 
+def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
+    """numba files a cached function under its source's absolute folder; ailc's locator
+    (ailc_cli/jitcache.py) under its place in the package, so a fresh clone (or a cluster's
+    install) reads what another checkout of the same sources compiled."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    import ailc_cli
+
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}  # fmt: skip
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    code = ("import ailc_cli; from ailc_cli.boundary_layer import sat; sat(0.5); s = sat.stats; "
+            "print(ailc_cli.__file__, s.cache_path, sum(s.cache_hits.values()), "
+            "sum(s.cache_misses.values()))")  # fmt: skip
+    seen = []
+    for name in ("a", "b"):
+        root = tmp_path / name
+        shutil.copytree(ailc_cli.PACKAGE_DIR, root / "ailc_cli",
+                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+        run_env = {**env, "PYTHONPATH": str(root)}
+        out = subprocess.run([sys.executable, "-c", code], env=run_env, cwd=root,
+                             capture_output=True, text=True, check=True).stdout  # fmt: skip
+        where, path, hits, misses = out.split()
+        assert where == str(root / "ailc_cli" / "__init__.py")
+        seen.append((path, int(hits), int(misses)))
+    (path_a, hits_a, misses_a), (path_b, hits_b, misses_b) = seen
+    key = ailc_cli._source_hash()
+    assert path_a == path_b == str(tmp_path / "cache" / "ailc" / "numba" / key / "ailc_cli")
+    assert (hits_a, misses_a) == (0, 1) and (hits_b, misses_b) == (1, 0)  # b compiled nothing
+
+
 def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tmp_path):
     """An edit to a compiled module of the package (here a helper that the loops call and
     inline) moves numba's cache to another folder: numba keys a cached function by its own
