@@ -210,6 +210,14 @@ BOOK_PLANTS = {
 }
 
 
+# ``ACCEPTS["plant"]`` of a controller that takes any plant of the form (3.59).
+ANY_3_59 = (
+    tuple(BOOK_PLANTS),
+    "a plant of the form (3.59) (plant=chapter2, chapter3, chapter4 or linear, "
+    "or a module of one's own: ailc_cli.plant)",
+)
+
+
 def _chosen(cfg, book: dict) -> SecondOrderPlant:
     """The plant that ``cfg`` chooses: one of ``book`` (by the node's ``name``), or the module
     that its node names (``plant.module``). ``g_sign``: the experiment's top-level key where it
@@ -306,3 +314,9 @@ def chapter5_accel(
 
 # The plants of the form (5.81) that ship with ailc, by name (as BOOK_PLANTS).
 OUTPUT_PLANTS = {"chapter5": (make_chapter5_plant, chapter5_taus, chapter5_accel, "p5_81")}
+
+# ``ACCEPTS["plant"]`` of a controller that takes any plant of the form (5.81).
+ANY_5_81 = (
+    tuple(OUTPUT_PLANTS),
+    "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
+)

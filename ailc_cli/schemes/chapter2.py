@@ -29,17 +29,13 @@ from ailc_cli.engine import (
     specialise,
 )
 from ailc_cli.law import difference, sigma_modification_rate
-from ailc_cli.plant import BOOK_PLANTS, FORM_3_59, second_order_plant
+from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 AILC, ADAPTIVE = 0, 1
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (
-        tuple(BOOK_PLANTS),
-        "a plant of the form (3.59) (plant=chapter2, chapter3, chapter4 or linear, "
-        "or a module of one's own: ailc_cli.plant)",
-    ),
+    "plant": ANY_3_59,
     "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
     "law": (
         ("aillc_ch2", "adaptive_ch2"),

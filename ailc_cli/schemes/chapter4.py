@@ -24,7 +24,7 @@ from ailc_cli.boundary_layer import eta, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.nussbaum import kind_of, nussbaum
-from ailc_cli.plant import BOOK_PLANTS, FORM_3_59, second_order_plant
+from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 from ailc_cli.schemes.chapter3 import epsilon_of
 
@@ -35,11 +35,7 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (
-        tuple(BOOK_PLANTS),
-        "a plant of the form (3.59) (plant=chapter2, chapter3, chapter4 or linear, "
-        "or a module of one's own: ailc_cli.plant)",
-    ),
+    "plant": ANY_3_59,
     "actuator": (
         ("dead_zone", "backlash"),
         "a dead zone (2.3) or a backlash-like hysteresis (4.3)",

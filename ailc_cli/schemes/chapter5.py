@@ -43,7 +43,7 @@ from ailc_cli.engine import (
     specialise,
 )
 from ailc_cli.law import mixed_rate, sigma_modification_rate
-from ailc_cli.plant import FORM_5_81, OUTPUT_PLANTS, output_plant
+from ailc_cli.plant import ANY_5_81, FORM_5_81, output_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 AILC, ADAPTIVE = 0, 1
@@ -55,10 +55,7 @@ INPUTS = ["xh1", "xh2", "y"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (
-        tuple(OUTPUT_PLANTS),
-        "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
-    ),
+    "plant": ANY_5_81,
     "actuator": (("saturation",), "a saturation actuator (5.3) (its smooth model (5.4))"),
     "law": (
         ("aillc_ch5", "adaptive_ch5"),

@@ -58,7 +58,7 @@ from ailc_cli.engine import (
     specialise,
 )
 from ailc_cli.law import difference_weights, mixed_rate
-from ailc_cli.plant import FORM_5_81, OUTPUT_PLANTS, output_plant
+from ailc_cli.plant import ANY_5_81, FORM_5_81, output_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 R_PRINTED, R_NEEDED = 0, 1
@@ -68,10 +68,7 @@ INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (
-        tuple(OUTPUT_PLANTS),
-        "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
-    ),
+    "plant": ANY_5_81,
     "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
     "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
 }

@@ -66,17 +66,13 @@ from ailc_cli.engine import (
     grid,
     specialise,
 )
-from ailc_cli.plant import BOOK_PLANTS, FORM_3_59, second_order_plant
+from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (
-        tuple(BOOK_PLANTS),
-        "a SISO plant of the form (3.59) (plant=chapter2, chapter3, chapter4 or linear, "
-        "or a module of one's own: ailc_cli.plant)",
-    ),
+    "plant": ANY_3_59,
     "actuator": (
         ("dead_zone", "backlash", "none"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3) or none",
