@@ -9,7 +9,7 @@ The experiment's defaults (its YAML files, with the same group choices) are the 
   (no nan or ±inf, no integer too large for a float) — one rule for every key;
 - lengths: a list the code indexes by position keeps its length: ``x0_interval`` (one
   [low, high] per state), ``observer.Q`` (one diagonal entry per observer state), ``K_c`` and
-  ``K_o`` (n = 2) keep their default's length, and ``reference.omega``, ``.phase`` and
+  ``observer.K_o`` (n = 2) keep their default's length, and ``reference.omega``, ``.phase`` and
   ``.channel`` have one entry per term of y_d, as many as ``reference.amplitude`` (the sum runs
   over the terms by position); ``reference.channel`` names only outputs the default has;
 - ranges: the keys of :data:`RULES` lie in the ranges the book's schemes need, and the rules
@@ -262,7 +262,7 @@ RULES: dict[str, Callable] = {
     "observer.Q": _q_diag,
     # chapter 5, §5.4
     "K_c": _gain_pair,
-    "K_o": _gain_pair,
+    "observer.K_o": _gain_pair,
     "K_a": _positive,
     "alpha0": _positive,
     "Delta_q": _positive,
@@ -290,7 +290,7 @@ RULES: dict[str, Callable] = {
 
 def check_values(cfg: DictConfig) -> None:
     """The range rules, and the rules that tie keys together."""
-    check_law(cfg)  # a law the plant cannot serve is refused first (chapter 1, issue 7)
+    check_direction(cfg)
     cfg = law_view(cfg)  # keys a law ranges differently (Chien's γ, high-order b) are checked there
     for path, rule in RULES.items():
         value = OmegaConf.select(cfg, path)
@@ -324,28 +324,6 @@ def check_values(cfg: DictConfig) -> None:
         raise ConfigError(f"save_iterations: expected {problem}, got {_show(cfg.save_iterations)}")
 
 
-# Chapter 1 (issue 7): what each law needs, and what each plant offers. A law is refused, with
-# one line naming `law`, on a plant that lacks one of its needs.
-SISO_2_4 = "a SISO plant of the form (3.59) (chapter2, chapter3, chapter4, linear, or a module)"
-SCALAR = "the scalar plant (1.14) ẋ = θ(t)ξ(x) + u"
-MEASURED_STATE = "a measured state"
-CLASSICAL_LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order",
-                  "filtered", "forgetting")  # fmt: skip
-SCALAR_LAWS = ("french", "qu", "xu", "chien")
-LAW_NEEDS: dict[str, set[str]] = {
-    **{law: {SISO_2_4} for law in CLASSICAL_LAWS},
-    **{law: {SCALAR, MEASURED_STATE} for law in SCALAR_LAWS},
-}
-PLANT_OFFERS: dict[str, set[str]] = {
-    "chapter2": {SISO_2_4, MEASURED_STATE},
-    "chapter3": {SISO_2_4, MEASURED_STATE},
-    "chapter4": {SISO_2_4, MEASURED_STATE},
-    "linear": {SISO_2_4, MEASURED_STATE},
-    "scalar": {SCALAR, MEASURED_STATE},
-    "chapter5": set(),  # output feedback through an observer: only y is measured
-}
-
-
 def _plant_sign(cfg: DictConfig) -> float | None:
     """The sign of the plant's control gain g, as the config sets it: the product of the
     experiment's ``g_sign``, the plant's own ``g_sign`` and the sign of its ``g``, those that
@@ -357,29 +335,14 @@ def _plant_sign(cfg: DictConfig) -> float | None:
     return math.prod(set_) if set_ else None
 
 
-def check_law(cfg: DictConfig) -> None:
-    """Refuse a law on a plant it cannot serve (its needs: LAW_NEEDS), before any simulation."""
-    law = cfg.get("law")
-    if law not in LAW_NEEDS:
-        return
-    plant = OmegaConf.select(cfg, "plant.name") or cfg.get("scheme")
-    offers = PLANT_OFFERS.get(plant, set())
-    if OmegaConf.select(cfg, "plant.module") is not None:  # its form is checked by check_module
-        offers = PLANT_OFFERS["chapter2"]  # a SISO plant of the form (3.59), as (2.56)
-    needs = set(LAW_NEEDS[law])
-    if law in CLASSICAL_LAWS and cfg.get("error") == "filtered":
-        needs.add(MEASURED_STATE)
-    missing = sorted(needs - offers)
-    if missing:
-        need = "; ".join(missing)
-        raise ConfigError(f"law: '{law}' cannot serve plant '{plant}': it needs {need}")
-    if law in CLASSICAL_LAWS:
-        sign, direction = _plant_sign(cfg), cfg.get("direction")
-        if sign is not None and _is_number(direction) and direction * sign <= 0:
-            raise ConfigError(
-                f"law: '{law}' needs a known control direction: direction = {direction!r} "
-                f"but the plant's control gain has sign {sign:+g} (set direction={sign:g})"
-            )
+def check_direction(cfg: DictConfig) -> None:
+    """A classical law (its ``direction`` key) needs the known sign of the plant's control gain:
+    ``direction`` must have the sign the config gives g (:func:`_plant_sign`)."""
+    sign, direction = _plant_sign(cfg), cfg.get("direction")
+    if sign is not None and _is_number(direction) and direction * sign <= 0:
+        raise ConfigError(f"direction: law {cfg.get('law')} needs the known sign of the plant's "
+                          f"control gain: direction = {direction!r} but the gain has sign "
+                          f"{sign:+g} (set direction={sign:g})")  # fmt: skip
 
 
 def law_view(cfg: DictConfig) -> DictConfig:
@@ -458,7 +421,7 @@ FIXED_LENGTH = {
     "x0_interval": "one [low, high] per state",
     "observer.Q": "the diagonal of Q, one entry per observer state",
     "K_c": "n = 2",
-    "K_o": "n = 2",
+    "observer.K_o": "n = 2",
 }
 REFERENCE_LISTS = ("amplitude", "omega", "phase", "channel")
 
@@ -536,12 +499,13 @@ def check_delays(cfg: DictConfig, defaults: DictConfig) -> None:
 
 
 def check_observer(cfg: DictConfig) -> None:
-    """With ``observer.gain=lmi``, the LMI (5.11) (chapter 5) or (6.10) (chapter 6) that the
-    scheme will solve must have a solution."""
+    """With ``observer.gain=lmi``, the LMI that the observer's gains come from must have a
+    solution: (5.11) of the state observer, (6.10) of the manipulator's
+    (:mod:`ailc_cli.observer`)."""
     ob = cfg.get("observer")
     if not isinstance(ob, DictConfig) or ob.get("gain") != "lmi":
         return
-    chapter = 6 if cfg.scheme == "chapter6" else 5
+    chapter = 6 if ob.get("name") == "manipulator" else 5
     m1, D2 = 1.0, 0.0
     if chapter == 6:
         m1, D2 = ob.m1, ob.D2
@@ -577,7 +541,7 @@ def _lmi_problem(chapter: int, Q: tuple[float, ...], lam: float | None, delta: f
     return None
 
 
-COMPONENT_GROUPS = ("plant", "actuator", "law")
+COMPONENT_GROUPS = ("plant", "actuator", "observer", "law")
 
 
 def controller(scheme: str):
@@ -624,10 +588,13 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
     override may set it); a component group the controller does not declare is refused. A
     plant whose node names a ``module`` of one's own, or a law with a ``law_module``, is
-    checked by what that module offers (:func:`check_module`) instead of by its option."""
+    checked by what that module offers (:func:`check_module`) instead of by its option. A
+    controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML sets ``scheme``) has
+    the law named in what it refuses: that is the choice that set it."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
-    groups = COMPONENT_GROUPS
+    by_law = getattr(controller(scheme), "CHOSEN_BY_LAW", False)
+    groups = ("law", *(g for g in COMPONENT_GROUPS if g != "law")) if by_law else COMPONENT_GROUPS
     for group, key in (("plant", "plant.module"), ("law", "law_module")):
         if OmegaConf.select(cfg, key) is not None:
             check_module(cfg, scheme, group)
@@ -643,8 +610,12 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
             if group not in declared:
                 raise ConfigError(f"{text}: {scheme}'s controller has no {group} to choose")
             options, needs = declared[group]
-            if option not in options:
-                raise ConfigError(f"{text}: {scheme}'s controller needs {needs}")
+            if option in options:
+                continue
+            if by_law and group != "law":
+                raise ConfigError(f"law={cfg.get('law')}: its controller ({scheme}) needs "
+                                  f"{needs}, not {text}")  # fmt: skip
+            raise ConfigError(f"{text}: {scheme}'s controller needs {needs}")
 
 
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from ailc_cli.config import CONF_DIR, ConfigError, experiments
+from ailc_cli.config import COMPONENT_GROUPS, CONF_DIR, ConfigError, experiments
 
 RUN_USAGE = """usage: ailc run NAME [-m] [key=value ...]
        ailc run NAME [group=option ...] --help   the keys of NAME, their defaults and meaning
@@ -113,7 +113,7 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
     own = OmegaConf.load(CONF_DIR / f"{name}.yaml").scheme  # a law may set another controller
     given = {
-        g: cfg[g].get("name") for g in ("plant", "actuator") if isinstance(cfg.get(g), DictConfig)
+        g: cfg[g].get("name") for g in COMPONENT_GROUPS if isinstance(cfg.get(g), DictConfig)
     }  # a node's name, where it has no group
     given.update(choices)
     meaning = comments(CONF_DIR / f"{name}.yaml")
@@ -122,7 +122,7 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     for group, option in choices.items():
         path = _group_file(name, group, str(option))
         options = sorted(p.stem for p in path.parent.glob("*.yaml")) if path else []
-        if group in ("plant", "actuator", "law"):  # those a controller here takes
+        if group in COMPONENT_GROUPS:  # those a controller here takes
             options = [o for o in options if _fits(group, o, path.parent, own, given)]
         lines.append(f"  {f'{group} = {option}':<28} options: {', '.join(options)}")
         if path:

@@ -17,7 +17,13 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
-from ailc_cli.config import CONF_DIR, ConfigError, check_components, validate
+from ailc_cli.config import (
+    COMPONENT_GROUPS,
+    CONF_DIR,
+    ConfigError,
+    check_components,
+    validate,
+)
 
 if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
@@ -245,6 +251,11 @@ def _explain(name: str, exc: Exception) -> str | None:
     """A Hydra error as one line that names its key, or None when it names none."""
     text = str(exc).strip()
     m = re.search(r"Could not override '([^']+)'", text)
+    if m and m.group(1) in COMPONENT_GROUPS:  # a group the experiment's defaults do not list
+        return (
+            f"{m.group(1)}: {name} has no {m.group(1)} to choose: its own is written in "
+            f"its config (its keys: `ailc run {name} --help`)"
+        )
     if m:
         return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
     m = re.search(r"Could not find '([^']+)'", text)

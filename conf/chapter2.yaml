@@ -4,6 +4,7 @@ defaults:
   - _self_
   - plant: chapter2
   - actuator: dead_zone
+  - observer: none
   - law: aillc_ch2
   - exp: "1"             # the book's experiment number: conf/chapter2/exp/N.yaml
   - hydra: ailc

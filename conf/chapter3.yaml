@@ -4,6 +4,7 @@ defaults:
   - _self_
   - plant: chapter3
   - actuator: dead_zone
+  - observer: none
   - law: aillc_ch3
   - exp: "1"             # the book's experiment number: conf/chapter3/exp/N.yaml
   - hydra: ailc

@@ -4,6 +4,7 @@ defaults:
   - _self_
   - plant: chapter4
   - actuator: backlash
+  - observer: none
   - law: aillc_ch4
   - exp: "1"             # the book's experiment number: conf/chapter4/exp/N.yaml
   - hydra: ailc

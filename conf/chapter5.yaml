@@ -4,6 +4,7 @@ defaults:
   - _self_
   - plant: chapter5
   - actuator: saturation
+  - observer: state      # (5.12) and the LMI (5.11): conf/observer/state.yaml
   - law: aillc_ch5
   - variant: book        # book (as printed + decisions) or corrected: conf/chapter5/variant/
   - exp: "1"             # the book's experiment number: conf/chapter5/exp/N.yaml
@@ -38,12 +39,6 @@ eta_min: 1.0e-4         # not given in the book: η(t) = max(ε e^{−Kt}, η_mi
 b: 5.0                  # not given in the book: b > 1 of (5.33) (as chapter 2)
 u_M: 1.3                # §5.3.4 exp 1: saturation bound u_M = 1.3 (5.3)
 
-# Observer (5.12) and the LMI (5.11)
-observer:
-  gain: book            # book: the printed K0 = [3.2894, 2.9764], P (§5.3.4); lmi: solve (5.11) for Q (ailc_cli/lmi.py)
-  Q: [0.001, 0.002]     # §5.3.4: Q = diag(0.001, 0.002)
-  lam: null             # null: λ of (5.9) is a variable of the LMI, as Remark 5.1 says; a number fixes it
-  input: v              # v: the observer is driven by the unsaturated v, as (5.12) prints; u: by the saturated input
 delta: 0.01             # not given in the book: δ of Cᵀ(CCᵀ + δI)^{−1} in (5.27), (5.36) (spec decision)
 
 # Learning laws (5.36)-(5.37)

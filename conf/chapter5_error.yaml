@@ -4,6 +4,7 @@ defaults:
   - _self_
   - plant: chapter5
   - actuator: none
+  - observer: error      # (5.87), its gain K_o: conf/observer/error.yaml
   - law: aillc_ch5_error
   - variant: book        # book (as printed + decisions) or corrected: conf/chapter5_error/variant/
   - exp: "1"             # the book's experiment number: conf/chapter5_error/exp/N.yaml
@@ -27,9 +28,8 @@ save_every: 1           # not given in the book: keep every Nth grid point of a 
 save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
 save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
-# Error observer (5.87), filtered error (5.90), filters L(s), control (5.94)-(5.97), §5.4.3 exp 1
+# Filtered error (5.90), filters L(s), control (5.94)-(5.97), §5.4.3 exp 1
 K_c: [1.0, 2.0]         # K_c = [1, 2]: A_c = A − B K_cᵀ, characteristic polynomial s² + 2s + 1
-K_o: [6.0, 9.0]         # K_o = [6, 9] = [2λ, λ²]: H(s) = 1/(s + λ)² with λ = 3
 lam: 3.0                # λ = 3 of H(s) = 1/(s + λ)², (5.90) and L(s) = α0/(s + λ)
 K_a: 2.0                # K_a = 2 (5.90)
 alpha0: 2.0             # α0 = 2 (5.90)

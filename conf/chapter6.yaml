@@ -2,6 +2,8 @@
 # Every key can be overridden: `ailc run chapter6 variant=corrected q1=1 iterations=20`.
 defaults:
   - _self_
+  - actuator: none       # chapter 6 has no actuator nonlinearity: the torque enters (6.1)
+  - observer: manipulator   # (6.8)/(6.29) and the LMI (6.10): conf/observer/manipulator.yaml
   - variant: book        # book (as printed + decisions) or corrected: conf/chapter6/variant/
   - exp: "1"             # §6.5: conf/chapter6/exp/1.yaml
   - hydra: ailc
@@ -23,7 +25,6 @@ save: full              # not given in the book: what a run stores: full (traces
 save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
 save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
 save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
-actuator: {name: none}  # chapter 6 has no actuator nonlinearity
 
 # Manipulator (6.1), §6.5
 plant:
@@ -53,13 +54,6 @@ Delta_q: 1.0            # §6.5: Δ_k = 1/k³ of the robust term (6.40) (Δ_k = 
 Delta_p: 3.0
 estimates: nn           # nn: the RBF estimates (6.13); true_model: the true f(x̂) and M^{−1}(q) (a wiring check, not the book)
 
-# Observer (6.8)/(6.29) and the LMI (6.10)
-observer:
-  gain: book            # book: the printed K1 = diag(3.2821, 3.2824), K2 = diag(2.9695, 2.9698), P (§6.5); lmi: solve (6.10)
-  Q: [0.001, 0.002, 0.003, 0.004]   # §6.5: Q = diag{0.001, 0.002, 0.003, 0.004}
-  lam: null             # null: λ of (6.7) is a variable of the LMI; a number fixes it
-  m1: null              # not given in the book: m1 of (6.2) in (6.10); null = the manipulator's bound (ailc_cli/manipulator.py: inertia_bounds)
-  D2: 0.0               # not given in the book: D2 of (6.7), the bound of the control signal (as `ailc lmi chapter6`)
 delta: 0.01             # not given in the book: δ of Cᵀ(CCᵀ + δI)^{−1} (6.19), (6.42), (6.43) (spec decision)
 
 # Learning laws (6.42)-(6.44)

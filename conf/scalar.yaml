@@ -4,6 +4,7 @@
 defaults:
   - _self_
   - actuator: none
+  - observer: none
   - law: xu
   - hydra: ailc
 

@@ -213,3 +213,19 @@ def test_the_q_filter_is_a_step_between_iterations_that_never_edits_what_was_rec
         assert np.array_equal(learned.S[:, wh], filtered)
         assert not np.array_equal(filtered, S[:, wh])  # the filter does act
         assert np.array_equal(np.delete(learned.S, wh, axis=1), np.delete(S, wh, axis=1))
+
+
+def test_the_error_observer_runs_with_the_gain_its_group_sets():
+    """``observer.K_o`` (conf/observer/error.yaml) is the K_o the loop integrates: ẑ1 of the
+    run equals lsim of (5.87)'s ẑ1/e1 = (k_o1 s + k_o1 k_c2 + k_o2)/(s² + k_c2 s + k_c1) on the
+    run's own e1, for a K_o other than the book's, and the recorded config has it."""
+    loop, its, _ = simulate("chapter5_error", [*FIXED, "iterations=1", "observer.K_o=[4.0,4.0]"])
+    it = its[0]
+    e1 = it.S[:, loop.signals.index("e1")]
+    zh1 = it.Y[:, loop.states.index("zh1")]
+    kc1, kc2, ko1, ko2 = 1.0, 2.0, 4.0, 4.0
+    _, out, _ = signal.lsim(signal.lti([ko1, ko1 * kc2 + ko2], [1.0, kc2, kc1]), e1, it.t)
+    assert zh1[0] == 0.0  # ẑ(0) = 0 (the book variant), as lsim starts
+    assert np.max(np.abs(out - zh1)) < 1e-3 * np.max(np.abs(zh1))
+    book = simulate("chapter5_error", [*FIXED, "iterations=1"])[1][0]
+    assert np.max(np.abs(book.Y[:, loop.states.index("zh1")] - zh1)) > 1e-2  # K_o matters

@@ -83,16 +83,20 @@ def test_compare_chapter3_table_figure_and_ailc_below_p_type(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("args", "named"),
-    [(("chapter2", "law=french"), "law:"), (("scalar", "law=p_type"), "law:"),
-     (("chapter5", "law=pd_type"), "law:"), (("chapter4", "law=p_type", "g_sign=-1"), "law:"),
-     (("chapter3", "law=p_type", "actuator=saturation"), "actuator=saturation:")],
+    ("args", "named", "also"),
+    [(("chapter2", "law=french"), "law=french: chapter2's controller needs", None),
+     (("scalar", "law=p_type"), "law=p_type: its controller (classical)", "plant.name=scalar"),
+     (("chapter5", "law=pd_type"), "law=pd_type: its controller (classical)", "plant=chapter5"),
+     (("chapter4", "law=p_type", "g_sign=-1"), "direction: law p_type needs", "direction=-1"),
+     (("chapter3", "law=p_type", "actuator=saturation"), "law=p_type: its controller (classical)",
+      "not actuator=saturation")],
 )  # fmt: skip
-def test_a_law_the_plant_cannot_serve_is_refused_with_exit_2(ailc, args, named):
+def test_a_law_the_plant_cannot_serve_is_refused_with_exit_2(ailc, args, named, also):
     r = ailc("run", *args)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"ailc: error: {named}"), r.stderr
+    assert also is None or also in lines[0], r.stderr
     assert not (ailc.cwd / "outputs").exists()
 
 

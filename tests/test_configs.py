@@ -14,7 +14,7 @@ from ailc_cli.config import CONF_DIR, ConfigError, accepts, experiments
 from ailc_cli.experiment import check_room
 from ailc_cli.jobs import check, quote_exp
 
-GROUPS = ("plant", "actuator", "law")
+GROUPS = ("plant", "actuator", "observer", "law")
 
 
 def _options(group: str) -> list[str]:
@@ -47,7 +47,7 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
     except ConfigError as exc:
         group, _, option = overrides[0].partition("=")
         assert group in GROUPS, f"{name} {overrides}: the book's own configs must build: {exc}"
-        assert str(exc).startswith((f"{group}={option}: ", f"law: '{option}' ")), str(exc)
+        assert str(exc).startswith(f"{group}={option}: "), str(exc)
         return
     choices = job.base.hydra.runtime.choices
     declared = accepts(job.cfg.scheme)
@@ -64,8 +64,14 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
     [
         ("chapter2", ["actuator.name=backlash"], "actuator.name=backlash: chapter2's controller"),
         ("chapter5", ["actuator.name=none"], "actuator.name=none: chapter5's controller needs"),
-        ("chapter6", ["+actuator=saturation"], "actuator=saturation: chapter6's controller"),
-        ("chapter2", ["law=p_type", "actuator.name=saturation"], "actuator.name=saturation: "),
+        ("chapter6", ["actuator=saturation"], "actuator=saturation: chapter6's controller"),
+        ("chapter5", ["observer.name=error"], "observer.name=error: chapter5's controller needs"),
+        (
+            "chapter2",
+            ["law=p_type", "actuator.name=saturation"],
+            "law=p_type: its controller (classical) needs a dead zone (2.3), a backlash-like "
+            "hysteresis (4.3) or none, not actuator.name=saturation",
+        ),
     ],
 )
 def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, message) -> None:

@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
@@ -41,6 +42,7 @@ ACCEPTS = {
         ("aillc_ch2", "adaptive_ch2"),
         "its learning law (2.24) or the σ-modification baseline of §2.5.2",
     ),
+    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "beta_ode1", "beta_ode2", "beta_ode3", "beta_ode4"]

@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
@@ -43,6 +44,7 @@ ACCEPTS = {
         ("aillc_ch3", "adaptive_ch3"),
         "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2",
     ),
+    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "beta_ode"]  # + W_xi_ode_j, W_psi_ode_j for the adaptive baseline

@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
@@ -44,6 +45,7 @@ ACCEPTS = {
         ("aillc_ch4", "adaptive_ch4"),
         "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2",
     ),
+    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "eps_ode", "zeta_ode"]  # + W_ode_j for the adaptive baseline

@@ -29,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import saturation
 from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
@@ -57,6 +58,7 @@ INPUTS = ["xh1", "xh2", "y"]
 ACCEPTS = {
     "plant": ANY_5_81,
     "actuator": (("saturation",), "a saturation actuator (5.3) (its smooth model (5.4))"),
+    "observer": observer.STATE,
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
         "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2",
@@ -239,31 +241,6 @@ def epsilon_of(cfg) -> float:
     )
 
 
-def observer_gain(cfg) -> tuple[np.ndarray, np.ndarray, dict]:
-    """K0 (2,) and P (2×2): the book's printed values, or the LMI (5.11) solved for
-    ``observer.Q`` (verified; an infeasible request raises ConfigError)."""
-    from ailc_cli import lmi
-    from ailc_cli.config import ConfigError
-
-    ob = cfg.observer
-    if ob.gain == "book":
-        return lmi.BOOK_K0_5.ravel(), lmi.BOOK_P5, {"observer_gain": "book"}
-    if len(ob.Q) != 2:
-        raise ConfigError(f"observer.Q: expected the 2 diagonal entries of Q, got {list(ob.Q)}")
-    Q = np.diag([float(q) for q in ob.Q])
-    try:
-        res = lmi.solve(Q, chapter=5, lam=None if ob.lam is None else float(ob.lam),
-                        delta=float(cfg.delta))  # fmt: skip
-    except lmi.LMIInfeasible as exc:
-        raise ConfigError(f"observer.gain=lmi: {exc}") from None
-    info = {
-        "observer_gain": "lmi", "lmi_K0": res.K0.ravel().tolist(), "lmi_P": res.P.tolist(),
-        "lmi_lambda": res.lam, "lmi_eig_A": [str(x) for x in res.eig_A],
-        "lmi_eig_ATP_PA": res.eig_lyap.tolist(),
-    }  # fmt: skip
-    return res.K0.ravel(), res.P, info
-
-
 def build(cfg) -> ClosedLoop:
     """The §5.3 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
@@ -272,7 +249,7 @@ def build(cfg) -> ClosedLoop:
     n_w, n_w2 = phi.centres.shape[0], xi.centres.shape[0] + 1
     states = (STATES + [f"W_{j}" for j in range(1, n_w + 1)]
               + [f"W2_{j}" for j in range(1, n_w2 + 1)])  # fmt: skip
-    K0, P, lmi_info = observer_gain(cfg)
+    K0, P, lmi_info = observer.state_gains(cfg)
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=float(cfg.eta_min),
         b=float(cfg.b), k1=float(K0[0]), k2=float(K0[1]), P12=float(P[0, 1]),

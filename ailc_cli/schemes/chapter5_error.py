@@ -46,6 +46,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.engine import (
     ClosedLoop,
@@ -71,6 +72,7 @@ ACCEPTS = {
     "plant": ANY_5_81,
     "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
     "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
+    "observer": observer.ERROR,
 }
 
 STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_j
@@ -242,9 +244,10 @@ def build(cfg) -> ClosedLoop:
               + [f"xi_h_{j}" for j in range(1, n_h + 1)]
               + [f"Wf_{j}" for j in range(1, n_f + 1)])  # fmt: skip
     signals = SIGNALS + [f"Wh_{j}" for j in range(1, n_h + 1)]
+    ko1, ko2 = observer.error_gains(cfg)
     gains = Gains(
-        kc1=float(cfg.K_c[0]), kc2=float(cfg.K_c[1]), ko1=float(cfg.K_o[0]),
-        ko2=float(cfg.K_o[1]), lam=float(cfg.lam), K_a=float(cfg.K_a),
+        kc1=float(cfg.K_c[0]), kc2=float(cfg.K_c[1]), ko1=ko1, ko2=ko2, lam=float(cfg.lam),
+        K_a=float(cfg.K_a),
         alpha0=float(cfg.alpha0), tau_f=float(cfg.tau_f), q1=float(cfg.q1), q2=float(cfg.q2),
         q3=float(cfg.q3), gamma1=float(cfg.gamma1), gamma2=float(cfg.gamma2),
         r_form=R_NEEDED if cfg.r_form == "needed" else R_PRINTED, n_f=n_f, n_h=n_h,

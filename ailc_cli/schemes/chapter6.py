@@ -47,6 +47,7 @@ import numpy as np
 from numba import njit
 
 from ailc_cli import manipulator as mp
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.boundary_layer import eta, s_error
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
@@ -63,6 +64,7 @@ INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "actuator": (("none",), "no actuator nonlinearity (the torque enters the manipulator (6.1))"),
+    "observer": observer.MANIPULATOR,
 }
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
@@ -292,30 +294,6 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
 integrate = bind("integrate_chapter6", rhs)
 
 
-def observer_gain(cfg, m1_bound: float) -> tuple[np.ndarray, np.ndarray, dict]:
-    """K0 (4×2) and P (4×4): the printed values of §6.5, or the LMI (6.10) solved for
-    ``observer.Q`` with m1 (default: the manipulator's bound (6.2)) and D2."""
-    from ailc_cli import lmi
-    from ailc_cli.config import ConfigError
-
-    ob = cfg.observer
-    if ob.gain == "book":
-        return lmi.BOOK_K0_6, lmi.BOOK_P6, {"observer_gain": "book"}
-    if len(ob.Q) != 4:
-        raise ConfigError(f"observer.Q: expected the 4 diagonal entries of Q, got {list(ob.Q)}")
-    m1 = float(ob.m1) if ob.m1 is not None else m1_bound
-    try:
-        res = lmi.solve(np.diag([float(x) for x in ob.Q]), chapter=6,
-                        lam=None if ob.lam is None else float(ob.lam), delta=float(cfg.delta),
-                        m1=m1, D2=float(ob.D2))  # fmt: skip
-    except lmi.LMIInfeasible as exc:
-        raise ConfigError(f"observer.gain=lmi: {exc}") from None
-    info = {"observer_gain": "lmi", "lmi_K0": res.K0.tolist(), "lmi_P": res.P.tolist(),
-            "lmi_lambda": res.lam, "lmi_m1": m1,
-            "lmi_eig_A": [str(x) for x in res.eig_A]}  # fmt: skip
-    return res.K0, res.P, info
-
-
 def nominal_g_weights(gl_g: mp.GL, plant: mp.Manipulator, scale: float) -> np.ndarray:
     """Ŵ_g,0 of (6.43): RBF weights 0, bias weight of entry (i, j) = scale · [M(0)^{−1}]_ij, so
     that the initial g-estimate is the nominal inverse inertia (spec decision)."""
@@ -342,7 +320,7 @@ def build(cfg) -> ClosedLoop:
               + [f"Wg_{i}{j}_{r}" for i in (1, 2) for j in (1, 2) for r in range(1, lg + 2)]
               + [f"WXi_{i}_{r}" for i in (1, 2) for r in range(1, lx + 2)])  # fmt: skip
     m1_bound, m2_bound = mp.inertia_bounds(plant)
-    K0, P, lmi_info = observer_gain(cfg, m1_bound)
+    K0, P, lmi_info = observer.manipulator_gains(cfg, m1_bound)
     K0, P = np.ascontiguousarray(K0, dtype=np.float64), np.ascontiguousarray(P, np.float64)
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=eps, K1=K0[:2].copy(), K2=K0[2:].copy(),

@@ -46,6 +46,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import (
     Actuator,
@@ -55,7 +56,6 @@ from ailc_cli.actuator import (
     actuator_update,
     make_actuator,
 )
-from ailc_cli.config import CLASSICAL_LAWS
 from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
@@ -70,6 +70,13 @@ from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 
+# The laws of §1.2.1 that this controller runs.
+LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order", "filtered",
+        "forgetting")  # fmt: skip
+
+# A law brings this controller: each classical law's YAML sets ``scheme: classical``.
+CHOSEN_BY_LAW = True
+
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "plant": ANY_3_59,
@@ -77,7 +84,11 @@ ACCEPTS = {
         ("dead_zone", "backlash", "none"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3) or none",
     ),
-    "law": (CLASSICAL_LAWS, "a classical law of chapter 1 (1.2)-(1.6)"),
+    "law": (
+        LAWS,
+        "a classical law of chapter 1 (1.2)-(1.6)",
+    ),
+    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "e_lp", "e_int"]

@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns
 from ailc_cli.law import difference, mixed_rate
@@ -35,6 +36,7 @@ ACCEPTS = {
     "plant": (("scalar",), "the scalar plant (1.14)"),
     "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
+    "observer": observer.NONE,
 }
 
 STATES = ["x1", "theta_ode"]
