@@ -331,6 +331,9 @@ def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]
                 raise ConfigError(f"jobs: expected a whole number ≥ 1 (worker processes), "
                                   f"got {value!r}")  # fmt: skip
             jobs = int(value)
+        elif key == "user":  # the book is the book's own components
+            raise ConfigError("user: ailc book runs the book's own experiments and components; "
+                              "a folder of one's own joins ailc run, compare and tune")  # fmt: skip
         elif eq:
             extra.append(a)
         else:

@@ -7,10 +7,13 @@ iteration: ∫e1², ∫s² where the scheme has s, max|e1|, peak |v|, status) an
 
 ``book`` is the chapter's own AILC law (its default ``law``), ``adaptive`` the chapter's
 adaptive-control baseline law file (``adaptive_chN``, run on the same experiment, not on the
-book's baseline experiment number); any other name is a file of ``conf/law``. The other
+book's baseline experiment number); any other name is a file of ``conf/law`` (or of
+``DIR/law``). The other
 overrides apply to every law, so they must be keys every law's config has (e.g. ``exp=2``,
-``seed=3``, ``iterations=8``, ``x0=[0,1]``). Exit codes: 0 done (diverged laws are marked in the
-table), 2 bad usage or config (nothing is simulated until every law's config passed).
+``seed=3``, ``iterations=8``, ``x0=[0,1]``); ``user=DIR`` joins a folder of one's own components
+as ``ailc run`` does (``laws=[book,my_law] user=DIR``: a law of one's own beside the book's).
+Exit codes: 0 done (diverged laws are marked in the table), 2 bad usage or config (nothing is
+simulated until every law's config passed).
 """
 
 from __future__ import annotations

@@ -164,3 +164,25 @@ def test_tune_and_the_api_take_the_folder_as_ailc_run_does(tmp_path, monkeypatch
     monkeypatch.setenv("PYTHONPATH", os.environ.get("PYTHONPATH", ""))
     cfg = compose("chapter3", [f"user={folder}", "plant=pendulum"])
     assert cfg.plant.module == "pendulum" and cfg.plant.g_over_l == 2.0
+
+
+def test_compare_runs_the_law_of_ones_own_beside_the_books(tmp_path):
+    """``ailc compare ... user=DIR`` takes the folder as ``ailc run`` does: the law of one's own
+    and the book's law on the plant of one's own, in one table whose rows equal those of the
+    same runs made alone."""
+    folder = _example(tmp_path)
+    common = ["user=.", "plant=pendulum", "x0=[0.0,1.0]", "epsilon_1=0.02", "epsilon_2=0.02",
+              "iterations=3", "dt=2e-3"]  # fmt: skip
+    out = tmp_path / "compare"
+    r = _ailc(folder, ["compare", "chapter3", "laws=[book,saturated_difference]", *common,
+                       f"out={out}"])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    with open(out / "compare.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["law"] for r in rows] == ["book"] * 3 + ["saturated_difference"] * 3
+    for law, extra in (("book", []), ("saturated_difference", ["law=saturated_difference"])):
+        run = tmp_path / law
+        r = _ailc(folder, ["run", "chapter3", *common, *extra, f"hydra.run.dir={run}"])
+        assert r.returncode == 0, r.stderr
+        alone = _metric(run, "int_e1_sq")
+        assert [float(r["int_e1_sq"]) for r in rows if r["law"] == law] == alone, law

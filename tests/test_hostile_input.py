@@ -115,6 +115,7 @@ def test_a_job_is_the_hydra_composition_applied_once(monkeypatch):
         (["out=a_file"], "out: a_file exists and is not a folder"),
         (["chapters=[2]", "q=-1"], "q: expected a finite number ≥ 0, got -1 (in experiment"),
         (["chapters=[2]", "foo=1"], "foo: unknown key for chapter2"),
+        (["user=."], "user: ailc book runs the book's own experiments"),
     ],
 )
 def test_book_arguments_are_checked_before_the_book_starts(ailc, args, message):
