@@ -95,42 +95,41 @@ def _integrate(y0, z0, p, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S):  # p
 
     Returns ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first
     grid index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows
-    before ``n`` are valid.
+    before ``n`` are valid. The four stages of a step (and the signals at t = T) are one call
+    site of ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined once
+    (compiled once), not five times.
     """
     ny = y0.shape[0]
     z = z0.copy()
-    k1 = np.empty(ny)
-    k2 = np.empty(ny)
-    k3 = np.empty(ny)
-    k4 = np.empty(ny)
+    k = np.empty((4, ny))
     ys = np.empty(ny)
     scratch = np.empty(S.shape[1])
     Y[0, :] = y0
     h = 0.5 * dt
-    for n in range(n_steps):
+    for n in range(n_steps + 1):
         t = n * dt
         y = Y[n]
-        rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise[n], k1, S[n])  # noqa: F821
-        if not _healthy(S[n], bound):
-            return DIVERGED, n
-        update(z, S[n], p)  # noqa: F821
+        for stage in range(4):
+            if stage == 0:  # at the grid point: its signals are the row S[n]
+                ts, sig = t, S[n]
+                for i in range(ny):
+                    ys[i] = y[i]
+            else:  # y + h k1 at t + h, y + h k2 at t + h, y + dt k3 at t + dt
+                step = dt if stage == 3 else h
+                ts, sig = t + step, scratch
+                for i in range(ny):
+                    ys[i] = y[i] + step * k[stage - 1, i]
+            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k[stage], sig)  # noqa: F821
+            if stage == 0:
+                if not _healthy(S[n], bound):
+                    return DIVERGED, n
+                if n == n_steps:  # the signals at t = T: no step after them
+                    return COMPLETE, n_steps
+                update(z, S[n], p)  # noqa: F821
         for i in range(ny):
-            ys[i] = y[i] + h * k1[i]
-        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k2, scratch)  # noqa: F821
-        for i in range(ny):
-            ys[i] = y[i] + h * k2[i]
-        rhs(t + h, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k3, scratch)  # noqa: F821
-        for i in range(ny):
-            ys[i] = y[i] + dt * k3[i]
-        rhs(t + dt, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k4, scratch)  # noqa: F821
-        for i in range(ny):
-            Y[n + 1, i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            Y[n + 1, i] = y[i] + dt / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
         if not _healthy(Y[n + 1], bound):
             return DIVERGED, n + 1
-    last = n_steps * dt
-    rhs(last, Y[n_steps], z, p, Y, n_steps, prev_Y, prev_S, noise[n_steps], k1, S[n_steps])  # noqa: F821
-    if not _healthy(S[n_steps], bound):
-        return DIVERGED, n_steps
     return COMPLETE, n_steps
 
 
