@@ -104,7 +104,8 @@ def _integrate(y0, z0, p, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S):  # p
     k = np.empty((4, ny))
     ys = np.empty(ny)
     scratch = np.empty(S.shape[1])
-    Y[0, :] = y0
+    for i in range(ny):  # element by element: a slice assignment compiles numba's shape-error text
+        Y[0, i] = y0[i]
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt

@@ -5,8 +5,9 @@ Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1
 and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
 backlash-like hysteresis (4.3) (or any actuator of :mod:`ailc_cli.actuator`). ``g_sign``
 multiplies the plant's control gain; the controller never sees it. The plant is any plant of the
-form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), or a
-module of one's own; the loop is compiled once per plant's functions.
+form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
+linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
+plant's functions.
 """
 
 from __future__ import annotations
