@@ -307,6 +307,10 @@ def check_values(cfg: DictConfig) -> None:
     steps = cfg.T / cfg.dt
     if cfg.dt > cfg.T or abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise ConfigError(f"dt: expected a step that divides T = {cfg.T}, got {cfg.dt!r}")
+    cutoff = OmegaConf.select(cfg, "qfilter.cutoff")
+    if _is_number(cutoff) and cutoff * cfg.dt >= math.pi:  # a digital filter needs Wn < 1
+        raise ConfigError(f"qfilter.cutoff: expected a cutoff below the Nyquist frequency "
+                          f"π/dt = {math.pi / cfg.dt:.6g} rad/s, got {cutoff!r}")  # fmt: skip
     n = len(cfg.x0_interval)
     for i, pair in enumerate(cfg.x0_interval):
         if len(pair) != 2 or pair[0] > pair[1]:

@@ -8,6 +8,8 @@
 * σ-modification (time-domain adaptive baselines): θ̂' = Γ(drive − σ θ̂), the sign the
   Lyapunov argument supports; ``sign = −1`` gives the printed θ̂' = −Γ(drive + σ θ̂)
   (§2.5.2, §3.5.2, §4.5.2; spec decision).
+* The Q-filter between iterations (not given in the book): a zero-phase low-pass of what an
+  iteration learned, before the next one learns from it (:func:`q_filter`).
 
 The previous iteration's values come from its grid traces, interpolated as
 :func:`engine.at_time` interpolates them.
@@ -32,9 +34,11 @@ under the module's name and a hash of its source file.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from ailc_cli.extension import load, source_key
@@ -116,3 +120,17 @@ def weight_law(cfg) -> WeightLaw:
         return WeightLaw(NoParams(), difference_law, "difference")
     module = law_module(str(cfg.law_module))
     return WeightLaw(module.make(cfg), module.weights, source_key(module))
+
+
+def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:
+    """The zero-phase low-pass Q-filter of a learned trace along time (axis 0), between
+    iterations: filtfilt of a digital Butterworth of ``order`` with cutoff ``cutoff`` rad/s (gain
+    1/2 there: −3 dB each pass), which must lie below the Nyquist frequency π/dt
+    (:func:`ailc_cli.config.check_values` refuses one at or above it); a copy when ``cutoff`` is
+    None. Not given in the book: the classical laws' Q of §1.2.1 and §5.4's corrected variant."""
+    if cutoff is None:
+        return np.array(trace, dtype=np.float64)
+    from scipy.signal import butter, filtfilt
+
+    b, a = butter(order, cutoff * dt / math.pi)  # rad/s → fraction of the Nyquist frequency π/dt
+    return filtfilt(b, a, np.asarray(trace, dtype=np.float64), axis=0)

@@ -59,8 +59,24 @@ def _refused(r: subprocess.CompletedProcess, start: str, cwd) -> str:
         ("chapter2", ["~law"], "law: deleting a key is refused"),
         ("chapter2", ["+q=2"], "q: already a key of chapter2"),
         # an observer LMI without a solution is found before the run
-        ("chapter5", ["observer.gain=lmi", "observer.lam=0.01"], "observer.gain: lmi: the LMI"),
-        ("chapter6", ["observer.gain=lmi", "observer.D2=1000"], "observer.gain: lmi: the LMI"),
+        (
+            "chapter5",
+            ["observer.gain=lmi", "observer.lam=0.01"],
+            "observer.gain: lmi: the LMI (5.11)",
+        ),
+        (
+            "chapter6",
+            ["observer.gain=lmi", "observer.D2=1000"],
+            "observer.gain: lmi: the LMI (6.10)",
+        ),
+        ("chapter5_error", ["observer.K_o=[6]"], "observer.K_o: expected 2 entries"),
+        # a Q-filter cutoff at or above the Nyquist frequency π/dt (a digital filter needs Wn < 1)
+        (
+            "chapter5_error",
+            ["variant=corrected", "qfilter.cutoff=5000"],
+            "qfilter.cutoff: expected a cutoff below the Nyquist frequency π/dt = 3141.59 rad/s",
+        ),
+        ("chapter3", ["law=filtered", "dt=2e-3", "qfilter.cutoff=1571"], "qfilter.cutoff: exp"),
         # overrides the parser refuses are named as typed
         ("chapter2", ["q=[1,2"], "q=[1,2: cannot parse this override (no viable alternative"),
         ("chapter2", ["=1"], "=1: cannot parse this override (no key before '=')"),

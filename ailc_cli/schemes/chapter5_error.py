@@ -58,7 +58,7 @@ from ailc_cli.engine import (
     no_update,
     specialise,
 )
-from ailc_cli.law import difference_weights, mixed_rate
+from ailc_cli.law import difference_weights, mixed_rate, q_filter
 from ailc_cli.plant import ANY_5_81, FORM_5_81, output_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
@@ -224,16 +224,6 @@ def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
     update = specialise(no_update.py_func, f"update_chapter5_error_{key}")
     return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel), update)
-
-
-def q_filter(trace: np.ndarray, cutoff: float, order: int, dt: float) -> np.ndarray:
-    """Zero-phase low-pass Q-filter of a trace along time (axis 0): filtfilt of a digital
-    Butterworth of ``order`` with cutoff ``cutoff`` rad/s (gain 1/2 there: −3 dB each pass)."""
-    from scipy.signal import butter, filtfilt
-
-    wn = cutoff * dt / math.pi  # rad/s → fraction of the Nyquist frequency π/dt
-    b, a = butter(order, wn)
-    return filtfilt(b, a, trace, axis=0)
 
 
 def build(cfg) -> ClosedLoop:

@@ -66,6 +66,7 @@ from ailc_cli.engine import (
     grid,
     specialise,
 )
+from ailc_cli.law import q_filter
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
@@ -166,18 +167,6 @@ def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
     rhs = specialise(_rhs, f"rhs_classical_{key}", plant_taus=taus, plant_accel=accel)
     return bind(f"integrate_classical_{key}", rhs, specialise(_update, f"update_classical_{key}"))
-
-
-def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:
-    """Zero-phase low-pass Q-filter along time: filtfilt of a digital Butterworth of ``order``
-    with cutoff ``cutoff`` rad/s (−3 dB per pass there); a copy when ``cutoff`` is None."""
-    if cutoff is None:
-        return np.array(trace, dtype=np.float64)
-    from scipy.signal import butter, filtfilt
-
-    wn = min(cutoff * dt / np.pi, 0.99)  # rad/s → fraction of the Nyquist frequency π/dt
-    b, a = butter(order, wn)
-    return filtfilt(b, a, np.asarray(trace, dtype=np.float64), axis=0)
 
 
 class Coefficients(NamedTuple):
