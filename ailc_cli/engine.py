@@ -151,10 +151,10 @@ def specialise(func: Callable, name: str, **names: Callable) -> Callable:
 
 
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
-    """Compile the RK4 loop for one model, its ``rhs`` inlined (numba ``inline="always"``: no
-    call per stage, and no reference counting of the arrays it is passed; measured 1.04-2.1×
-    faster per iteration, 2-3 s longer to compile cold). ``name`` must be unique per
-    (rhs, update) pair: the loop is cached under it."""
+    """Compile the RK4 loop for one model, its ``rhs`` inlined at the loop's one call site
+    (numba ``inline="always"``: no call per stage, and no reference counting of the arrays it
+    is passed; measured 1.04-2.1× faster per iteration than a call). ``name`` must be unique
+    per (rhs, update) pair: the loop is cached under it."""
     stage = njit(inline="always")(rhs.py_func)
     return specialise(_integrate, name, rhs=stage, update=update)
 
