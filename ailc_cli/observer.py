@@ -41,11 +41,9 @@ def _refuse(exc: Exception):
     return ConfigError(f"observer.gain=lmi: {exc}")
 
 
-def _q_diagonal(ob, n: int) -> np.ndarray:
-    from ailc_cli.config import ConfigError
-
-    if len(ob.Q) != n:
-        raise ConfigError(f"observer.Q: expected the {n} diagonal entries of Q, got {list(ob.Q)}")
+def _q_diagonal(ob) -> np.ndarray:
+    """Q of the LMI from ``observer.Q`` (its length, one entry per observer state, is checked
+    with the config: ``config.FIXED_LENGTH``)."""
     return np.diag([float(q) for q in ob.Q])
 
 
@@ -58,7 +56,7 @@ def state_gains(cfg) -> tuple[np.ndarray, np.ndarray, dict]:
     ob = cfg.observer
     if ob.gain == "book":
         return lmi.BOOK_K0_5.ravel(), lmi.BOOK_P5, {"observer_gain": "book"}
-    Q = _q_diagonal(ob, 2)
+    Q = _q_diagonal(ob)
     try:
         res = lmi.solve(Q, chapter=5, lam=None if ob.lam is None else float(ob.lam),
                         delta=float(cfg.delta))  # fmt: skip
@@ -87,7 +85,7 @@ def manipulator_gains(cfg, m1_bound: float) -> tuple[np.ndarray, np.ndarray, dic
     ob = cfg.observer
     if ob.gain == "book":
         return lmi.BOOK_K0_6, lmi.BOOK_P6, {"observer_gain": "book"}
-    Q = _q_diagonal(ob, 4)
+    Q = _q_diagonal(ob)
     m1 = float(ob.m1) if ob.m1 is not None else m1_bound
     try:
         res = lmi.solve(Q, chapter=6, lam=None if ob.lam is None else float(ob.lam),
