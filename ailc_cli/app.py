@@ -81,6 +81,25 @@ def run_job(cfg: DictConfig) -> str:
     return status
 
 
+def run_alone(cfg: DictConfig) -> str:
+    """A single run of ``cfg`` (with its Hydra node: :func:`ailc_cli.jobs.run_config`) as
+    Hydra's ``run`` runs it: Hydra's logging, its callbacks, its ``run_job`` (the output folder,
+    ``.hydra/``, the job's log) around :func:`run_job`; the task's error is raised."""
+    from hydra._internal.callbacks import Callbacks
+    from hydra.core.utils import configure_log
+    from hydra.core.utils import run_job as hydra_run_job
+    from hydra.types import HydraContext
+
+    configure_log(cfg.hydra.hydra_logging, cfg.hydra.verbose)
+    callbacks = Callbacks(cfg)
+    callbacks.on_run_start(config=cfg, config_name=cfg.hydra.job.config_name)
+    ret = hydra_run_job(hydra_context=HydraContext(config_loader=None, callbacks=callbacks),
+                        task_function=run_job, config=cfg, job_dir_key="hydra.run.dir",
+                        job_subdir_key=None)  # fmt: skip
+    callbacks.on_run_end(config=cfg, config_name=cfg.hydra.job.config_name, job_return=ret)
+    return ret.return_value
+
+
 def _say(line: str, stream) -> None:
     """Write ``line`` in one write: the jobs of a sweep share the stream, and ``print``
     writes the line and its newline apart when unbuffered (``PYTHONUNBUFFERED``), so two

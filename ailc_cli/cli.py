@@ -10,8 +10,11 @@ Exit codes: 0 done; 1 a job failed; 2 bad usage or config; 3 a simulation diverg
 
 from __future__ import annotations
 
+import functools
+import gc
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,6 +25,7 @@ from ailc_cli.jobs import (
     first_line,
     quote_exp,
     resolved,
+    run_config,
     sweep_jobs,
     task_overrides,
     typed,
@@ -142,31 +146,23 @@ def _run(args: list[str]) -> int:
     overrides = [o for o in overrides if not o.startswith(key + "=")]
     overrides.append(f"{key}={quoted}")
 
-    import hydra
-
     from ailc_cli import app
-    from hydra_plugins.ailc_launcher.ailc_launcher import hand_over
 
-    @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
-    def hydra_main(cfg) -> None:
-        return app.run_job(cfg)
-
-    sys.argv = ["ailc", *(["--multirun"] if multirun else []), *overrides]
-    os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
+    gc.freeze()  # the modules and configs so far live to the end: the run's collections skip them
     if multirun:
-        _prepare_workers(loops)
-        hand_over({tuple(task_overrides(job.overrides)): (job.cfg, job.base.hydra.runtime.choices)
-                   for job in checked})  # fmt: skip
+        main = _sweep_main(name, overrides, loops, checked)
+    else:  # the job as checked, not composed twice more by hydra.main
+        main = functools.partial(app.run_alone, run_config(checked[0], overrides, folder))
     app.FINISHED.clear()
     statuses = app.FINISHED
     try:
-        hydra_main()
+        main()
     except KeyboardInterrupt as exc:
         if not multirun:
             app.record_interrupted(Path(folder))
         print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
         return exit_code(exc)
-    except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR below)
+    except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR: raised)
         print(f"ailc: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
         statuses = [*statuses, "failed"]
     finally:
@@ -177,6 +173,26 @@ def _run(args: list[str]) -> int:
     if any(s != "complete" and s != "diverged" for s in statuses) or not statuses:
         return 1
     return 3 if "diverged" in statuses else 0
+
+
+def _sweep_main(name: str, overrides: list[str], loops: list, checked: list) -> Callable:
+    """Hydra's multirun of ``name`` with ``overrides``, its jobs' configs handed over to the
+    launcher as checked, their closed loops compiled before the workers fork."""
+    import hydra
+
+    from ailc_cli import app
+    from hydra_plugins.ailc_launcher.ailc_launcher import hand_over
+
+    @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
+    def hydra_main(cfg) -> None:
+        return app.run_job(cfg)
+
+    sys.argv = ["ailc", "--multirun", *overrides]
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
+    _prepare_workers(loops)
+    hand_over({tuple(task_overrides(job.overrides)): (job.cfg, job.base.hydra.runtime.choices)
+               for job in checked})  # fmt: skip
+    return hydra_main
 
 
 def _stop_ray() -> None:
@@ -346,6 +362,9 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt as exc:
         print(f"ailc: interrupted ({signal_name(exc)})", file=sys.stderr)
         code = exit_code(exc)
+    # what is alive now lives to the end: the collections of the interpreter's exit need not
+    # walk it (the modules of numpy, numba, Hydra: ~0.4 s of a warm run's exit otherwise)
+    gc.freeze()
     traces = sys.modules.get("ailc_cli.traces")
     if traces is not None and traces.hdf5_failed():  # skip HDF5's exit handler: it can crash
         sys.stdout.flush()

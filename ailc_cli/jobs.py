@@ -29,6 +29,8 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
+# Hydra's name of the task of ``hydra.main`` in cli.py (its file's name): the log is cli.log
+JOB_NAME = "cli"
 # choices that an optional extra of the package provides: what to say when it is not installed
 EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: "
                                 "pip install -e '.[ray]'; docs/cluster.md)"}  # fmt: skip
@@ -213,6 +215,34 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
+    """The config of a single run into ``folder`` as Hydra's ``run`` composes it for
+    ``overrides`` (the final list: ``hydra.run.dir=folder`` included), made from the job's own
+    composition instead of two more (``hydra.main`` composes once to read the mode and once to
+    run): its Hydra node records the overrides, ``override_dirname``, the job's name and the
+    mode as Hydra's composition records them (``ConfigLoaderImpl._load_configuration_impl``)."""
+    from hydra._internal.config_loader_impl import get_overrides_dirname
+    from hydra.types import RunMode
+    from omegaconf import open_dict
+
+    cfg = job.with_hydra()
+    if cfg.hydra.mode is None:  # as Hydra's _run_app records it
+        overrides = [*overrides, "hydra.mode=RUN"]
+    parsed = parse(overrides)
+    task = [o for o in parsed if not o.is_hydra_override()]
+    dirname = cfg.hydra.job.config.override_dirname
+    with open_dict(cfg):
+        cfg.hydra.run.dir = folder  # the job's other Hydra overrides are composed in
+        cfg.hydra.overrides.hydra = [o.input_line for o in parsed if o.is_hydra_override()]
+        cfg.hydra.overrides.task = [o.input_line for o in task]
+        cfg.hydra.job.override_dirname = get_overrides_dirname(
+            overrides=task, kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
+            exclude_keys=dirname.exclude_keys)  # fmt: skip
+        cfg.hydra.job.name = JOB_NAME
+        cfg.hydra.mode = RunMode.RUN
+    return cfg
 
 
 def _compose_base(name: str, chosen: list[str]) -> DictConfig:

@@ -29,15 +29,19 @@ that the yardstick's ∫s² equals the monolithic kernel's job by job (bit for b
 (every job's summary.csv, to ``AGREE``); the same sweep with ``save=full`` is timed for
 information.
 
-Requirements (issues 2, 3 and 11): engine ≤ 1.5× the monolithic loop; cold first run < 15 s;
-the sweep ≤ 10× its batched yardstick. The machine has 2 cores shared with other work, so
-single timings are noisy: only ratios measured in the same run, from medians, are meaningful;
-the load average is printed with them.
+Then a warm ``ailc run chapter2`` against the imports of the libraries it needs plus its own
+simulation time (``warm_row``).
+
+Requirements (issues 2, 3, 10 and 11): engine ≤ 1.5× the monolithic loop; cold first run < 15 s;
+a warm run ≤ 2× its imports + simulation; the sweep ≤ 10× its batched yardstick. The machine
+has 2 cores shared with other work, so single timings are noisy: only ratios measured in the
+same run, from medians, are meaningful; the load average is printed with them.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import os
 import resource
@@ -66,6 +70,9 @@ MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
 MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
 MAX_SWEEP_RATIO = 10.0  # requirement (issue 11): the sweep within 10x its batched yardstick
 SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10")
+MAX_WARM_RATIO = 2.0  # requirement (issue 10): a warm run within 2x its imports + simulation
+WARM = ("chapter2",)  # the warm run of issue 10, its default 10 iterations
+WARM_IMPORTS = ("numpy", "numba", "h5py", "hydra", "omegaconf", "rich")
 SWEEP_THREADS = 2  # numba threads of the batched yardstick (the machine's 2 cores)
 
 
@@ -242,6 +249,39 @@ def cli_start(case: Case) -> dict:
     return out
 
 
+def warm_row(reps: int) -> dict:
+    """Issue 10: a warm ``ailc run`` + ``WARM`` in a fresh process (median of ``reps``, after
+    one run that fills the JIT cache) against the time to import the libraries it needs
+    (``WARM_IMPORTS`` in a fresh process, median of ``reps``) plus its own simulation (the
+    run's ∑ wall_s of summary.csv, median); the two interleaved."""
+    ailc = [sys.executable, "-m", "ailc_cli", "run", *WARM]
+    path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    env = dict(os.environ, PYTHONPATH=path)
+    runs, imports, sims = [], [], []
+    with tempfile.TemporaryDirectory(prefix="ailc-bench-warm-") as tmp:
+        for rep in range(-1, reps):  # -1: fills the JIT cache, not timed
+            folder = os.path.join(tmp, str(rep))
+            start = time.perf_counter()
+            proc = subprocess.run([*ailc, f"hydra.run.dir={folder}"], env=env, cwd=ROOT,
+                                  capture_output=True, text=True)  # fmt: skip
+            wall = time.perf_counter() - start
+            if proc.returncode != 0:
+                raise MismatchError(f"ailc run {' '.join(WARM)} failed ({proc.returncode}):\n"
+                                    f"{proc.stderr}")  # fmt: skip
+            if rep < 0:
+                continue
+            runs.append(wall)
+            with open(os.path.join(folder, "summary.csv")) as f:
+                sims.append(sum(float(r["wall_s"]) for r in csv.DictReader(f)))
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-c", f"import {', '.join(WARM_IMPORTS)}"], env=env,
+                           cwd=ROOT, check=True)  # fmt: skip
+            imports.append(time.perf_counter() - start)
+    run, imp, sim = (float(np.median(x)) for x in (runs, imports, sims))
+    return {"command": "ailc run " + " ".join(WARM), "samples": reps, "run_s": run,
+            "imports_s": imp, "sim_s": sim, "ratio": run / (imp + sim)}  # fmt: skip
+
+
 def sweep_row(reps: int) -> dict:
     """Issue 11: wall (and CPU) time of ``ailc run -m`` + ``SWEEP`` (``save=metrics``, and
     ``save=full`` for information) in a fresh process, median of ``reps`` after one warm-up
@@ -342,6 +382,7 @@ def main(argv=None) -> int:
                 rows.append(measure(case, dt, args.reps))
                 console.print(f"{case.label}, dt = {dt:g}: measured", style="dim")
         starts = [] if args.no_cli else [cli_start(case) for case in CASES]
+        warm = None if args.no_cli else warm_row(max(args.reps, 3))
         sweep = None if args.no_sweep else sweep_row(args.reps)
         if sweep is not None:
             console.print("sweep: measured", style="dim")
@@ -384,6 +425,14 @@ def main(argv=None) -> int:
             st.add_row(s["case"], s["command"], cold, f"{s['cold_cpu']:.1f}", f"{s['warm']:.1f}",
                        f"{s['warm_cpu']:.1f}")  # fmt: skip
         console.print(st)
+    if warm is not None:
+        ok = warm["ratio"] <= MAX_WARM_RATIO
+        console.print(
+            f"warm `{warm['command']}`: {warm['run_s']:.2f} s = "
+            f"[{'green' if ok else 'red'}]{warm['ratio']:.2f}×[/] (imports of "
+            f"{', '.join(WARM_IMPORTS)} {warm['imports_s']:.2f} s + its simulation "
+            f"{warm['sim_s']:.2f} s; medians of {warm['samples']}, interleaved)"
+        )
 
     if sweep is not None:
         sw = Table(title="Sweep (issue 11): ailc run -m vs a batched compiled loop of the same "
@@ -414,13 +463,17 @@ def main(argv=None) -> int:
               if r["ratio"] > MAX_RATIO]  # fmt: skip
     failed += [f"{s['case']}: cold start {s['cold']:.1f} s ≥ {MAX_COLD_S} s" for s in starts
                if s["cold"] >= MAX_COLD_S]  # fmt: skip
+    if warm is not None and not warm["ratio"] <= MAX_WARM_RATIO:
+        failed.append(f"warm run: {warm['ratio']:.2f}× its imports + simulation > "
+                      f"{MAX_WARM_RATIO}×")  # fmt: skip
     if sweep is not None and not sweep["ratio"] <= MAX_SWEEP_RATIO:
         failed.append(f"sweep: {sweep['ratio']:.1f}× its batched yardstick > {MAX_SWEEP_RATIO}×")
     if failed:
         console.print("[bold red]requirement not met[/]: " + "; ".join(failed))
     else:
         console.print(
-            f"[green]requirements met[/]: engine ≤ {MAX_RATIO}×, cold start < {MAX_COLD_S} s"
+            f"[green]requirements met[/]: engine ≤ {MAX_RATIO}×, cold start < {MAX_COLD_S} s, "
+            f"warm run ≤ {MAX_WARM_RATIO}× imports + simulation"
             + ("" if sweep is None else f", sweep ≤ {MAX_SWEEP_RATIO}× its yardstick")
         )
     return 1 if (failed and args.strict) else 0

@@ -18,7 +18,7 @@ from omegaconf import OmegaConf
 
 from ailc_cli import app
 from ailc_cli.config import CONF_DIR
-from ailc_cli.jobs import check, sweep_jobs, task_overrides
+from ailc_cli.jobs import JOB_NAME, check, run_config, sweep_jobs, task_overrides
 from hydra_plugins.ailc_launcher import ailc_launcher
 from tests.conftest import AILC
 
@@ -51,6 +51,50 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
                 assert handed.hydra.overrides.task == job
         finally:
             ailc_launcher.hand_over({})
+
+
+def test_a_single_run_is_the_config_hydra_composes(tmp_path) -> None:
+    """A single run's config as ``ailc run`` checked it and runs it (``run_config``, Hydra node
+    included) equals what Hydra's ``run`` composes for the same overrides."""
+    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
+    folder = str(tmp_path / "run")
+    overrides = ["plant=linear", "q=0.5", "iterations=2", "+hydra.job.env_set.AILC_X=1",
+                 "hydra.job.config.override_dirname.kv_sep=:",
+                 f"hydra.run.dir='{folder}'"]  # fmt: skip
+    (job,) = check("chapter2", overrides, multirun=False)
+    ours = run_config(job, overrides, folder)
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name=JOB_NAME):
+        hydra = GlobalHydra.instance().hydra
+        theirs = hydra.compose_config("chapter2", [*overrides, "hydra.mode=RUN"],
+                                      run_mode=RunMode.RUN)  # fmt: skip
+    assert OmegaConf.to_container(ours) == OmegaConf.to_container(theirs)
+    assert ours.hydra.job.override_dirname == "iterations:2,plant:linear,q:0.5"
+
+
+def test_a_single_run_composes_its_config_once(tmp_path, monkeypatch) -> None:
+    """``ailc run`` composes a single run once (its check), not three times (``hydra.main``
+    composes once more to read the mode and once to run), and its folder holds Hydra's files."""
+    from hydra._internal.hydra import Hydra
+
+    from ailc_cli.cli import main
+
+    calls = []
+    compose = Hydra.compose_config
+
+    def counted(self, *args, **kwargs):
+        calls.append(args)
+        return compose(self, *args, **kwargs)
+
+    monkeypatch.setattr(Hydra, "compose_config", counted)
+    folder = tmp_path / "run"
+    with pytest.raises(SystemExit) as done:
+        main(["run", "chapter2", "iterations=1", "dt=2e-3", f"hydra.run.dir={folder}"])
+    assert done.value.code == 0
+    assert len(calls) == 1
+    hydra = OmegaConf.load(folder / ".hydra" / "hydra.yaml").hydra
+    assert list(hydra.overrides.task) == ["iterations=1", "dt=2e-3"]
+    assert list(hydra.overrides.hydra) == [f"hydra.run.dir='{folder}'", "hydra.mode=RUN"]
+    assert (folder / "cli.log").exists() and (folder / "summary.csv").exists()
 
 
 def _in_terminal(args: list[str], cwd: Path, env: dict) -> tuple[int, str]:
