@@ -1,33 +1,48 @@
 """Actuator nonlinearities between the controller output v and the plant input u.
 
 **The contract of an actuator.** A controller computes v; the actuator gives the plant its
-input u = A(v, t, memory). An actuator is
+input u = A(v, t, z), ``z`` its memory. An actuator is a NamedTuple of parameters and four
+functions:
 
-- *memoryless* (u from v and t alone): the dead zone (2.3) (:func:`dead_zone`), the
-  saturation (5.3) (:func:`saturation`, with its smooth model (5.4) :func:`saturation_smooth`
-  that chapter 5's controller compensates), or none (u = v);
-- or *with discrete memory*: the backlash-like hysteresis (4.3) (:func:`backlash_advance`),
-  whose state ``z = [u_n, v_n, started]`` is that of the last grid point.
+- ``make(node) -> A``: its parameters, a NamedTuple of numbers, from its YAML node (the
+  ``actuator`` group: ``conf/actuator/*.yaml``);
+- ``actuate(v, t, z, A) -> u``: ``numba.njit``; called at every RK4 stage; it never writes
+  ``z``;
+- ``update(z, u, v, A)``: ``numba.njit``; called once per grid point, after the signals of
+  that point (the engine's ``update``): the memory rolls to the point just computed; a
+  memoryless actuator leaves ``z`` alone (:func:`no_memory`);
+- ``initial(A) -> z``: the memory at the start of each iteration, a float64 array.
 
-A loop reads it through three functions: ``actuate(a, v, t, z) -> u`` at every RK4 stage (it
-never writes ``z``), ``actuator_update(a, z, u, v)`` once per grid point after the first stage
-(the engine's ``update``: the memory rolls to the point just computed), and
-``actuator_state(a) -> z`` at the start of each iteration (u_k(0) = ``u0``). Its parameters
-come from the ``actuator`` config group (``conf/actuator/*.yaml``, ``name`` choosing the kind)
-through :func:`make_actuator`. Which kinds a controller accepts is its ``ACCEPTS["actuator"]``
-(any other is refused before a run): chapters 3 and 4 and the classical laws take the
-dead zone or the backlash (the classical laws also none), chapter 2 the dead zone its
-controller (2.23) compensates, chapter 5 the saturation, §5.4, chapter 6 and the scalar laws
-of §1.2.2 none.
+The book's actuators are *memoryless* — the dead zone (2.3) (:func:`dead_zone`), none (u = v)
+— or *with discrete memory*: the backlash-like hysteresis (4.3) (:func:`backlash_advance`),
+whose memory ``z = [u_n, v_n, started]`` is that of the last grid point (u_k(0) = ``u0``):
+:data:`BOOK_ACTUATORS`. The saturation (5.3) and its smooth model (5.4)
+(:func:`saturation`, :func:`saturation_smooth`) are written into chapter 5's controller, which
+compensates them, as the dead zone is into chapter 2's (2.23).
+
+Which actuators a controller takes is its ``ACCEPTS["actuator"]`` (any other is refused before
+a run). The controllers that treat the actuator as a black box — chapters 3 and 4 and the
+classical laws (``ACTUATOR_FORM = FORM_BLACK_BOX``) — close their loops around the one the
+config chooses (:func:`black_box_actuator`), compiled in: the book's dead zone or backlash
+(the classical laws also none), or a module of one's own. Its YAML names it by import path
+(``module: my_actuator``, the module found through ``ailc run ... user=DIR``) and the module
+defines ``FORM = "u = A(v, t, z)"`` (:data:`FORM_BLACK_BOX`), ``make``, ``actuate``, ``update``
+and ``initial``; the loop is cached under the module's name and a hash of its source file, as
+a plant's (:mod:`ailc_cli.plant`). Chapter 2 takes the dead zone its controller (2.23)
+compensates, chapter 5 the saturation, §5.4, chapter 6 and the scalar laws of §1.2.2 none.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+from ailc_cli.extension import load, source_key
 
 
 class DeadZone(NamedTuple):
@@ -80,55 +95,107 @@ def backlash_advance(u_n: float, v_n: float, v: float, a: Backlash) -> float:
     return a.c * v + w_n * math.exp(-x) + (a.B1 - a.c) * dv * phi1
 
 
-DEAD_ZONE, BACKLASH = 0, 1
-
-ACTUATORS = {"dead_zone": DEAD_ZONE, "backlash": BACKLASH}
-
-
-class Actuator(NamedTuple):
-    """A selectable actuator for closed loops that accept either (chapters 3 and 4):
-    ``kind`` is ``DEAD_ZONE`` or ``BACKLASH``; the other component holds unused values."""
-
-    kind: int
-    dead_zone: DeadZone
-    backlash: Backlash
+def make_dead_zone(node) -> DeadZone:
+    """A :class:`DeadZone` from conf/actuator/dead_zone.yaml."""
+    return DeadZone(float(node.m0), float(node.m_amp), float(node.m_omega), float(node.b_r),
+                    float(node.b_l))  # fmt: skip
 
 
 @njit(cache=True)
-def actuate(a: Actuator, v: float, t: float, z) -> float:
-    """u from v: the dead zone (2.3), or the hysteresis (4.3) advanced from the actuator state
-    ``z = [u_n, v_n, started]`` of the last grid point (u = u0 at the very first grid point)."""
-    if a.kind == DEAD_ZONE:
-        return dead_zone(v, t, a.dead_zone)
+def dead_zone_actuate(v: float, t: float, z: np.ndarray, a: DeadZone) -> float:
+    """u = D(v)  (2.3): memoryless."""
+    return dead_zone(v, t, a)
+
+
+def make_backlash(node) -> Backlash:
+    """A :class:`Backlash` from conf/actuator/backlash.yaml."""
+    return Backlash(float(node.alpha), float(node.c), float(node.B1), float(node.u0))
+
+
+@njit(cache=True)
+def backlash_actuate(v: float, t: float, z: np.ndarray, a: Backlash) -> float:
+    """u from v by the hysteresis (4.3), advanced from the memory ``z = [u_n, v_n, started]``
+    of the last grid point (u = u0 at the very first grid point)."""
     if z[2] == 0.0:  # t = 0: u_k(0) = u0 whatever v_k(0) is (Fig. 4.1: u_k(0) = 0)
         return z[0]
-    return backlash_advance(z[0], z[1], v, a.backlash)
+    return backlash_advance(z[0], z[1], v, a)
 
 
 @njit(cache=True)
-def actuator_update(a: Actuator, z, u: float, v: float) -> None:
-    """Roll the actuator state to the grid point just computed (the engine's ``update``)."""
-    if a.kind == BACKLASH:
-        z[0] = u
-        z[1] = v
-        z[2] = 1.0
+def backlash_update(z: np.ndarray, u: float, v: float, a: Backlash) -> None:
+    """Roll the hysteresis memory to the grid point just computed."""
+    z[0] = u
+    z[1] = v
+    z[2] = 1.0
 
 
-def actuator_state(a: Actuator) -> np.ndarray:
-    """z at the start of an iteration: [u_k(0), v placeholder, not started]."""
-    return np.array([a.backlash.u0, 0.0, 0.0])
+def backlash_initial(a: Backlash) -> np.ndarray:
+    """z at the start of an iteration: [u_k(0) = u0, v placeholder, not started]."""
+    return np.array([a.u0, 0.0, 0.0])
 
 
-def make_actuator(cfg) -> Actuator:
-    """An :class:`Actuator` from an ``actuator`` config group (``name: dead_zone | backlash``)."""
-    kind = ACTUATORS[cfg.name]
-    dz, bl = DeadZone(1.0, 0.0, 0.0, 0.0, 0.0), Backlash(0.0, 1.0, 0.0, 0.0)
-    if kind == DEAD_ZONE:
-        dz = DeadZone(float(cfg.m0), float(cfg.m_amp), float(cfg.m_omega), float(cfg.b_r),
-                      float(cfg.b_l))  # fmt: skip
-    else:
-        bl = Backlash(float(cfg.alpha), float(cfg.c), float(cfg.B1), float(cfg.u0))
-    return Actuator(kind, dz, bl)
+class NoActuator(NamedTuple):
+    """u = v: no parameters."""
+
+
+def make_none(node) -> NoActuator:
+    return NoActuator()
+
+
+@njit(cache=True)
+def identity(v: float, t: float, z: np.ndarray, a: NoActuator) -> float:
+    """u = v."""
+    return v
+
+
+@njit(cache=True)
+def no_memory(z: np.ndarray, u: float, v: float, a) -> None:
+    """The ``update`` of a memoryless actuator."""
+
+
+def no_memory_initial(a) -> np.ndarray:
+    """The memory of a memoryless actuator: one unused entry."""
+    return np.zeros(1)
+
+
+FORM_BLACK_BOX = "u = A(v, t, z)"  # what a controller that takes any actuator needs
+
+
+class BlackBoxActuator(NamedTuple):
+    """An actuator as a black-box controller closes its loop around it: its parameters, its
+    ``actuate``, ``update`` and ``initial`` (the contract above), and ``key``, which names the
+    compiled loop (unique per source)."""
+
+    params: tuple
+    actuate: Callable
+    update: Callable
+    initial: Callable
+    key: str
+
+
+# The actuators that ship with ailc, by name: (make, actuate, update, initial, key).
+BOOK_ACTUATORS = {
+    "dead_zone": (make_dead_zone, dead_zone_actuate, no_memory, no_memory_initial, "dz"),
+    "backlash": (make_backlash, backlash_actuate, backlash_update, backlash_initial, "bl"),
+    "none": (make_none, identity, no_memory, no_memory_initial, "id"),
+}
+MODULE_NEEDS = ("FORM", "make", "actuate", "update", "initial")
+
+
+def actuator_module(name: str) -> ModuleType:
+    """The module of an actuator of one's own, checked against the contract above."""
+    return load(name, MODULE_NEEDS, "ailc_cli/actuator.py")
+
+
+def black_box_actuator(node) -> BlackBoxActuator:
+    """The actuator that an ``actuator`` node chooses: one of :data:`BOOK_ACTUATORS` (by its
+    ``name``), or the module that it names (``actuator.module``)."""
+    if node.get("module") is None:
+        make, actuate, update, initial, key = BOOK_ACTUATORS[str(node.name)]
+        return BlackBoxActuator(make(node), actuate, update, initial, key)
+    module = actuator_module(str(node.module))
+    return BlackBoxActuator(module.make(node), module.actuate, module.update, module.initial,
+                            source_key(module))  # fmt: skip
 
 
 @njit(cache=True)

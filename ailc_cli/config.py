@@ -561,15 +561,22 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(controller(scheme), "ACCEPTS", {})
 
 
+# The key that names a component's module of one's own, by group.
+MODULE_KEYS = {"plant": "plant.module", "law": "law_module", "actuator": "actuator.module"}
+
+
 def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
-    """A plant (``plant.module``) or a weight law (``law_module``) of one's own: importable,
-    with the contract of :mod:`ailc_cli.plant` or :mod:`ailc_cli.law`, and of the form the
-    controller needs (its ``PLANT_FORM`` or ``LAW_FORM``)."""
+    """A plant (``plant.module``), a weight law (``law_module``) or an actuator
+    (``actuator.module``) of one's own: importable, with the contract of :mod:`ailc_cli.plant`,
+    :mod:`ailc_cli.law` or :mod:`ailc_cli.actuator`, and of the form the controller needs (its
+    ``PLANT_FORM``, ``LAW_FORM`` or ``ACTUATOR_FORM``)."""
+    from ailc_cli.actuator import actuator_module
     from ailc_cli.law import law_module
     from ailc_cli.plant import plant_module
 
-    key, load, form = {"plant": ("plant.module", plant_module, "PLANT_FORM"),
-                       "law": ("law_module", law_module, "LAW_FORM")}[group]  # fmt: skip
+    load, form = {"plant": (plant_module, "PLANT_FORM"), "law": (law_module, "LAW_FORM"),
+                  "actuator": (actuator_module, "ACTUATOR_FORM")}[group]  # fmt: skip
+    key = MODULE_KEYS[group]
     name = OmegaConf.select(cfg, key)
     text = f"{key}={name}"
     needs = getattr(controller(scheme), form, None)
@@ -581,7 +588,8 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
     except ValueError as exc:
         raise ConfigError(f"{text}: {exc}") from None
     if module.FORM != needs:
-        raise ConfigError(f"{text}: the module offers a {group} of the form {module.FORM}; "
+        article = "an" if group[0] in "aeiou" else "a"
+        raise ConfigError(f"{text}: the module offers {article} {group} of the form {module.FORM}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
 
 
@@ -591,15 +599,16 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     options its loop reads, what it needs). Checked are the option chosen (``choices``:
     Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
     override may set it); a component group the controller does not declare is refused. A
-    plant whose node names a ``module`` of one's own, or a law with a ``law_module``, is
-    checked by what that module offers (:func:`check_module`) instead of by its option. A
+    plant or an actuator whose node names a ``module`` of one's own, or a law with a
+    ``law_module``, is checked by what that module offers (:func:`check_module`) instead of by
+    its option. A
     controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML sets ``scheme``) has
     the law named in what it refuses: that is the choice that set it."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
     by_law = getattr(controller(scheme), "CHOSEN_BY_LAW", False)
     groups = ("law", *(g for g in COMPONENT_GROUPS if g != "law")) if by_law else COMPONENT_GROUPS
-    for group, key in (("plant", "plant.module"), ("law", "law_module")):
+    for group, key in MODULE_KEYS.items():
         if OmegaConf.select(cfg, key) is not None:
             check_module(cfg, scheme, group)
             groups = tuple(g for g in groups if g != group)

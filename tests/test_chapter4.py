@@ -82,7 +82,7 @@ def test_hysteresis_in_the_loop_is_advanced_with_the_increment_of_v(runs):
     """The engine's discrete state rolls (u_n, v_n): the u trace equals the exact incremental
     solution of (4.3) driven by the v trace, from u_k(0) = 0."""
     loop, its, _ = runs[("1", 1)]
-    act = loop.params.actuator.backlash
+    act = loop.params.actuator  # the Backlash (4.3) the loop was compiled behind
     for it in (its[0], its[-1]):
         u, v = it.signal(loop, "u"), it.signal(loop, "v")
         assert u[0] == 0.0

@@ -70,7 +70,8 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
             "chapter2",
             ["law=p_type", "actuator.name=saturation"],
             "law=p_type: its controller (classical) needs a dead zone (2.3), a backlash-like "
-            "hysteresis (4.3) or none, not actuator.name=saturation",
+            "hysteresis (4.3), none or a module of one's own (ailc_cli.actuator), not "
+            "actuator.name=saturation",
         ),
     ],
 )

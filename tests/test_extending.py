@@ -1,4 +1,5 @@
-"""A plant of one's own (examples/pendulum): one module and one YAML, joined with user=DIR."""
+"""Components of one's own (examples/pendulum): a plant, a weight law and an actuator, each one
+module and one YAML, joined with user=DIR."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import h5py
+import numpy as np
 import pytest
 
 from tests.conftest import AILC
@@ -58,7 +61,25 @@ def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
         if "law=saturated_difference" in line:  # the law of one's own: its source recorded
             assert info["law_module"] == f"saturated_law_{_digest(folder / 'saturated_law.py')}"
             assert "w_max: 0.1" in recorded
+        if "actuator=deadband_hold" in line:  # the actuator of one's own, its memory rolled
+            assert info["actuator_module"] == \
+                f"deadband_hold_{_digest(folder / 'deadband_hold.py')}"  # fmt: skip
+            _assert_deadband_hold(run / "traces.h5", delta=0.05)
     assert any("law=saturated_difference" in ln for ln in lines)
+    assert any("actuator=deadband_hold" in ln for ln in lines)
+
+
+def _assert_deadband_hold(traces: Path, delta: float) -> None:
+    """Every saved iteration's u is the hold law of deadband_hold.py applied to its v: u(0) =
+    u0 = 0, then u_n = u_{n−1} where |v_n − u_{n−1}| < δ and u_n = v_n elsewhere; both cases
+    occur."""
+    with h5py.File(traces) as f:
+        for group in f["iterations"].values():
+            u, v = group["u"][:], group["v"][:]
+            held = np.abs(v[1:] - u[:-1]) < delta
+            assert u[0] == 0.0 and 0 < held.sum() < held.size
+            assert np.array_equal(u[1:][held], u[:-1][held])
+            assert np.array_equal(u[1:][~held], v[1:][~held])
 
 
 def test_editing_the_module_compiles_the_loop_again(tmp_path):
@@ -99,12 +120,26 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
      "plant: chapter6 has no plant to choose: its own is written in its config"),
     (["chapter3", "user=no_such_folder", "plant=pendulum"], None,
      "user: expected a folder of one's own components, got 'no_such_folder'"),
+    (["chapter3", "user=.", "actuator=deadband_hold"],
+     ('FORM = "u = A(v, t, z)"', 'FORM = "(5.4)"'),
+     "actuator.module=deadband_hold: the module offers an actuator of the form (5.4); chapter3's "
+     "controller needs u = A(v, t, z)"),
+    (["chapter4", "user=.", "actuator=deadband_hold"], ("def update(", "def roll("),
+     "actuator.module=deadband_hold: module 'deadband_hold' lacks update"),
+    (["chapter2", "user=.", "actuator=deadband_hold"], None,
+     "actuator.module=deadband_hold: chapter2's controller takes only its own actuators"),
+    (["chapter5", "user=.", "actuator=deadband_hold"], None,
+     "actuator.module=deadband_hold: chapter5's controller takes only its own actuators"),
 ])  # fmt: skip
-def test_a_plant_the_controller_cannot_take_is_refused_before_anything_runs(tmp_path, args,
-                                                                           edit, told):  # fmt: skip
+def test_a_component_the_controller_cannot_take_is_refused_before_anything_runs(
+    tmp_path, args, edit, told
+):
     folder = _example(tmp_path)
     if edit:
-        source = folder / ("saturated_law.py" if "law=" in " ".join(args) else "pendulum.py")
+        chosen = " ".join(args)
+        module = "saturated_law" if "law=" in chosen else "deadband_hold" if "actuator=" in chosen \
+            else "pendulum"  # fmt: skip
+        source = folder / f"{module}.py"
         assert edit[0] in source.read_text()
         source.write_text(source.read_text().replace(*edit))
     r = _ailc(folder, ["run", *args, f"hydra.run.dir={tmp_path / 'run'}"])

@@ -11,14 +11,17 @@ from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from ailc_cli import law, rbf
 from ailc_cli.actuator import (
-    BACKLASH,
-    Actuator,
+    BOOK_ACTUATORS,
     Backlash,
     DeadZone,
-    actuate,
-    actuator_state,
-    actuator_update,
+    backlash_actuate,
     backlash_advance,
+    backlash_initial,
+    backlash_update,
+    dead_zone,
+    dead_zone_actuate,
+    identity,
+    no_memory,
 )
 from ailc_cli.nussbaum import EXP_ZETA2_COS, ZETA2_COS, ZETA2_SIN, nussbaum
 
@@ -136,13 +139,27 @@ def test_hysteresis_is_rate_independent_and_step_independent():
     assert np.max(np.abs(fast - fine)) < 1e-3
 
 
-def test_actuator_state_machine_starts_at_u0_and_rolls():
-    a = Actuator(BACKLASH, DeadZone(1.0, 0.0, 0.0, 0.0, 0.0), Backlash(1.0, 1.1635, 0.345, 0.3))
-    z = actuator_state(a)
-    assert actuate(a, 7.0, 0.0, z) == 0.3  # u_k(0) = u0 whatever v_k(0) is
-    actuator_update(a, z, 0.3, 7.0)
-    assert actuate(a, 7.5, 0.0, z) == pytest.approx(backlash_advance(0.3, 7.0, 7.5, a.backlash))
-    assert actuate(a, 6.0, 0.0, z) == pytest.approx(backlash_advance(0.3, 7.0, 6.0, a.backlash))
+def test_the_backlash_memory_starts_at_u0_and_rolls():
+    """The contract's functions of (4.3): u_k(0) = u0 whatever v_k(0) is; after the memory
+    rolls to (u_n, v_n), u advances from there by backlash_advance."""
+    a = Backlash(1.0, 1.1635, 0.345, 0.3)
+    z = backlash_initial(a)
+    assert backlash_actuate(7.0, 0.0, z, a) == 0.3
+    backlash_update(z, 0.3, 7.0, a)
+    assert list(z) == [0.3, 7.0, 1.0]
+    assert backlash_actuate(7.5, 0.0, z, a) == backlash_advance(0.3, 7.0, 7.5, a)
+    assert backlash_actuate(6.0, 0.0, z, a) == backlash_advance(0.3, 7.0, 6.0, a)
+
+
+@pytest.mark.parametrize("v", [-1.0, -0.25, -0.1, 0.0, 0.2, 0.25, 3.0])
+def test_the_memoryless_actuators_leave_their_memory_alone(v):
+    """Dead zone (2.3) and none through the contract: u = D(v) and u = v, memory untouched."""
+    dz = DeadZone(1.0, 0.2, 1.0, 0.25, -0.25)
+    z = np.zeros(1)
+    assert dead_zone_actuate(v, 0.7, z, dz) == dead_zone(v, 0.7, dz)
+    assert identity(v, 0.7, z, BOOK_ACTUATORS["none"][0](None)) == v
+    no_memory(z, 1.0, v, dz)
+    assert list(z) == [0.0]
 
 
 # ------------------------------------------------------------ Nussbaum functions (4.7)-(4.11)

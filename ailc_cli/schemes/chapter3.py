@@ -2,10 +2,11 @@
 
 Controller (3.25) with the difference laws (3.26)-(3.27) for the time-varying NN weights and
 the mixed law (3.28) for the robust gain β̂, and the adaptive-NN baseline of §3.5.2 (exp 4),
-closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator of
-:mod:`ailc_cli.actuator` (``actuator=backlash`` puts chapter 4's hysteresis in front). The plant
-is any plant of the form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's, or a
-module of one's own; the loop is compiled once per plant.
+closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator
+(:func:`ailc_cli.actuator.black_box_actuator`: ``actuator=backlash`` puts chapter 4's
+hysteresis in front, or a module of one's own). The plant is any plant of the form (3.59)
+(:func:`ailc_cli.plant.second_order_plant`): the book's, or a module of one's own; the loop is
+compiled once per plant, weight law and actuator.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from numba import njit
 
 from ailc_cli import observer
 from ailc_cli import reference as ref
-from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
+from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
 from ailc_cli.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
@@ -38,7 +39,8 @@ ACCEPTS = {
     "plant": ANY_3_59,
     "actuator": (
         ("dead_zone", "backlash"),
-        "a dead zone (2.3) or a backlash-like hysteresis (4.3)",
+        "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
+        "(ailc_cli.actuator)",
     ),
     "law": (
         ("aillc_ch3", "adaptive_ch3"),
@@ -77,12 +79,13 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
 LAW_FORM = FORM_3_26  # what a weight-law module of one's own must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, or a module's own)
     law: tuple  # the weight law's parameters (ailc_cli.law)
-    actuator: Actuator
+    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
     reference: ref.Reference
     gains: Gains
     xi: RBF  # Φ_Ξ (3.20)
@@ -149,7 +152,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
         dy[_BETA_Y] = -g.gamma * beta + g.q3 * math.fabs(s) * robust
     # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
     v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
-    u = actuate(p.actuator, v, t, z)  # u = D(v) (2.3), or the hysteresis (4.3)
+    u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3), the hysteresis (4.3), ...
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
@@ -164,20 +167,23 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
-def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
-    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by integrate_for
+    actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
+def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable,
+                  actuate: Callable, update: Callable) -> Callable:  # fmt: skip
     """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel``, with the
-    weight law ``weights`` (``key``: the plant's and the law's keys, unique per their source).
+    weight law ``weights``, behind the actuator whose functions are ``actuate`` and ``update``
+    (``key``: the plant's, the law's and the actuator's keys, unique per their source).
     Every compiled function that takes the loop's params is compiled per combination: numba's
     cache index of a function lists the types it was compiled for, and a module's parameter
     type in a shared index would have to be imported to read the index in any run."""
     rhs = specialise(_rhs, f"rhs_chapter3_{key}", plant_taus=taus, plant_accel=accel,
-                     weight_law=weights)  # fmt: skip
-    return bind(f"integrate_chapter3_{key}", rhs, specialise(_update, f"update_chapter3_{key}"))
+                     weight_law=weights, actuate=actuate)  # fmt: skip
+    return bind(f"integrate_chapter3_{key}", rhs,
+                specialise(_update, f"update_chapter3_{key}", actuator_update=update))  # fmt: skip
 
 
 def epsilon_of(cfg) -> float:
@@ -214,9 +220,9 @@ def build(cfg) -> ClosedLoop:
     )  # fmt: skip
     rf = cfg.reference
     plant, law = second_order_plant(cfg), weight_law(cfg)
+    actuator = black_box_actuator(cfg.actuator)
     params = Params(
-        plant=plant.params, law=law.params,
-        actuator=make_actuator(cfg.actuator),
+        plant=plant.params, law=law.params, actuator=actuator.params,
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
@@ -229,7 +235,7 @@ def build(cfg) -> ClosedLoop:
             y0[_BETA_Y] = last[_BETA_Y]  # (3.28): β̂_k(0) = β̂_{k−1}(T); β̂_1(0) = 0
             if adaptive:  # no iteration axis: continue from the last estimates (spec decision)
                 y0[len(STATES) :] = last[len(STATES) :]
-        return y0, actuator_state(params.actuator)
+        return y0, actuator.initial(actuator.params)
 
     info = {
         "epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K),
@@ -240,8 +246,11 @@ def build(cfg) -> ClosedLoop:
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     if cfg.get("law_module") is not None:  # a weight law of one's own: which source ran
         info["law_module"] = law.key
+    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
+        info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
-        integrate=integrate_for(f"{plant.key}_{law.key}", plant.taus, plant.accel, law.weights),
+        integrate=integrate_for(f"{plant.key}_{law.key}_{actuator.key}", plant.taus,
+                                plant.accel, law.weights, actuator.actuate, actuator.update),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

@@ -3,11 +3,12 @@
 Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1 s + Ŵᵀφ(Z) + sat(e_s/η) ε̂
 — with the difference law (4.31) for the time-varying NN weight and the mixed law (4.32) for ε̂,
 and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
-backlash-like hysteresis (4.3) (or any actuator of :mod:`ailc_cli.actuator`). ``g_sign``
+backlash-like hysteresis (4.3) (or any actuator: :func:`ailc_cli.actuator.black_box_actuator`,
+the dead zone (2.3) or a module of one's own). ``g_sign``
 multiplies the plant's control gain; the controller never sees it. The plant is any plant of the
 form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
 linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
-plant's functions.
+plant and actuator.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 
 from ailc_cli import observer
 from ailc_cli import reference as ref
-from ailc_cli.actuator import Actuator, actuate, actuator_state, actuator_update, make_actuator
+from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
@@ -40,7 +41,8 @@ ACCEPTS = {
     "plant": ANY_3_59,
     "actuator": (
         ("dead_zone", "backlash"),
-        "a dead zone (2.3) or a backlash-like hysteresis (4.3)",
+        "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
+        "(ailc_cli.actuator)",
     ),
     "law": (
         ("aillc_ch4", "adaptive_ch4"),
@@ -76,11 +78,12 @@ class Gains(NamedTuple):
 
 
 PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, Chapter2Plant, a module's)
-    actuator: Actuator
+    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
     reference: ref.Reference
     gains: Gains
     net: RBF  # φ(Z) (4.28)
@@ -125,7 +128,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     n_zeta = nussbaum(g.nussbaum, zeta)
     v = n_zeta * alpha
     dy[_ZETA_Y] = s * alpha
-    u = actuate(p.actuator, v, t, z)  # backlash-like hysteresis (4.3), or the dead zone (2.3)
+    u = actuate(v, t, z, p.actuator)  # noqa: F821 - the hysteresis (4.3), the dead zone (2.3), ...
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
@@ -142,17 +145,21 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
-def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
-    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by integrate_for
+    actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The chapter 4 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
-    unique per their source); every function that takes the loop's params is compiled per
-    plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
-    rhs = specialise(_rhs, f"rhs_chapter4_{key}", plant_taus=taus, plant_accel=accel)
-    return bind(f"integrate_chapter4_{key}", rhs, specialise(_update, f"update_chapter4_{key}"))
+def integrate_for(key: str, taus: Callable, accel: Callable, actuate: Callable,
+                  update: Callable) -> Callable:  # fmt: skip
+    """The chapter 4 loop around the plant whose functions are ``taus`` and ``accel``, behind
+    the actuator whose functions are ``actuate`` and ``update`` (``key``: unique per their
+    source); every function that takes the loop's params is compiled per combination (see
+    :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    rhs = specialise(_rhs, f"rhs_chapter4_{key}", plant_taus=taus, plant_accel=accel,
+                     actuate=actuate)  # fmt: skip
+    return bind(f"integrate_chapter4_{key}", rhs,
+                specialise(_update, f"update_chapter4_{key}", actuator_update=update))  # fmt: skip
 
 
 def build(cfg) -> ClosedLoop:
@@ -175,10 +182,9 @@ def build(cfg) -> ClosedLoop:
         nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
     )  # fmt: skip
     rf = cfg.reference
-    plant = second_order_plant(cfg)
+    plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
     params = Params(
-        plant=plant.params,
-        actuator=make_actuator(cfg.actuator),
+        plant=plant.params, actuator=actuator.params,
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
@@ -195,7 +201,7 @@ def build(cfg) -> ClosedLoop:
             y0[_EPS_Y] = last[_EPS_Y]  # (4.32): ε̂_k(0) = ε̂_{k−1}(T); ε̂_1(0) = 0
             if adaptive:  # no iteration axis: continue from the last estimates (spec decision)
                 y0[len(STATES) :] = last[len(STATES) :]
-        return y0, actuator_state(params.actuator)
+        return y0, actuator.initial(actuator.params)
 
     info = {
         "epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K),
@@ -205,8 +211,11 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
+        info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        integrate=integrate_for(f"{plant.key}_{actuator.key}", plant.taus, plant.accel,
+                                actuator.actuate, actuator.update),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

@@ -33,8 +33,9 @@ relative degree one, so the D-type contraction condition |1 − kd g| < 1 applie
 The plant is any plant of the form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the
 book's of chapters 2-4, the linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (``plant=linear``: no
 delay, no disturbance; the predicted contraction rate is exact on it), or a module of one's own;
-the loop is compiled once per plant's functions. The actuator is one of chapters 2-4
-(``actuator.name`` dead_zone, backlash, none) from :mod:`ailc_cli.actuator`.
+the loop is compiled once per plant and actuator. The actuator is one of chapters 2-4
+(``actuator=dead_zone``, ``backlash``, ``none``) or a module of one's own
+(:func:`ailc_cli.actuator.black_box_actuator`).
 """
 
 from __future__ import annotations
@@ -48,14 +49,7 @@ import numpy as np
 
 from ailc_cli import observer
 from ailc_cli import reference as ref
-from ailc_cli.actuator import (
-    Actuator,
-    DeadZone,
-    actuate,
-    actuator_state,
-    actuator_update,
-    make_actuator,
-)
+from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
@@ -83,7 +77,8 @@ ACCEPTS = {
     "plant": ANY_3_59,
     "actuator": (
         ("dead_zone", "backlash", "none"),
-        "a dead zone (2.3), a backlash-like hysteresis (4.3) or none",
+        "a dead zone (2.3), a backlash-like hysteresis (4.3), none or a module of one's own "
+        "(ailc_cli.actuator)",
     ),
     "law": (
         LAWS,
@@ -99,10 +94,6 @@ SIGNALS = [
 ]  # fmt: skip
 SIG = columns(SIGNALS)
 
-# the classical laws and what each one sets (see the module docstring)
-LAWS = ("p_type", "p_type_closed", "d_type", "pd_type", "pid_type", "high_order", "filtered",
-        "forgetting")  # fmt: skip
-
 
 class Gains(NamedTuple):
     c_p: float  # current-iteration feedback on e_k, ė_k, ∫e_k
@@ -115,11 +106,12 @@ class Gains(NamedTuple):
 
 
 PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant)
-    actuator: Actuator
+    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
     reference: ref.Reference
     gains: Gains
     ff: np.ndarray  # (N+1, 1): the learned feedforward of this iteration, set by initial()
@@ -143,7 +135,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     ff = at_time(p.ff, p.dt, t, 0)
     fb = g.direction * (g.c_p * e + g.c_d * de + g.c_i * ie)
     v = ff + fb
-    u = actuate(p.actuator, v, t, z)
+    u = actuate(v, t, z, p.actuator)  # noqa: F821
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
@@ -156,17 +148,21 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
 
 
-def _update(z, sig, p):  # pragma: no cover - compiled per plant by integrate_for
-    actuator_update(p.actuator, z, sig[SIG.u], sig[SIG.v])  # hysteresis memory (u_n, v_n)
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by integrate_for
+    actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The classical loop around the plant whose functions are ``taus`` and ``accel``
-    (``key``: unique per their source); every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
-    rhs = specialise(_rhs, f"rhs_classical_{key}", plant_taus=taus, plant_accel=accel)
-    return bind(f"integrate_classical_{key}", rhs, specialise(_update, f"update_classical_{key}"))
+def integrate_for(key: str, taus: Callable, accel: Callable, actuate: Callable,
+                  update: Callable) -> Callable:  # fmt: skip
+    """The classical loop around the plant whose functions are ``taus`` and ``accel``, behind
+    the actuator whose functions are ``actuate`` and ``update`` (``key``: unique per their
+    source); every function that takes the loop's params is compiled per combination (see
+    :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    rhs = specialise(_rhs, f"rhs_classical_{key}", plant_taus=taus, plant_accel=accel,
+                     actuate=actuate)  # fmt: skip
+    return bind(f"integrate_classical_{key}", rhs,
+                specialise(_update, f"update_classical_{key}", actuator_update=update))  # fmt: skip
 
 
 class Coefficients(NamedTuple):
@@ -210,10 +206,7 @@ def build(cfg) -> ClosedLoop:
     """The classical ILC closed loop for a validated config."""
     co = coefficients(cfg)
     plant = second_order_plant(cfg)
-    if cfg.actuator.name == "none":  # identity: a dead zone of slope 1 and no gap
-        actuator = Actuator(0, DeadZone(1.0, 0.0, 0.0, 0.0, 0.0), make_actuator_dummy())
-    else:
-        actuator = make_actuator(cfg.actuator)
+    actuator = black_box_actuator(cfg.actuator)
     direction = float(cfg.direction)
     gains = Gains(
         c_p=co.c_p, c_d=co.c_d, c_i=co.c_i, tau_d=float(cfg.tau_d), direction=direction,
@@ -225,7 +218,7 @@ def build(cfg) -> ClosedLoop:
     ff = np.zeros((n_steps + 1, 1))
     rf = cfg.reference
     params = Params(
-        plant=plant.params, actuator=actuator,
+        plant=plant.params, actuator=actuator.params,
         reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, ff=ff, dt=dt,
     )  # fmt: skip
@@ -266,19 +259,16 @@ def build(cfg) -> ClosedLoop:
         yd1 = ref.derivative(params.reference, t0, 1)
         e0 = yd - x0[0] if gains.error == ERROR_OUTPUT else gains.lam * (yd - x0[0]) + yd1 - x0[1]
         y0[2] = e0  # w(0) = e(0): the filtered derivative starts at 0
-        return y0, actuator_state(actuator)
+        return y0, actuator.initial(actuator.params)
 
     info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
     if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
+        info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="classical", states=STATES, signals=SIGNALS, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        integrate=integrate_for(f"{plant.key}_{actuator.key}", plant.taus, plant.accel,
+                                actuator.actuate, actuator.update),
         initial=initial, n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip
-
-
-def make_actuator_dummy():
-    from ailc_cli.actuator import Backlash
-
-    return Backlash(0.0, 1.0, 0.0, 0.0)
