@@ -24,11 +24,10 @@ from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
     at_time,
-    bind,
     columns,
     delayed,
+    loop_of,
     no_update,
-    specialise,
 )
 from ailc_cli.law import difference, sigma_modification_rate
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
@@ -124,11 +123,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
 @functools.cache
 def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     """The chapter 2 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
-    unique per their source); every function that takes the loop's params is compiled per
-    plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
-    rhs = specialise(_rhs, f"rhs_chapter2_{key}", plant_taus=taus, plant_accel=accel)
-    update = specialise(no_update.py_func, f"update_chapter2_{key}")
-    return bind(f"integrate_chapter2_{key}", rhs, update)
+    unique per their source)."""
+    return loop_of("chapter2", key, _rhs, no_update.py_func, plant_taus=taus, plant_accel=accel)
 
 
 def build(cfg) -> ClosedLoop:

@@ -23,7 +23,7 @@ from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 from ailc_cli.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
@@ -176,14 +176,9 @@ def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable,
                   actuate: Callable, update: Callable) -> Callable:  # fmt: skip
     """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel``, with the
     weight law ``weights``, behind the actuator whose functions are ``actuate`` and ``update``
-    (``key``: the plant's, the law's and the actuator's keys, unique per their source).
-    Every compiled function that takes the loop's params is compiled per combination: numba's
-    cache index of a function lists the types it was compiled for, and a module's parameter
-    type in a shared index would have to be imported to read the index in any run."""
-    rhs = specialise(_rhs, f"rhs_chapter3_{key}", plant_taus=taus, plant_accel=accel,
-                     weight_law=weights, actuate=actuate)  # fmt: skip
-    return bind(f"integrate_chapter3_{key}", rhs,
-                specialise(_update, f"update_chapter3_{key}", actuator_update=update))  # fmt: skip
+    (``key``: the plant's, the law's and the actuator's keys, unique per their source)."""
+    return loop_of("chapter3", key, _rhs, _update, plant_taus=taus, plant_accel=accel,
+                   weight_law=weights, actuate=actuate, actuator_update=update)  # fmt: skip
 
 
 def epsilon_of(cfg) -> float:

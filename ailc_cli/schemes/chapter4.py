@@ -24,7 +24,7 @@ from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.boundary_layer import eta, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed, specialise
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.nussbaum import kind_of, nussbaum
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
@@ -154,12 +154,9 @@ def integrate_for(key: str, taus: Callable, accel: Callable, actuate: Callable,
                   update: Callable) -> Callable:  # fmt: skip
     """The chapter 4 loop around the plant whose functions are ``taus`` and ``accel``, behind
     the actuator whose functions are ``actuate`` and ``update`` (``key``: unique per their
-    source); every function that takes the loop's params is compiled per combination (see
-    :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
-    rhs = specialise(_rhs, f"rhs_chapter4_{key}", plant_taus=taus, plant_accel=accel,
-                     actuate=actuate)  # fmt: skip
-    return bind(f"integrate_chapter4_{key}", rhs,
-                specialise(_update, f"update_chapter4_{key}", actuator_update=update))  # fmt: skip
+    source)."""
+    return loop_of("chapter4", key, _rhs, _update, plant_taus=taus, plant_accel=accel,
+                   actuate=actuate, actuator_update=update)  # fmt: skip
 
 
 def build(cfg) -> ClosedLoop:

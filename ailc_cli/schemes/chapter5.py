@@ -229,7 +229,7 @@ def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
 @functools.cache
 def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     """The §5.3 loop around that plant; every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
+    compiled per plant (see :func:`ailc_cli.engine.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_{key}")
     return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel), update)
 

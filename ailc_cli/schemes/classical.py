@@ -54,11 +54,10 @@ from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
     at_time,
-    bind,
     columns,
     delayed,
     grid,
-    specialise,
+    loop_of,
 )
 from ailc_cli.law import q_filter
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
@@ -157,12 +156,9 @@ def integrate_for(key: str, taus: Callable, accel: Callable, actuate: Callable,
                   update: Callable) -> Callable:  # fmt: skip
     """The classical loop around the plant whose functions are ``taus`` and ``accel``, behind
     the actuator whose functions are ``actuate`` and ``update`` (``key``: unique per their
-    source); every function that takes the loop's params is compiled per combination (see
-    :func:`ailc_cli.schemes.chapter3.integrate_for`)."""
-    rhs = specialise(_rhs, f"rhs_classical_{key}", plant_taus=taus, plant_accel=accel,
-                     actuate=actuate)  # fmt: skip
-    return bind(f"integrate_classical_{key}", rhs,
-                specialise(_update, f"update_classical_{key}", actuator_update=update))  # fmt: skip
+    source)."""
+    return loop_of("classical", key, _rhs, _update, plant_taus=taus, plant_accel=accel,
+                   actuate=actuate, actuator_update=update)  # fmt: skip
 
 
 class Coefficients(NamedTuple):
