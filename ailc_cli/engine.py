@@ -24,6 +24,7 @@ function to numba (in the cache folder of this version of the package's sources:
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 import types
@@ -159,14 +160,16 @@ def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
     return specialise(_integrate, name, rhs=stage, update=update)
 
 
+@functools.cache
 def loop_of(name: str, key: str, rhs: Callable, update: Callable, **names: Callable) -> Callable:
     """The RK4 loop of controller ``name`` around the components whose compiled functions are
     ``names`` (``key``: unique per their sources): its ``rhs`` and ``update``, plain Python
     functions that call the components by those global names, compiled with them as
-    ``rhs_<name>_<key>`` and ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>``.
-    Every compiled function that takes the loop's params is compiled per combination: numba's
-    cache index of a function lists the types it was compiled for, and a module's parameter
-    type in a shared index would have to be imported to read the index in any run."""
+    ``rhs_<name>_<key>`` and ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>``
+    (once per process: a second build of the same combination gets the same loop). Every
+    compiled function that takes the loop's params is compiled per combination: numba's cache
+    index of a function lists the types it was compiled for, and a module's parameter type in a
+    shared index would have to be imported to read the index in any run."""
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
                 specialise(update, f"update_{name}_{key}", **names))  # fmt: skip
 

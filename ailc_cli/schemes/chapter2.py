@@ -10,8 +10,6 @@ they are the user's to set.
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -82,8 +80,8 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
-    ``plant_taus`` and ``plant_accel``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    and ``accel`` for ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd = ref.derivative(p.reference, t, 0)
@@ -118,13 +116,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The chapter 2 loop around the plant whose functions are ``taus`` and ``accel`` (``key``:
-    unique per their source)."""
-    return loop_of("chapter2", key, _rhs, no_update.py_func, plant_taus=taus, plant_accel=accel)
 
 
 def build(cfg) -> ClosedLoop:
@@ -163,6 +154,7 @@ def build(cfg) -> ClosedLoop:
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        integrate=loop_of("chapter2", plant.key, _rhs, no_update.py_func, plant_taus=plant.taus,
+                          plant_accel=plant.accel),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

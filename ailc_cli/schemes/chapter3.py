@@ -11,9 +11,7 @@ compiled once per plant, weight law and actuator.
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -115,9 +113,9 @@ def _norm(sig, col, l) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
-    """Compiled per plant and weight law by :func:`integrate_for`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel`` and the law's ``weights`` for
-    ``weight_law``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
+    ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd = ref.derivative(p.reference, t, 0)
@@ -167,18 +165,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 
-def _update(z, sig, p):  # pragma: no cover - compiled per actuator by integrate_for
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
     actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable,
-                  actuate: Callable, update: Callable) -> Callable:  # fmt: skip
-    """The chapter 3 loop around the plant whose functions are ``taus`` and ``accel``, with the
-    weight law ``weights``, behind the actuator whose functions are ``actuate`` and ``update``
-    (``key``: the plant's, the law's and the actuator's keys, unique per their source)."""
-    return loop_of("chapter3", key, _rhs, _update, plant_taus=taus, plant_accel=accel,
-                   weight_law=weights, actuate=actuate, actuator_update=update)  # fmt: skip
 
 
 def epsilon_of(cfg) -> float:
@@ -245,7 +233,8 @@ def build(cfg) -> ClosedLoop:
         info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
-        integrate=integrate_for(f"{plant.key}_{law.key}_{actuator.key}", plant.taus,
-                                plant.accel, law.weights, actuator.actuate, actuator.update),
+        integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
+                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.weights,
+                          actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, n_noise=1, info=info,
     )  # fmt: skip

@@ -41,8 +41,6 @@ the loop is compiled once per plant and actuator. The actuator is one of chapter
 from __future__ import annotations
 
 import dataclasses
-import functools
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -118,8 +116,9 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`integrate_for`, with the plant's ``taus`` and ``accel`` for
-    ``plant_taus`` and ``plant_accel``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
+    ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, w, ie = y[0], y[1], y[2], y[3]
     yd = ref.derivative(p.reference, t, 0)
@@ -147,18 +146,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
 
 
-def _update(z, sig, p):  # pragma: no cover - compiled per actuator by integrate_for
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
     actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, actuate: Callable,
-                  update: Callable) -> Callable:  # fmt: skip
-    """The classical loop around the plant whose functions are ``taus`` and ``accel``, behind
-    the actuator whose functions are ``actuate`` and ``update`` (``key``: unique per their
-    source)."""
-    return loop_of("classical", key, _rhs, _update, plant_taus=taus, plant_accel=accel,
-                   actuate=actuate, actuator_update=update)  # fmt: skip
 
 
 class Coefficients(NamedTuple):
@@ -264,7 +253,8 @@ def build(cfg) -> ClosedLoop:
         info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="classical", states=STATES, signals=SIGNALS, params=params,
-        integrate=integrate_for(f"{plant.key}_{actuator.key}", plant.taus, plant.accel,
-                                actuator.actuate, actuator.update),
+        integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,
+                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, n_noise=1, info=info, between=between,
     )  # fmt: skip
