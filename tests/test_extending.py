@@ -43,6 +43,19 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
 
 
+def own_folder(tmp_path: Path, group: str, book: str, module: str, source: str) -> Path:
+    """A folder of one's own holding ``module``.py (``source``) and the option ``mine`` of
+    ``group``: the book's ``book`` YAML of that group, naming the module."""
+    folder = tmp_path / "mine"
+    (folder / group).mkdir(parents=True)
+    (folder / f"{module}.py").write_text(source)
+    text = (ROOT / "conf" / group / f"{book}.yaml").read_text()
+    (folder / group / "mine.yaml").write_text(
+        text.replace(f"name: {book}", f"name: mine\nmodule: {module}")
+    )
+    return folder
+
+
 def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
     folder = _example(tmp_path)
     lines = [ln for ln in (folder / "README.md").read_text().splitlines()

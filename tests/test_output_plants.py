@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from tests.test_extending import ROOT, _ailc, _digest, _metric
+from tests.test_extending import _ailc, _digest, _metric, own_folder
 
 # Plant (5.81) written again as a module of one's own, from the book's equation: the same
 # arithmetic as ailc_cli.plant.chapter5_accel, so the two routes must agree bit for bit.
@@ -51,13 +51,7 @@ def accel(t, x1, x2, y1, y2, u, rand, P):
 def test_chapter5s_controllers_take_a_plant_of_the_form_5_81_of_ones_own(tmp_path, name):
     """The observer-based controllers of §5.3 and §5.4 close their loops around a module of
     the form (5.81): the book's plant written as a module runs bit for bit as the built-in."""
-    folder = tmp_path / "mine"
-    (folder / "plant").mkdir(parents=True)
-    (folder / "plant_581.py").write_text(OUTPUT_PLANT)
-    book = (ROOT / "conf" / "plant" / "chapter5.yaml").read_text()
-    (folder / "plant" / "mine.yaml").write_text(
-        book.replace("name: chapter5", "name: mine\nmodule: plant_581")
-    )
+    folder = own_folder(tmp_path, "plant", "chapter5", "plant_581", OUTPUT_PLANT)
     common = ["exp=1", "variant=corrected", "iterations=2", "dt=2e-3"]
     for plant, run in (("chapter5", "run_book"), ("mine", "run_mine")):
         r = _ailc(folder, ["run", name, "user=.", f"plant={plant}", *common,

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.test_extending import ROOT, _ailc, _digest
+from tests.test_extending import _ailc, _digest, own_folder
 
 # Dead zone (2.3) written again from the book's equation, with the same arithmetic as
 # ailc_cli.actuator.dead_zone: the two routes must agree bit for bit.
@@ -64,13 +64,7 @@ def _traces(path) -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize("args", [["chapter3"], ["chapter2", "law=p_type"]])
 def test_the_books_dead_zone_as_a_module_of_ones_own_runs_bit_for_bit(tmp_path, args):
-    folder = tmp_path / "mine"
-    (folder / "actuator").mkdir(parents=True)
-    (folder / "my_dead_zone.py").write_text(DEAD_ZONE)
-    book = (ROOT / "conf" / "actuator" / "dead_zone.yaml").read_text()
-    (folder / "actuator" / "mine.yaml").write_text(
-        book.replace("name: dead_zone", "name: mine\nmodule: my_dead_zone")
-    )
+    folder = own_folder(tmp_path, "actuator", "dead_zone", "my_dead_zone", DEAD_ZONE)
     common = ["user=.", "iterations=2", "dt=2e-3"]
     for actuator, run in (("dead_zone", "run_book"), ("mine", "run_mine")):
         r = _ailc(folder, ["run", *args, *common, f"actuator={actuator}",
