@@ -194,7 +194,13 @@ def black_box_actuator(node) -> BlackBoxActuator:
         make, actuate, update, initial, key = BOOK_ACTUATORS[str(node.name)]
         return BlackBoxActuator(make(node), actuate, update, initial, key)
     module = actuator_module(str(node.module))
-    return BlackBoxActuator(module.make(node), module.actuate, module.update, module.initial,
+    params = module.make(node)
+    z = module.initial(params)  # the compiled loop indexes it unchecked: refuse a wrong one here
+    if not (isinstance(z, np.ndarray) and z.dtype == np.float64 and z.ndim == 1 and z.size):
+        got = f"{z.dtype} of shape {z.shape}" if isinstance(z, np.ndarray) else type(z).__name__
+        raise ValueError(f"initial() must return the memory z as a 1-D float64 array of at "
+                         f"least one entry, got {got}")  # fmt: skip
+    return BlackBoxActuator(params, module.actuate, module.update, module.initial,
                             source_key(module))  # fmt: skip
 
 

@@ -84,7 +84,8 @@ def run_job(cfg: DictConfig) -> str:
 def run_alone(cfg: DictConfig) -> str:
     """A single run of ``cfg`` (with its Hydra node: :func:`ailc_cli.jobs.run_config`) as
     Hydra's ``run`` runs it: Hydra's logging, its callbacks, its ``run_job`` (the output folder,
-    ``.hydra/``, the job's log) around :func:`run_job`; the task's error is raised."""
+    ``.hydra/``, the job's log) around :func:`run_job`; the task's error is raised. (The listing
+    of config sources that ``hydra.verbose`` has Hydra's composition print is not printed.)"""
     from hydra._internal.callbacks import Callbacks
     from hydra.core.utils import configure_log
     from hydra.core.utils import run_job as hydra_run_job

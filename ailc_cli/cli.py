@@ -162,7 +162,7 @@ def _run(args: list[str]) -> int:
             app.record_interrupted(Path(folder))
         print(f"ailc: interrupted ({signal_name(exc)}); {folder} records it", file=sys.stderr)
         return exit_code(exc)
-    except Exception as exc:  # noqa: BLE001 - Hydra's own errors (HYDRA_FULL_ERROR: raised)
+    except Exception as exc:  # noqa: BLE001 - Hydra's own errors, a sweep's raised by HYDRA_FULL_ERROR
         print(f"ailc: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
         statuses = [*statuses, "failed"]
     finally:

@@ -591,6 +591,13 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
         article = "an" if group[0] in "aeiou" else "a"
         raise ConfigError(f"{text}: the module offers {article} {group} of the form {module.FORM}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
+    if group == "actuator":  # its memory, as the loop will index it
+        from ailc_cli.actuator import black_box_actuator
+
+        try:
+            black_box_actuator(cfg.actuator)
+        except ValueError as exc:
+            raise ConfigError(f"{text}: {exc}") from None
 
 
 def check_components(cfg: DictConfig, choices: DictConfig) -> None:
@@ -612,6 +619,11 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
         if OmegaConf.select(cfg, key) is not None:
             check_module(cfg, scheme, group)
             groups = tuple(g for g in groups if g != group)
+            node, choice = cfg.get(group), choices.get(group)
+            if isinstance(node, DictConfig) and choice is not None and node.get("name") != choice:
+                raise ConfigError(f"{group}.name={node.get('name')}: {group}={choice} runs the "
+                                  f"module {OmegaConf.select(cfg, key)}; choose another "
+                                  f"{group} with {group}=...")  # fmt: skip
     for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node

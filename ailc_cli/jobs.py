@@ -194,7 +194,8 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         parsed = dict(zip(texts, parse(texts), strict=True))
         bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
         checked = []
-        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3",
+                                   job_name=JOB_NAME):  # fmt: skip
             for job in jobs:
                 chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
                 if chosen not in bases:
@@ -221,8 +222,10 @@ def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
     """The config of a single run into ``folder`` as Hydra's ``run`` composes it for
     ``overrides`` (the final list: ``hydra.run.dir=folder`` included), made from the job's own
     composition instead of two more (``hydra.main`` composes once to read the mode and once to
-    run): its Hydra node records the overrides, ``override_dirname``, the job's name and the
-    mode as Hydra's composition records them (``ConfigLoaderImpl._load_configuration_impl``)."""
+    run): its Hydra node records the overrides, ``override_dirname`` and the mode as Hydra's
+    composition records them (``ConfigLoaderImpl._load_configuration_impl``); the job's name
+    (``JOB_NAME`` unless ``hydra.job.name`` is given) is the check's, which composes as
+    ``hydra.main`` in cli.py names its task."""
     from hydra._internal.config_loader_impl import get_overrides_dirname
     from hydra.types import RunMode
     from omegaconf import open_dict
@@ -240,7 +243,6 @@ def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
         cfg.hydra.job.override_dirname = get_overrides_dirname(
             overrides=task, kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
             exclude_keys=dirname.exclude_keys)  # fmt: skip
-        cfg.hydra.job.name = JOB_NAME
         cfg.hydra.mode = RunMode.RUN
     return cfg
 

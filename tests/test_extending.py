@@ -143,6 +143,17 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
      "actuator.module=deadband_hold: chapter2's controller takes only its own actuators"),
     (["chapter5", "user=.", "actuator=deadband_hold"], None,
      "actuator.module=deadband_hold: chapter5's controller takes only its own actuators"),
+    (["chapter3", "user=.", "actuator=deadband_hold"],
+     ("return np.array([A.u0])", "return np.array([], dtype=np.float64)"),
+     "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
+     "of at least one entry, got float64 of shape (0,)"),
+    (["chapter3", "user=.", "actuator=deadband_hold"], ("return np.array([A.u0])", "return 0.0"),
+     "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
+     "of at least one entry, got float"),
+    (["chapter4", "user=.", "actuator=deadband_hold", "actuator.name=backlash"], None,
+     "actuator.name=backlash: actuator=deadband_hold runs the module deadband_hold"),
+    (["chapter3", "user=.", "plant=pendulum", "plant.name=chapter3"], None,
+     "plant.name=chapter3: plant=pendulum runs the module pendulum"),
 ])  # fmt: skip
 def test_a_component_the_controller_cannot_take_is_refused_before_anything_runs(
     tmp_path, args, edit, told

@@ -53,13 +53,15 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
             ailc_launcher.hand_over({})
 
 
-def test_a_single_run_is_the_config_hydra_composes(tmp_path) -> None:
+@pytest.mark.parametrize(("extra", "name"), [([], JOB_NAME), (["hydra.job.name=mine"], "mine")])
+def test_a_single_run_is_the_config_hydra_composes(tmp_path, extra, name) -> None:
     """A single run's config as ``ailc run`` checked it and runs it (``run_config``, Hydra node
-    included) equals what Hydra's ``run`` composes for the same overrides."""
+    included) equals what Hydra's ``run`` (``hydra.main`` in cli.py) composes for the same
+    overrides; a job name given keeps its place, as in Hydra."""
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     folder = str(tmp_path / "run")
     overrides = ["plant=linear", "q=0.5", "iterations=2", "+hydra.job.env_set.AILC_X=1",
-                 "hydra.job.config.override_dirname.kv_sep=:",
+                 "hydra.job.config.override_dirname.kv_sep=:", *extra,
                  f"hydra.run.dir='{folder}'"]  # fmt: skip
     (job,) = check("chapter2", overrides, multirun=False)
     ours = run_config(job, overrides, folder)
@@ -69,6 +71,7 @@ def test_a_single_run_is_the_config_hydra_composes(tmp_path) -> None:
                                       run_mode=RunMode.RUN)  # fmt: skip
     assert OmegaConf.to_container(ours) == OmegaConf.to_container(theirs)
     assert ours.hydra.job.override_dirname == "iterations:2,plant:linear,q:0.5"
+    assert ours.hydra.job.name == name
 
 
 def test_a_single_run_composes_its_config_once(tmp_path, monkeypatch) -> None:
