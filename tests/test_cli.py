@@ -136,6 +136,8 @@ def test_table_and_plot_of_a_sweep_and_a_run(ailc):
         (["save_signals=[nope]"], "save_signals"),  # known only once the loop is built
         (["save_iterations=[0]"], "save_iterations"),
         (["save_iterations=[99]"], "save_iterations"),  # 10 iterations
+        (["hydra.mode=MULTIRUN"], "hydra.mode: MULTIRUN without -m"),
+        (["-m", "q=1,2", "hydra.mode=RUN"], "hydra.mode: RUN with -m"),
     ],
 )
 def test_bad_input_is_refused_before_anything_runs(ailc, args, key):
