@@ -72,19 +72,6 @@ def _take_flags(overrides: list[str]) -> tuple[dict, list[str]]:
     return flags, rest
 
 
-def _check_mode(overrides: list[str], multirun: bool) -> None:
-    """``hydra.mode``, if given, must be the one ``-m`` chooses: a sweep is ``MULTIRUN`` (``-m``),
-    anything else a single run into its own folder."""
-    for o in overrides:
-        key, _, value = o.partition("=")
-        if key.lstrip("+") == "hydra.mode" and value.strip("'\"").upper() != (
-            "MULTIRUN" if multirun else "RUN"
-        ):
-            given = "with" if multirun else "without"
-            raise ConfigError(f"hydra.mode: {value} {given} -m: a sweep is asked with -m "
-                              "(MULTIRUN), a single run without (RUN)")  # fmt: skip
-
-
 def output_folder(cfg: DictConfig, multirun: bool) -> tuple[str, str]:
     """(key, folder): ``hydra.run.dir`` or ``hydra.sweep.dir`` of a composed job, resolved."""
     from hydra.core.utils import setup_globals
@@ -142,7 +129,6 @@ def _run(args: list[str]) -> int:
             raise ConfigError("resume: resumes a sweep: needs -m and its hydra.sweep.dir")
         if flags["resume"] and flags["replace"]:
             raise ConfigError("resume: resume=true keeps complete jobs, replace=true deletes them")
-        _check_mode(overrides, multirun)
         if flags["user"] is not None:
             overrides.append(user_folder(name, flags["user"]))
         checked = check(name, overrides, multirun)

@@ -14,6 +14,7 @@ import itertools
 import os
 import re
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -192,6 +193,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
             jobs = [list(overrides)]
         texts = sorted({o for job in jobs for o in job})
         parsed = dict(zip(texts, parse(texts), strict=True))
+        _check_mode(parsed.values(), multirun)
         bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
         checked = []
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3",
@@ -216,6 +218,18 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+def _check_mode(parsed: Iterable[Override], multirun: bool) -> None:
+    """``hydra.mode``, if given, must be the one ``-m`` chooses: a sweep is ``MULTIRUN`` (``-m``),
+    anything else a single run into its own folder."""
+    for o in parsed:
+        if o.key_or_group == "hydra.mode" and str(o.value()).upper() != (
+            "MULTIRUN" if multirun else "RUN"
+        ):
+            given = "with" if multirun else "without"
+            raise ConfigError(f"hydra.mode: {o.value()} {given} -m: a sweep is asked with -m "
+                              "(MULTIRUN), a single run without (RUN)")  # fmt: skip
 
 
 def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
