@@ -2,18 +2,24 @@
 
 A closed loop (a *model*) is two compiled functions with fixed signatures:
 
-``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig)``
+``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig)``
     writes the time derivative of the continuous state ``y`` into ``dy`` and every algebraic
     signal (controller output, actuator output, errors, difference-type estimates, ...) into
     ``sig``. ``Y`` is this iteration's state trajectory so far (rows ``0..n`` are valid): the
     history that delayed states are read from with :func:`delayed`. ``prev_Y`` and ``prev_S``
     are the previous iteration's state and signal traces on the same grid, read with
     :func:`at_time`: what difference- and mixed-type learning laws need. ``noise`` is the row
-    of seeded random numbers held over the current step. ``z`` is a small discrete state
-    (actuator memory such as backlash-like hysteresis), constant inside a step.
+    of seeded random numbers held over the current step. ``Yd[c, r]`` is y_d^{(r)}(t) of
+    output ``c``, r = 0, 1, 2 (:func:`ailc_cli.reference.tabulate`). ``z`` is a small discrete
+    state (actuator memory such as backlash-like hysteresis), constant inside a step.
 ``update(z, sig, p)``
     advances ``z`` from the signals at a grid point; called once per step, after the signals at
     ``t_n`` have been computed.
+
+``y``, ``noise``, ``Yd``, ``dy`` and ``sig`` are the loop's own work arrays, never views of
+its traces: the loop copies into and out of them. A view made per stage costs two atomic
+reference-count updates of its parent; measured, the views of the stage contract and the
+reference's three sines per stage were together a fifth of chapter 2's iteration time.
 
 :func:`bind` compiles the fixed-step RK4 loop :func:`_integrate` for a model. The loop is
 written once; binding it gives every model its own compiled copy, with the model's ``rhs``
@@ -34,6 +40,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+
+from ailc_cli.reference import Reference, tabulate
 
 COMPLETE = 0
 DIVERGED = 1
@@ -83,7 +91,7 @@ def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
     return (1.0 - w) * trace[i, j] + w * trace[i + 1, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _healthy(v: np.ndarray, bound: float) -> bool:
     for x in v:
         if not (math.fabs(x) <= bound):  # False for nan as well
@@ -91,46 +99,59 @@ def _healthy(v: np.ndarray, bound: float) -> bool:
     return True
 
 
-def _integrate(y0, z0, p, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S):  # pragma: no cover
+def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S):  # pragma: no cover
     """Classical fixed-step RK4 over one iteration; fills ``Y`` and ``S`` on the grid.
 
-    Returns ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first
-    grid index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows
-    before ``n`` are valid. The four stages of a step (and the signals at t = T) are one call
-    site of ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined once
-    (compiled once), not five times.
+    ``R`` is the reference on the stage times (:func:`ailc_cli.reference.tabulate`). Returns
+    ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first grid
+    index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows before
+    ``n`` are valid. The four stages of a step (and the signals at t = T) are one call site of
+    ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined once (compiled
+    once), not five times.
     """
-    ny = y0.shape[0]
+    ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
+    n_out, n_order = R.shape[1], R.shape[2]
     z = z0.copy()
-    k = np.empty((4, ny))
-    ys = np.empty(ny)
-    scratch = np.empty(S.shape[1])
+    k = np.empty((4, ny))  # the stages' derivatives
+    ys, dy = np.empty(ny), np.empty(ny)  # the stage's state and its derivative
+    sig = np.empty(n_sig)
+    w = np.empty(n_noise)
+    Yd = np.empty((n_out, n_order))
     for i in range(ny):  # element by element: a slice assignment compiles numba's shape-error text
         Y[0, i] = y0[i]
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt
-        y = Y[n]
+        for i in range(n_noise):
+            w[i] = noise[n, i]
         for stage in range(4):
             if stage == 0:  # at the grid point: its signals are the row S[n]
-                ts, sig = t, S[n]
+                ts, row = t, 3 * n
                 for i in range(ny):
-                    ys[i] = y[i]
+                    ys[i] = Y[n, i]
             else:  # y + h k1 at t + h, y + h k2 at t + h, y + dt k3 at t + dt
                 step = dt if stage == 3 else h
-                ts, sig = t + step, scratch
+                ts, row = t + step, 3 * n + (2 if stage == 3 else 1)
                 for i in range(ny):
-                    ys[i] = y[i] + step * k[stage - 1, i]
-            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, noise[n], k[stage], sig)  # noqa: F821
+                    ys[i] = Y[n, i] + step * k[stage - 1, i]
+            for c in range(n_out):
+                for r in range(n_order):
+                    Yd[c, r] = R[row, c, r]
+            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+            for i in range(ny):
+                k[stage, i] = dy[i]
             if stage == 0:
-                if not _healthy(S[n], bound):
+                for j in range(n_sig):
+                    S[n, j] = sig[j]
+                if not _healthy(sig, bound):
                     return DIVERGED, n
                 if n == n_steps:  # the signals at t = T: no step after them
                     return COMPLETE, n_steps
-                update(z, S[n], p)  # noqa: F821
+                update(z, sig, p)  # noqa: F821
         for i in range(ny):
-            Y[n + 1, i] = y[i] + dt / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
-        if not _healthy(Y[n + 1], bound):
+            ys[i] = Y[n, i] + dt / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+            Y[n + 1, i] = ys[i]
+        if not _healthy(ys, bound):
             return DIVERGED, n + 1
     return COMPLETE, n_steps
 
@@ -192,6 +213,7 @@ class ClosedLoop:
     traces and ``initial``'s ``previous``). It returns a new :class:`Iteration` and never edits
     ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
     traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
+    ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``.
     """
 
     name: str
@@ -201,9 +223,20 @@ class ClosedLoop:
     integrate: Callable
     initial: Callable[[np.ndarray, Iteration | None], tuple[np.ndarray, np.ndarray]]
     n_plant: int
+    reference: Reference
+    outputs: int = 1
     n_noise: int = 0
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
+    _tables: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def reference_table(self, dt: float, n_steps: int) -> np.ndarray:
+        """The reference on the grid's stage times (:func:`ailc_cli.reference.tabulate`),
+        computed once per grid: every iteration of a run reads the same table."""
+        key = (dt, n_steps)
+        if key not in self._tables:
+            self._tables[key] = tabulate(self.reference, dt, n_steps, self.outputs)
+        return self._tables[key]
 
 
 @dataclass
@@ -244,7 +277,8 @@ def warm_up(loop: ClosedLoop) -> None:
     Y = np.zeros((2, y0.size))
     S = np.zeros((2, len(loop.signals)))
     noise = np.zeros((2, max(loop.n_noise, 1)))
-    loop.integrate(y0, z0, loop.params, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S)
+    R = loop.reference_table(1e-3, 1)
+    loop.integrate(y0, z0, loop.params, Y.copy(), S.copy(), noise, R, 1e-3, 1, 1e300, Y, S)
 
 
 def run_iteration(
@@ -267,8 +301,10 @@ def run_iteration(
         prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
     else:
         prev_Y, prev_S = previous.Y, previous.S
+    R = loop.reference_table(dt, n_steps)
     start = time.perf_counter()
-    status, n = loop.integrate(y0, z0, loop.params, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S)
+    status, n = loop.integrate(y0, z0, loop.params, prev_Y, prev_S, noise, R, dt, n_steps, bound,
+                               Y, S)  # fmt: skip
     wall = time.perf_counter() - start
     n_valid = n_steps + 1 if status == COMPLETE else n
     return Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)

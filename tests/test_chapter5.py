@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from ailc_cli import reference
 from ailc_cli.actuator import (
     saturation,
     saturation_residual,
@@ -123,13 +124,14 @@ def test_only_y_reaches_observer_controller_and_laws():
     prev_S = np.zeros((20000, ns))
     noise = np.zeros(1)
     z = np.array([0.03])
+    Yd = reference.at(loop.reference, 2.5)
     out = []
     for x2 in (0.7, -3.0):
         y = rng.normal(size=ny) * 0.3
         y[0], y[1] = 0.4, x2
         y[2:] = np.linspace(-0.5, 0.5, ny - 2)  # observer, filter, weights: the same both times
         dy, sig = np.zeros(ny), np.zeros(ns)
-        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
+        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, Yd, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     v = loop.signals.index("v")

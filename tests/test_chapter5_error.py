@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from ailc_cli import reference
 from ailc_cli.engine import COMPLETE
 from ailc_cli.experiment import build_loop, compose, simulate
 from ailc_cli.plant import output_plant
@@ -175,13 +176,14 @@ def test_only_y_reaches_observer_controller_and_laws():
     prev_S = rng.normal(size=(20000, ns))
     noise = np.zeros(1)
     z = np.array([0.125])
+    Yd = reference.at(loop.reference, 2.5)
     out = []
     for x2 in (0.7, -3.0):
         y = np.linspace(-0.5, 0.5, ny)  # observer, filters, weights: the same both times
         y[0], y[1] = 0.4, x2
         Y[:, 1] = x2  # the unmeasured history differs too
         dy, sig = np.zeros(ny), np.zeros(ns)
-        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, dy, sig)
+        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, Yd, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     u = loop.signals.index("u")

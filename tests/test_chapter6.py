@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from ailc_cli import manipulator as mp
+from ailc_cli import reference
 from ailc_cli.engine import COMPLETE
 from ailc_cli.experiment import build_loop, compose, iterate, simulate
 from ailc_cli.schemes import chapter6
@@ -194,6 +195,7 @@ def test_only_q_reaches_observer_controller_and_laws():
     prev_S = np.zeros((2001, ns))
     noise = np.zeros(2)
     z = np.array([0.03, 0.03, 1.0, 0.0])
+    Yd = reference.at(loop.reference, 0.035, outputs=2)
     base = rng.normal(size=ny) * 0.3
     out = []
     for dq in ([0.7, -0.2], [-3.0, 4.0]):
@@ -201,7 +203,7 @@ def test_only_q_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, 0.9
         y[2], y[3] = dq
         dy, sig = np.zeros(ny), np.zeros(ns)
-        chapter6.rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, dy, sig)
+        chapter6.rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, Yd, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     for name in ("u_1", "u_2", "ur_1", "ur_2"):

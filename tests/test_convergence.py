@@ -22,6 +22,7 @@ from scipy.integrate import solve_ivp
 
 from ailc_cli.engine import ClosedLoop, bind, delayed, run_iteration
 from ailc_cli.experiment import simulate
+from ailc_cli.reference import make_reference
 
 X0 = "x0=[0.2,1.3]"
 T_WINDOW = 3.5  # before the first crossing with η ≪ |s|: η(3.5) = 8e-5; runs part at t ≥ 3.8
@@ -89,7 +90,7 @@ def test_chapter2_well_posed_quantities_agree_across_dt(study, key):
 
 
 @njit
-def _rhs_const_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs_const_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     """x' = −x(t − 0.5) + sin t."""
     xd = delayed(Y, n, p[0], t, y, t - 0.5, 0)
     dy[0] = -xd + math.sin(t)
@@ -102,7 +103,7 @@ def _history_cos(s):
 
 
 @njit
-def _rhs_vanishing_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def _rhs_vanishing_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     """x' = −x(t − τ(t)) + f(t), τ(t) = 0.5(1 + sin t) as in chapter 2 (zero at t = 3π/2),
     f manufactured so that x(t) = cos t for t ≥ 0 (and 1 before)."""
     td = t - 0.5 * (1.0 + math.sin(t))
@@ -125,6 +126,7 @@ def _engine(rhs, x0: float, T: float, dt: float):
     loop = ClosedLoop(
         name="order", states=["x"], signals=["x_tau"], params=(dt,), integrate=_bound(rhs),
         initial=lambda x0, prev: (np.array(x0, dtype=np.float64), np.zeros(1)), n_plant=1,
+        reference=make_reference([0.0], [0.0], [0.0]),  # unread
     )  # fmt: skip
     n_steps = int(round(T / dt))
     it = run_iteration(loop, 1, np.array([x0]), np.zeros((n_steps + 1, 1)), None, T, dt, 1e8)

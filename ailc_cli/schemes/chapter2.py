@@ -74,19 +74,16 @@ PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter2Plant, NNPlant, a module's)
     actuator: DeadZone
-    reference: ref.Reference
     gains: Gains
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
     eta_t = eta(g.epsilon, g.K, t)  # (2.7)
@@ -131,13 +128,12 @@ def build(cfg) -> ClosedLoop:
         sigma=float(cfg.sigma) if adaptive else 0.0,
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
     )  # fmt: skip
-    ac, rf = cfg.actuator, cfg.reference
+    ac = cfg.actuator
     plant = second_order_plant(cfg)
     params = Params(
         plant=plant.params,
         actuator=DeadZone(float(ac.m0), float(ac.m_amp), float(ac.m_omega), float(ac.b_r),
                           float(ac.b_l)),
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains,
         dt=float(cfg.dt),
     )  # fmt: skip
@@ -156,5 +152,6 @@ def build(cfg) -> ClosedLoop:
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("chapter2", plant.key, _rhs, no_update.py_func, plant_taus=plant.taus,
                           plant_accel=plant.accel),
-        initial=initial, n_plant=2, n_noise=1, info=info,
+        initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        info=info,
     )  # fmt: skip

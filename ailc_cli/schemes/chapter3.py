@@ -84,7 +84,6 @@ class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, or a module's own)
     law: tuple  # the weight law's parameters (ailc_cli.law)
     actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
-    reference: ref.Reference
     gains: Gains
     xi: RBF  # Φ_Ξ (3.20)
     psi: RBF  # Φ_Ψ (3.21)
@@ -112,15 +111,13 @@ def _norm(sig, col, l) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
     eta_t = eta(g.epsilon, g.K, t)  # (2.7)
@@ -201,12 +198,10 @@ def build(cfg) -> ClosedLoop:
         col_xi=len(SIGNALS), col_psi=len(SIGNALS) + l_xi,
         y_xi=len(STATES), y_psi=len(STATES) + l_xi,
     )  # fmt: skip
-    rf = cfg.reference
     plant, law = second_order_plant(cfg), weight_law(cfg)
     actuator = black_box_actuator(cfg.actuator)
     params = Params(
         plant=plant.params, law=law.params, actuator=actuator.params,
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
 
@@ -236,5 +231,6 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
                           plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.weights,
                           actuate=actuator.actuate, actuator_update=actuator.update),
-        initial=initial, n_plant=2, n_noise=1, info=info,
+        initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        info=info,
     )  # fmt: skip

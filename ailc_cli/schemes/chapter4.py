@@ -82,22 +82,19 @@ ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offe
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, Chapter2Plant, a module's)
     actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
-    reference: ref.Reference
     gains: Gains
     net: RBF  # φ(Z) (4.28)
     cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
     eta_t = eta(g.epsilon, g.K, t)  # (2.7)
@@ -167,11 +164,9 @@ def build(cfg) -> ClosedLoop:
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
         nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
     )  # fmt: skip
-    rf = cfg.reference
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
     params = Params(
         plant=plant.params, actuator=actuator.params,
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
     zeta0 = float(cfg.zeta0)
@@ -204,5 +199,6 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("chapter4", f"{plant.key}_{actuator.key}", _rhs, _update,
                           plant_taus=plant.taus, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_update=actuator.update),
-        initial=initial, n_plant=2, n_noise=1, info=info,
+        initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        info=info,
     )  # fmt: skip

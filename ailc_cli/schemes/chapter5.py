@@ -104,7 +104,6 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
-    reference: ref.Reference
     gains: Gains
     phi: RBF  # φ(X̂) (5.20), (5.23)
     xi: RBF  # φ_Ξ(y) (5.34)
@@ -115,19 +114,17 @@ class Params(NamedTuple):
 PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
 
 
-def _controller(t, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
+def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
     """Observer, controller and learning laws from the *measured* output only (compiled per
     plant by :func:`rhs_for`, as every function that takes the loop's params).
 
-    ``y_out`` is y = x1; ``W``, ``W2`` the current weights; ``prev_Y`` the previous iteration's
-    states (for Ŵ_{k−1}(t)). Writes the weight derivatives into ``dW``, ``dW2``; returns
-    (v, ẋ̂1, ẋ̂2, ẇ_f) and fills ``out`` with [y_d, y_d1, y_d2, e1, e2, e_s, η, s, z1, ẑ2, ξ,
-    Ψ, Ŵ2ᵀφ2].
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``y_out`` is y = x1; ``W``, ``W2`` the
+    current weights; ``prev_Y`` the previous iteration's states (for Ŵ_{k−1}(t)). Writes the
+    weight derivatives into ``dW``, ``dW2``; returns (v, ẋ̂1, ẋ̂2, ẇ_f) and fills ``out`` with
+    [y_d, y_d1, y_d2, e1, e2, e_s, η, s, z1, ẑ2, ξ, Ψ, Ŵ2ᵀφ2].
     """
     g = p.gains
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = xh1 - yd, xh2 - yd1  # e = X̂ − X_d (§5.3.2)
     e_s = g.lam * e1 + e2
     eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored (spec decision)
@@ -188,7 +185,7 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
     ``plant_taus`` and ``plant_accel``."""
     g = p.gains
@@ -198,7 +195,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     W2 = y[_W0 + nw : _W0 + nw + nw2]
     dW = dy[_W0 : _W0 + nw]
     dW2 = dy[_W0 + nw : _W0 + nw + nw2]
-    v, dxh1, dxh2, dwf = controller(t, x1, y[_XH1], y[_XH1 + 1], y[_WF], W, W2,  # noqa: F821
+    v, dxh1, dxh2, dwf = controller(t, Yd, x1, y[_XH1], y[_XH1 + 1], y[_WF], W, W2,  # noqa: F821
                                     z[0], p, prev_Y, dW, dW2, sig)  # fmt: skip
     dy[_XH1], dy[_XH1 + 1], dy[_WF] = dxh1, dxh2, dwf
     u = saturation(v, g.u_M)  # (5.3)
@@ -263,11 +260,9 @@ def build(cfg) -> ClosedLoop:
         u_M=float(cfg.u_M), observer_u=1 if cfg.observer.input == "u" else 0,
         n_w=n_w, n_w2=n_w2,
     )  # fmt: skip
-    rf = cfg.reference
     plant = output_plant(cfg)
     params = Params(
         plant=plant.params,
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, phi=phi, xi=xi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
     alpha_q, alpha_p = float(cfg.alpha_q), float(cfg.alpha_p)
@@ -294,5 +289,6 @@ def build(cfg) -> ClosedLoop:
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
         integrate=integrate_for(plant.key, plant.taus, plant.accel),
-        initial=initial, n_plant=2, n_noise=1, info=info,
+        initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        info=info,
     )  # fmt: skip

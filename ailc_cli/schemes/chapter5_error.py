@@ -107,7 +107,6 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
-    reference: ref.Reference
     gains: Gains
     phi_f: RBF  # φ_f(X̂) (5.84)
     phi_h: RBF  # φ_h(y_τ) (5.85)
@@ -118,20 +117,19 @@ class Params(NamedTuple):
 PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
 
 
-def _controller(t, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
+def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
                 prev_Y, prev_S, dxi_f, dxi_h, dWf, out):  # fmt: skip
     """Observer (5.87), e_a (5.90), filters L(s), control (5.94)-(5.97), laws (5.98)-(5.100),
     from the *measured* output only (compiled per plant by :func:`rhs_for`, as every
     function that takes the loop's params).
 
-    ``y_out`` = y, ``y_tau1``/``y_tau2`` its delayed values; the rest are the controller's own
-    states. Writes the derivatives of ξ_f, ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t)
-    into ``out[_N_SIG:]``; returns (u, ẑ1', ẑ2', w', r_f', β̂').
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``y_out`` = y, ``y_tau1``/``y_tau2`` its
+    delayed values; the rest are the controller's own states. Writes the derivatives of ξ_f,
+    ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t) into ``out[_N_SIG:]``; returns (u,
+    ẑ1', ẑ2', w', r_f', β̂').
     """
     g = p.gains
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     z1 = y_out - yd  # measured tracking error
     e1 = z1 - zh1  # measured estimation error
     e_a = g.alpha0 * e1 + w  # (5.91): e_a = α0(s + λ)/(s + K_a) e1
@@ -183,7 +181,7 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
     ``plant_taus`` and ``plant_accel``."""
     g = p.gains
@@ -194,7 +192,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
     y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
     y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
     u, dzh1, dzh2, dw, drf, dbeta = controller(  # noqa: F821
-        t, x1, y_tau1, y_tau2, y[_ZH1], y[_ZH1 + 1], y[_W], y[_RF], y[_BETA], y[a:b], y[b:c],
+        t, Yd, x1, y_tau1, y_tau2, y[_ZH1], y[_ZH1 + 1], y[_W], y[_RF], y[_BETA], y[a:b], y[b:c],
         y[c : c + nf], z[0], p, prev_Y, prev_S, dy[a:b], dy[b:c], dy[c : c + nf], sig,
     )  # fmt: skip
     dy[_ZH1], dy[_ZH1 + 1], dy[_W], dy[_RF], dy[_BETA] = dzh1, dzh2, dw, drf, dbeta
@@ -242,13 +240,12 @@ def build(cfg) -> ClosedLoop:
         q3=float(cfg.q3), gamma1=float(cfg.gamma1), gamma2=float(cfg.gamma2),
         r_form=R_NEEDED if cfg.r_form == "needed" else R_PRINTED, n_f=n_f, n_h=n_h,
     )  # fmt: skip
-    rf = cfg.reference
-    reference = ref.make_reference(rf.amplitude, rf.omega, rf.phase)
+    reference = ref.from_config(cfg.reference)
     dt = float(cfg.dt)
     plant = output_plant(cfg)
     params = Params(
         plant=plant.params,
-        reference=reference, gains=gains, phi_f=phi_f, phi_h=phi_h,
+        gains=gains, phi_f=phi_f, phi_h=phi_h,
         cand=np.zeros(len(INPUTS)), dt=dt,
     )  # fmt: skip
     Delta_q, Delta_p = float(cfg.Delta_q), float(cfg.Delta_p)
@@ -296,5 +293,5 @@ def build(cfg) -> ClosedLoop:
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
         integrate=integrate_for(plant.key, plant.taus, plant.accel), initial=initial,
-        n_plant=2, n_noise=1, info=info, between=between,
+        n_plant=2, reference=reference, n_noise=1, info=info, between=between,
     )  # fmt: skip

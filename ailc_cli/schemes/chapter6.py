@@ -103,7 +103,6 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: mp.Manipulator
-    reference: ref.Reference
     gains: Gains
     net_f: RBF
     net_g: RBF
@@ -123,22 +122,20 @@ def _sym_inv_apply(a11, a12, a22, b1, b2):
 
 
 @njit(cache=True)
-def controller(t, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi, out):
+def controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi, out):
     """Observer, controller and laws from the measured q = ``q`` (2,) only.
 
-    ``xh`` = x̂ (4,), ``wf`` the driver filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``xh`` = x̂ (4,), ``wf`` the driver
+    filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
     first-iteration flag]; ``prev_Y`` the previous iteration's states. Writes the derivatives
     of x̂, w_f and the weights, returns (u1, u2) and fills ``out`` up to ``det_G``.
     """
     g = p.gains
     P = g.P
     alpha1, alpha, Delta, first = z[0], z[1], z[2], z[3]
-    yd0 = ref.derivative(p.reference, t, 0, 0)
-    yd1 = ref.derivative(p.reference, t, 0, 1)
-    dyd0 = ref.derivative(p.reference, t, 1, 0)
-    dyd1 = ref.derivative(p.reference, t, 1, 1)
-    ddyd0 = ref.derivative(p.reference, t, 2, 0)
-    ddyd1 = ref.derivative(p.reference, t, 2, 1)
+    yd0, yd1 = Yd[0, 0], Yd[1, 0]  # q_d of each joint at t
+    dyd0, dyd1 = Yd[0, 1], Yd[1, 1]
+    ddyd0, ddyd1 = Yd[0, 2], Yd[1, 2]
     z11, z12 = q[0] - xh[0], q[1] - xh[1]  # ỹ = y − ŷ, measurable
     e11, e12 = xh[0] - yd0, xh[1] - yd1  # e1 = x̂1 − y_d (§6.4)
     e21, e22 = xh[2] - dyd0, xh[3] - dyd1  # e2 = x̂2 − ẏ_d
@@ -270,12 +267,12 @@ def _delayed_output(Y, n, dt, t, y, td, j, zero_history) -> float:
 
 
 @njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     nf, ng = p.gl_f.total, p.gl_g.total
     nx = p.gl_xi.total
     a, b, c = _W0 + nf, _W0 + nf + ng, _W0 + nf + ng + nx
     Wf, Wg, WXi = y[_W0:a], y[a:b], y[b:c]
-    u1, u2 = controller(t, y[0:2], y[_XH : _XH + 4], y[_WF : _WF + 2], Wf, Wg, WXi, z, p,
+    u1, u2 = controller(t, Yd, y[0:2], y[_XH : _XH + 4], y[_WF : _WF + 2], Wf, Wg, WXi, z, p,
                         prev_Y, dy[_XH : _XH + 4], dy[_WF : _WF + 2], dy[_W0:a], dy[a:b],
                         dy[b:c], sig)  # fmt: skip
     P = p.plant
@@ -333,9 +330,8 @@ def build(cfg) -> ClosedLoop:
         true_model=1 if cfg.estimates == "true_model" else 0,
     )  # fmt: skip
     Wg0 = nominal_g_weights(gl_g, plant, float(cfg.nn.g.init_scale))
-    rf = cfg.reference
     params = Params(
-        plant=plant, reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase, rf.channel),
+        plant=plant,
         gains=gains, net_f=net_f, net_g=net_g, net_xi=net_xi, gl_f=gl_f, gl_g=gl_g,
         gl_xi=gl_xi, Wg0=Wg0, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
@@ -366,5 +362,6 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     return ClosedLoop(
         name="chapter6", states=states, signals=SIGNALS, params=params, integrate=integrate,
-        initial=initial, n_plant=4, n_noise=2, info=info,
+        initial=initial, n_plant=4, reference=ref.from_config(cfg.reference), outputs=2,
+        n_noise=2, info=info,
     )  # fmt: skip

@@ -109,21 +109,18 @@ ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offe
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.plant)
     actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
-    reference: ref.Reference
     gains: Gains
     ff: np.ndarray  # (N+1, 1): the learned feedforward of this iteration, set by initial()
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, w, ie = y[0], y[1], y[2], y[3]
-    yd = ref.derivative(p.reference, t, 0)
-    yd1 = ref.derivative(p.reference, t, 1)
-    yd2 = ref.derivative(p.reference, t, 2)
+    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1  # the chapters' convention e = X − X_d (metrics)
     if g.error == ERROR_OUTPUT:
         e = yd - x1  # (1.2): e_k = y_d − y_k
@@ -201,10 +198,9 @@ def build(cfg) -> ClosedLoop:
     _, n_steps = grid(cfg.T, cfg.dt)
     dt = float(cfg.dt)
     ff = np.zeros((n_steps + 1, 1))
-    rf = cfg.reference
+    reference = ref.from_config(cfg.reference)
     params = Params(
         plant=plant.params, actuator=actuator.params,
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase),
         gains=gains, ff=ff, dt=dt,
     )  # fmt: skip
     cutoff = None if cfg.qfilter.cutoff is None else float(cfg.qfilter.cutoff)
@@ -240,8 +236,8 @@ def build(cfg) -> ClosedLoop:
         y0 = np.zeros(len(STATES))
         y0[:2] = x0
         t0 = 0.0
-        yd = ref.derivative(params.reference, t0, 0)
-        yd1 = ref.derivative(params.reference, t0, 1)
+        yd = ref.derivative(reference, t0, 0)
+        yd1 = ref.derivative(reference, t0, 1)
         e0 = yd - x0[0] if gains.error == ERROR_OUTPUT else gains.lam * (yd - x0[0]) + yd1 - x0[1]
         y0[2] = e0  # w(0) = e(0): the filtered derivative starts at 0
         return y0, actuator.initial(actuator.params)
@@ -256,5 +252,6 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,
                           plant_taus=plant.taus, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_update=actuator.update),
-        initial=initial, n_plant=2, n_noise=1, info=info, between=between,
+        initial=initial, n_plant=2, reference=reference, n_noise=1, info=info,
+        between=between,
     )  # fmt: skip

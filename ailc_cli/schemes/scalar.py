@@ -53,7 +53,6 @@ class Params(NamedTuple):
     q: float
     gamma: float
     law: int
-    reference: ref.Reference
     dt: float
 
 
@@ -66,10 +65,9 @@ def xi_of(x: float, kind: int) -> float:
 
 
 @njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, dy, sig):
+def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     x, th_ode = y[0], y[1]
-    xr = ref.derivative(p.reference, t, 0)
-    xr1 = ref.derivative(p.reference, t, 1)
+    xr, xr1 = Yd[0, 0], Yd[0, 1]  # x_r, ẋ_r at t
     e = x - xr  # e_k = x_k − x_r (§1.2.2)
     xi = xi_of(x, p.xi_kind)
     theta = p.theta0 + p.theta1 * math.sin(p.omega_theta * t)
@@ -98,12 +96,12 @@ integrate = bind("integrate_scalar", rhs)
 def build(cfg) -> ClosedLoop:
     """The (1.14) closed loop for a validated config."""
     law = LAWS[cfg.law]
-    pl, rf = cfg.plant, cfg.reference
+    pl = cfg.plant
     params = Params(
         theta0=float(pl.theta0), theta1=float(pl.theta1), omega_theta=float(pl.omega_theta),
         xi_kind=XI[pl.xi], K=float(cfg.K), q=float(cfg.q),
         gamma=float(cfg.gamma) if law == CHIEN else 0.0, law=law,
-        reference=ref.make_reference(rf.amplitude, rf.omega, rf.phase), dt=float(cfg.dt),
+        dt=float(cfg.dt),
     )  # fmt: skip
 
     def initial(x0: np.ndarray, previous: Iteration | None) -> tuple[np.ndarray, np.ndarray]:
@@ -116,5 +114,5 @@ def build(cfg) -> ClosedLoop:
     info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
     return ClosedLoop(
         name="scalar", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
-        initial=initial, n_plant=1, info=info,
+        initial=initial, n_plant=1, reference=ref.from_config(cfg.reference), info=info,
     )  # fmt: skip
