@@ -281,6 +281,7 @@ RULES: dict[str, Callable] = {
     "g_estimate": _choice("learned", "nominal"),
     "estimates": _choice("nn", "true_model"),
     "plant.history": _choice("initial", "zero"),
+    "plant.xi": _choice("x2", "x_sin_x"),  # (1.14): ξ(x) = x² or x sin x
     "observer.m1": _positive,
     "observer.D2": _non_negative,
     "nn.f": _rbf_net,
@@ -571,6 +572,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
     :mod:`ailc_cli.law` or :mod:`ailc_cli.actuator`, and of the form the controller needs (its
     ``PLANT_FORM``, ``LAW_FORM`` or ``ACTUATOR_FORM``)."""
     from ailc_cli.actuator import actuator_module
+    from ailc_cli.extension import load as load_module
     from ailc_cli.law import law_module
     from ailc_cli.plant import plant_module
 
@@ -583,13 +585,15 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
     if needs is None:
         raise ConfigError(f"{text}: {scheme}'s controller takes only its own {group}s "
                           f"({accepts(scheme)[group][1]})")  # fmt: skip
-    try:
-        module = load(str(name))
+    try:  # the form first: what the controller needs decides which functions must be there
+        form_of = load_module(str(name), ("FORM",), f"ailc_cli.{group}").FORM
+        if form_of == needs:
+            load(str(name))
     except ValueError as exc:
         raise ConfigError(f"{text}: {exc}") from None
-    if module.FORM != needs:
+    if form_of != needs:
         article = "an" if group[0] in "aeiou" else "a"
-        raise ConfigError(f"{text}: the module offers {article} {group} of the form {module.FORM}; "
+        raise ConfigError(f"{text}: the module offers {article} {group} of the form {form_of}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
     if group == "actuator":  # its memory, as the loop will index it
         from ailc_cli.actuator import black_box_actuator

@@ -12,16 +12,22 @@ one of two forms:
   the observer-based controllers of chapter 5 (§5.3, §5.4) need (:func:`output_plant`); the
   book's (5.81) (plant=chapter5): :data:`OUTPUT_PLANTS`.
 
+**The contract of a scalar plant** (1.14), ẋ = θ(t) ξ(x) + u: ξ known to the controller, θ(t)
+the unknown that §1.2.2's laws learn (:func:`scalar_plant`; the book's, plant=scalar:
+:data:`SCALAR_PLANTS`).
+
 A plant of one's own is a Python module that the plant's YAML names by import path
 (``module: my_plant``, the module found through ``ailc run ... user=DIR``) and that defines
 
-- ``FORM = "(3.59)"`` or ``"(5.81)"``: the form it offers (a controller refuses any other,
-  before a run);
+- ``FORM = "(3.59)"``, ``"(5.81)"`` or ``"(1.14)"``: the form it offers (a controller refuses
+  any other, before a run);
 - ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
   (``g_sign``: the experiment's sign of the control gain, for a controller that takes one);
-- ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x_tau1, x_tau2, u, rand, P) -> F``: two
-  ``numba.njit`` functions; ``rand`` is the step's random number on [0, 1] (seeded), for a
-  disturbance. The delays must stay in [0, t_max]: the history before t = 0 is x(0).
+- of the forms (3.59) and (5.81), ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x_tau1,
+  x_tau2, u, rand, P) -> F``: two ``numba.njit`` functions; ``rand`` is the step's random
+  number on [0, 1] (seeded), for a disturbance. The delays must stay in [0, t_max]: the history
+  before t = 0 is x(0);
+- of the form (1.14), ``theta(t, P) -> θ`` and ``xi(x, P) -> ξ``: two ``numba.njit`` functions.
 
 The controller's loop is compiled with these two functions in it, cached under a key made
 from the module's name and a hash of its source file: editing the module compiles again.
@@ -39,6 +45,9 @@ from ailc_cli.extension import load, source_key
 
 FORM_3_59 = "(3.59)"
 FORM_5_81 = "(5.81)"
+FORM_1_14 = "(1.14)"
+# the compiled functions a plant module of each form defines
+FUNCTIONS = {FORM_3_59: ("taus", "accel"), FORM_5_81: ("taus", "accel"), FORM_1_14: ("theta", "xi")}
 
 
 class Chapter2Plant(NamedTuple):
@@ -168,8 +177,10 @@ class SecondOrderPlant(NamedTuple):
 
 
 def plant_module(name: str):
-    """The module of a plant of one's own (``plant.module``), checked against the contract."""
-    return load(name, ("FORM", "make", "taus", "accel"), "ailc_cli.plant")
+    """The module of a plant of one's own (``plant.module``), checked against the contract of
+    its form (a form no controller needs is refused by :func:`ailc_cli.config.check_module`)."""
+    module = load(name, ("FORM", "make"), "ailc_cli.plant")
+    return load(name, FUNCTIONS.get(module.FORM, ()), "ailc_cli.plant")
 
 
 class Linear(NamedTuple):
@@ -320,3 +331,63 @@ ANY_5_81 = (
     tuple(OUTPUT_PLANTS),
     "a plant of the form (5.81) (plant=chapter5, or a module of one's own: ailc_cli.plant)",
 )
+
+
+class Scalar(NamedTuple):
+    """Plant (1.14) of §1.2.2: θ(t) = θ0 + θ1 sin(ω_θ t); ``xi``: ξ(x) = x² (0) or x sin x (1)."""
+
+    theta0: float
+    theta1: float
+    omega_theta: float
+    xi: int
+
+
+XI = {"x2": 0, "x_sin_x": 1}  # the book's two examples of ξ
+
+
+def make_scalar_plant(node, g_sign: float = 1.0) -> Scalar:
+    """A :class:`Scalar` from conf/plant/scalar.yaml (no control gain: ``g_sign`` unused)."""
+    return Scalar(float(node.theta0), float(node.theta1), float(node.omega_theta), XI[node.xi])
+
+
+@njit(cache=True)
+def scalar_theta(t: float, P: Scalar) -> float:
+    """θ(t) = θ0 + θ1 sin(ω_θ t): unknown to the controller."""
+    return P.theta0 + P.theta1 * math.sin(P.omega_theta * t)
+
+
+@njit(cache=True)
+def scalar_xi(x: float, P: Scalar) -> float:
+    """ξ(x) = x² or x sin x (§1.2.2): known to the controller."""
+    if P.xi == 0:
+        return x * x
+    return x * math.sin(x)
+
+
+class ScalarPlant(NamedTuple):
+    """A plant of the form (1.14) as a controller assembles it (as :class:`SecondOrderPlant`)."""
+
+    params: tuple
+    theta: Callable
+    xi: Callable
+    key: str
+
+
+# The plants of the form (1.14) that ship with ailc, by name (as BOOK_PLANTS).
+SCALAR_PLANTS = {"scalar": (make_scalar_plant, scalar_theta, scalar_xi, "p1_14")}
+
+# ``ACCEPTS["plant"]`` of a controller that takes any plant of the form (1.14).
+ANY_1_14 = (
+    tuple(SCALAR_PLANTS),
+    "a plant of the form (1.14) (plant=scalar, or a module of one's own: ailc_cli.plant)",
+)
+
+
+def scalar_plant(cfg) -> ScalarPlant:
+    """The plant of the form (1.14) that ``cfg`` chooses (:data:`SCALAR_PLANTS` or a module)."""
+    node = cfg.plant
+    if node.get("module") is None:
+        make, theta, xi, key = SCALAR_PLANTS[str(node.name)]
+        return ScalarPlant(make(node), theta, xi, key)
+    module = plant_module(str(node.module))
+    return ScalarPlant(module.make(node, 1.0), module.theta, module.xi, source_key(module))

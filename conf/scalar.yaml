@@ -3,6 +3,7 @@
 # `ailc run scalar law=french|qu|xu|chien gamma=0.5`
 defaults:
   - _self_
+  - plant: scalar
   - actuator: none
   - observer: none
   - law: xu
@@ -23,10 +24,4 @@ save_every: 1           # not given in the book: keep every Nth grid point of a 
 save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
 save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 reference: {amplitude: [1.0], omega: [1.0], phase: [0.0]}   # not given in the book: x_r(t) = sin t
-plant:
-  name: scalar
-  theta0: 1.0           # not given in the book: θ(t) = θ0 + θ1 sin(ω_θ t) (unknown, time varying)
-  theta1: 0.5
-  omega_theta: 2.0
-  xi: x2                # the book's example ξ(x) = x² ; x_sin_x: ξ(x) = x sin x
 K: 2.0                  # not given in the book: K > 0 of (1.15)

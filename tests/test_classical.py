@@ -85,7 +85,7 @@ def test_compare_chapter3_table_figure_and_ailc_below_p_type(tmp_path):
 @pytest.mark.parametrize(
     ("args", "named", "also"),
     [(("chapter2", "law=french"), "law=french: chapter2's controller needs", None),
-     (("scalar", "law=p_type"), "law=p_type: its controller (classical)", "plant.name=scalar"),
+     (("scalar", "law=p_type"), "law=p_type: its controller (classical)", "not plant=scalar"),
      (("chapter5", "law=pd_type"), "law=pd_type: its controller (classical)", "plant=chapter5"),
      (("chapter4", "law=p_type", "g_sign=-1"), "direction: law p_type needs", "direction=-1"),
      (("chapter3", "law=p_type", "actuator=saturation"), "law=p_type: its controller (classical)",

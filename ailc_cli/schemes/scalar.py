@@ -1,7 +1,9 @@
 """Chapter 1: the adaptive-learning examples of §1.2.2 on the scalar plant (1.14).
 
-Plant (1.14): ẋ_k = θ(t) ξ(x_k) + u_k, with θ(t) = θ0 + θ1 sin(ω_θ t) and ξ(x) = x² or x sin x
-(the book names both ξ examples; θ, x_r, T and x0 are not given: conf/scalar.yaml).
+Plant (1.14): ẋ_k = θ(t) ξ(x_k) + u_k, any plant of that form (:func:`ailc_cli.plant.scalar_plant`):
+the book's, θ(t) = θ0 + θ1 sin(ω_θ t) and ξ(x) = x² or x sin x (the book names both ξ examples;
+θ, x_r, T and x0 are not given: conf/plant/scalar.yaml, conf/scalar.yaml), or a module of one's
+own; the loop is compiled once per plant's functions.
 Controller (1.15) for every law: u_k = −K e_k + ẋ_r − θ̂_k ξ(x_k), e_k = x_k − x_r. The book gives
 no other controller for French's or Qu's law, so the laws differ only in how θ̂_k is learned:
 
@@ -16,24 +18,22 @@ no other controller for French's or Qu's law, so the laws differ only in how θ�
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from ailc_cli import observer
 from ailc_cli import reference as ref
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns
+from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
 from ailc_cli.law import difference, mixed_rate
+from ailc_cli.plant import ANY_1_14, FORM_1_14, scalar_plant
 
 FRENCH, QU, CHIEN = 0, 1, 2
 LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
-XI = {"x2": 0, "x_sin_x": 1}
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": (("scalar",), "the scalar plant (1.14)"),
+    "plant": ANY_1_14,
     "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
     "observer": observer.NONE,
@@ -44,11 +44,11 @@ SIGNALS = ["y_d", "y_d1", "e1", "theta", "theta_hat", "xi", "v", "u"]
 SIG = columns(SIGNALS)
 
 
+PLANT_FORM = FORM_1_14  # what a plant module of one's own must offer (its FORM)
+
+
 class Params(NamedTuple):
-    theta0: float
-    theta1: float
-    omega_theta: float
-    xi_kind: int
+    plant: tuple  # the plant's parameters (ailc_cli.plant: Scalar, or a module's own)
     K: float
     q: float
     gamma: float
@@ -56,21 +56,14 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def xi_of(x: float, kind: int) -> float:
-    """ξ(x) = x² or x sin x (§1.2.2)."""
-    if kind == 0:
-        return x * x
-    return x * math.sin(x)
-
-
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+    """Compiled per plant by :func:`ailc_cli.engine.loop_of`, with the plant's ``theta`` and
+    ``xi`` for ``plant_theta`` and ``plant_xi``."""
     x, th_ode = y[0], y[1]
     xr, xr1 = Yd[0, 0], Yd[0, 1]  # x_r, ẋ_r at t
     e = x - xr  # e_k = x_k − x_r (§1.2.2)
-    xi = xi_of(x, p.xi_kind)
-    theta = p.theta0 + p.theta1 * math.sin(p.omega_theta * t)
+    xi = plant_xi(x, p.plant)  # noqa: F821 - ξ(x): known to the controller
+    theta = plant_theta(t, p.plant)  # noqa: F821 - θ(t): the plant's only
     prev = at_time(prev_S, p.dt, t, SIG.theta_hat)  # θ̂_{k−1}(t), θ̂_0 ≡ 0
     drive = p.q * xi * e
     dy[1] = 0.0
@@ -90,16 +83,12 @@ def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     sig[SIG.theta_hat], sig[SIG.xi], sig[SIG.v], sig[SIG.u] = th, xi, u, u
 
 
-integrate = bind("integrate_scalar", rhs)
-
-
 def build(cfg) -> ClosedLoop:
     """The (1.14) closed loop for a validated config."""
     law = LAWS[cfg.law]
-    pl = cfg.plant
+    plant = scalar_plant(cfg)
     params = Params(
-        theta0=float(pl.theta0), theta1=float(pl.theta1), omega_theta=float(pl.omega_theta),
-        xi_kind=XI[pl.xi], K=float(cfg.K), q=float(cfg.q),
+        plant=plant.params, K=float(cfg.K), q=float(cfg.q),
         gamma=float(cfg.gamma) if law == CHIEN else 0.0, law=law,
         dt=float(cfg.dt),
     )  # fmt: skip
@@ -112,7 +101,11 @@ def build(cfg) -> ClosedLoop:
         return y0, np.zeros(1)
 
     info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
+    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="scalar", states=STATES, signals=SIGNALS, params=params, integrate=integrate,
+        name="scalar", states=STATES, signals=SIGNALS, params=params,
+        integrate=loop_of("scalar", plant.key, _rhs, no_update.py_func, plant_theta=plant.theta,
+                          plant_xi=plant.xi),
         initial=initial, n_plant=1, reference=ref.from_config(cfg.reference), info=info,
     )  # fmt: skip
