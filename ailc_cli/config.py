@@ -281,7 +281,6 @@ RULES: dict[str, Callable] = {
     "g_estimate": _choice("learned", "nominal"),
     "estimates": _choice("nn", "true_model"),
     "plant.history": _choice("initial", "zero"),
-    "plant.xi": _choice("x2", "x_sin_x"),  # (1.14): ξ(x) = x² or x sin x
     "observer.m1": _positive,
     "observer.D2": _non_negative,
     "nn.f": _rbf_net,
@@ -300,6 +299,13 @@ def check_values(cfg: DictConfig) -> None:
         problem = rule(value)
         if problem:
             raise ConfigError(f"{path}: expected {problem}, got {value!r}")
+    plant = cfg.get("plant")
+    if isinstance(plant, DictConfig) and plant.get("name") == "scalar" and "module" not in plant:
+        from ailc_cli.plant import XI  # the book's (1.14): a module's own `xi` means its own
+
+        problem = _choice(*XI)(plant.xi)
+        if problem:
+            raise ConfigError(f"plant.xi: expected {problem}, got {plant.xi!r}")
     if cfg.actuator.get("b_l") is not None and cfg.actuator.b_l > 0:
         raise ConfigError(f"actuator.b_l: expected a number ≤ 0 (2.3), got {cfg.actuator.b_l!r}")
     if cfg.get("epsilon") is not None:
@@ -445,6 +451,8 @@ def check_lengths(cfg: DictConfig, defaults: DictConfig) -> None:
         return
     lengths = {k: len(ref[k]) for k in REFERENCE_LISTS if isinstance(ref.get(k), ListConfig)}
     n = lengths.get("amplitude")
+    if n == 0:
+        raise ConfigError("reference.amplitude: expected at least one term of y_d, got []")
     bad = [k for k, m in lengths.items() if m != n]
     if n is not None and bad:
         if n != len(ref0.amplitude) and all(lengths[k] == len(ref0[k]) for k in bad):

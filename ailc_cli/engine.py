@@ -228,12 +228,16 @@ class ClosedLoop:
     n_noise: int = 0
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
-    _tables: dict = field(default_factory=dict, repr=False, compare=False)
+    _tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def reference_table(self, dt: float, n_steps: int) -> np.ndarray:
         """The reference on the grid's stage times (:func:`ailc_cli.reference.tabulate`),
-        computed once per grid: every iteration of a run reads the same table."""
-        key = (dt, n_steps)
+        computed once per grid and reference: every iteration of a run reads the same table."""
+        last = max(self.reference.channel, default=0)
+        if last >= self.outputs:  # an rhs reads Yd[c] unchecked
+            raise ValueError(f"{self.name}: the reference names output {last}, the plant has "
+                             f"{self.outputs}")  # fmt: skip
+        key = (dt, n_steps, self.reference, self.outputs)
         if key not in self._tables:
             self._tables[key] = tabulate(self.reference, dt, n_steps, self.outputs)
         return self._tables[key]

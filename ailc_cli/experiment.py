@@ -18,6 +18,7 @@ from ailc_cli.config import CONF_DIR, ConfigError, controller
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
 from ailc_cli.jobs import Job, check, first_line, quote_exp, with_user
 from ailc_cli.metrics import iteration_metrics
+from ailc_cli.reference import ORDERS
 from ailc_cli.tables import size_text
 from ailc_cli.traces import save_plan
 
@@ -44,14 +45,15 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     """(bytes on disk, peak bytes in memory) of the run of ``cfg``: on disk the traces its
     save mode keeps (:func:`traces.save_plan`, which refuses an unknown ``save_signals`` name;
     none for ``save=metrics``); in memory, whatever is saved, this and the previous
-    iteration's full traces (t, states, signals on the grid), the noise, and the copies that
-    the metrics and the trace file make of one."""
+    iteration's full traces (t, states, signals on the grid), the noise, the copies that
+    the metrics and the trace file make of one, and the reference on the stage times."""
     n_steps = steps(cfg.T, cfg.dt)
     row = 8 * (n_steps + 1)
     one = row * (1 + len(loop.states) + len(loop.signals))
     plan = save_plan(cfg, loop)
     disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
-    return disk, 4 * one + row * max(loop.n_noise, 1)
+    table = 3 * row * loop.outputs * ORDERS  # ClosedLoop.reference_table
+    return disk, 4 * one + row * max(loop.n_noise, 1) + table
 
 
 def _available_memory() -> int:

@@ -68,13 +68,14 @@ def at(ref: Reference, t: float, outputs: int = 1) -> np.ndarray:
 @njit(cache=True)
 def tabulate(ref: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarray:
     """y_d^{(r)} of each output at the stage times of the RK4 grid: row 3n + j at t_n + (0, dt/2,
-    dt)[j] (t_n = n dt), computed as the engine's loop computes its stage times, so that a value
-    read from the table is the one ``derivative`` gives at that stage, to the last bit."""
-    R = np.empty((3 * n_steps + 3, outputs, ORDERS))
+    dt)[j] (t_n = n dt; at t_N = T only j = 0, the signals after the last step), computed as the
+    engine's loop computes its stage times, so that a value read from the table is the one
+    ``derivative`` gives at that stage, to the last bit."""
+    R = np.empty((3 * n_steps + 1, outputs, ORDERS))
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt
-        for j in range(3):
+        for j in range(3 if n < n_steps else 1):
             ts = t if j == 0 else (t + h if j == 1 else t + dt)
             for c in range(outputs):
                 for r in range(ORDERS):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
 from ailc_cli.boundary_layer import eta, m_of_b, s_error, sat, sgn, tanh2_over_s
+from ailc_cli.engine import ClosedLoop
 
 DZ = DeadZone(m0=1.0, m_amp=0.2, m_omega=1.0, b_r=0.25, b_l=-0.25)
 
@@ -98,6 +100,38 @@ def test_reference_derivatives():
         assert ref.derivative(r, t, 0) == pytest.approx(math.sin(t) + math.sin(1.5 * t))
         assert ref.derivative(r, t, 1) == pytest.approx(math.cos(t) + 1.5 * math.cos(1.5 * t))
         assert ref.derivative(r, t, 2) == pytest.approx(-math.sin(t) - 2.25 * math.sin(1.5 * t))
+
+
+def _loop(reference: ref.Reference, outputs: int = 1) -> ClosedLoop:
+    return ClosedLoop(name="probe", states=["x"], signals=[], params=(), integrate=None,
+                      initial=None, n_plant=1, reference=reference, outputs=outputs)  # fmt: skip
+
+
+def test_the_reference_table_holds_each_stage_times_reference():
+    """Row 3n + j is y_d^(r) at t_n + (0, dt/2, dt)[j], as the loop computes its stage times,
+    bit for bit; a loop with another reference (dataclasses.replace) tabulates its own."""
+    r = ref.make_reference([1.0, 0.5], [1.0, 2.0], [0.0, 0.3])
+    dt, n_steps = 0.01, 50
+    loop = _loop(r)
+    R = loop.reference_table(dt, n_steps)
+    assert R.shape == (3 * n_steps + 1, 1, ref.ORDERS)
+    for n in (0, 17, n_steps - 1):
+        t = n * dt
+        for j, ts in enumerate((t, t + 0.5 * dt, t + dt)):
+            assert [R[3 * n + j, 0, k] for k in range(3)] == [ref.derivative(r, ts, k)
+                                                              for k in range(3)]  # fmt: skip
+    assert R[3 * n_steps, 0, 1] == ref.derivative(r, n_steps * dt, 1)  # t = T: the last row
+    doubled = ref.make_reference([2.0, 1.0], [1.0, 2.0], [0.0, 0.3])
+    other = dataclasses.replace(loop, reference=doubled)
+    assert np.array_equal(other.reference_table(dt, n_steps), 2.0 * R)  # ×2 is exact
+    assert loop.reference_table(dt, n_steps) is R
+
+
+def test_a_reference_naming_an_output_the_loop_lacks_is_refused():
+    two = ref.make_reference([1.0, 1.0], [1.0, 1.0], [0.0, 0.0], channel=[0, 1])
+    with pytest.raises(ValueError, match="names output 1, the plant has 1"):
+        _loop(two).reference_table(0.01, 10)
+    assert _loop(two, outputs=2).reference_table(0.01, 10).shape == (31, 2, ref.ORDERS)
 
 
 SCHEMES = ["chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "chapter6",

@@ -47,6 +47,12 @@ def _refused(r: subprocess.CompletedProcess, start: str, cwd) -> str:
         ("chapter2", ["exp=2", "reference.omega=[1]"], "reference.omega: expected 2 entries"),
         ("chapter2", ["reference.amplitude=[1,1]"], "reference.amplitude: expected 1 entries"),
         ("chapter6", ["reference.channel=[0,2]"], "reference.channel: expected entries in"),
+        (
+            "chapter2",
+            ["reference.amplitude=[]", "reference.omega=[]", "reference.phase=[]"],
+            "reference.amplitude: expected at least one term of y_d",
+        ),
+        ("scalar", ["plant.xi=cubic"], "plant.xi: expected 'x2' or 'x_sin_x', got 'cubic'"),
         ("chapter2", ["x0_interval=[[0,1]]"], "x0_interval: expected 2 entries"),
         ("chapter5_error", ["K_c=[1,2,3]"], "K_c: expected"),
         # the seed is an HDF5 int64 attribute

@@ -80,3 +80,12 @@ def test_a_scalar_plant_of_another_form_or_incomplete_is_refused(tmp_path, args,
     assert r.returncode == 2, r.stderr
     assert r.stderr.strip() == f"ailc: error: {message}"
     assert not run.exists()
+
+
+def test_a_plant_of_ones_own_keeps_its_own_meaning_of_xi(tmp_path):
+    """``plant.xi`` is checked as the book's ξ only for plant=scalar: a module's node may give
+    the key a meaning of its own (here any value but x_sin_x is its x²)."""
+    folder = own_folder(tmp_path, "plant", "scalar", "plant_114", SCALAR_PLANT)
+    r = _ailc(folder, ["run", "scalar", "user=.", "plant=mine", "plant.xi=cubic", "iterations=2",
+                       f"hydra.run.dir={tmp_path / 'run'}"])  # fmt: skip
+    assert r.returncode == 0, r.stderr
