@@ -229,27 +229,28 @@ ANY_3_59 = (
 )
 
 
-def _chosen(cfg, book: dict) -> SecondOrderPlant:
-    """The plant that ``cfg`` chooses: one of ``book`` (by the node's ``name``), or the module
-    that its node names (``plant.module``). ``g_sign``: the experiment's top-level key where it
-    has one (chapters 3 and 4), else +1."""
+def _chosen(cfg, book: dict, form: str, shape: type) -> tuple:
+    """The plant of ``form`` that ``cfg`` chooses, as a ``shape`` (parameters, the form's
+    compiled functions, key): one of ``book`` (by the node's ``name``), or the module that its
+    node names (``plant.module``). ``g_sign``: the experiment's top-level key where it has one
+    (chapters 3 and 4), else +1."""
     node, g_sign = cfg.plant, float(cfg.get("g_sign", 1.0))
     if node.get("module") is None:
-        make, taus, accel, key = book[str(node.name)]
-        return SecondOrderPlant(make(node, g_sign), taus, accel, key)
+        make, *functions, key = book[str(node.name)]
+        return shape(make(node, g_sign), *functions, key)
     module = plant_module(str(node.module))
-    return SecondOrderPlant(module.make(node, g_sign), module.taus, module.accel,
-                            source_key(module))  # fmt: skip
+    functions = (getattr(module, name) for name in FUNCTIONS[form])
+    return shape(module.make(node, g_sign), *functions, source_key(module))
 
 
 def second_order_plant(cfg) -> SecondOrderPlant:
     """The plant of the form (3.59) that ``cfg`` chooses (:data:`BOOK_PLANTS` or a module)."""
-    return _chosen(cfg, BOOK_PLANTS)
+    return _chosen(cfg, BOOK_PLANTS, FORM_3_59, SecondOrderPlant)
 
 
 def output_plant(cfg) -> SecondOrderPlant:
     """The plant of the form (5.81) that ``cfg`` chooses (:data:`OUTPUT_PLANTS` or a module)."""
-    return _chosen(cfg, OUTPUT_PLANTS)
+    return _chosen(cfg, OUTPUT_PLANTS, FORM_5_81, SecondOrderPlant)
 
 
 class Chapter5Plant(NamedTuple):
@@ -385,9 +386,4 @@ ANY_1_14 = (
 
 def scalar_plant(cfg) -> ScalarPlant:
     """The plant of the form (1.14) that ``cfg`` chooses (:data:`SCALAR_PLANTS` or a module)."""
-    node = cfg.plant
-    if node.get("module") is None:
-        make, theta, xi, key = SCALAR_PLANTS[str(node.name)]
-        return ScalarPlant(make(node), theta, xi, key)
-    module = plant_module(str(node.module))
-    return ScalarPlant(module.make(node, 1.0), module.theta, module.xi, source_key(module))
+    return _chosen(cfg, SCALAR_PLANTS, FORM_1_14, ScalarPlant)
