@@ -8,6 +8,7 @@ are PNG and PDF with fixed metadata, so the same traces give the same files.
 from __future__ import annotations
 
 import functools
+import io
 import json
 import os
 import textwrap
@@ -119,28 +120,27 @@ def _label(name: str) -> str:
 
 
 @functools.cache
-def _figure() -> Figure:
-    """The one figure of this process that :func:`draw` and :func:`band_figure` draw into.
-    Its Agg canvas keeps its renderer, and with it the text layouts and math parses, from one
-    figure to the next (a new figure laid out every tick label and parsed every label again:
-    4-11 % of the book's figure time); the files are the same byte for byte."""
+def _figure() -> tuple[Figure, plt.Axes]:
+    """The one figure of this process, with its one axes, that :func:`draw` and
+    :func:`band_figure` draw into, in the frame every figure here has (fixed margins instead of
+    a layout engine: the constrained layout measured every tick label and tripled the time of a
+    savefig). A new figure and axes for each drawing cost a fifth of the drawing."""
     fig = Figure()
     FigureCanvasAgg(fig)
-    return fig
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
+    return fig, fig.add_subplot()
 
 
 os.register_at_fork(after_in_child=_figure.cache_clear)  # as matplotlib's font cache: a forked
-# worker draws into a figure of its own, not one whose renderer holds its parent's fonts
+# worker draws into a figure of its own
 
 
 def _axes() -> tuple[Figure, plt.Axes]:
-    """:func:`_figure`, cleared, with one axes in the frame every figure here has (fixed margins
-    instead of a layout engine: the constrained layout measured every tick label and tripled
-    the time of a savefig)."""
-    fig = _figure()
-    fig.clear()
-    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
-    return fig, fig.add_subplot()
+    """:func:`_figure`, its axes cleared (``Axes.clear``: scales, locators, formatters, limits,
+    title and legend as a new axes has them)."""
+    fig, ax = _figure()
+    ax.clear()
+    return fig, ax
 
 
 def draw(spec: FigureSpec, run: Run | None, title: str) -> Figure:
@@ -238,13 +238,33 @@ def _spans_decades(values: np.ndarray, decades: float = 2.0) -> bool:
 
 
 def save(fig: Figure, stem: Path) -> list[Path]:
-    """``stem.png`` and ``stem.pdf`` with fixed metadata (identical files for identical data)."""
+    """``stem.pdf`` and ``stem.png`` with fixed metadata (identical files for identical data).
+    The figure is drawn once, as the PDF; the PNG is that PDF rasterised by pdfium at
+    ``savefig.dpi`` (a second matplotlib draw cost about five times as much: every tick and
+    text laid out again), so the two files show the same drawing."""
     stem.parent.mkdir(parents=True, exist_ok=True)
     png, pdf = stem.parent / f"{stem.name}.png", stem.parent / f"{stem.name}.pdf"
-    fig.savefig(png, metadata={"Software": None})
-    fig.savefig(pdf, metadata={"Creator": None, "Producer": None, "CreationDate": None})
+    document = io.BytesIO()
+    fig.savefig(document, format="pdf",
+                metadata={"Creator": None, "Producer": None, "CreationDate": None})  # fmt: skip
     plt.close(fig)
+    pdf.write_bytes(document.getvalue())
+    png.write_bytes(_rasterised(document.getvalue(), plt.rcParams["savefig.dpi"]))
     return [png, pdf]
+
+
+def _rasterised(document: bytes, dpi: float) -> bytes:
+    """The first page of a PDF as a PNG (RGB on white) at ``dpi``, with no metadata chunks."""
+    import pypdfium2
+
+    pdf = pypdfium2.PdfDocument(document)
+    try:
+        image = pdf[0].render(scale=dpi / 72.0).to_pil()
+    finally:
+        pdf.close()
+    out = io.BytesIO()
+    image.save(out, format="png", compress_level=3)  # 3: as small within 7 %, a third faster than 6
+    return out.getvalue()
 
 
 def default_specs(run: Run) -> list[FigureSpec]:

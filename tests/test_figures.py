@@ -1,11 +1,13 @@
 """What makes the figures cheaper draws the same files: the title's fixed place
 (``figures._title_place``) is where matplotlib's automatic placing puts it, with and without an
-offset text on the y axis."""
+offset text on the y axis; the PNG, rasterised from the PDF, is the drawing matplotlib's Agg
+makes of the same figure."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from ailc_cli import figures
 from ailc_cli.figures import FigureSpec, draw, save
@@ -59,3 +61,32 @@ def test_the_fixed_title_place_is_matplotlibs_automatic_one(tmp_path, offset, mo
     signals = [p for p, s in zip(places, SPECS, strict=True) if s.kind == "signals"]
     # an offset of 1e4 on the signals' axis ("+1e4" above it): matplotlib places the title
     assert signals == ([{}] * len(signals) if offset else [{"y": 1.0}] * len(signals))
+
+
+def _pixels(path, blur: int = 4) -> np.ndarray:
+    """The grey levels of a PNG, averaged over ``blur`` x ``blur`` blocks (what anti-aliasing
+    spreads over a pixel or two stays in its block)."""
+    grey = np.asarray(Image.open(path).convert("L"), dtype=float)
+    h, w = (n - n % blur for n in grey.shape)
+    return grey[:h, :w].reshape(h // blur, blur, w // blur, blur).mean(axis=(1, 3))
+
+
+def test_the_png_is_the_pdf_drawing_as_matplotlib_would_rasterise_it(tmp_path):
+    """The PNG (the PDF rasterised by pdfium) against matplotlib's own Agg drawing of the same
+    figure: the same size at savefig.dpi (5 x 3.2 in at 150 dpi), and the same pixels up to
+    anti-aliasing, while the next figure's drawing differs from it far more; two saves give
+    the same bytes."""
+    run = FakeRun()
+    drawings = []
+    for i, spec in enumerate(SPECS[:2]):
+        fig = draw(spec, run, f"Fig. {spec.number} — {spec.caption}")
+        fig.savefig(tmp_path / f"agg{i}.png")  # matplotlib's own raster of this figure
+        png, pdf = save(fig, tmp_path / f"fig{i}")
+        assert pdf.read_bytes()[:5] == b"%PDF-"
+        assert save(draw(spec, run, f"Fig. {spec.number} — {spec.caption}"),
+                    tmp_path / f"again{i}")[0].read_bytes() == png.read_bytes()  # fmt: skip
+        assert Image.open(png).size == Image.open(tmp_path / f"agg{i}.png").size == (750, 480)
+        drawings.append((_pixels(png), _pixels(tmp_path / f"agg{i}.png")))
+    (ours, agg), (other, _) = drawings
+    same = np.abs(ours - agg).mean()
+    assert same < 2.0 and np.abs(ours - other).mean() > 5 * same
