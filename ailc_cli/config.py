@@ -484,7 +484,7 @@ DELAYS: dict[str, list[tuple[list[str], str, Callable]]] = {
     "chapter4": [_nn_delay(1), _nn_delay(2)],
     "chapter5": [([f"plant.tau{i}_amp", f"plant.tau{i}_omega"], f"τ{i}(t) = amp (1 + sin ωt)",
                   lambda a, w: (a, a, 0.0, w)) for i in (1, 2)],
-    "chapter6": [([f"plant.tau{i}.amp", f"plant.tau{i}.sign", f"plant.tau{i}.omega"],
+    "manipulator": [([f"plant.tau{i}.amp", f"plant.tau{i}.sign", f"plant.tau{i}.omega"],
                   f"τ{i}(t) = amp (1 + sign sin ωt)", lambda a, s, w: (a, a * s, 0.0, w))
                  for i in (1, 2)],
 }  # fmt: skip
@@ -523,9 +523,10 @@ def check_observer(cfg: DictConfig) -> None:
     if chapter == 6:
         m1, D2 = ob.m1, ob.D2
         if m1 is None:
-            from ailc_cli import manipulator as mp
+            from ailc_cli.manipulator import manipulator_plant
 
-            m1 = mp.inertia_bounds(mp.from_config(cfg.plant))[0]
+            plant = manipulator_plant(cfg)
+            m1 = plant.inertia_bounds(plant.params)[0]
             if not m1 > 0:
                 raise ConfigError(f"plant: M(q) is not positive definite for these parameters "
                                   f"(m1 of (6.2) = {m1:.4g})")  # fmt: skip
@@ -603,6 +604,11 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
         article = "an" if group[0] in "aeiou" else "a"
         raise ConfigError(f"{text}: the module offers {article} {group} of the form {form_of}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
+    if group == "plant" and cfg.get("estimates") == "true_model":  # chapter 6's wiring check
+        missing = [f for f in ("f_true", "g_true") if not hasattr(load(str(name)), f)]
+        if missing:
+            raise ConfigError(f"estimates=true_model: {text} defines no {' or '.join(missing)} "
+                              "(the true f and M^{-1} of (6.4) that it uses)")  # fmt: skip
     if group == "actuator":  # its memory, as the loop will index it
         from ailc_cli.actuator import black_box_actuator
 

@@ -14,6 +14,30 @@ x1 = q, x2 = q̇: ẋ2 = f(x) − g(x1) H + g(x1) u + g(x1) d with f = −M^{−
 g = M^{−1}. The compiled functions take scalars (no allocation in the RK4 loop); the numpy
 wrappers are for tests and for the nominal g-estimate M(0)^{−1}.
 
+**The contract of a manipulator** (6.1), M(q) q̈ + C(q, q̇) q̇ + G(q) + H(y_τ) = u + d with
+n = 2 joints and the output delays y_τi = q_i(t − τ_i(t)), which chapter 6's controller closes
+its loop around. The book's (plant=manipulator: :data:`MANIPULATORS`) is this module's; a
+manipulator of one's own is a module that the plant's YAML names (``module: my_arm``, found
+through ``ailc run ... user=DIR``) and that defines
+
+- ``FORM = "(6.1)"``;
+- ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
+  (``g_sign`` is +1: chapter 6 has no sign to flip);
+- ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, q1, q2, dq1, dq2, y_tau1, y_tau2, u1, u2, rand1,
+  rand2, P) -> (q̈1, q̈2)``: two ``numba.njit`` functions; ``rand_i`` is the step's random
+  number on [0, 1] of joint i (seeded), for a disturbance. The delays stay in [0, t_max];
+- ``mass_matrix(q, P) -> M(q)`` (a 2×2 numpy array): M(0)^{−1} is the nominal Ĝ that the
+  weights Ŵ_g,0 start from (6.43);
+- ``inertia_bounds(P) -> (m1, m2)`` with 0 < m1 I ≤ M(q) ≤ m2 I for every q (6.2): m1 enters
+  the observer's LMI (6.10);
+- for ``estimates=true_model`` only (a wiring check, not the book), ``f_true(q1, q2, dq1, dq2,
+  P) -> f`` = −M^{−1}(C q̇ + G) and ``g_true(q1, q2, P) -> (g11, g12, g21, g22)`` = M^{−1}(q),
+  two ``numba.njit`` functions (6.4). Without them that option is refused before a run.
+
+The loop is compiled with these functions in it, cached under the module's name and a hash of
+its source file. Where ``y(t)`` comes from before t = 0 is the node's ``history`` (``initial``,
+the default, or ``zero``), read by the controller's loop, not by the module.
+
 GL matrices (§6.2.2): a GL matrix {W} is an n×m array of vectors W_ij ∈ R^{n_ij}; the GL product
 [{W}ᵀ·{Φ}] is the n×m matrix of the inner products W_ijᵀ φ_ij. :class:`GL` stores such a
 matrix flat (row-major over (i, j), each block contiguous) with offsets, so that its blocks can
@@ -23,16 +47,19 @@ be a slice of the closed loop's state vector; :func:`gl_product` evaluates the p
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
+from ailc_cli.extension import source_key
+from ailc_cli.plant import FORM_6_1, FUNCTIONS, plant_module
+
 
 class Manipulator(NamedTuple):
     """Parameters of (6.1) as §6.5 gives them, the delays τ_i(t) = amp_i(1 + sign_i sin ω_i t),
-    the amplitudes of H and d, and ``zero_history``: 1 reads y(t) = 0 before t = 0 as (6.4)
-    prints, 0 the spec's constant initial function y(t) = y(0)."""
+    and the amplitudes of H and d."""
 
     m1: float
     m2: float
@@ -50,21 +77,19 @@ class Manipulator(NamedTuple):
     tau2_amp: float
     tau2_sign: float
     tau2_omega: float
-    zero_history: int
 
 
 BOOK = Manipulator(1.0, 1.0, 0.5, 0.25, 0.25, 0.1, 0.1, 9.81, 0.5, 0.1,
-                   0.5, 1.0, 0.3, 0.8, -1.0, 0.5, 0)  # fmt: skip
+                   0.5, 1.0, 0.3, 0.8, -1.0, 0.5)  # fmt: skip
 
 
-def from_config(pl) -> Manipulator:
-    """A :class:`Manipulator` from a ``plant`` config mapping (conf/chapter6.yaml)."""
+def make_manipulator(pl, g_sign: float = 1.0) -> Manipulator:
+    """A :class:`Manipulator` from conf/plant/manipulator.yaml (no sign: ``g_sign`` unused)."""
     return Manipulator(
         float(pl.m1), float(pl.m2), float(pl.l1), float(pl.lc1), float(pl.lc2), float(pl.I1),
         float(pl.I2), float(pl.g), float(pl.h_amp), float(pl.d_amp),
         float(pl.tau1.amp), float(pl.tau1.sign), float(pl.tau1.omega),
         float(pl.tau2.amp), float(pl.tau2.sign), float(pl.tau2.omega),
-        1 if pl.history == "zero" else 0,
     )  # fmt: skip
 
 
@@ -150,8 +175,8 @@ def f_true(q1, q2, dq1, dq2, P: Manipulator) -> tuple[float, float]:
 
 
 @njit(cache=True)
-def g_true(q2: float, P: Manipulator) -> tuple[float, float, float, float]:
-    """g(x1) = M^{−1}(q)  (6.4), as (g11, g12, g21, g22)."""
+def g_true(q1: float, q2: float, P: Manipulator) -> tuple[float, float, float, float]:
+    """g(x1) = M^{−1}(q)  (6.4), as (g11, g12, g21, g22); M depends on q2 only."""
     m11, m12, m22 = inertia(q2, P)
     det = m11 * m22 - m12 * m12
     return m22 / det, -m12 / det, -m12 / det, m11 / det
@@ -188,6 +213,48 @@ def inertia_bounds(P: Manipulator = BOOK) -> tuple[float, float]:
     e = P.m1 * P.lc1**2 + P.m2 * P.l1**2 + P.I1
     upper = e + 2 * a + 2 * b
     return (e * a - b * b) / upper, upper
+
+
+class ManipulatorPlant(NamedTuple):
+    """A manipulator of the form (6.1) as chapter 6's controller assembles it: its parameters,
+    the contract's functions (``f_true`` and ``g_true`` None where a module has none) and
+    ``key``: unique per their source (the compiled loop's name)."""
+
+    params: tuple
+    taus: Callable
+    accel: Callable
+    mass_matrix: Callable
+    inertia_bounds: Callable
+    f_true: Callable | None
+    g_true: Callable | None
+    key: str
+
+
+# The manipulators of the form (6.1) that ship with ailc, by name: (make, taus, accel,
+# mass_matrix, inertia_bounds, f_true, g_true, key).
+MANIPULATORS = {
+    "manipulator": (make_manipulator, taus, accel, M, inertia_bounds, f_true, g_true, "p6_1"),
+}
+
+# ``ACCEPTS["plant"]`` of chapter 6's controller.
+ANY_6_1 = (
+    tuple(MANIPULATORS),
+    "a manipulator of the form (6.1) (plant=manipulator, or a module of one's own: "
+    "ailc_cli.manipulator)",
+)
+
+
+def manipulator_plant(cfg) -> ManipulatorPlant:
+    """The manipulator that ``cfg`` chooses: one of :data:`MANIPULATORS` (by the node's
+    ``name``), or the module that its node names (``plant.module``)."""
+    node = cfg.plant
+    if node.get("module") is None:
+        make, *functions, key = MANIPULATORS[str(node.name)]
+        return ManipulatorPlant(make(node), *functions, key)
+    module = plant_module(str(node.module))
+    functions = (getattr(module, name) for name in FUNCTIONS[FORM_6_1])
+    return ManipulatorPlant(module.make(node, 1.0), *functions, getattr(module, "f_true", None),
+                            getattr(module, "g_true", None), source_key(module))  # fmt: skip
 
 
 # GL matrices (§6.2.2)

@@ -20,7 +20,8 @@ A plant of one's own is a Python module that the plant's YAML names by import pa
 (``module: my_plant``, the module found through ``ailc run ... user=DIR``) and that defines
 
 - ``FORM = "(3.59)"``, ``"(5.81)"`` or ``"(1.14)"``: the form it offers (a controller refuses
-  any other, before a run);
+  any other, before a run); the manipulator of chapter 6, ``"(6.1)"``, has a contract of its
+  own, in :mod:`ailc_cli.manipulator`;
 - ``make(node, g_sign) -> P``: its parameters, a NamedTuple of numbers, from its YAML node
   (``g_sign``: the experiment's sign of the control gain, for a controller that takes one);
 - of the forms (3.59) and (5.81), ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x_tau1,
@@ -46,8 +47,10 @@ from ailc_cli.extension import load, source_key
 FORM_3_59 = "(3.59)"
 FORM_5_81 = "(5.81)"
 FORM_1_14 = "(1.14)"
-# the compiled functions a plant module of each form defines
-FUNCTIONS = {FORM_3_59: ("taus", "accel"), FORM_5_81: ("taus", "accel"), FORM_1_14: ("theta", "xi")}
+FORM_6_1 = "(6.1)"  # the manipulator of chapter 6: its contract is in ailc_cli.manipulator
+# the functions a plant module of each form defines
+FUNCTIONS = {FORM_3_59: ("taus", "accel"), FORM_5_81: ("taus", "accel"), FORM_1_14: ("theta", "xi"),
+             FORM_6_1: ("taus", "accel", "mass_matrix", "inertia_bounds")}  # fmt: skip
 
 
 class Chapter2Plant(NamedTuple):
@@ -180,7 +183,8 @@ def plant_module(name: str):
     """The module of a plant of one's own (``plant.module``), checked against the contract of
     its form (a form no controller needs is refused by :func:`ailc_cli.config.check_module`)."""
     module = load(name, ("FORM", "make"), "ailc_cli.plant")
-    return load(name, FUNCTIONS.get(module.FORM, ()), "ailc_cli.plant")
+    contract = "ailc_cli.manipulator" if module.FORM == FORM_6_1 else "ailc_cli.plant"
+    return load(name, FUNCTIONS.get(module.FORM, ()), contract)
 
 
 class Linear(NamedTuple):

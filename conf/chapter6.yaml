@@ -2,6 +2,7 @@
 # Every key can be overridden: `ailc run chapter6 variant=corrected q1=1 iterations=20`.
 defaults:
   - _self_
+  - plant: manipulator   # (6.1), §6.5: conf/plant/manipulator.yaml
   - actuator: none       # chapter 6 has no actuator nonlinearity: the torque enters (6.1)
   - observer: manipulator   # (6.8)/(6.29) and the LMI (6.10): conf/observer/manipulator.yaml
   - variant: book        # book (as printed + decisions) or corrected: conf/chapter6/variant/
@@ -25,22 +26,6 @@ save: full              # not given in the book: what a run stores: full (traces
 save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
 save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
 save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
-
-# Manipulator (6.1), §6.5
-plant:
-  m1: 1.0               # §6.5: m1 = m2 = 1 kg
-  m2: 1.0
-  l1: 0.5               # l1 = l2 = 0.5 m (l2 enters no equation of (6.1))
-  lc1: 0.25             # lc1 = lc2 = 0.25 m
-  lc2: 0.25
-  I1: 0.1               # I1 = I2 = 0.1 kg m²
-  I2: 0.1
-  g: 9.81
-  h_amp: 0.5            # H = [0.5 sin t e^{−|cos 0.5t|} y_τ1 sin y_τ1, 0.5 cos t e^{−|cos 0.5t|} y_τ2 cos y_τ2]
-  d_amp: 0.1            # d = [0.1 rand sin t, 0.1 rand sin t]
-  tau1: {amp: 0.5, sign: 1.0, omega: 0.3}    # τ1 = 0.5(1 + sin 0.3t)
-  tau2: {amp: 0.8, sign: -1.0, omega: 0.5}   # τ2 = 0.8(1 − sin 0.5t)
-  history: initial      # not given in the book consistently: initial = y(t) = y(0) before t = 0 (spec convention); zero = y(t) = 0 as (6.4) prints
 
 # Boundary layer (6.24)-(6.26) and controller (6.36)-(6.40), §6.5
 lam: 2.0                # Λ = diag(2, 2)

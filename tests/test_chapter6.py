@@ -186,7 +186,10 @@ def test_no_learning_is_the_same_every_iteration(no_learning):
 def test_only_q_reaches_observer_controller_and_laws():
     """Change the unmeasured q̇ at equal q, observer state and weights: u, the observer's and
     the laws' derivatives must not move; the plant's derivative must."""
-    loop = build_loop(compose("chapter6", [*FIXED, "variant=corrected", "g_estimate=learned"]))
+    cfg = compose("chapter6", [*FIXED, "variant=corrected", "g_estimate=learned"])
+    loop = build_loop(cfg)
+    plant = mp.manipulator_plant(cfg)
+    rhs = chapter6.rhs_for(plant.key, plant.taus, plant.accel, plant.f_true, plant.g_true, False)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))
@@ -203,7 +206,7 @@ def test_only_q_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, 0.9
         y[2], y[3] = dq
         dy, sig = np.zeros(ny), np.zeros(ns)
-        chapter6.rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, Yd, dy, sig)
+        rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, Yd, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     for name in ("u_1", "u_2", "ur_1", "ur_2"):

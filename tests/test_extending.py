@@ -130,7 +130,8 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
      "plant.module=pendulum: the module offers a plant of the form (3.59); chapter5's "
      "controller needs (5.81)"),
     (["chapter6", "user=.", "plant=pendulum"], None,
-     "plant: chapter6 has no plant to choose: its own is written in its config"),
+     "plant.module=pendulum: the module offers a plant of the form (3.59); chapter6's "
+     "controller needs (6.1)"),
     (["chapter3", "user=no_such_folder", "plant=pendulum"], None,
      "user: expected a folder of one's own components, got 'no_such_folder'"),
     (["chapter3", "user=.", "actuator=deadband_hold"],

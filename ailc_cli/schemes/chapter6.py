@@ -40,7 +40,9 @@ The corrections of the spec's chapter 6 finding, each a switch of its own:
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -50,8 +52,18 @@ from ailc_cli import manipulator as mp
 from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.boundary_layer import eta, s_error
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, bind, columns, delayed
+from ailc_cli.engine import (
+    ClosedLoop,
+    Iteration,
+    at_time,
+    bind,
+    columns,
+    delayed,
+    no_update,
+    specialise,
+)
 from ailc_cli.law import mixed_rate
+from ailc_cli.plant import FORM_6_1
 from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 DRIVER_BOOK, DRIVER_EXACT = 0, 1
@@ -63,9 +75,11 @@ INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 # plant x = [q, q̇]; observer x̂; driver filters w = ỹ/(τs+1); then Ŵ_f, Ŵ_g, Ŵ_Ξ (flat)
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
+    "plant": mp.ANY_6_1,
     "actuator": (("none",), "no actuator nonlinearity (the torque enters the manipulator (6.1))"),
     "observer": observer.MANIPULATOR,
 }
+PLANT_FORM = FORM_6_1  # what a manipulator module of one's own must offer (its FORM)
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
 _XH, _WF, _W0 = 4, 8, 10
@@ -98,11 +112,10 @@ class Gains(NamedTuple):
     gamma3: float
     g_fixed: int  # 1: Ĝ held at Ŵ_g,0 (g_estimate=nominal)
     inverse: int
-    true_model: int  # 1: true f(x̂) and M^{−1}(q) in place of the networks (wiring check)
 
 
 class Params(NamedTuple):
-    plant: mp.Manipulator
+    plant: tuple  # the manipulator's parameters (its ``make``: mp.Manipulator for the book's)
     gains: Gains
     net_f: RBF
     net_g: RBF
@@ -113,6 +126,7 @@ class Params(NamedTuple):
     Wg0: np.ndarray  # Ŵ_g,0 (flat): RBF part 0, bias = scale · M(0)^{−1}
     cand: np.ndarray  # scratch: candidate NN inputs
     dt: float
+    zero_history: int  # 1: y(t) = 0 before t = 0 as (6.4) prints; 0: y(t) = y(0) (plant.history)
 
 
 @njit(cache=True)
@@ -121,9 +135,9 @@ def _sym_inv_apply(a11, a12, a22, b1, b2):
     return (a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det
 
 
-@njit(cache=True)
-def controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi, out):
-    """Observer, controller and laws from the measured q = ``q`` (2,) only.
+def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi, out):
+    """Observer, controller and laws from the measured q = ``q`` (2,) only (compiled per
+    manipulator and per ``TRUE_MODEL``: :func:`integrate_for`).
 
     ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``xh`` = x̂ (4,), ``wf`` the driver
     filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
@@ -149,9 +163,9 @@ def controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, 
     phi_f = evaluate_inputs(p.net_f, c)
     phi_g = evaluate_inputs(p.net_g, c)
     phi_xi = evaluate_inputs(p.net_xi, c)
-    if g.true_model == 1:
-        F1, F2 = mp.f_true(xh[0], xh[1], xh[2], xh[3], p.plant)
-        G11, G12, G21, G22 = mp.g_true(q[1], p.plant)
+    if TRUE_MODEL:  # noqa: F821 - bound per loop: the true f(x̂), M^{−1}(q) (a wiring check)
+        F1, F2 = plant_f_true(xh[0], xh[1], xh[2], xh[3], p.plant)  # noqa: F821
+        G11, G12, G21, G22 = plant_g_true(q[0], q[1], p.plant)  # noqa: F821
     else:
         F1 = mp.gl_entry(p.gl_f, Wf, 0, 0, phi_f, 0)  # (6.13): [{Ŵ_f}ᵀ·{φ_f(x̂)}]
         F2 = mp.gl_entry(p.gl_f, Wf, 1, 0, phi_f, 0)
@@ -266,36 +280,59 @@ def _delayed_output(Y, n, dt, t, y, td, j, zero_history) -> float:
     return delayed(Y, n, dt, t, y, td, j)
 
 
-@njit(cache=True)
-def rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     nf, ng = p.gl_f.total, p.gl_g.total
     nx = p.gl_xi.total
     a, b, c = _W0 + nf, _W0 + nf + ng, _W0 + nf + ng + nx
     Wf, Wg, WXi = y[_W0:a], y[a:b], y[b:c]
-    u1, u2 = controller(t, Yd, y[0:2], y[_XH : _XH + 4], y[_WF : _WF + 2], Wf, Wg, WXi, z, p,
+    # controller, plant_taus and plant_accel: bound per manipulator (integrate_for)
+    u1, u2 = controller(t, Yd, y[0:2], y[_XH : _XH + 4], y[_WF : _WF + 2], Wf, Wg, WXi, z, p,  # noqa: F821
                         prev_Y, dy[_XH : _XH + 4], dy[_WF : _WF + 2], dy[_W0:a], dy[a:b],
                         dy[b:c], sig)  # fmt: skip
     P = p.plant
-    tau1, tau2 = mp.taus(t, P)
-    y_tau1 = _delayed_output(Y, n, p.dt, t, y, t - tau1, 0, P.zero_history)  # q1(t − τ1(t))
-    y_tau2 = _delayed_output(Y, n, p.dt, t, y, t - tau2, 1, P.zero_history)  # q2(t − τ2(t))
+    tau1, tau2 = plant_taus(t, P)  # noqa: F821
+    y_tau1 = _delayed_output(Y, n, p.dt, t, y, t - tau1, 0, p.zero_history)  # q1(t − τ1(t))
+    y_tau2 = _delayed_output(Y, n, p.dt, t, y, t - tau2, 1, p.zero_history)  # q2(t − τ2(t))
     dy[0], dy[1] = y[2], y[3]
-    dy[2], dy[3] = mp.accel(t, y[0], y[1], y[2], y[3], y_tau1, y_tau2, u1, u2, noise[0],
-                            noise[1], P)  # fmt: skip
+    dy[2], dy[3] = plant_accel(t, y[0], y[1], y[2], y[3], y_tau1, y_tau2, u1, u2,  # noqa: F821
+                               noise[0], noise[1], P)  # fmt: skip
     # what follows is for traces and metrics only
     sig[SIG.z2_1], sig[SIG.z2_2] = y[2] - y[_XH + 2], y[3] - y[_XH + 3]  # z2: unmeasured
     sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
     sig[SIG.Wf_norm], sig[SIG.Wg_norm], sig[SIG.WXi_norm] = _norm(Wf), _norm(Wg), _norm(WXi)
 
 
-integrate = bind("integrate_chapter6", rhs)
+@functools.cache
+def rhs_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
+            g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
+    """The compiled rhs of the §6.5 loop around the manipulator whose compiled functions these
+    are (``key``: unique per their source), with the controller's branch of the true model or
+    of the networks (``TRUE_MODEL``, a constant of the compiled code: numba drops the branch
+    not taken, so a manipulator without ``f_true`` and ``g_true`` compiles)."""
+    key = f"{key}_{'true' if true_model else 'nn'}"
+    controller = specialise(_controller, f"controller_chapter6_{key}", TRUE_MODEL=true_model,
+                            plant_f_true=f_true, plant_g_true=g_true)  # fmt: skip
+    return specialise(_rhs, f"rhs_chapter6_{key}", controller=controller, plant_taus=taus,
+                      plant_accel=accel)  # fmt: skip
 
 
-def nominal_g_weights(gl_g: mp.GL, plant: mp.Manipulator, scale: float) -> np.ndarray:
+@functools.cache
+def integrate_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
+                  g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
+    """The §6.5 loop around that manipulator (:func:`rhs_for`); every function that takes the
+    loop's params is compiled per manipulator (see :func:`ailc_cli.engine.loop_of`)."""
+    rhs = rhs_for(key, taus, accel, f_true, g_true, true_model)
+    key = f"{key}_{'true' if true_model else 'nn'}"
+    return bind(
+        f"integrate_chapter6_{key}", rhs, specialise(no_update.py_func, f"update_chapter6_{key}")
+    )
+
+
+def nominal_g_weights(gl_g: mp.GL, plant: mp.ManipulatorPlant, scale: float) -> np.ndarray:
     """Ŵ_g,0 of (6.43): RBF weights 0, bias weight of entry (i, j) = scale · [M(0)^{−1}]_ij, so
     that the initial g-estimate is the nominal inverse inertia (spec decision)."""
     W = np.zeros(gl_g.total)
-    Minv = np.linalg.inv(mp.M(np.zeros(2), plant))
+    Minv = np.linalg.inv(plant.mass_matrix(np.zeros(2), plant.params))
     for i in range(2):
         for j in range(2):
             W[gl_g.offsets[i, j] + gl_g.sizes[i, j] - 1] = scale * Minv[i, j]
@@ -306,7 +343,7 @@ def build(cfg) -> ClosedLoop:
     """The chapter 6 closed loop for a validated config."""
     eps = float(cfg.epsilon if cfg.epsilon is not None
                 else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2)  # fmt: skip
-    plant = mp.from_config(cfg.plant)
+    plant = mp.manipulator_plant(cfg)
     net_f, net_g = from_config(cfg.nn.f, INPUTS), from_config(cfg.nn.g, INPUTS)
     net_xi = from_config(cfg.nn.xi, INPUTS)
     lf, lg, lx = (net.centres.shape[0] for net in (net_f, net_g, net_xi))
@@ -316,7 +353,7 @@ def build(cfg) -> ClosedLoop:
     states = (STATES + [f"Wf_{i}_{r}" for i in (1, 2) for r in range(1, lf + 1)]
               + [f"Wg_{i}{j}_{r}" for i in (1, 2) for j in (1, 2) for r in range(1, lg + 2)]
               + [f"WXi_{i}_{r}" for i in (1, 2) for r in range(1, lx + 2)])  # fmt: skip
-    m1_bound, m2_bound = mp.inertia_bounds(plant)
+    m1_bound, m2_bound = plant.inertia_bounds(plant.params)
     K0, P, lmi_info = observer.manipulator_gains(cfg, m1_bound)
     K0, P = np.ascontiguousarray(K0, dtype=np.float64), np.ascontiguousarray(P, np.float64)
     gains = Gains(
@@ -327,13 +364,13 @@ def build(cfg) -> ClosedLoop:
         gamma2=float(cfg.gamma2), gamma3=float(cfg.gamma3),
         g_fixed=1 if cfg.g_estimate == "nominal" else 0,
         inverse=INV_PRINTED if cfg.inverse == "printed" else INV_TRANSPOSE,
-        true_model=1 if cfg.estimates == "true_model" else 0,
     )  # fmt: skip
     Wg0 = nominal_g_weights(gl_g, plant, float(cfg.nn.g.init_scale))
     params = Params(
-        plant=plant,
+        plant=plant.params,
         gains=gains, net_f=net_f, net_g=net_g, net_xi=net_xi, gl_f=gl_f, gl_g=gl_g,
         gl_xi=gl_xi, Wg0=Wg0, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
+        zero_history=1 if cfg.plant.get("history") == "zero" else 0,
     )  # fmt: skip
     aq, ap = float(cfg.alpha_q), float(cfg.alpha_p)
     dq, dp = float(cfg.Delta_q), float(cfg.Delta_p)
@@ -360,8 +397,12 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["Wf_norm", "Wg_norm", "WXi_norm"],
         **lmi_info,
     }  # fmt: skip
+    if cfg.plant.get("module") is not None:
+        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
     return ClosedLoop(
-        name="chapter6", states=states, signals=SIGNALS, params=params, integrate=integrate,
+        name="chapter6", states=states, signals=SIGNALS, params=params,
+        integrate=integrate_for(plant.key, plant.taus, plant.accel, plant.f_true, plant.g_true,
+                                cfg.estimates == "true_model"),
         initial=initial, n_plant=4, reference=ref.from_config(cfg.reference), outputs=2,
         n_noise=2, info=info,
     )  # fmt: skip
