@@ -511,6 +511,44 @@ def check_delays(cfg: DictConfig, defaults: DictConfig) -> None:
                               f"{formula} reaches {low:.4g} with {given}")  # fmt: skip
 
 
+def _manipulator(cfg: DictConfig):
+    """Chapter 6's arm as its controller will build it (:func:`ailc_cli.manipulator.
+    manipulator_plant`), or None where :func:`check_components` will refuse the plant (another
+    controller's, or a module that does not offer (6.1)); what the module's ``make`` raises is
+    a ConfigError naming ``plant.module``."""
+    from ailc_cli.manipulator import MANIPULATORS, manipulator_plant
+
+    node = cfg.get("plant")
+    if cfg.get("scheme") != "chapter6" or not isinstance(node, DictConfig):
+        return None
+    module = node.get("module")
+    if module is None:
+        return manipulator_plant(cfg) if node.get("name") in MANIPULATORS else None
+    check_module(cfg, "chapter6", "plant")
+    try:
+        return manipulator_plant(cfg)
+    except Exception as exc:  # noqa: BLE001 - a module of one's own: any error is its
+        reason = (str(exc).splitlines() or [""])[0]
+        raise ConfigError(f"plant.module={module}: make(node, g_sign) failed: "
+                          f"{type(exc).__name__}: {reason}") from None  # fmt: skip
+
+
+def check_inertia(cfg: DictConfig, defaults: DictConfig) -> None:
+    """Chapter 6's arm has a positive definite M(q): m1 > 0 in m1 I ≤ M(q) (6.2), which the
+    observer's LMI (6.10) and the controller's nominal Ĝ = M(0)^{−1} need. The key named is the
+    first of the plant's numbers that differs from its default."""
+    plant = _manipulator(cfg)
+    if plant is None:
+        return
+    m1 = plant.inertia_bounds(plant.params)[0]
+    if not m1 > 0:
+        node, base = cfg.plant, OmegaConf.select(defaults, "plant")
+        changed = [f"plant.{k}" for k, v in node.items() if isinstance(base, DictConfig)
+                   and _is_number(v) and v != base.get(k)]  # fmt: skip
+        raise ConfigError(f"{(changed or ['plant'])[0]}: M(q) of (6.1) is not positive definite "
+                          f"for these parameters (m1 of (6.2) = {m1:.4g})")  # fmt: skip
+
+
 def check_observer(cfg: DictConfig) -> None:
     """With ``observer.gain=lmi``, the LMI that the observer's gains come from must have a
     solution: (5.11) of the state observer, (6.10) of the manipulator's
@@ -523,13 +561,10 @@ def check_observer(cfg: DictConfig) -> None:
     if chapter == 6:
         m1, D2 = ob.m1, ob.D2
         if m1 is None:
-            from ailc_cli.manipulator import manipulator_plant
-
-            plant = manipulator_plant(cfg)
-            m1 = plant.inertia_bounds(plant.params)[0]
-            if not m1 > 0:
-                raise ConfigError(f"plant: M(q) is not positive definite for these parameters "
-                                  f"(m1 of (6.2) = {m1:.4g})")  # fmt: skip
+            plant = _manipulator(cfg)
+            if plant is None:  # the components' check refuses this plant
+                return
+            m1 = plant.inertia_bounds(plant.params)[0]  # > 0: check_inertia
     lam = None if ob.lam is None else float(ob.lam)
     reason = _lmi_problem(chapter, tuple(float(q) for q in ob.Q), lam, float(cfg.delta),
                           float(m1), float(D2))  # fmt: skip
@@ -672,6 +707,7 @@ def validate(cfg: DictConfig, defaults: DictConfig) -> None:
     check_lengths(cfg, defaults)
     check_values(cfg)
     check_delays(cfg, defaults)
+    check_inertia(cfg, defaults)
     check_observer(cfg)
 
 

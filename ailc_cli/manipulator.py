@@ -25,11 +25,13 @@ through ``ailc run ... user=DIR``) and that defines
   (``g_sign`` is +1: chapter 6 has no sign to flip);
 - ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, q1, q2, dq1, dq2, y_tau1, y_tau2, u1, u2, rand1,
   rand2, P) -> (q̈1, q̈2)``: two ``numba.njit`` functions; ``rand_i`` is the step's random
-  number on [0, 1] of joint i (seeded), for a disturbance. The delays stay in [0, t_max];
+  number on [0, 1] of joint i (seeded), for a disturbance. The delays must stay ≥ 0 (a
+  negative one reads the future: checked before a run for the book's arm, not for a module's);
 - ``mass_matrix(q, P) -> M(q)`` (a 2×2 numpy array): M(0)^{−1} is the nominal Ĝ that the
   weights Ŵ_g,0 start from (6.43);
-- ``inertia_bounds(P) -> (m1, m2)`` with 0 < m1 I ≤ M(q) ≤ m2 I for every q (6.2): m1 enters
-  the observer's LMI (6.10);
+- ``inertia_bounds(P) -> (m1, m2)`` with m1 I ≤ M(q) ≤ m2 I for every q (6.2): m1 enters the
+  observer's LMI (6.10) (unless ``observer.m1`` is given), and a run whose m1 is not > 0 is
+  refused before it starts;
 - for ``estimates=true_model`` only (a wiring check, not the book), ``f_true(q1, q2, dq1, dq2,
   P) -> f`` = −M^{−1}(C q̇ + G) and ``g_true(q1, q2, P) -> (g11, g12, g21, g22)`` = M^{−1}(q),
   two ``numba.njit`` functions (6.4). Without them that option is refused before a run.

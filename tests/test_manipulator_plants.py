@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import h5py
 import pytest
 
 from tests.test_extending import _ailc, _digest, _metric, own_folder
@@ -114,10 +115,19 @@ def test_chapter6_takes_a_manipulator_of_ones_own(tmp_path):
     for key in ("m1", "Wg0_bias"):
         assert info["mine", "learn"][key] == info["manipulator", "learn"][key]
     assert info["mine", "lmi"]["K0"] == info["manipulator", "lmi"]["K0"]
+    assert _traces(runs["mine", "learn"]) == _traces(runs["manipulator", "learn"])
     for metric in ("int_e_q1_sq", "int_e_q2_sq"):
         e = _metric(runs["mine", "learn"], metric)
-        assert e == _metric(runs["manipulator", "learn"], metric)
         assert e[-1] < e[0] / 5  # the estimates learn over the iterations
+
+
+def _traces(run) -> dict[str, bytes]:
+    """Every state and signal of every iteration of a run's traces.h5, as bytes."""
+    with h5py.File(run / "traces.h5", "r") as f:
+        its = f["iterations"]
+        out = {f"{k}/{n}": its[k][n][()].tobytes() for k in its for n in its[k]}
+    assert len(out) > 5 * 40  # 5 iterations of t, 4 + 6 states, 41 signals and the weights
+    return out
 
 
 @pytest.mark.parametrize(
@@ -140,12 +150,28 @@ def test_chapter6_takes_a_manipulator_of_ones_own(tmp_path):
         (["chapter5", "plant=manipulator"], ("", ""),
          "plant=manipulator: chapter5's controller needs a plant of the form (5.81) "
          "(plant=chapter5, or a module of one's own: ailc_cli.plant)"),
+        (["chapter6", "plant=chapter2", "observer.gain=lmi"], ("", ""),
+         "plant=chapter2: chapter6's controller needs a manipulator of the form (6.1) "
+         "(plant=manipulator, or a module of one's own: ailc_cli.manipulator)"),
+        (["chapter5", "observer=manipulator", "observer.gain=lmi"], ("", ""),
+         "observer=manipulator: chapter5's controller needs the state observer (5.12) "
+         "(observer=state), whose K0 and P it uses"),
+        (["chapter6", "plant.m1=-5"], ("", ""),
+         "plant.m1: M(q) of (6.1) is not positive definite for these parameters (m1 of (6.2) "
+         "= -0.01556)"),
+        (["chapter6", "plant=mine", "plant.m1=-5", "observer.gain=lmi"], ("", ""),
+         "plant.m1: M(q) of (6.1) is not positive definite for these parameters (m1 of (6.2) "
+         "= -0.01556)"),
+        (["chapter6", "plant=mine"],
+         ("    return Arm(", "    raise RuntimeError('boom')\n    return Arm("),
+         "plant.module=arm_61: make(node, g_sign) failed: RuntimeError: boom"),
     ],
 )  # fmt: skip
 def test_a_manipulator_that_does_not_fit_is_refused(tmp_path, args, edit, message):
     """Before a run, exit 2, one line: a module without the true model under
-    estimates=true_model, of another form, or incomplete; the arm under another controller,
-    another plant under chapter 6's."""
+    estimates=true_model, of another form, incomplete, or whose make fails; an arm whose M(q)
+    is not positive definite; the arm under another controller, another plant under chapter
+    6's (also where the LMI (6.10) would have asked it for m1)."""
     folder = _arm(tmp_path, ARM.replace(*edit))
     run = tmp_path / "run"
     r = _ailc(folder, ["run", args[0], "user=.", *args[1:], f"hydra.run.dir={run}"])
