@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from ailc_cli.tables import BadFile, read_rows  # noqa: E402
+from ailc_cli.tables import BadFile, read_rows, write_atomic  # noqa: E402
 from ailc_cli.traces import read_traces  # noqa: E402
 
 plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
@@ -248,8 +248,8 @@ def save(fig: Figure, stem: Path) -> list[Path]:
     fig.savefig(document, format="pdf",
                 metadata={"Creator": None, "Producer": None, "CreationDate": None})  # fmt: skip
     plt.close(fig)
-    pdf.write_bytes(document.getvalue())
-    png.write_bytes(_rasterised(document.getvalue(), plt.rcParams["savefig.dpi"]))
+    write_atomic(pdf, document.getvalue())  # a killed run leaves no half-written figure
+    write_atomic(png, _rasterised(document.getvalue(), plt.rcParams["savefig.dpi"]))
     return [png, pdf]
 
 

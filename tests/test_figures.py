@@ -90,3 +90,26 @@ def test_the_png_is_the_pdf_drawing_as_matplotlib_would_rasterise_it(tmp_path):
     (ours, agg), (other, _) = drawings
     same = np.abs(ours - agg).mean()
     assert same < 2.0 and np.abs(ours - other).mean() > 5 * same
+
+
+def test_an_interrupted_save_leaves_no_half_written_figure(tmp_path, monkeypatch):
+    """Interrupted while the PNG is being written: the PDF before it is whole, and no PNG (nor
+    its temporary) is there."""
+    real = figures._rasterised
+
+    def half_then_interrupt(document: bytes, dpi: float) -> bytes:
+        data = real(document, dpi)  # the PDF is written; the PNG's write stops halfway
+        monkeypatch.setattr(figures.Path, "write_bytes", _writes_half_then_raises)
+        return data
+
+    monkeypatch.setattr(figures, "_rasterised", half_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        save(draw(SPECS[0], FakeRun(), "Fig. 1.1"), tmp_path / "fig")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.pdf"]
+    assert (tmp_path / "fig.pdf").read_bytes().rstrip().endswith(b"%%EOF")
+
+
+def _writes_half_then_raises(self, data: bytes) -> int:
+    with open(self, "wb") as f:
+        f.write(data[: len(data) // 2])
+    raise KeyboardInterrupt
