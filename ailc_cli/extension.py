@@ -4,6 +4,7 @@ imported and checked against its family's contract, and the key that names its c
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib
 import inspect
@@ -25,10 +26,14 @@ def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
     return module
 
 
+@functools.cache
 def source_key(module: ModuleType) -> str:
     """The module's name and the sha256 of its source file (12 digits), as an identifier: a
     loop compiled with the module's functions is cached under it (numba does not notice when
-    a function in another file changes), and a run records it."""
+    a function in another file changes), and a run records it. Read once per process, the
+    first time it is asked for (soon after the import): a file edited later in a long process
+    (a sweep, a tuning study) does not give the code this process imported the new file's key,
+    under which a later process would load that older code."""
     with open(inspect.getsourcefile(module), "rb") as f:
         digest = hashlib.sha256(f.read()).hexdigest()[:12]
     return f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"

@@ -111,6 +111,23 @@ def test_editing_the_module_compiles_the_loop_again(tmp_path):
     assert _metric(tmp_path / "a", "int_s2") == _metric(tmp_path / "c", "int_s2")
 
 
+def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, monkeypatch):
+    """A long process (a sweep, a study) names the loop it compiles from a module by the source
+    it imported, not by the file as edited since: a later process, importing the edited file,
+    gets another key and compiles again, instead of loading the older code under the new key."""
+    from ailc_cli.extension import load, source_key
+
+    source = tmp_path / "edited_plant.py"
+    source.write_text("FORM = '(3.59)'\nGAIN = 1.0\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = load("edited_plant", ("FORM",), "ailc_cli.plant")
+    before = _digest(source)
+    assert source_key(module) == f"edited_plant_{before}"
+    source.write_text("FORM = '(3.59)'\nGAIN = 3.0\n")
+    assert _digest(source) != before and module.GAIN == 1.0  # the process runs the old code
+    assert source_key(module) == f"edited_plant_{before}"  # and names it by the old source
+
+
 @pytest.mark.parametrize(("args", "edit", "told"), [
     (["chapter3", "user=.", "plant=pendulum"], ('FORM = "(3.59)"', 'FORM = "(5.81)"'),
      "plant.module=pendulum: the module offers a plant of the form (5.81); chapter3's "
