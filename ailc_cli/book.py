@@ -391,9 +391,10 @@ def check_overrides(
 
 def _prepare() -> None:
     """Before the workers are forked: import and load what each of them would otherwise
-    import or load on its own (the run and figure modules, numba's registries, scipy.signal
-    for §5.4's Q-filter), and read the versions and the git commit once."""
-    import scipy.signal  # noqa: F401 - imported lazily where it is used
+    import or load on its own (the run and figure modules, numba's registries), and read the
+    versions and the git commit once. Not scipy.signal (0.9 s): only §5.4's corrected
+    experiments filter with it, and the worker that runs one imports it while the other works
+    (the book 19.3 → 18.3 s, medians of three alternated runs)."""
     from numba.core.registry import cpu_target
 
     import ailc_cli.app  # noqa: F401
