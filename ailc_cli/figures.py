@@ -22,7 +22,6 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ailc_cli.tables import BadFile, read_rows, write_atomic  # noqa: E402
@@ -126,7 +125,6 @@ def _figure() -> tuple[Figure, plt.Axes]:
     a layout engine: the constrained layout measured every tick label and tripled the time of a
     savefig). A new figure and axes for each drawing cost a fifth of the drawing."""
     fig = Figure()
-    FigureCanvasAgg(fig)
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.14, top=0.84)
     return fig, fig.add_subplot()
 

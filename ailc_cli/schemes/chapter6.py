@@ -302,6 +302,11 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     sig[SIG.Wf_norm], sig[SIG.Wg_norm], sig[SIG.WXi_norm] = _norm(Wf), _norm(Wg), _norm(WXi)
 
 
+def _variant(key: str, true_model: bool) -> str:
+    """The name of the compiled loop's variant: the manipulator's key and the branch kept."""
+    return f"{key}_{'true' if true_model else 'nn'}"
+
+
 @functools.cache
 def rhs_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
             g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
@@ -309,7 +314,7 @@ def rhs_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
     are (``key``: unique per their source), with the controller's branch of the true model or
     of the networks (``TRUE_MODEL``, a constant of the compiled code: numba drops the branch
     not taken, so a manipulator without ``f_true`` and ``g_true`` compiles)."""
-    key = f"{key}_{'true' if true_model else 'nn'}"
+    key = _variant(key, true_model)
     controller = specialise(_controller, f"controller_chapter6_{key}", TRUE_MODEL=true_model,
                             plant_f_true=f_true, plant_g_true=g_true)  # fmt: skip
     return specialise(_rhs, f"rhs_chapter6_{key}", controller=controller, plant_taus=taus,
@@ -322,7 +327,7 @@ def integrate_for(key: str, taus: Callable, accel: Callable, f_true: Callable | 
     """The §6.5 loop around that manipulator (:func:`rhs_for`); every function that takes the
     loop's params is compiled per manipulator (see :func:`ailc_cli.engine.loop_of`)."""
     rhs = rhs_for(key, taus, accel, f_true, g_true, true_model)
-    key = f"{key}_{'true' if true_model else 'nn'}"
+    key = _variant(key, true_model)
     return bind(
         f"integrate_chapter6_{key}", rhs, specialise(no_update.py_func, f"update_chapter6_{key}")
     )
