@@ -111,6 +111,8 @@ def _run(args: list[str]) -> int:
 
         return run_help(args)
     multirun = any(a in ("-m", "--multirun") for a in args)
+    if multirun:
+        gc.enable()  # a sweep composes every job: what composing leaves behind is collected
     rest = [a for a in args if a not in ("-m", "--multirun")]
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
         _fail("ailc run needs an experiment NAME first\n" + USAGE)
@@ -149,6 +151,7 @@ def _run(args: list[str]) -> int:
     from ailc_cli import app
 
     gc.freeze()  # the modules and configs so far live to the end: the run's collections skip them
+    gc.enable()  # off since start-up (ailc_cli.__main__)
     if multirun:
         main = _sweep_main(name, overrides, loops, checked)
     else:  # the job as checked, not composed twice more by hydra.main
@@ -322,7 +325,8 @@ def _dispatch(args: list[str]) -> int:
         return 0 if args else 2
     command, rest = args[0], args[1:]
     if command == "run":
-        return _run(rest)
+        return _run(rest)  # turns the collector on when its start-up is over
+    gc.enable()  # off since start-up (ailc_cli.__main__)
     if command == "list":
         return _list()
     if command == "lmi":

@@ -516,11 +516,11 @@ def _manipulator(cfg: DictConfig):
     manipulator_plant`), or None where :func:`check_components` will refuse the plant (another
     controller's, or a module that does not offer (6.1)); what the module's ``make`` raises is
     a ConfigError naming ``plant.module``."""
-    from ailc_cli.manipulator import MANIPULATORS, manipulator_plant
-
     node = cfg.get("plant")
     if cfg.get("scheme") != "chapter6" or not isinstance(node, DictConfig):
         return None
+    from ailc_cli.manipulator import MANIPULATORS, manipulator_plant  # chapter 6's only
+
     module = node.get("module")
     if module is None:
         return manipulator_plant(cfg) if node.get("name") in MANIPULATORS else None

@@ -335,3 +335,42 @@ def test_the_disk_estimate_counts_what_the_save_mode_keeps(tmp_path):
     with pytest.raises(ConfigError, match="^dt: the traces of .* take 2.24 TB"):
         check_room(check("chapter2", huge, multirun=False), 1, str(tmp_path))
     check_room(check("chapter2", [*huge, "save=metrics"], multirun=False), 1, str(tmp_path))
+
+
+# fmt: off
+@pytest.mark.parametrize("args, seen_on", [
+    (["run", "chapter2", "iterations=1", "T=1", "hydra.run.dir=OUT"],
+     [("check", False), ("run_folder", True)]),
+    (["run", "-m", "chapter2", "iterations=1", "T=1", "q=1,2", "save=metrics",
+      "hydra.sweep.dir=OUT"], [("check", True)]),
+    (["list"], [("_list", True)]),
+])
+# fmt: on
+def test_the_collector_is_off_only_while_a_single_run_starts(monkeypatch, tmp_path, args,
+                                                             seen_on):  # fmt: skip
+    """``ailc`` starts with the cyclic collector off (``ailc_cli.__main__``): a single run
+    turns it on once checked and built, before it simulates; a sweep before it composes its
+    jobs (their leftovers are collected); any other command before it works."""
+    import gc
+
+    from ailc_cli import __main__, app, cli
+
+    seen = []
+    for module, name in ((cli, "check"), (app, "run_folder"), (cli, "_list")):
+        real = getattr(module, name)
+
+        def watch(*a, _real=real, _name=name, **k):
+            seen.append((_name, gc.isenabled()))
+            return _real(*a, **k)
+
+        monkeypatch.setattr(module, name, watch)
+    monkeypatch.chdir(tmp_path)
+    argv = [a.replace("OUT", str(tmp_path / "out")) for a in args]
+    monkeypatch.setattr("sys.argv", ["ailc", *argv])
+    try:
+        with pytest.raises(SystemExit) as done:
+            __main__.main()
+    finally:
+        gc.enable()
+    assert done.value.code == 0
+    assert seen == seen_on
