@@ -11,6 +11,7 @@ one key (mean, std, min, max over the other keys), which ``ailc table SWEEP by=K
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import h5py
@@ -20,7 +21,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.tables import BadFile, numbers_or_text, read_rows, write_tables
-from ailc_cli.traces import read_traces
+from ailc_cli.traces import read_traces, saved_as
 
 STATS = ("mean", "std", "min", "max")
 
@@ -40,32 +41,34 @@ def require(arg: str, name: str, available: list[str], what: str) -> None:
 
 class RunData:
     """One run folder: ``config`` (the resolved config, a DictConfig), ``metrics`` (one row
-    per iteration, as summary.csv), ``status``, ``iterations`` (the saved k) and
-    :meth:`trace`."""
+    per iteration, as summary.csv), ``status``, ``iterations`` (the saved k; none for
+    ``save=metrics``) and :meth:`trace`."""
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         path = self.folder / "traces.h5"
-        self.status, keys, _ = read_traces(path)
-        self.iterations = [int(key.removeprefix("k")) for key in keys]
-        with h5py.File(path, "r") as f:
-            try:
-                config = OmegaConf.create(str(f.attrs["config"]))
-            except (KeyError, yaml.YAMLError) as exc:
-                raise BadFile(f"{path}: no readable config attribute ({_first_line(exc)})") \
-                    from None  # fmt: skip
-            if not isinstance(config, DictConfig):
-                raise BadFile(f"{path}: its config attribute is not a mapping")
-            self.config = config
-            self._columns = ["t", *json.loads(f.attrs["states"]), *json.loads(f.attrs["signals"])]
+        if not path.exists() and saved_as(self.folder) == "metrics":  # no trace file: by choice
+            self.status, self.iterations, self._columns = _record_status(self.folder), [], []
+            config = self.folder / "config.yaml"
+            self.config = _config(config, "config", config.read_text)
+        else:
+            self.status, keys, names = read_traces(path)
+            self.iterations = [int(key.removeprefix("k")) for key in keys]
+            with h5py.File(path, "r") as f:
+                self.config = _config(path, "config attribute", lambda: str(f.attrs["config"]))
+                order = [*json.loads(f.attrs["states"]), *json.loads(f.attrs["signals"])]
+            self._columns = ["t", *(name for name in order if name in names)]  # as saved
         rows = read_rows(self.folder / "summary.csv", numbers=True)
         self.metrics = pd.DataFrame(rows).astype(float)
         if "k" in self.metrics:
             self.metrics["k"] = self.metrics["k"].astype(int)
 
     def trace(self, k: int) -> pd.DataFrame:
-        """Iteration ``k`` (1, 2, ...): one row per time step, columns ``t``, the states and
-        the signals; :class:`UnknownName` when ``k`` is not saved."""
+        """Iteration ``k`` (1, 2, ...): one row per saved time step, columns ``t`` and the
+        saved states and signals; :class:`UnknownName` when ``k`` is not saved."""
+        if not self.iterations:
+            raise UnknownName(f"k = {k}: {self.folder} was saved with save=metrics: no traces "
+                              "(its metrics are in .metrics)")  # fmt: skip
         if k not in self.iterations:
             raise UnknownName(f"k = {k}: no such iteration in {self.folder / 'traces.h5'}; "
                               f"saved: {_span(self.iterations)}")  # fmt: skip
@@ -77,11 +80,30 @@ class RunData:
         return f"RunData({str(self.folder)!r}, status={self.status!r}, k={_span(self.iterations)})"
 
 
+def _config(path: Path, what: str, text: Callable[[], str]) -> DictConfig:
+    """The resolved config that ``path`` holds as ``what`` (``text()`` reads it), or
+    :class:`BadFile`."""
+    try:
+        config = OmegaConf.create(text())
+    except (KeyError, OSError, yaml.YAMLError) as exc:
+        raise BadFile(f"{path}: no readable {what} ({_first_line(exc)})") from None
+    if not isinstance(config, DictConfig):
+        raise BadFile(f"{path}: its {what} is not a mapping")
+    return config
+
+
+def _record_status(folder: Path) -> str:
+    """The status that a run folder's run.json records."""
+    return str(json.loads((folder / "run.json").read_text()).get("status"))
+
+
 def _first_line(exc: BaseException) -> str:
     return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
 def _span(ks: list[int]) -> str:
+    if not ks:
+        return "none"
     contiguous = len(ks) > 2 and ks == list(range(ks[0], ks[-1] + 1))
     return f"{ks[0]}..{ks[-1]}" if contiguous else ", ".join(map(str, ks))
 

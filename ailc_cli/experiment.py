@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig
 
-from ailc_cli.config import CONF_DIR, ConfigError, controller
+from ailc_cli.config import CONF_DIR, MODULE_KEYS, ConfigError, controller
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
 from ailc_cli.jobs import Job, check, first_line, quote_exp, with_user
 from ailc_cli.metrics import iteration_metrics
@@ -105,6 +105,29 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
         raise ConfigError(f"{key}: the traces of {what}{jobs_text} take {size_text(disk)}, more "
                           f"than the {size_text(free)} free on the disk of {place}")  # fmt: skip
     return list(loops.values())
+
+
+def compile_own_modules(loops: list[ClosedLoop]) -> None:
+    """Compile (or load from numba's cache) each closed loop that holds a module of one's own
+    (``plant.module``, ``law_module``, ``actuator.module``) before anything is written: a
+    module that numba cannot compile is refused as bad input, naming its key, not run into a
+    failed run folder. (The package's own loops compile in the run, under its progress bar.)"""
+    from numba.core.errors import NumbaError
+
+    for loop in loops:
+        own = [f"{key}={loop.info[group + '_module'].rsplit('_', 1)[0]}"
+               for group, key in MODULE_KEYS.items() if group + "_module" in loop.info]  # fmt: skip
+        if not own:
+            continue
+        try:
+            warm_up(loop)
+        except NumbaError as exc:
+            lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+            why = next((line for line in lines[1:] if not line.startswith(("-", "Failed"))), "")
+            raise ConfigError(
+                f"{', '.join(own)}: numba cannot compile the closed loop with it "
+                f"({type(exc).__name__}: {why or first_line(exc)})"
+            ) from None
 
 
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import functools
 import io
-import json
 import os
 import textwrap
 from dataclasses import dataclass, field
@@ -25,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ailc_cli.tables import BadFile, read_rows, write_atomic  # noqa: E402
-from ailc_cli.traces import read_traces  # noqa: E402
+from ailc_cli.traces import read_traces, saved_as  # noqa: E402
 
 plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
                      "grid.alpha": 0.3, "savefig.dpi": 150, "svg.hashsalt": "ailc"})  # fmt: skip
@@ -70,7 +69,7 @@ class Run:
     @cached_property
     def _index(self) -> tuple[str, list[str], set[str]]:
         path = self.folder / "traces.h5"
-        if not path.exists() and _saved_as(self.folder) == "metrics":
+        if not path.exists() and saved_as(self.folder) == "metrics":
             raise BadFile(f"{self.folder}: saved with save=metrics: no traces (its metrics are "
                           "in summary.csv)")  # fmt: skip
         return read_traces(path)
@@ -103,15 +102,6 @@ class Run:
     def metric(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         k = np.array([float(r["k"]) for r in self.rows])
         return k, np.array([float(r[name]) for r in self.rows])
-
-
-def _saved_as(folder: Path) -> str | None:
-    """The save mode that a run folder's run.json records (None if it records none)."""
-    try:
-        record = json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
-        return None
-    return record.get("save") if isinstance(record, dict) else None
 
 
 def _label(name: str) -> str:

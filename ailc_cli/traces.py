@@ -317,6 +317,15 @@ def _verify(path: Path, status: str, n_iterations: int) -> None:
         raise OSError(errno.EIO, f"{path.name} does not read back whole after writing")
 
 
+def saved_as(folder: Path) -> str | None:
+    """The save mode that a run folder's run.json records (None if it records none)."""
+    try:
+        record = json.loads((Path(folder) / "run.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return record.get("save") if isinstance(record, dict) else None
+
+
 def read_status(path: Path) -> str:
     with h5py.File(path, "r") as f:
         return str(f.attrs["status"])

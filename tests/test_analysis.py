@@ -249,3 +249,29 @@ def test_import_ailc_and_the_run_path_do_not_import_pandas():
             "assert callable(ailc_cli.load_run) and 'pandas' in sys.modules")  # fmt: skip
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_load_run_reads_what_a_thinned_or_a_metrics_run_saved(tmp_path):
+    from ailc_cli import load_run
+    from ailc_cli.analysis import UnknownName
+
+    base = ["run", "chapter2", "iterations=3", "dt=2e-3", "T=2"]
+    thin = ["save_signals=[s,e1]", "save_every=10", "save_iterations=[1,-1]"]
+    for name, extra in (("full", []), ("thin", thin), ("lean", ["save=metrics"])):
+        r = _ailc(tmp_path, *base, *extra, f"hydra.run.dir={tmp_path / name}")
+        assert r.returncode == 0, r.stderr
+    full, run, lean = (load_run(tmp_path / name) for name in ("full", "thin", "lean"))
+    assert run.iterations == [1, 3] and run.status == "complete"
+    for k in (1, 3):
+        trace = run.trace(k)
+        assert list(trace.columns)[0] == "t" and set(trace.columns) == {"t", "s", "e1"}
+        kept = full.trace(k).iloc[::10].reset_index(drop=True)[["t", "s", "e1"]]
+        pd.testing.assert_frame_equal(trace[["t", "s", "e1"]], kept, rtol=0, atol=0)
+    summary = pd.read_csv(tmp_path / "lean" / "summary.csv")
+    pd.testing.assert_frame_equal(lean.metrics, summary, check_dtype=False, rtol=0, atol=0)
+    pd.testing.assert_frame_equal(lean.metrics.drop(columns="wall_s"),
+                                  full.metrics.drop(columns="wall_s"), rtol=0, atol=0)  # fmt: skip
+    assert lean.status == "complete" and lean.iterations == [] and lean.config.q == full.config.q
+    assert "k=none" in repr(lean)
+    with pytest.raises(UnknownName, match="save=metrics: no traces"):
+        lean.trace(1)

@@ -165,6 +165,15 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
      ("return np.array([A.u0])", "return np.array([], dtype=np.float64)"),
      "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
      "of at least one entry, got float64 of shape (0,)"),
+    (["chapter3", "user=.", "plant=pendulum"], ("return gravity", "return nosuchname + gravity"),
+     "plant.module=pendulum: numba cannot compile the closed loop with it (TypingError: "
+     "NameError: name 'nosuchname' is not defined)"),
+    (["chapter3", "user=.", "law=saturated_difference"], ("return out", "return out + nosuch"),
+     "law_module=saturated_law: numba cannot compile the closed loop with it (TypingError: "
+     "NameError: name 'nosuch' is not defined)"),
+    (["chapter4", "user=.", "actuator=deadband_hold"], ("return v\n", "return v + nosuch\n"),
+     "actuator.module=deadband_hold: numba cannot compile the closed loop with it (TypingError: "
+     "NameError: name 'nosuch' is not defined)"),
     (["chapter3", "user=.", "actuator=deadband_hold"], ("return np.array([A.u0])", "return 0.0"),
      "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
      "of at least one entry, got float"),
