@@ -21,7 +21,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.tables import BadFile, numbers_or_text, read_rows, write_tables
-from ailc_cli.traces import read_traces, saved_as
+from ailc_cli.traces import read_traces, run_record
 
 STATS = ("mean", "std", "min", "max")
 
@@ -47,8 +47,9 @@ class RunData:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         path = self.folder / "traces.h5"
-        if not path.exists() and saved_as(self.folder) == "metrics":  # no trace file: by choice
-            self.status, self.iterations, self._columns = _record_status(self.folder), [], []
+        record = run_record(self.folder)
+        if not path.exists() and record.get("save") == "metrics":  # no trace file: by choice
+            self.status, self.iterations, self._columns = str(record.get("status")), [], []
             config = self.folder / "config.yaml"
             self.config = _config(config, "config", config.read_text)
         else:
@@ -90,11 +91,6 @@ def _config(path: Path, what: str, text: Callable[[], str]) -> DictConfig:
     if not isinstance(config, DictConfig):
         raise BadFile(f"{path}: its {what} is not a mapping")
     return config
-
-
-def _record_status(folder: Path) -> str:
-    """The status that a run folder's run.json records."""
-    return str(json.loads((folder / "run.json").read_text()).get("status"))
 
 
 def _first_line(exc: BaseException) -> str:

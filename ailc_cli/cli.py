@@ -122,7 +122,7 @@ def _run(args: list[str]) -> int:
         _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     from ailc_cli import resume
-    from ailc_cli.experiment import check_room, compile_own_modules
+    from ailc_cli.experiment import check_room
     from ailc_cli.folder import FolderError, claim
 
     try:
@@ -137,7 +137,6 @@ def _run(args: list[str]) -> int:
         key, folder = output_folder(checked[0].with_hydra(), multirun)
         jobs = sweep_jobs(overrides) if multirun else [task_overrides(overrides)]
         loops = check_room(checked, len(jobs), folder)
-        compile_own_modules(loops)
         folder = os.path.abspath(folder) if folder.strip() else folder
         quoted = _quote(folder, key)
         lock = claim(folder, key, flags["replace"], keep=flags["resume"])

@@ -12,7 +12,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.config import CONF_DIR, MODULE_KEYS, ConfigError, controller
 from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
@@ -67,8 +67,9 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     together, estimated from the checked ones, as their save mode keeps them) or in memory
     (one job), or that names a ``save_signals`` its loop lacks, before anything is written.
     The message names dt, T, iterations and the size. Returns the closed
-    loops built for the estimate (one per distinct structure)."""
-    from omegaconf import DictConfig, ListConfig, OmegaConf
+    loops built for the estimate (one per distinct structure); those with a module of one's
+    own are compiled, and one that numba cannot compile is refused."""
+    from omegaconf import ListConfig
 
     from ailc_cli.traces import SPARE_BYTES
 
@@ -86,6 +87,7 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
                     f"{cfg.scheme}: cannot build the closed loop from this config "
                     f"({type(exc).__name__}: {first_line(exc)})"
                 ) from None
+            _compile_own_modules(cfg, loops[shape])
         on_disk, in_memory = footprint(cfg, loops[shape])
         disk += on_disk
         what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
@@ -107,27 +109,26 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     return list(loops.values())
 
 
-def compile_own_modules(loops: list[ClosedLoop]) -> None:
-    """Compile (or load from numba's cache) each closed loop that holds a module of one's own
-    (``plant.module``, ``law_module``, ``actuator.module``) before anything is written: a
-    module that numba cannot compile is refused as bad input, naming its key, not run into a
-    failed run folder. (The package's own loops compile in the run, under its progress bar.)"""
+def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop) -> None:
+    """Compile (or load from numba's cache) ``loop`` if it holds a module of one's own
+    (``plant.module``, ``law_module``, ``actuator.module``): a module that numba cannot compile
+    is refused as bad input, naming its key, before anything is written. (The package's own
+    loops compile in the run, under its progress bar.)"""
     from numba.core.errors import NumbaError
 
-    for loop in loops:
-        own = [f"{key}={loop.info[group + '_module'].rsplit('_', 1)[0]}"
-               for group, key in MODULE_KEYS.items() if group + "_module" in loop.info]  # fmt: skip
-        if not own:
-            continue
-        try:
-            warm_up(loop)
-        except NumbaError as exc:
-            lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-            why = next((line for line in lines[1:] if not line.startswith(("-", "Failed"))), "")
-            raise ConfigError(
-                f"{', '.join(own)}: numba cannot compile the closed loop with it "
-                f"({type(exc).__name__}: {why or first_line(exc)})"
-            ) from None
+    own = [f"{key}={OmegaConf.select(cfg, key)}" for key in MODULE_KEYS.values()
+           if OmegaConf.select(cfg, key) is not None]  # fmt: skip
+    if not own:
+        return
+    try:
+        warm_up(loop)
+    except NumbaError as exc:
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        why = next((line for line in lines[1:] if not line.startswith(("-", "Failed"))), "")
+        raise ConfigError(
+            f"{', '.join(own)}: numba cannot compile the closed loop with it "
+            f"({type(exc).__name__}: {why or first_line(exc)})"
+        ) from None
 
 
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:

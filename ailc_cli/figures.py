@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ailc_cli.tables import BadFile, read_rows, write_atomic  # noqa: E402
-from ailc_cli.traces import read_traces, saved_as  # noqa: E402
+from ailc_cli.traces import read_traces, run_record  # noqa: E402
 
 plt.rcParams.update({"figure.figsize": (5.0, 3.2), "font.size": 9, "axes.grid": True,
                      "grid.alpha": 0.3, "savefig.dpi": 150, "svg.hashsalt": "ailc"})  # fmt: skip
@@ -69,7 +69,7 @@ class Run:
     @cached_property
     def _index(self) -> tuple[str, list[str], set[str]]:
         path = self.folder / "traces.h5"
-        if not path.exists() and saved_as(self.folder) == "metrics":
+        if not path.exists() and run_record(self.folder).get("save") == "metrics":
             raise BadFile(f"{self.folder}: saved with save=metrics: no traces (its metrics are "
                           "in summary.csv)")  # fmt: skip
         return read_traces(path)

@@ -317,13 +317,14 @@ def _verify(path: Path, status: str, n_iterations: int) -> None:
         raise OSError(errno.EIO, f"{path.name} does not read back whole after writing")
 
 
-def saved_as(folder: Path) -> str | None:
-    """The save mode that a run folder's run.json records (None if it records none)."""
+def run_record(folder: Path) -> dict:
+    """What a run folder's run.json records (its status, its save mode, ...); empty if it is
+    missing or unreadable."""
     try:
         record = json.loads((Path(folder) / "run.json").read_text())
     except (OSError, ValueError):
-        return None
-    return record.get("save") if isinstance(record, dict) else None
+        return {}
+    return record if isinstance(record, dict) else {}
 
 
 def read_status(path: Path) -> str:

@@ -261,7 +261,7 @@ def _finished(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
 
 def plan(args: list[str]) -> Plan:
     """Parse and check a tune command line; ConfigError or FolderError (exit 2) on bad input."""
-    from ailc_cli.experiment import check_room, compile_own_modules
+    from ailc_cli.experiment import check_room
 
     name = args[0]
     options, fixed, space = _split(args[1:])  # as typed: exp=2 is quoted where it is composed
@@ -285,7 +285,7 @@ def plan(args: list[str]) -> Plan:
     if study is not None:
         _agree(study, result)
         result.done = len(_finished(study))
-    compile_own_modules(check_room(checked, max(trials - result.done, 1), str(out)))
+    check_room(checked, max(trials - result.done, 1), str(out))
     return result
 
 
