@@ -4,13 +4,14 @@
 
 Times, each in a fresh process, interleaved, medians of ``--reps``:
 
-- ``yardstick``: ``import numpy, numba, h5py, hydra, omegaconf, rich`` (issue 10's imports);
+- ``yardstick``: ``import numpy, numba, h5py, hydra, omegaconf, rich`` (issue 10's imports,
+  ``bench.WARM_IMPORTS``);
 - ``+ numba load``: the same (with the cyclic collector off, as ``ailc`` starts), then what
   numba does before it can run any cached function (``target_context.refresh()``: its typing
   and lowering registries, and with them ``numba.np.arraymath``'s BLAS check, which imports
   ``scipy.linalg``);
-- ``+ compose``: the same, then one Hydra composition of ``chapter2`` (``hydra.compose``);
-- ``ailc run chapter2`` (warm JIT cache, its default 10 iterations).
+- ``+ compose``: the same, then one Hydra composition of the experiment (``hydra.compose``);
+- ``ailc run chapter2`` (``bench.WARM``: warm JIT cache, its default 10 iterations).
 
 The ``+ compose`` process does nothing a run could leave out while it still loads a cached
 numba loop and composes its config with Hydra; its ratio to ``yardstick + simulation`` is the
@@ -30,13 +31,19 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-IMPORTS = "import numpy, numba, h5py, hydra, omegaconf, rich"
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+from bench import WARM, WARM_IMPORTS  # noqa: E402 - the yardstick and the run bench.py times
+
+IMPORTS = f"import {', '.join(WARM_IMPORTS)}"
+RUN = f"ailc run {' '.join(WARM)}"
 LOAD = "from numba.core.registry import cpu_target; cpu_target.target_context.refresh()"
 COMPOSE = (
     "from hydra import compose, initialize_config_dir; "
     f"initialize_config_dir(config_dir={str(ROOT / 'conf')!r}, version_base='1.3').__enter__(); "
-    "compose('chapter2', return_hydra_config=True)"
+    f"compose({WARM[0]!r}, return_hydra_config=True)"
 )
 OFF = "import gc; gc.disable()"  # as ailc starts (ailc_cli/__main__.py)
 STEPS = {
@@ -57,19 +64,17 @@ def main() -> None:
     ap.add_argument("--reps", type=int, default=7)
     args = ap.parse_args()
     env = dict(os.environ, PYTHONPATH=str(ROOT), AILC_CONF_DIR=str(ROOT / "conf"))
-    times: dict[str, list[float]] = {k: [] for k in [*STEPS, "ailc run chapter2"]}
+    times: dict[str, list[float]] = {k: [] for k in [*STEPS, RUN]}
     sims = []
     with tempfile.TemporaryDirectory(prefix="ailc-floor-") as tmp:
-        run = [sys.executable, "-m", "ailc_cli", "run", "chapter2"]
+        run = [sys.executable, "-m", "ailc_cli", "run", *WARM]
         subprocess.run([*run, f"hydra.run.dir={tmp}/warm-up"], check=True, capture_output=True,
                        env=env, cwd=ROOT)  # fmt: skip
         for rep in range(args.reps):
             for name, code in STEPS.items():
                 times[name].append(wall([sys.executable, "-c", code], env=env, cwd=ROOT))
             folder = f"{tmp}/{rep}"
-            times["ailc run chapter2"].append(
-                wall([*run, f"hydra.run.dir={folder}"], env=env, cwd=ROOT)
-            )
+            times[RUN].append(wall([*run, f"hydra.run.dir={folder}"], env=env, cwd=ROOT))
             with open(f"{folder}/summary.csv") as f:
                 sims.append(sum(float(r["wall_s"]) for r in csv.DictReader(f)))
     sim = statistics.median(sims)
@@ -78,7 +83,7 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.1f}")  # fmt: skip
     for name, samples in times.items():
         median = statistics.median(samples)
-        simulated = median if name == "ailc run chapter2" else median + sim  # the steps don't
+        simulated = median if name == RUN else median + sim  # the steps simulate nothing
         print(f"{name:18s} {median:6.3f} s  ratio {simulated / budget:4.2f}  "
               f"{[round(s, 2) for s in samples]}")  # fmt: skip
 
