@@ -25,7 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ailc_cli.config import check_values
-from ailc_cli.engine import DIVERGED
+from ailc_cli.engine import DIVERGED, FAILED, H_MIN
 from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import LOCK, FolderError, lock_alive, own_job
 from ailc_cli.interrupt import handled, raise_pending, silence_stdout
@@ -49,6 +49,10 @@ SUMMARY_COLUMNS = [
     "k", "int_s2", "int_z1_sq", "int_e_q1_sq", "int_e_q2_sq", "int_e1_sq", "max_abs_e1",
     "max_abs_v", "wall_s",
 ]  # fmt: skip
+
+
+class SolverFailed(RuntimeError):
+    """The integrator could not proceed (its step size underflowed): not the loop's divergence."""
 
 
 class RunFailed(RuntimeError):
@@ -205,6 +209,12 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
                 rows.append(metrics)
             if it.status == DIVERGED:
                 return "diverged", (it.k, float(it.t[it.n_valid]))
+            if it.status == FAILED:  # the loop did not diverge: the solver could not go on
+                raise SolverFailed(
+                    f"the solver {cfg.solver} could not proceed at k = {it.k}, t = "
+                    f"{it.t[it.n_valid]:.4g} (step size below {H_MIN:g}·dt; rtol = {cfg.rtol:g}, "
+                    f"atol = {cfg.atol:g})"
+                )
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
             bar.update(task, advance=1, last=last)
     return "complete", None

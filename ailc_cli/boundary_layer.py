@@ -32,6 +32,20 @@ def eta(epsilon: float, K: float, t: float, eta_min: float = 0.0) -> float:
     return max(epsilon * math.exp(-K * t), eta_min)
 
 
+# The default floor of η(t) under the default solver (docs/decisions.md): far below the layer
+# the book's chapter 2 runs in while double precision resolves it (η(5) = 9e-7 there).
+ETA_MIN = 1e-7
+
+
+def eta_floor(cfg) -> float:
+    """The floor of η(t) that ``cfg`` asks for: its ``eta_min``, or where that is null the
+    solver's default — :data:`ETA_MIN` under TR-BDF2, none (the book's η) under ``rk4``."""
+    value = cfg.get("eta_min")
+    if value is not None:
+        return float(value)
+    return 0.0 if cfg.get("solver", "rk4") == "rk4" else ETA_MIN
+
+
 @njit(cache=True)
 def s_error(e_s: float, eta_t: float) -> float:
     """s = e_s − η sat(e_s/η)  (2.6): exactly zero inside the layer |e_s| ≤ η."""

@@ -89,8 +89,8 @@ def _prepare_workers(loops: list) -> None:
     from ailc_cli.engine import warm_up
     from ailc_cli.traces import git_commit, versions
 
-    for loop in loops:
-        warm_up(loop)
+    for loop, solver in loops:
+        warm_up(loop, solver)
     versions()
     git_commit()
 

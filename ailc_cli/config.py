@@ -105,6 +105,10 @@ def _non_negative(v) -> str | None:
     return None if v >= 0 and math.isfinite(v) else "a finite number ≥ 0"
 
 
+def _tolerance(v) -> str | None:
+    return None if 1e-14 <= v < 1 else "a number in [1e-14, 1)"
+
+
 def _open_unit(v) -> str | None:
     return None if 0 < v < 1 else "a number in (0, 1)"
 
@@ -210,6 +214,9 @@ RULES: dict[str, Callable] = {
     "T": _positive,
     "dt": _positive,
     "diverge_bound": _positive,
+    "solver": _choice("rk4", "trbdf2"),  # ailc_cli.engine.SOLVERS
+    "rtol": _tolerance,
+    "atol": _positive,
     "save": _choice("full", "metrics"),
     "save_every": _count,
     "save_signals": _names,  # names the loop has: traces.save_plan, through experiment.check_room

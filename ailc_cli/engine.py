@@ -21,11 +21,14 @@ its traces: the loop copies into and out of them. A view made per stage costs tw
 reference-count updates of its parent; measured, the views of the stage contract and the
 reference's three sines per stage were together a fifth of chapter 2's iteration time.
 
-:func:`bind` compiles the fixed-step RK4 loop :func:`_integrate` for a model. The loop is
-written once; binding it gives every model its own compiled copy, with the model's ``rhs``
-inlined into it, that numba can cache on disk, because the copy is an ordinary module-level
-function to numba (in the cache folder of this version of the package's sources:
-:mod:`ailc_cli`).
+:func:`bind` gives a model its loops (:class:`Loop`): the fixed-step RK4 loop
+:func:`_integrate` (``solver=rk4``) and the error-controlled TR-BDF2 loop :func:`_trbdf2`
+(``solver=trbdf2``), each written once; binding gives every model its own compiled copy of
+each, with the model's ``rhs`` inlined into it, that numba can cache on disk, because the copy
+is an ordinary module-level function to numba (in the cache folder of this version of the
+package's sources: :mod:`ailc_cli`). Under TR-BDF2 ``Y`` is the history of
+:func:`delayed_dense` (grid states, their derivatives and the step being taken), which the
+``rhs`` passes to ``delayed`` unread; the reference is evaluated at each stage time.
 """
 
 from __future__ import annotations
@@ -37,14 +40,34 @@ import types
 from collections import namedtuple
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from ailc_cli.reference import Reference, tabulate
+from ailc_cli.reference import Reference, derivative, tabulate
 
 COMPLETE = 0
 DIVERGED = 1
+FAILED = 2  # TR-BDF2's step size fell below H_MIN: the solver, not the loop, gave up
+
+TRBDF2 = "trbdf2"
+RK4 = "rk4"
+SOLVERS = (TRBDF2, RK4)
+H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
+# The forward-difference increment of the Jacobian's fast columns, relative to max(|x|, 1): far
+# below the boundary layer's width (the stiff mode's curvature lives on the scale of η, down to
+# eta_min = 1e-7), far above round-off (docs/decisions.md).
+FD_STEP = 2.0**-36
+
+
+class Solver(NamedTuple):
+    """How an iteration is integrated: ``name`` one of :data:`SOLVERS`; ``rtol`` and ``atol``
+    TR-BDF2's local error tolerances (unused by fixed-step RK4)."""
+
+    name: str = TRBDF2
+    rtol: float = 1e-6
+    atol: float = 1e-9
 
 
 def columns(names: Sequence[str]) -> tuple:
@@ -156,6 +179,303 @@ def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S):  
     return COMPLETE, n_steps
 
 
+@njit(cache=True, inline="always")
+def _hermite(ya: float, fa: float, yb: float, fb: float, h: float, theta: float) -> float:
+    """The cubic Hermite interpolant on a step of length ``h`` at ``theta`` ∈ [0, 1]."""
+    u = 1.0 - theta
+    return (u * u * ((1.0 + 2.0 * theta) * ya + theta * h * fa)
+            + theta * theta * ((3.0 - 2.0 * theta) * yb - u * h * fb))  # fmt: skip
+
+
+@njit(cache=True, inline="always")  # as delayed
+def delayed_dense(H, n: int, dt: float, t: float, y: np.ndarray, td: float, j: int) -> float:
+    """:func:`delayed` for TR-BDF2: state ``j`` at ``td`` from its history
+    ``H = (Y, D, E, A, ta)``. On a grid step [t_i, t_i+1] that has ended, the cubic Hermite
+    interpolant of Y[i], Y[i+1] and the derivatives there (``D[i]`` the one that starts the
+    step, ``E[i]`` the one that ends it): fourth order, as the solution is smooth inside a grid
+    step. Inside the step being taken, the Hermite interpolant from t_n to the last accepted
+    substep (``ta[0]``, state ``A[0]``, derivative ``A[1]``), then the straight line from there
+    to the current stage value ``y`` at ``t`` (only where τ(t) is shorter than the substep)."""
+    Y, D, E, A, ta = H
+    if td <= 0.0:
+        return Y[0, j]
+    tn = n * dt
+    if td < tn:
+        pos = td / dt
+        i = int(pos)
+        if i >= n:
+            i = n - 1
+        return _hermite(Y[i, j], D[i, j], Y[i + 1, j], E[i, j], dt, pos - i)
+    t_a = ta[0]
+    if td <= t_a:
+        span = t_a - tn
+        if span <= 0.0:
+            return A[0, j]
+        return _hermite(Y[n, j], D[n, j], A[0, j], A[1, j], span, (td - tn) / span)
+    if t <= t_a:
+        return A[0, j]
+    w = (td - t_a) / (t - t_a)
+    return (1.0 - w) * A[0, j] + w * y[j]
+
+
+@njit(cache=True, inline="always")
+def _fill_reference(ref, t: float, Yd: np.ndarray) -> None:
+    for c in range(Yd.shape[0]):
+        for r in range(Yd.shape[1]):
+            Yd[c, r] = derivative(ref, t, r, c)
+
+
+@njit(cache=True, inline="always")
+def _solve_small(M: np.ndarray, b: np.ndarray) -> None:
+    """b ← M⁻¹ b by Gaussian elimination with partial pivoting (M is overwritten): the
+    m × m system of the Jacobian's fast block, m ≤ a few."""
+    m = b.shape[0]
+    for c in range(m):
+        p = c
+        for r in range(c + 1, m):
+            if math.fabs(M[r, c]) > math.fabs(M[p, c]):
+                p = r
+        if p != c:
+            for k in range(m):
+                M[c, k], M[p, k] = M[p, k], M[c, k]
+            b[c], b[p] = b[p], b[c]
+        for r in range(c + 1, m):
+            f = M[r, c] / M[c, c]
+            for k in range(c, m):
+                M[r, k] -= f * M[c, k]
+            b[r] -= f * b[c]
+    for c in range(m - 1, -1, -1):
+        total = b[c]
+        for k in range(c + 1, m):
+            total -= M[c, k] * b[k]
+        b[c] = total / M[c, c]
+
+
+@njit(cache=True, inline="always")
+def _scaled_rms(v: np.ndarray, y: np.ndarray, rtol: float, atol: float) -> float:
+    """‖v‖ in units of the tolerance: the root mean square of v_i / (atol + rtol |y_i|)."""
+    total = 0.0
+    for i in range(v.shape[0]):
+        e = v[i] / (atol + rtol * math.fabs(y[i]))
+        total += e * e
+    return math.sqrt(total / v.shape[0])
+
+
+def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, Y, S, fast, rtol,
+            atol, stats):  # pragma: no cover  # fmt: skip
+    """One iteration by TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996: MATLAB's ode23tb,
+    DifferentialEquations.jl's TRBDF2), an L-stable, stiffly accurate singly diagonally
+    implicit Runge-Kutta method of order 2 with an error estimate of order 3, error-controlled,
+    on substeps that end on every grid point. Fills ``Y`` and ``S`` on the grid as
+    :func:`_integrate` does and returns ``(status, n)`` as it does, or ``(FAILED, n)`` when the
+    step size falls below ``H_MIN·dt`` in grid step n − 1.
+
+    A substep of length h from (t0, y0, f0): the trapezoidal rule to t0 + γh, then BDF2 to
+    t0 + h (γ = 2 − √2, d = γ/2, w = √2/4):
+    z = y0 + d h (f0 + f(t0 + γh, z));  y1 = y0 + h (w f0 + w f(z) + d f(t0 + h, y1)).
+    Each stage is solved by simplified Newton iterations with W = I − d h A, where A holds
+    the Jacobian's *fast* columns (the states ``fast``, by forward differences at the substep's
+    start; the rest zero), inverted through an m × m system (Woodbury, m = len(fast)); a stage
+    that does not converge takes A anew at its last iterate, then the step is cut to a quarter. The
+    stiff mode of the boundary layer (a restoring force that grows like s³/η⁴ across a width of
+    0.05 η) needs the stages solved, not linearised once: a Rosenbrock-W method stepped into
+    the layer and chattered (docs/decisions.md). The error estimate (Hosea-Shampine's, filtered
+    by W⁻¹ for stiff components) is held to ``rtol`` and ``atol`` per state. The right-hand side
+    is smooth inside a grid step only (noise held over the step, the previous iteration's
+    traces read linearly, actuator memory rolled per grid point), hence no step crosses a grid
+    point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step].
+    """
+    ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
+    m = fast.shape[0]
+    gam = 2.0 - math.sqrt(2.0)
+    d = 0.5 * gam
+    wq = 0.25 * math.sqrt(2.0)
+    kc = (3.0 * gam * gam - 4.0 * gam + 2.0) / (6.0 * (2.0 - gam))  # the estimate's constant
+    kappa = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))  # Newton's stop (Radau5)
+    z = z0.copy()
+    D = np.empty((n_steps + 1, ny))  # f at t_n, starting grid step n
+    E = np.empty((n_steps + 1, ny))  # f at t_n+1, ending grid step n
+    A = np.empty((2, ny))  # the last accepted substep's state and derivative
+    ta = np.zeros(1)
+    H = (Y, D, E, A, ta)
+    ys, dy = np.empty(ny), np.empty(ny)
+    F = np.empty((3, ny))  # f0, f(z), f(y1) of the substep
+    X = np.empty((2, ny))  # the stages' values z and y1
+    cst, delta, est = np.empty(ny), np.empty(ny), np.empty(ny)
+    B = np.empty((ny, m))  # the fast block's columns of the Jacobian
+    M = np.empty((m, m))
+    c = np.empty(m)
+    sig = np.empty(n_sig)
+    w = np.empty(n_noise)
+    Yd = np.empty((outputs, 3))  # the reference at each stage time
+    n_acc, n_rej, n_f = 0, 0, 0
+    h_small = dt
+    eta_k = 1.0  # θ/(1 − θ) of the last Newton solve: how far one iteration is from converged
+    for i in range(ny):
+        Y[0, i] = y0[i]
+    h = dt
+    for n in range(n_steps + 1):
+        t = n * dt
+        for i in range(n_noise):
+            w[i] = noise[n, i]
+        ta[0] = t
+        for i in range(ny):
+            ys[i] = Y[n, i]
+            A[0, i] = ys[i]
+        _fill_reference(ref, t, Yd)
+        rhs(t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+        n_f += 1
+        for j in range(n_sig):
+            S[n, j] = sig[j]
+        for i in range(ny):
+            D[n, i] = dy[i]
+            A[1, i] = dy[i]
+        if not _healthy(sig, bound):
+            stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+            return DIVERGED, n
+        if n == n_steps:
+            break
+        update(z, sig, p)  # noqa: F821
+        t_end = (n + 1) * dt
+        while ta[0] < t_end:
+            t0 = ta[0]
+            if h >= t_end - t0 or t_end - t0 - h < 1e-6 * dt:  # end on the grid point
+                hs, t1 = t_end - t0, t_end
+            else:
+                hs, t1 = h, t0 + h
+            for i in range(ny):
+                F[0, i] = A[1, i]
+                ys[i] = A[0, i]
+            jac_t, jac_from = t0, 0  # where the Jacobian is taken: the start, then an iterate
+            ok = True
+            for stage in range(2):
+                ts = t0 + gam * hs if stage == 0 else t1
+                for i in range(ny):  # the stage's constant part and a first guess
+                    if stage == 0:
+                        cst[i] = A[0, i] + d * hs * F[0, i]
+                        X[0, i] = A[0, i] + gam * hs * F[0, i]
+                    else:
+                        cst[i] = A[0, i] + hs * wq * (F[0, i] + F[1, i])
+                        X[1, i] = cst[i] + d * hs * F[1, i]
+                refreshed = False
+                iters, prev_norm = 0, 0.0
+                while True:
+                    if jac_from >= 0:  # forward differences of the fast columns
+                        _fill_reference(ref, jac_t, Yd)
+                        for i in range(ny):  # the base point and f there (est: work array)
+                            cst_y = A[0, i] if jac_from == 0 else X[stage, i]
+                            ys[i] = cst_y
+                            est[i] = F[0, i]
+                        if jac_from == 1:
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                                sig)  # fmt: skip
+                            n_f += 1
+                            for i in range(ny):
+                                est[i] = dy[i]
+                        for q in range(m):
+                            col = fast[q]
+                            base = ys[col]
+                            ys[col] = base + FD_STEP * max(math.fabs(base), 1.0)
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                                sig)  # fmt: skip
+                            step = ys[col] - base  # the increment as represented
+                            ys[col] = base
+                            for i in range(ny):
+                                B[i, q] = (dy[i] - est[i]) / step
+                        n_f += m
+                        jac_from = -1
+                    for i in range(ny):
+                        ys[i] = X[stage, i]
+                    _fill_reference(ref, ts, Yd)
+                    rhs(ts, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+                    n_f += 1
+                    for i in range(ny):
+                        delta[i] = cst[i] + d * hs * dy[i] - X[stage, i]
+                    _w_solve(B, fast, d * hs, M, c, delta)
+                    for i in range(ny):
+                        X[stage, i] += delta[i]
+                    norm = _scaled_rms(delta, X[stage], rtol, atol)
+                    iters += 1
+                    if not (norm < 1e300):
+                        theta = 2.0
+                    elif iters == 1:
+                        theta = 0.0
+                    else:
+                        theta = norm / prev_norm
+                    if theta < 0.99 and (
+                        norm == 0.0
+                        or ((eta_k if iters == 1 else theta / (1.0 - theta)) * norm <= kappa)
+                    ):
+                        if iters > 1:
+                            eta_k = max(theta / (1.0 - theta), 1e-3)
+                        break  # converged
+                    prev_norm = norm
+                    if theta >= 0.99 or iters >= 8:  # diverging or too slow
+                        if refreshed:
+                            ok = False
+                            break
+                        refreshed = True  # the Jacobian anew, at the last finite iterate
+                        if not (norm < 1e300):
+                            for i in range(ny):
+                                X[stage, i] -= delta[i]
+                        jac_t, jac_from = ts, 1
+                        iters, eta_k = 0, 1.0
+                if not ok:
+                    break
+                for i in range(ny):  # f at the stage from its equation (exact once converged)
+                    F[stage + 1, i] = (X[stage, i] - cst[i]) / (d * hs)
+            if ok:
+                for i in range(ny):  # Hosea-Shampine's estimate, filtered for stiff components
+                    est[i] = kc * hs * (F[0, i] / gam - F[1, i] / (gam * (1.0 - gam))
+                                        + F[2, i] / (1.0 - gam))  # fmt: skip
+                _w_solve(B, fast, d * hs, M, c, est)
+                err = _scaled_rms(est, X[1], rtol, atol)
+                ok = err <= 1.0
+            if not ok:  # rejected (a stage that did not converge, or the error)
+                n_rej += 1
+                h = hs * (0.25 if not (err < 1e12) or err <= 1.0 else
+                          max(0.2, 0.9 * err ** (-1.0 / 3.0)))  # fmt: skip
+                if h < H_MIN * dt:
+                    stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h
+                    return FAILED, n + 1
+                continue
+            n_acc += 1
+            if hs < h_small:
+                h_small = hs
+            ta[0] = t1
+            for i in range(ny):
+                A[0, i] = X[1, i]
+                A[1, i] = F[2, i]
+            if not _healthy(X[1], bound):
+                stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+                return DIVERGED, n + 1
+            grow = 5.0 if err < 1e-12 else min(5.0, 0.9 * err ** (-1.0 / 3.0))
+            h = min(max(hs * max(grow, 0.2), h if hs < h else 0.0), dt)  # a step cut short by
+            # the grid point does not shorten the next one
+        for i in range(ny):
+            Y[n + 1, i] = A[0, i]
+            E[n, i] = A[1, i]
+    stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+    return COMPLETE, n_steps
+
+
+@njit(cache=True, inline="always")
+def _w_solve(B, fast, gh, M, c, b) -> None:
+    """b ← W⁻¹ b for W = I − gh B Pᵀ (B: the fast columns, P selects them), by Woodbury:
+    W⁻¹ b = b + gh B (I − gh Pᵀ B)⁻¹ Pᵀ b."""
+    m = fast.shape[0]
+    for r in range(m):
+        for q in range(m):
+            M[r, q] = (1.0 if r == q else 0.0) - gh * B[fast[r], q]
+        c[r] = b[fast[r]]
+    _solve_small(M, c)
+    for i in range(b.shape[0]):
+        total = 0.0
+        for q in range(m):
+            total += B[i, q] * c[q]
+        b[i] += gh * total
+
+
 @njit(cache=True)
 def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
     """The ``update`` of a model without discrete state."""
@@ -172,13 +492,41 @@ def specialise(func: Callable, name: str, **names: Callable) -> Callable:
     return njit(cache=True)(copy)
 
 
-def bind(name: str, rhs: Callable, update: Callable = no_update) -> Callable:
-    """Compile the RK4 loop for one model, its ``rhs`` inlined at the loop's one call site
-    (numba ``inline="always"``: no call per stage, and no reference counting of the arrays it
-    is passed; measured 1.04-2.1× faster per iteration than a call). ``name`` must be unique
-    per (rhs, update) pair: the loop is cached under it."""
-    stage = njit(inline="always")(rhs.py_func)
-    return specialise(_integrate, name, rhs=stage, update=update)
+class Loop:
+    """A model's compiled loops, one per solver, each compiled (or loaded from numba's cache)
+    the first time it is asked for: :attr:`rk4` (:func:`_integrate`) and :attr:`trbdf2`
+    (:func:`_trbdf2`), with the model's ``rhs`` inlined at each call site (numba
+    ``inline="always"``: no call per stage, and no reference counting of the arrays it is
+    passed; measured 1.04-2.1× faster per iteration than a call). TR-BDF2's copy of
+    ``rhs`` reads delayed states with :func:`delayed_dense`, from the history it is handed in
+    place of ``Y``. ``name`` must be unique per (rhs, update) pair: the loops are cached under
+    it."""
+
+    def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
+        self.name, self._rhs, self._update = name, rhs.py_func, update
+
+    @functools.cached_property
+    def rk4(self) -> Callable:
+        stage = njit(inline="always")(self._rhs)
+        return specialise(_integrate, self.name, rhs=stage, update=self._update)
+
+    @functools.cached_property
+    def trbdf2(self) -> Callable:
+        f = self._rhs
+        copy = types.FunctionType(f.__code__, dict(f.__globals__, delayed=delayed_dense),
+                                  f"{f.__name__}_dense")  # fmt: skip
+        stage = njit(inline="always")(copy)
+        return specialise(_trbdf2, f"{self.name}_trbdf2", rhs=stage,
+                          update=self._update)  # fmt: skip
+
+    def of(self, solver: str) -> Callable:
+        """The compiled loop of ``solver`` (one of :data:`SOLVERS`)."""
+        return getattr(self, solver)
+
+
+def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
+    """The loops of one model (:class:`Loop`)."""
+    return Loop(name, rhs, update)
 
 
 @functools.cache
@@ -214,18 +562,22 @@ class ClosedLoop:
     ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
     traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
     ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``.
+    ``fast`` names the states whose columns of the Jacobian TR-BDF2 computes: those the
+    boundary layer's error is formed from (the stiff mode, docs/decisions.md); the plant's
+    states unless a loop says otherwise.
     """
 
     name: str
     states: list[str]
     signals: list[str]
     params: tuple
-    integrate: Callable
+    integrate: Loop
     initial: Callable[[np.ndarray, Iteration | None], tuple[np.ndarray, np.ndarray]]
     n_plant: int
     reference: Reference
     outputs: int = 1
     n_noise: int = 0
+    fast: tuple[str, ...] = ()  # TR-BDF2's Jacobian columns; () = the plant's states
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
     _tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -256,6 +608,7 @@ class Iteration:
     n_valid: int
     wall_s: float
     learned: dict = field(default_factory=dict)  # what a loop's ``between`` carries forward
+    solver_stats: dict = field(default_factory=dict)  # TR-BDF2's steps, rejections, ...
 
     def signal(self, loop: ClosedLoop, name: str) -> np.ndarray:
         return self.S[: self.n_valid, loop.signals.index(name)]
@@ -275,14 +628,31 @@ def grid(T: float, dt: float) -> tuple[np.ndarray, int]:
     return np.arange(n_steps + 1) * dt, n_steps
 
 
-def warm_up(loop: ClosedLoop) -> None:
-    """Compile (or load from the cache) ``loop.integrate`` with one step, outside any timing."""
+def fast_columns(loop: ClosedLoop) -> np.ndarray:
+    """The state columns of TR-BDF2's Jacobian block (:attr:`ClosedLoop.fast`)."""
+    names = loop.fast or tuple(loop.states[: loop.n_plant])
+    return np.array([loop.states.index(name) for name in names], dtype=np.int64)
+
+
+def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S,
+          stats) -> tuple[int, int]:  # fmt: skip
+    if solver.name == RK4:
+        R = loop.reference_table(dt, n_steps)
+        return loop.integrate.rk4(y0, z0, loop.params, prev_Y, prev_S, noise, R, dt, n_steps,
+                                  bound, Y, S)  # fmt: skip
+    return loop.integrate.of(solver.name)(
+        y0, z0, loop.params, prev_Y, prev_S, noise, loop.reference, loop.outputs, dt, n_steps,
+        bound, Y, S, fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
+
+
+def warm_up(loop: ClosedLoop, solver: Solver) -> None:
+    """Compile (or load from the cache) ``solver``'s loop of ``loop`` with one step, outside
+    any timing."""
     y0, z0 = loop.initial(np.zeros(loop.n_plant), None)
     Y = np.zeros((2, y0.size))
     S = np.zeros((2, len(loop.signals)))
     noise = np.zeros((2, max(loop.n_noise, 1)))
-    R = loop.reference_table(1e-3, 1)
-    loop.integrate(y0, z0, loop.params, Y.copy(), S.copy(), noise, R, 1e-3, 1, 1e300, Y, S)
+    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S, np.zeros(4))
 
 
 def run_iteration(
@@ -294,9 +664,11 @@ def run_iteration(
     T: float,
     dt: float,
     bound: float,
+    solver: Solver,
 ) -> Iteration:
     """Simulate iteration ``k`` from plant state ``x0``, learning from ``previous`` (what the
-    loop's ``between`` step returned after the iteration before; None for k = 1)."""
+    loop's ``between`` step returned after the iteration before; None for k = 1), by
+    ``solver``. TR-BDF2's counts go to :attr:`Iteration.solver_stats`."""
     t, n_steps = grid(T, dt)
     y0, z0 = loop.initial(np.asarray(x0, dtype=np.float64), previous)
     Y = np.zeros((n_steps + 1, y0.size))
@@ -305,10 +677,14 @@ def run_iteration(
         prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
     else:
         prev_Y, prev_S = previous.Y, previous.S
-    R = loop.reference_table(dt, n_steps)
+    stats = np.zeros(4)
     start = time.perf_counter()
-    status, n = loop.integrate(y0, z0, loop.params, prev_Y, prev_S, noise, R, dt, n_steps, bound,
-                               Y, S)  # fmt: skip
+    status, n = _call(loop, solver, y0, z0, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S,
+                      stats)  # fmt: skip
     wall = time.perf_counter() - start
     n_valid = n_steps + 1 if status == COMPLETE else n
-    return Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)
+    it = Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)
+    if solver.name != RK4:
+        it.solver_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
+                           "rhs_calls": int(stats[2]), "h_min": float(stats[3])}  # fmt: skip
+    return it

@@ -14,8 +14,18 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from ailc_cli.boundary_layer import eta_floor
 from ailc_cli.config import CONF_DIR, MODULE_KEYS, ConfigError, controller
-from ailc_cli.engine import DIVERGED, ClosedLoop, Iteration, run_iteration, steps, warm_up
+from ailc_cli.engine import (
+    COMPLETE,
+    RK4,
+    ClosedLoop,
+    Iteration,
+    Solver,
+    run_iteration,
+    steps,
+    warm_up,
+)
 from ailc_cli.jobs import Job, check, first_line, quote_exp, with_user
 from ailc_cli.metrics import iteration_metrics
 from ailc_cli.reference import ORDERS
@@ -37,8 +47,12 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
 
 
 def build_loop(cfg: DictConfig) -> ClosedLoop:
-    """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``)."""
-    return controller(cfg.scheme).build(cfg)
+    """The closed loop of ``cfg.scheme`` (module ``ailc_cli.schemes.<scheme>``), with the floor
+    of its η(t) in ``info`` where the experiment has one (``eta_min``, resolved per solver)."""
+    loop = controller(cfg.scheme).build(cfg)
+    if "eta_min" in cfg:
+        loop.info["eta_min"] = eta_floor(cfg)
+    return loop
 
 
 def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
@@ -67,13 +81,13 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     together, estimated from the checked ones, as their save mode keeps them) or in memory
     (one job), or that names a ``save_signals`` its loop lacks, before anything is written.
     The message names dt, T, iterations and the size. Returns the closed
-    loops built for the estimate (one per distinct structure); those with a module of one's
-    own are compiled, and one that numba cannot compile is refused."""
+    loops built for the estimate (one per distinct structure), each with its solver; those
+    with a module of one's own are compiled, and one that numba cannot compile is refused."""
     from omegaconf import ListConfig
 
     from ailc_cli.traces import SPARE_BYTES
 
-    loops: dict[str, object] = {}  # a loop's signals do not depend on top-level numbers
+    loops: dict[str, tuple] = {}  # a loop's signals do not depend on top-level numbers
     disk = 0
     for job, cfg, _ in checked:
         kept = {k: v for k, v in cfg.items() if not k.startswith("save")
@@ -81,14 +95,14 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
         shape = OmegaConf.to_yaml(kept)
         if shape not in loops:
             try:
-                loops[shape] = build_loop(cfg)
+                loops[shape] = (build_loop(cfg), solver_of(cfg))
             except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
                 raise ConfigError(
                     f"{cfg.scheme}: cannot build the closed loop from this config "
                     f"({type(exc).__name__}: {first_line(exc)})"
                 ) from None
-            _compile_own_modules(cfg, loops[shape])
-        on_disk, in_memory = footprint(cfg, loops[shape])
+            _compile_own_modules(cfg, *loops[shape])
+        on_disk, in_memory = footprint(cfg, loops[shape][0])
         disk += on_disk
         what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
         key = next((k for k in ("dt", "T", "iterations")
@@ -109,7 +123,7 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     return list(loops.values())
 
 
-def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop) -> None:
+def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver) -> None:
     """Compile (or load from numba's cache) ``loop`` if it holds a module of one's own
     (``plant.module``, ``law_module``, ``actuator.module``): a module that numba cannot compile
     is refused as bad input, naming its key, before anything is written. (The package's own
@@ -121,7 +135,7 @@ def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop) -> None:
     if not own:
         return
     try:
-        warm_up(loop)
+        warm_up(loop, solver)
     except NumbaError as exc:
         lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
         why = next((line for line in lines[1:] if not line.startswith(("-", "Failed"))), "")
@@ -129,6 +143,14 @@ def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop) -> None:
             f"{', '.join(own)}: numba cannot compile the closed loop with it "
             f"({type(exc).__name__}: {why or first_line(exc)})"
         ) from None
+
+
+def solver_of(cfg: DictConfig) -> Solver:
+    """The integrator of ``cfg``: its ``solver``, ``rtol`` and ``atol`` keys."""
+    name = cfg.get("solver", RK4)
+    if name == RK4:
+        return Solver(RK4)
+    return Solver(name, float(cfg.rtol), float(cfg.atol))
 
 
 def draw_noise(rng: np.random.Generator, n_steps: int, n_noise: int, rand) -> np.ndarray:
@@ -160,13 +182,15 @@ def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict
     x0s = initial_states(cfg, np.random.default_rng(x0_seq))
     noise_rng = np.random.default_rng(noise_seq)
     n_steps = steps(cfg.T, cfg.dt)
-    warm_up(loop)  # so that wall_s of iteration 1 is simulation, not compilation
+    solver = solver_of(cfg)
+    warm_up(loop, solver)  # so that wall_s of iteration 1 is simulation, not compilation
     learned = None  # what the next iteration learns from (the loop's step between iterations)
     for k in range(1, cfg.iterations + 1):
         noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
-        it = run_iteration(loop, k, next(x0s), noise, learned, cfg.T, cfg.dt, cfg.diverge_bound)
+        it = run_iteration(loop, k, next(x0s), noise, learned, cfg.T, cfg.dt, cfg.diverge_bound,
+                           solver)  # fmt: skip
         yield it, iteration_metrics(loop, it)
-        if it.status == DIVERGED:
+        if it.status != COMPLETE:  # diverged, or the solver failed
             return
         learned = loop.between(it, learned)
 

@@ -60,7 +60,10 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
 
     A scheme can ask for more columns through ``loop.info`` (chapter 2 asks for none):
     ``end_values`` → ``<name>_T`` (value at t = T), ``change_values`` → ``change_<name>``
-    (value at T minus value at 0), ``peak_values`` → ``max_abs_<name>``."""
+    (value at T minus value at 0), ``peak_values`` → ``max_abs_<name>``. Where η(t) has a
+    floor (``loop.info["eta_min"]`` > 0), ``regularised_from`` is the first grid time at which
+    it acts (NaN if it does not); under TR-BDF2, ``solver_steps``, ``solver_rejected``,
+    ``solver_rhs_calls`` and ``solver_h_min`` say what the integration took."""
     t = it.t[: it.n_valid]
     out: dict[str, float] = {"k": it.k}
     have = set(loop.signals)
@@ -102,6 +105,12 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
     for name in loop.info.get("peak_values", ()):  # e.g. NN weight norms
         trace = it.signal(loop, name)
         out[f"max_abs_{name}"] = peak(trace)
+    floor = loop.info.get("eta_min", 0.0)
+    if "eta" in have and floor > 0.0:  # from when η(t) = eta_min, not the book's ε e^{−Kt}
+        floored = it.signal(loop, "eta") <= floor
+        out["regularised_from"] = float(t[np.argmax(floored)]) if floored.any() else NAN
+    for key, value in it.solver_stats.items():  # TR-BDF2's work: steps, rejected, rhs calls
+        out[f"solver_{key}"] = value
     out["wall_s"] = it.wall_s
     return out
 

@@ -350,8 +350,9 @@ def _close_running(study: optuna.Study) -> None:
 def _run(job: Plan, study: optuna.Study) -> None:
     """Ask batches of as many trials as there are CPUs, run each batch, tell its results."""
     from ailc_cli.engine import warm_up
+    from ailc_cli.experiment import solver_of
 
-    warm_up(build_loop(job.cfg))  # compiled once, before the workers are forked
+    warm_up(build_loop(job.cfg), solver_of(job.cfg))  # compiled once, before the workers are forked
     space = {s.key: s.distribution() for s in job.space}
     workers = len(os.sched_getaffinity(0))
     while (done := len(_finished(study))) < job.trials:

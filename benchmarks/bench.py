@@ -205,9 +205,11 @@ def rerun(case: Case, cfg, loop, it, noise, previous) -> tuple[float, float]:
     """Iteration ``it`` again through the engine: (wall time of its simulation, thread CPU time
     of the call). The rerun must reproduce ``it`` exactly."""
     from ailc_cli.engine import run_iteration
+    from ailc_cli.experiment import solver_of
 
     cpu = time.thread_time()
-    again = run_iteration(loop, it.k, it.x0, noise, previous, cfg.T, cfg.dt, cfg.diverge_bound)
+    again = run_iteration(loop, it.k, it.x0, noise, previous, cfg.T, cfg.dt, cfg.diverge_bound,
+                          solver_of(cfg))  # fmt: skip
     cpu = time.thread_time() - cpu
     if not np.array_equal(again.S, it.S):
         raise MismatchError(f"{case.label}: rerun of k={it.k} differs")

@@ -17,7 +17,10 @@ scheme: chapter2
 seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 10          # §2.5 exp 1: ten iterations
 T: 10.0                 # §2.5: t ∈ [0, 10]
-dt: 1.0e-3              # not given in the book: RK4 step from the convergence study (docs/convergence.md)
+dt: 1.0e-3              # not given in the book: the grid that traces and metrics are written on (and the rk4 step; docs/convergence.md)
+solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
+rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
+atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
 x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §2.5 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of the disturbance; chapter 2's d(t) = 0.1 sin t has none
@@ -35,5 +38,6 @@ b: 5.0                  # b > 1 of (2.21)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §2.5), as (2.7) defines it
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 5.73 s here), 0 (the book's η) under solver=rk4 (docs/decisions.md)
 h1: 1.0                 # h1 of Assumption 2.2 (§2.5: h1 = 1)
 h2: 1.0                 # h2 of Assumption 2.2 (§2.5: h2 = 1)

@@ -18,6 +18,9 @@ seed: 0                 # not given in the book: seed of the initial-state and n
 iterations: 5           # §3.5.1 exp 1: five iterations
 T: 12.566               # §3.5.1: t ∈ [0, 4π]; 4π = 12.56637 rounded down to 12.566 so that dt = 1e-3 divides T
 dt: 1.0e-3              # not given in the book: RK4 step (docs/decisions.md, Chapter 3)
+solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
+rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
+atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
 x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §3.5.1 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
@@ -34,6 +37,7 @@ K: 3.0                  # K of η(t) = ε e^{−Kt} (2.7)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §3.5.1), as (2.7) defines it
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 5.73 s in §3.5.1), 0 (the book's η) under rk4 (docs/decisions.md)
 b: 5.0                  # not given in the book: b > 1 of (3.16)/Lemma 2.2; enters only Theorem 3.1's bound (1+m)η, not the controller
 
 # RBF networks (3.3), (3.20)-(3.21): centres c_j = (2j − l)/l · centres, width σ

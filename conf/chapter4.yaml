@@ -18,6 +18,9 @@ seed: 0                 # not given in the book: seed of the initial-state and n
 iterations: 5           # §4.5.1 exp 1: five iterations
 T: 12.566               # §4.5.1: t ∈ [0, 4π]; 4π = 12.56637 rounded down to 12.566 so that dt = 1e-3 divides T
 dt: 1.0e-3              # not given in the book: RK4 step (docs/decisions.md, Chapter 4)
+solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
+rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
+atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
 x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §4.5.1 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
@@ -35,6 +38,7 @@ k1: 1.0                 # k1 of α_k = k1 s + Ŵᵀφ + sat(e_s/η) ε̂ (4.30)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §4.5.1), as (2.7) defines it
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 8.6 s in §4.5), 0 (the book's η) under rk4 (docs/decisions.md)
 b: 5.0                  # not given in the book: b > 1 of (4.27)/Lemma 2.2; enters only Theorem 4.1's bound (1+m)η, not the controller
 nussbaum: zeta2_cos     # N(ζ) = ζ² cos ζ (spec decision: even and smooth, as Lemma 4.1 needs; listed first in §4.2.3); zeta2_sin | exp_zeta2_cos
 zeta0: 0.0              # ζ_1(0) = 0 (the book); 4.712389 (3π/2) avoids the long-run loss of docs/chapter4_long_run.md

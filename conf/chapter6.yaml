@@ -18,6 +18,9 @@ seed: 0                 # not given in the book: seed of the initial-state and n
 iterations: 10          # §6.5: Fig. 6.2 shows k = 10
 T: 2.0                  # §6.5: "The system runs on [0, 2] repeatedly"
 dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter6.md: 5e-4 agrees)
+solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
+rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
+atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
 x0: [0.05, 0.95, 6.383185307179586, -0.1]   # not given in the book: q(0) = q_d(0) + [0.05, −0.05], q̇(0) = q̇_d(0) + [0.1, −0.1] (spec); null: drawn from x0_interval
 x0_interval: [[0.0, 0.1], [0.9, 1.0], [6.183185307179586, 6.583185307179586], [-0.2, 0.2]]   # not given in the book: used only with x0=null; |e_s,i(0)| ≤ ε_i (6.27) on it
 rand: uniform           # random factor of d = [0.1 rand sin t, 0.1 rand sin t]: uniform on [0, 1] per step, one per joint (spec decision)
@@ -33,6 +36,7 @@ K: 2.0                  # K of η_i = ε_i e^{−Kt} (6.25)
 epsilon_1: 1.0          # ε_11 = ε_12 = 1
 epsilon_2: 1.0          # ε_21 = ε_22 = 1
 epsilon: null           # null: ε_i = λ_i ε_1i + ε_2i (= 3 in §6.5)
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 8.6 s in §6.5), 0 (the book's η) under rk4 (docs/decisions.md)
 delta1: 0.01            # not given in the book: δ1 of the regularised inverse (6.38) (spec decision)
 inverse: transpose      # spec decision: u = Ĝᵀ(δ1 I + ĜĜᵀ)^{−1}Υ, the form the identity under (6.39) needs; printed = Ĝ(δ1 I + ĜᵀĜ)^{−1}Υ (6.38)
 Delta_q: 1.0            # §6.5: Δ_k = 1/k³ of the robust term (6.40) (Δ_k = Delta_q / k^Delta_p)

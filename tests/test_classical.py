@@ -105,7 +105,7 @@ def test_a_laws_memory_is_carried_by_the_step_between_iterations_not_by_the_loop
     the iterations (``between``): starting the loop again in between (as a warm-up does)
     changes nothing, where a memory kept inside the loop was reset by it."""
     from ailc_cli.engine import warm_up
-    from ailc_cli.experiment import build_loop, compose, iterate
+    from ailc_cli.experiment import build_loop, compose, iterate, solver_of
 
     cfg = compose("chapter2", ["law=high_order", "iterations=4", "dt=2e-3"])
     plain = [it.S.copy() for it, _ in iterate(cfg, build_loop(cfg))]
@@ -113,7 +113,7 @@ def test_a_laws_memory_is_carried_by_the_step_between_iterations_not_by_the_loop
     restarted = []
     for it, _ in iterate(cfg, loop):
         restarted.append(it.S.copy())
-        warm_up(loop)
+        warm_up(loop, solver_of(cfg))
     assert len(plain) == 4
     assert all(np.array_equal(a, b) for a, b in zip(plain, restarted, strict=True))
     assert not np.array_equal(plain[2], plain[3])  # it learns: the iterations differ

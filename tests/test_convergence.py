@@ -20,7 +20,7 @@ import pytest
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from ailc_cli.engine import ClosedLoop, bind, delayed, run_iteration
+from ailc_cli.engine import RK4, ClosedLoop, Solver, bind, delayed, run_iteration
 from ailc_cli.experiment import simulate
 from ailc_cli.reference import make_reference
 
@@ -129,7 +129,8 @@ def _engine(rhs, x0: float, T: float, dt: float):
         reference=make_reference([0.0], [0.0], [0.0]),  # unread
     )  # fmt: skip
     n_steps = int(round(T / dt))
-    it = run_iteration(loop, 1, np.array([x0]), np.zeros((n_steps + 1, 1)), None, T, dt, 1e8)
+    it = run_iteration(loop, 1, np.array([x0]), np.zeros((n_steps + 1, 1)), None, T, dt, 1e8,
+                       Solver(RK4))  # fmt: skip
     assert it.status == 0
     return it.t, it.Y[:, 0]
 

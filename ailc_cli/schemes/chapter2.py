@@ -17,7 +17,7 @@ import numpy as np
 from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import DeadZone, dead_zone
-from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
+from ailc_cli.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
 from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
@@ -59,6 +59,7 @@ class Gains(NamedTuple):
     K1: float
     b: float
     epsilon: float
+    eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     h1: float
     h2: float
     law: int  # AILC (2.24) or ADAPTIVE (§2.5.2)
@@ -86,7 +87,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ (2.12)
     w = 0.5 * g.b * tanh2_over_s(s, eta_t) * (e1 * e1 + e2 * e2)  # (b/2s) tanh²(s/η) ‖e‖²
@@ -121,7 +122,7 @@ def build(cfg) -> ClosedLoop:
     adaptive = cfg.law == "adaptive_ch2"
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), K1=float(cfg.K1), b=float(cfg.b),
-        epsilon=float(epsilon), h1=float(cfg.h1), h2=float(cfg.h2),
+        epsilon=float(epsilon), eta_min=eta_floor(cfg), h1=float(cfg.h1), h2=float(cfg.h2),
         law=ADAPTIVE if adaptive else AILC,
         q=0.0 if adaptive else float(cfg.q),
         Gamma=float(cfg.Gamma) if adaptive else 0.0,

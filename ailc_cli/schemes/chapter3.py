@@ -20,7 +20,7 @@ from numba import njit
 from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.boundary_layer import eta, s_error, sat
+from ailc_cli.boundary_layer import eta, eta_floor, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 from ailc_cli.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
 from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
@@ -60,6 +60,7 @@ class Gains(NamedTuple):
     lam: float
     K: float
     epsilon: float
+    eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     law: int  # AILC (3.26)-(3.28) or ADAPTIVE (§3.5.2)
     q1: float
     q2: float
@@ -120,7 +121,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ_k (3.8), as (2.12)
     c = p.cand
@@ -187,7 +188,7 @@ def build(cfg) -> ClosedLoop:
     states = STATES + (ode if adaptive else [])
     signals = SIGNALS + w_xi + w_psi
     gains = Gains(
-        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon,
+        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=eta_floor(cfg),
         law=ADAPTIVE if adaptive else AILC,
         q1=0.0 if adaptive else float(cfg.q1), q2=0.0 if adaptive else float(cfg.q2),
         q3=float(cfg.q3), gamma=float(cfg.gamma),

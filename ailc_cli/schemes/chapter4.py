@@ -21,7 +21,7 @@ import numpy as np
 from ailc_cli import observer
 from ailc_cli import reference as ref
 from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.boundary_layer import eta, s_error, sat
+from ailc_cli.boundary_layer import eta, eta_floor, s_error, sat
 from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.nussbaum import kind_of, nussbaum
@@ -62,6 +62,7 @@ class Gains(NamedTuple):
     lam: float
     K: float
     epsilon: float
+    eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     k1: float
     law: int  # AILC (4.31)-(4.32) or ADAPTIVE (§4.5.2)
     q1: float
@@ -97,7 +98,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t)  # (2.7)
+    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
     s = s_error(e_s, eta_t)  # (2.6)
     c = p.cand
     c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
@@ -156,7 +157,8 @@ def build(cfg) -> ClosedLoop:
     states = STATES + (ode if adaptive else [])
     signals = SIGNALS + w_names
     gains = Gains(
-        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, k1=float(cfg.k1),
+        lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=eta_floor(cfg),
+        k1=float(cfg.k1),
         law=ADAPTIVE if adaptive else AILC,
         q1=0.0 if adaptive else float(cfg.q1), q2=float(cfg.q2), gamma=float(cfg.gamma),
         Gamma=float(cfg.Gamma) if adaptive else 0.0,

@@ -286,9 +286,12 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    # TR-BDF2's Jacobian block (fast): the plant and the observer (5.8), whose x̂ the boundary-layer
+    # error is formed from
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
         integrate=integrate_for(plant.key, plant.taus, plant.accel),
-        initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        initial=initial, n_plant=2,
+        fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,
     )  # fmt: skip

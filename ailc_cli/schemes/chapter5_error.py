@@ -290,8 +290,11 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    # TR-BDF2's Jacobian block (fast): the plant and the error observer, whose ẑ the boundary-layer
+    # error is formed from
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
         integrate=integrate_for(plant.key, plant.taus, plant.accel), initial=initial,
-        n_plant=2, reference=reference, n_noise=1, info=info, between=between,
+        n_plant=2,
+        fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, info=info, between=between,
     )  # fmt: skip

@@ -51,7 +51,7 @@ from numba import njit
 from ailc_cli import manipulator as mp
 from ailc_cli import observer
 from ailc_cli import reference as ref
-from ailc_cli.boundary_layer import eta, s_error
+from ailc_cli.boundary_layer import eta, eta_floor, s_error
 from ailc_cli.engine import (
     ClosedLoop,
     Iteration,
@@ -97,6 +97,7 @@ class Gains(NamedTuple):
     lam: float  # Λ = λ I
     K: float
     epsilon: float  # ε_i of η_i = ε_i e^{−Kt} (6.25), the same for both joints
+    eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     K1: np.ndarray  # observer gain K0 = [K1; K2] (2×2 blocks)
     K2: np.ndarray
     P: np.ndarray  # 4×4 P of (6.7)/(6.10)
@@ -154,7 +155,7 @@ def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg,
     e11, e12 = xh[0] - yd0, xh[1] - yd1  # e1 = x̂1 − y_d (§6.4)
     e21, e22 = xh[2] - dyd0, xh[3] - dyd1  # e2 = x̂2 − ẏ_d
     es1, es2 = g.lam * e11 + e21, g.lam * e12 + e22  # e_s = [Λ I] e
-    eta_t = eta(g.epsilon, g.K, t)  # (6.25)
+    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (6.25), floored at eta_min
     s1, s2 = s_error(es1, eta_t), s_error(es2, eta_t)  # (6.24), (6.26)
     c = p.cand
     c[0], c[1], c[2], c[3] = xh[0], xh[1], xh[2], xh[3]
@@ -273,13 +274,6 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-@njit(cache=True)
-def _delayed_output(Y, n, dt, t, y, td, j, zero_history) -> float:
-    if zero_history == 1 and td < 0.0:
-        return 0.0  # (6.4): y(t) = 0 on [−τ_max, 0)
-    return delayed(Y, n, dt, t, y, td, j)
-
-
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     nf, ng = p.gl_f.total, p.gl_g.total
     nx = p.gl_xi.total
@@ -291,8 +285,9 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
                         dy[b:c], sig)  # fmt: skip
     P = p.plant
     tau1, tau2 = plant_taus(t, P)  # noqa: F821
-    y_tau1 = _delayed_output(Y, n, p.dt, t, y, t - tau1, 0, p.zero_history)  # q1(t − τ1(t))
-    y_tau2 = _delayed_output(Y, n, p.dt, t, y, t - tau2, 1, p.zero_history)  # q2(t − τ2(t))
+    zero = p.zero_history == 1  # (6.4): y(t) = 0 on [−τ_max, 0) instead of y(0)
+    y_tau1 = 0.0 if zero and t < tau1 else delayed(Y, n, p.dt, t, y, t - tau1, 0)  # q1(t − τ1)
+    y_tau2 = 0.0 if zero and t < tau2 else delayed(Y, n, p.dt, t, y, t - tau2, 1)  # q2(t − τ2)
     dy[0], dy[1] = y[2], y[3]
     dy[2], dy[3] = plant_accel(t, y[0], y[1], y[2], y[3], y_tau1, y_tau2, u1, u2,  # noqa: F821
                                noise[0], noise[1], P)  # fmt: skip
@@ -362,7 +357,8 @@ def build(cfg) -> ClosedLoop:
     K0, P, lmi_info = observer.manipulator_gains(cfg, m1_bound)
     K0, P = np.ascontiguousarray(K0, dtype=np.float64), np.ascontiguousarray(P, np.float64)
     gains = Gains(
-        lam=float(cfg.lam), K=float(cfg.K), epsilon=eps, K1=K0[:2].copy(), K2=K0[2:].copy(),
+        lam=float(cfg.lam), K=float(cfg.K), epsilon=eps, eta_min=eta_floor(cfg),
+        K1=K0[:2].copy(), K2=K0[2:].copy(),
         P=P, delta=float(cfg.delta), delta1=float(cfg.delta1),
         driver=DRIVER_EXACT if cfg.driver == "exact" else DRIVER_BOOK, tau_f=float(cfg.tau_f),
         q1=float(cfg.q1), q2=float(cfg.q2), q3=float(cfg.q3), gamma1=float(cfg.gamma1),
@@ -404,10 +400,14 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     if cfg.plant.get("module") is not None:
         info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    # TR-BDF2's Jacobian block (fast): the arm and the observer, whose estimates the boundary-layer
+    # errors are formed from
     return ClosedLoop(
         name="chapter6", states=states, signals=SIGNALS, params=params,
         integrate=integrate_for(plant.key, plant.taus, plant.accel, plant.f_true, plant.g_true,
                                 cfg.estimates == "true_model"),
-        initial=initial, n_plant=4, reference=ref.from_config(cfg.reference), outputs=2,
+        initial=initial, n_plant=4,
+        fast=("q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2"),
+        reference=ref.from_config(cfg.reference), outputs=2,
         n_noise=2, info=info,
     )  # fmt: skip
