@@ -32,9 +32,9 @@ def eta(epsilon: float, K: float, t: float, eta_min: float = 0.0) -> float:
     return max(epsilon * math.exp(-K * t), eta_min)
 
 
-# The default floor of η(t) under the default solver (docs/decisions.md): far below the layer
-# the book's chapter 2 runs in while double precision resolves it (η(5) = 9e-7 there).
-ETA_MIN = 1e-7
+# The floor of η(t) under TR-BDF2 (docs/decisions.md): the thinnest layer it resolved in every
+# iteration of chapter 2 exp 1 at rtol = 1e-9; it acts from t = 5.007 s there (η(5) = 9.2e-7).
+ETA_MIN = 9e-7
 
 
 def eta_floor(cfg) -> float:

@@ -57,7 +57,7 @@ SOLVERS = (TRBDF2, RK4)
 H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
 # The forward-difference increment of the Jacobian's fast columns, relative to max(|x|, 1): far
 # below the boundary layer's width (the stiff mode's curvature lives on the scale of η, down to
-# eta_min = 1e-7), far above round-off (docs/decisions.md).
+# its floor eta_min), far above round-off (docs/decisions.md).
 FD_STEP = 2.0**-36
 
 

@@ -38,6 +38,6 @@ b: 5.0                  # b > 1 of (2.21)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §2.5), as (2.7) defines it
-eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 5.73 s here), 0 (the book's η) under solver=rk4 (docs/decisions.md)
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 9e-7 under solver=trbdf2 (acts from t = 5.007 s here), 0 (the book's η) under solver=rk4 (docs/decisions.md)
 h1: 1.0                 # h1 of Assumption 2.2 (§2.5: h1 = 1)
 h2: 1.0                 # h2 of Assumption 2.2 (§2.5: h2 = 1)

@@ -37,7 +37,7 @@ K: 3.0                  # K of η(t) = ε e^{−Kt} (2.7)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §3.5.1), as (2.7) defines it
-eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 5.73 s in §3.5.1), 0 (the book's η) under rk4 (docs/decisions.md)
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 9e-7 under solver=trbdf2 (acts from t = 5.007 s in §3.5.1), 0 (the book's η) under rk4 (docs/decisions.md)
 b: 5.0                  # not given in the book: b > 1 of (3.16)/Lemma 2.2; enters only Theorem 3.1's bound (1+m)η, not the controller
 
 # RBF networks (3.3), (3.20)-(3.21): centres c_j = (2j − l)/l · centres, width σ

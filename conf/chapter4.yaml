@@ -38,7 +38,7 @@ k1: 1.0                 # k1 of α_k = k1 s + Ŵᵀφ + sat(e_s/η) ε̂ (4.30)
 epsilon_1: 1.0          # ε1 ≥ |e1(0)|
 epsilon_2: 1.0          # ε2 ≥ |e2(0)|
 epsilon: null           # null: ε = λ ε1 + ε2 (= 3 in §4.5.1), as (2.7) defines it
-eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 1e-7 under solver=trbdf2 (acts from t = 8.6 s in §4.5), 0 (the book's η) under rk4 (docs/decisions.md)
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 9e-7 under solver=trbdf2 (acts from t = 7.51 s in §4.5), 0 (the book's η) under rk4 (docs/decisions.md)
 b: 5.0                  # not given in the book: b > 1 of (4.27)/Lemma 2.2; enters only Theorem 4.1's bound (1+m)η, not the controller
 nussbaum: zeta2_cos     # N(ζ) = ζ² cos ζ (spec decision: even and smooth, as Lemma 4.1 needs; listed first in §4.2.3); zeta2_sin | exp_zeta2_cos
 zeta0: 0.0              # ζ_1(0) = 0 (the book); 4.712389 (3π/2) avoids the long-run loss of docs/chapter4_long_run.md

@@ -43,7 +43,7 @@ def _conf_dir(monkeypatch):
 def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_path) -> None:
     try:
         (job,) = check(name, quote_exp(overrides), multirun=False)
-        (loop,) = check_room([job], 1, str(tmp_path))
+        ((loop, _),) = check_room([job], 1, str(tmp_path))
     except ConfigError as exc:
         group, _, option = overrides[0].partition("=")
         assert group in GROUPS, f"{name} {overrides}: the book's own configs must build: {exc}"

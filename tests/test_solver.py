@@ -1,0 +1,97 @@
+"""The error-controlled solver (``solver=trbdf2``) against a stored independent reference, its
+self-convergence in the tolerances, the floor of η(t), and the choice of solver.
+
+The reference (``tests/data/chapter2_exp1_k1_reference.npz``) is chapter 2 exp 1, iteration
+k = 1 from x0 = [0.2, 1.3], computed by jitcdde (adaptive Bogacki-Shampine with Hermite
+history, atol = rtol = 1e-10; it agrees with its own 1e-9 solution to 3e-8 on [0, 6]) by
+``benchmarks/reference_chapter2.py``. From t ≈ 4.84 the loop slides along the edge of the
+boundary layer, where fixed-step RK4 chatters (docs/convergence.md).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ailc_cli.config import ConfigError
+from ailc_cli.engine import COMPLETE
+from ailc_cli.experiment import compose, simulate
+
+REFERENCE = Path(__file__).parent / "data" / "chapter2_exp1_k1_reference.npz"
+FIXED = ["x0=[0.2,1.3]"]
+
+
+def _states(solver: str, T: float, *more: str):
+    loop, its, rows = simulate("chapter2", [*FIXED, "iterations=1", f"T={T}", f"solver={solver}",
+                                            *more])  # fmt: skip
+    it = its[0]
+    assert it.status == COMPLETE
+    return it.t, it.Y[:, :2], rows[0]
+
+
+def _worst(t, Y, lo: float, hi: float) -> float:
+    ref = np.load(REFERENCE)
+    assert np.array_equal(ref["t"][: t.size], t)
+    inside = (t >= lo) & (t <= hi)
+    d = np.maximum(np.abs(Y[:, 0] - ref["x1"][: t.size]), np.abs(Y[:, 1] - ref["x2"][: t.size]))
+    return float(d[inside].max())
+
+
+def test_trbdf2_follows_the_reference_through_the_layer():
+    """The default tolerances of trbdf2 give the reference's solution where the loop slides
+    along the layer (t ∈ [4.8, 5.0], within 1e-5; measured 3e-8) and before it (within 1e-6);
+    RK4 at dt = 1e-3, the same equations, is off by more than 1e-2 there: its chattering."""
+    t, Y, _ = _states("trbdf2", 5.0)
+    assert _worst(t, Y, 4.8, 5.0) < 1e-5
+    assert _worst(t, Y, 0.0, 4.8) < 1e-6
+    t, Y, _ = _states("rk4", 5.0)
+    assert _worst(t, Y, 0.0, 4.6) < 1e-6  # the same loop until the layer
+    assert _worst(t, Y, 4.8, 5.0) > 1e-2
+
+
+def test_metrics_unchanged_when_the_tolerances_tighten():
+    """Each metric of two iterations of chapter 2 exp 1 (t ∈ [0, 10], the floor of η acting
+    from t = 5.007 s) at the default tolerances and at 100× tighter ones: within 1 %, the
+    fractions within 0.01."""
+    runs = [simulate("chapter2", [*FIXED, "iterations=2", "solver=trbdf2", *tol])[2]
+            for tol in ([], ["rtol=1e-11", "atol=1e-14"])]  # fmt: skip
+    for loose, tight in zip(*runs, strict=True):
+        for key in ("int_s2", "int_es2", "int_e1_sq", "max_abs_e1", "max_abs_v", "max_abs_u"):
+            assert loose[key] == pytest.approx(tight[key], rel=1e-2), key
+        assert abs(loose["es_bound_fraction"] - tight["es_bound_fraction"]) <= 0.01
+
+
+def test_the_floor_of_eta_acts_from_where_it_says():
+    """Under trbdf2 η(t) = max(3 e^{−3t}, 9e-7): ``regularised_from`` is the first grid time
+    with η at the floor (ln(3/9e-7)/3 = 5.0065 s); under rk4 the book's η, no floor, no column."""
+    loop, its, rows = simulate("chapter2", [*FIXED, "iterations=1", "T=6", "solver=trbdf2"])
+    t_floor = math.log(3.0 / 9e-7) / 3.0
+    assert rows[0]["regularised_from"] == pytest.approx(math.ceil(t_floor / 1e-3) * 1e-3)
+    eta = its[0].signal(loop, "eta")
+    assert eta.min() == 9e-7 and loop.info["eta_min"] == 9e-7
+    assert rows[0]["solver_steps"] >= 6000 and rows[0]["solver_h_min"] <= 1e-3
+    loop, its, rows = simulate("chapter2", [*FIXED, "iterations=1", "T=6", "solver=rk4"])
+    assert "regularised_from" not in rows[0] and loop.info["eta_min"] == 0.0
+    assert its[0].signal(loop, "eta")[-1] == pytest.approx(3.0 * math.exp(-18.0), rel=1e-12)
+    _, _, row = _states("rk4", 6.0, "eta_min=1e-5")  # a floor given is a floor under rk4 too
+    assert row["regularised_from"] == pytest.approx(math.ceil(math.log(3e5) / 3 / 1e-3) * 1e-3)
+
+
+@pytest.mark.parametrize("overrides", [["q=4", "seed=19"], ["q=0.5", "seed=51"]])
+def test_the_sweeps_numerical_divergences_complete(overrides):
+    """The two jobs of ``ailc run -m chapter2 q=0.5,1,2,4 seed='range(64)' iterations=2`` that
+    "diverged" under rk4 at dt = 1e-3 (a step too coarse for the layer) complete under trbdf2."""
+    _, its, rows = simulate("chapter2", [*overrides, "iterations=2", "solver=trbdf2"])
+    assert [it.status for it in its] == [COMPLETE, COMPLETE]
+    assert all(r["max_abs_v"] < 1e3 for r in rows)
+
+
+@pytest.mark.parametrize("override, key", [("solver=rk5", "solver"), ("rtol=0", "rtol"),
+                                           ("rtol=1", "rtol"), ("atol=-1e-9", "atol"),
+                                           ("eta_min=-1", "eta_min")])  # fmt: skip
+def test_solver_keys_are_checked(override, key):
+    with pytest.raises(ConfigError, match=key):
+        compose("chapter2", [override])
