@@ -25,7 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ailc_cli.config import check_values
-from ailc_cli.engine import DIVERGED, FAILED, H_MIN
+from ailc_cli.engine import DIVERGED, FAILED, H_MIN, RK4
 from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import LOCK, FolderError, lock_alive, own_job
 from ailc_cli.interrupt import handled, raise_pending, silence_stdout
@@ -155,13 +155,18 @@ def _simulate(cfg, out, overrides, show_bar):
         if plan.traces:  # save=metrics: no trace file, the summary tables only
             writer = TraceWriter(out / "traces.h5", loop, meta, plan)
             rows = writer.rows  # what the writer took in, so that run.json counts its iterations
-        status, diverged = _iterations(cfg, loop, writer, rows, show_bar)
+        status, diverged, *crossing = _iterations(cfg, loop, writer, rows, show_bar)
         if writer is not None:
             writer.close(status, diverged)
         write_tables(out, "summary", rows)
         record.update(status=status, iterations_done=len(rows))
         if diverged:
             record["diverged_k"], record["diverged_t"] = diverged
+            record["diverged_signal"] = crossing[0]
+            if cfg.solver == RK4:  # the loop's divergence, or a step too coarse for it?
+                record["note"] = finer_step(cfg, diverged[0])
+        elif grown := growth(rows):
+            record["note"] = grown
         write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     except BaseException as exc:
         status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
@@ -208,7 +213,7 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
             else:
                 rows.append(metrics)
             if it.status == DIVERGED:
-                return "diverged", (it.k, float(it.t[it.n_valid]))
+                return "diverged", (it.k, float(it.t[it.n_valid])), crossed(loop, it, cfg)
             if it.status == FAILED:  # the loop did not diverge: the solver could not go on
                 raise SolverFailed(
                     f"the solver {cfg.solver} could not proceed at k = {it.k}, t = "
@@ -218,6 +223,54 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
             bar.update(task, advance=1, last=last)
     return "complete", None
+
+
+def crossed(loop, it, cfg) -> str:
+    """The first state or signal of a diverged iteration's first bad grid row that is
+    non-finite or above ``diverge_bound``."""
+    n = it.n_valid
+    for names, trace in ((loop.signals, it.S), (loop.states, it.Y)):
+        if n < trace.shape[0]:
+            for name, x in zip(names, trace[n], strict=True):
+                if not abs(x) <= cfg.diverge_bound:
+                    return name
+    return ""
+
+
+def finer_step(cfg, k: int) -> str:
+    """Under rk4, whether a run that diverged at iteration ``k`` completes through it at dt/4
+    (simulated in memory from k = 1, nothing written): the step or the loop."""
+    finer = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    finer.dt, finer.iterations = cfg.dt / 4, k
+    its = [it for it, _ in iterate(finer, build_loop(finer))]
+    if len(its) == k and its[-1].status != DIVERGED:
+        return (f"diverged at dt = {cfg.dt:g} only: completes at dt = {finer.dt:g}; the step is "
+                "too coarse")  # fmt: skip
+    last = its[-1]
+    return (f"diverges at dt = {finer.dt:g} too (k = {last.k}, t = {last.t[last.n_valid]:.4g}): "
+            "the loop's")  # fmt: skip
+
+
+def growth(rows: list[dict]) -> str:
+    """A run whose primary metric (∫s², else ∫z1²) ends more than 1e3× above its first value
+    (and under diverge_bound): it did not learn, it grew."""
+    key = next((k for k in ("int_s2", "int_z1_sq") if rows and k in rows[0]), None)
+    if key is None or len(rows) < 2 or not rows[0][key] > 0:
+        return ""
+    ratio = rows[-1][key] / rows[0][key]
+    return f"{key} grew {ratio:.3g}× from k = 1 to k = {rows[-1]['k']}" if ratio > 1e3 else ""
+
+
+def _note(out: Path) -> str:
+    """What run.json says beside the status: the signal that crossed the bound, and the note
+    (:func:`finer_step`, :func:`growth`), if any."""
+    try:
+        record = json.loads((out / "run.json").read_text())
+        signal, note = record.get("diverged_signal"), record.get("note", "")
+    except (OSError, ValueError, AttributeError):
+        return ""
+    crossed = f"{signal} crossed diverge_bound" if signal else ""
+    return "; ".join(x for x in (crossed, str(note)) if x)
 
 
 def _reason(exc: BaseException, out: Path) -> str:
@@ -237,6 +290,8 @@ def _plain(value):
 
 def _report(console, out, rows, status, diverged, overrides, multirun, job_num) -> None:
     where = f" at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
+    note = _note(out)
+    where += f"; {note}" if note else ""
     if multirun:
         last = rows[-1] if rows else {}
         metric = f", int_s2[k={last['k']}] = {last['int_s2']:.4g}" if "int_s2" in last else ""
@@ -260,6 +315,8 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
         folder = sweep / str(num)
         row: dict = {"job": num, "overrides": " ".join(overrides), **keys,
                      "status": _status(folder)}  # fmt: skip
+        if note := _note(folder):  # the signal that crossed the bound, a verdict, a growth
+            row["note"] = note
         summary = folder / "summary.csv"
         if row["status"] in ("complete", "diverged") and summary.exists():
             metrics = read_csv(summary)
@@ -269,7 +326,7 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     if rows:
         write_tables(sweep, "sweep_summary", rows)
         swept = [k for k in columns[0] if len({str(c[k]) for c in columns}) > 1]
-        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1]]  # the keys that vary
+        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1], "note"]  # the keys that vary
         cols = [c for c in wanted if any(c in r for r in rows)]
         PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
     return [r["status"] for r in rows]

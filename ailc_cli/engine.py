@@ -59,6 +59,7 @@ H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
 # below the boundary layer's width (the stiff mode's curvature lives on the scale of η, down to
 # its floor eta_min), far above round-off (docs/decisions.md).
 FD_STEP = 2.0**-36
+JAC_KEPT_ITERATIONS = 3  # TR-BDF2 keeps its Jacobian while each stage converged in this many
 
 
 class Solver(NamedTuple):
@@ -311,6 +312,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     n_acc, n_rej, n_f = 0, 0, 0
     h_small = dt
     eta_k = 1.0  # θ/(1 − θ) of the last Newton solve: how far one iteration is from converged
+    keep_jac = False  # whether B is kept from the last step
     for i in range(ny):
         Y[0, i] = y0[i]
     h = dt
@@ -346,8 +348,9 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             for i in range(ny):
                 F[0, i] = A[1, i]
                 ys[i] = A[0, i]
-            jac_t, jac_from = t0, 0  # where the Jacobian is taken: the start, then an iterate
-            ok = True
+            # where the Jacobian is taken: the start (unless the last step's is kept), an iterate
+            jac_t, jac_from = t0, (-1 if keep_jac else 0)
+            ok, most = True, 0
             for stage in range(2):
                 ts = t0 + gam * hs if stage == 0 else t1
                 for i in range(ny):  # the stage's constant part and a first guess
@@ -422,6 +425,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                         iters, eta_k = 0, 1.0
                 if not ok:
                     break
+                most = max(most, iters + (8 if refreshed else 0))
                 for i in range(ny):  # f at the stage from its equation (exact once converged)
                     F[stage + 1, i] = (X[stage, i] - cst[i]) / (d * hs)
             if ok:
@@ -431,6 +435,8 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                 _w_solve(B, fast, d * hs, M, c, est)
                 err = _scaled_rms(est, X[1], rtol, atol)
                 ok = err <= 1.0
+            # the next step keeps this Jacobian while its stages converge in a few iterations
+            keep_jac = most <= JAC_KEPT_ITERATIONS
             if not ok:  # rejected (a stage that did not converge, or the error)
                 n_rej += 1
                 h = hs * (0.25 if not (err < 1e12) or err <= 1.0 else

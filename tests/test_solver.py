@@ -10,6 +10,7 @@ boundary layer, where fixed-step RK4 chatters (docs/convergence.md).
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -95,3 +96,42 @@ def test_the_sweeps_numerical_divergences_complete(overrides):
 def test_solver_keys_are_checked(override, key):
     with pytest.raises(ConfigError, match=key):
         compose("chapter2", [override])
+
+
+def test_a_rk4_divergence_says_whether_the_step_or_the_loop(ailc):
+    """Under rk4 a diverged run is rerun in memory at dt/4 up to the iteration that diverged:
+    ``q=4 seed=19`` (the README's sweep) completes there, so the step was too coarse; with
+    ``diverge_bound=1`` the loop crosses the bound at any dt. run.json, the summary line and
+    the sweep summary say which, and name the signal."""
+    res = ailc("run", "-m", "chapter2", "q=4", "seed=19", "iterations=1,2", "diverge_bound=1e8,1",
+               "hydra.sweep.dir=S")  # fmt: skip
+    assert res.returncode == 3, res.stderr
+    records = [json.loads((ailc.cwd / "S" / str(j) / "run.json").read_text()) for j in range(4)]
+    coarse = [r for r in records if r["overrides"][-1] != "diverge_bound=1"]
+    assert len(coarse) == 2
+    for r in coarse:
+        assert r["status"] == "diverged" and r["diverged_k"] == 1 and r["diverged_t"] == 7.099
+        assert r["diverged_signal"] == "beta_hat2"
+        assert r["note"] == ("diverged at dt = 0.001 only: completes at dt = 0.00025; the step "
+                             "is too coarse")  # fmt: skip
+    for r in records:
+        if r not in coarse:
+            assert r["status"] == "diverged" and r["note"].startswith(
+                "diverges at dt = 0.00025 too"
+            )
+    assert "the step is too coarse" in res.stdout and "crossed diverge_bound" in res.stdout
+    summary = (ailc.cwd / "S" / "sweep_summary.csv").read_text()
+    assert summary.count("the step is too coarse") == 2 and summary.count("too (k = 1") == 2
+
+
+def test_a_metric_that_grows_a_thousandfold_is_said():
+    from ailc_cli.app import growth
+
+    assert growth([{"k": 1, "int_s2": 1.0}, {"k": 2, "int_s2": 1.5e3}]) == (
+        "int_s2 grew 1.5e+03× from k = 1 to k = 2"
+    )
+    assert growth([{"k": 1, "int_s2": 1.0}, {"k": 2, "int_s2": 999.0}]) == ""
+    assert growth([{"k": 1, "int_z1_sq": 2.0}, {"k": 3, "int_z1_sq": 4e3}]).startswith(
+        "int_z1_sq grew 2e+03×"
+    )
+    assert growth([{"k": 1, "int_s2": 0.0}, {"k": 2, "int_s2": 1.0}]) == ""
