@@ -45,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli.reference import Reference, derivative, tabulate
+from ailc_cli.reference import Reference, tabulate
 
 COMPLETE = 0
 DIVERGED = 1
@@ -221,9 +221,17 @@ def delayed_dense(H, n: int, dt: float, t: float, y: np.ndarray, td: float, j: i
 
 @njit(cache=True, inline="always")
 def _fill_reference(ref, t: float, Yd: np.ndarray) -> None:
+    """``Yd`` at time t (:func:`ailc_cli.reference.derivative`, r = 0, 1, 2), one sine and
+    one cosine per term: a sin θ, aω cos θ, −aω² sin θ with θ = ωt + φ."""
     for c in range(Yd.shape[0]):
-        for r in range(Yd.shape[1]):
-            Yd[c, r] = derivative(ref, t, r, c)
+        Yd[c, 0], Yd[c, 1], Yd[c, 2] = 0.0, 0.0, 0.0
+    for i in range(len(ref.amplitude)):
+        c, a, w = ref.channel[i], ref.amplitude[i], ref.omega[i]
+        th = w * t + ref.phase[i]
+        sn, cs = math.sin(th), math.cos(th)
+        Yd[c, 0] += a * sn
+        Yd[c, 1] += a * w * cs
+        Yd[c, 2] -= a * w * w * sn
 
 
 @njit(cache=True, inline="always")
@@ -292,7 +300,9 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     d = 0.5 * gam
     wq = 0.25 * math.sqrt(2.0)
     kc = (3.0 * gam * gam - 4.0 * gam + 2.0) / (6.0 * (2.0 - gam))  # the estimate's constant
-    kappa = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))  # Newton's stop (Radau5)
+    # Newton stops at this estimated error in units of the local tolerance (Radau5's rule): a
+    # looser stop (3e-4 at rtol 1e-9) let chapter 2's slide along the layer diverge
+    kappa = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))
     z = z0.copy()
     D = np.empty((n_steps + 1, ny))  # f at t_n, starting grid step n
     E = np.empty((n_steps + 1, ny))  # f at t_n+1, ending grid step n
@@ -313,6 +323,8 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     h_small = dt
     eta_k = 1.0  # θ/(1 − θ) of the last Newton solve: how far one iteration is from converged
     keep_jac = False  # whether B is kept from the last step
+    Pr = np.empty((2, ny))  # the state and derivative at the last accepted step's start, at tp
+    tp = 0.0
     for i in range(ny):
         Y[0, i] = y0[i]
     h = dt
@@ -353,12 +365,21 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             ok, most = True, 0
             for stage in range(2):
                 ts = t0 + gam * hs if stage == 0 else t1
+                # the first guess: the cubic through the last two accepted points, extrapolated
+                # (where the last step is not much shorter than the way ahead), else explicit
+                span = t0 - tp
+                extrapolate = span > 0.0 and ts - t0 <= 2.0 * span
                 for i in range(ny):  # the stage's constant part and a first guess
                     if stage == 0:
                         cst[i] = A[0, i] + d * hs * F[0, i]
-                        X[0, i] = A[0, i] + gam * hs * F[0, i]
                     else:
                         cst[i] = A[0, i] + hs * wq * (F[0, i] + F[1, i])
+                    if extrapolate:
+                        X[stage, i] = _hermite(Pr[0, i], Pr[1, i], A[0, i], A[1, i], span,
+                                               (ts - tp) / span)  # fmt: skip
+                    elif stage == 0:
+                        X[0, i] = A[0, i] + gam * hs * F[0, i]
+                    else:
                         X[1, i] = cst[i] + d * hs * F[1, i]
                 refreshed = False
                 iters, prev_norm = 0, 0.0
@@ -448,8 +469,9 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             n_acc += 1
             if hs < h_small:
                 h_small = hs
-            ta[0] = t1
+            ta[0], tp = t1, t0
             for i in range(ny):
+                Pr[0, i], Pr[1, i] = A[0, i], A[1, i]
                 A[0, i] = X[1, i]
                 A[1, i] = F[2, i]
             if not _healthy(X[1], bound):
