@@ -70,6 +70,8 @@ MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
 MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
 MAX_SWEEP_RATIO = 10.0  # requirement (issue 11): the sweep within 10x its batched yardstick
 SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10")
+MAX_TRBDF2_RATIO = 4.0  # target (issue 21): trbdf2 within 4x rk4 per iteration, chapters 2-4
+TRBDF2_DT = 1e-3  # where trbdf2 is timed beside rk4
 MAX_WARM_RATIO = 2.0  # requirement (issue 10): a warm run within 2x its imports + simulation
 WARM = ("chapter2",)  # the warm run of issue 10, its default 10 iterations
 WARM_IMPORTS = ("numpy", "numba", "h5py", "hydra", "omegaconf", "rich")
@@ -133,9 +135,34 @@ def engine_iterations(cfg, loop):
 
 
 def measure(case: Case, dt: float, reps: int) -> dict:
+    """rk4 through the engine against the monolithic loop (or the engine alone) and, at
+    dt = 1e-3, trbdf2 beside it."""
+    row = _measure_rk4(case, dt, reps)
+    if dt == TRBDF2_DT:
+        row.update(measure_trbdf2(case, reps, row["engine_s"]))
+    return row
+
+
+def measure_trbdf2(case: Case, reps: int, rk4_s: float) -> dict:
+    """The same case under ``solver=trbdf2`` at its default tolerances, through the engine
+    alone: the median per-iteration time, its ratio to rk4's, and its steps per iteration."""
     from ailc_cli.experiment import build_loop, compose
 
-    cfg = compose(case.config, [*case.overrides, f"dt={dt!r}"])
+    cfg = compose(case.config, [*case.overrides, f"dt={TRBDF2_DT!r}", "solver=trbdf2"])
+    loop = build_loop(cfg)
+    runs = engine_iterations(cfg, loop)
+    row = measure_engine(case, cfg, loop, runs, reps)
+    steps = [m["solver_steps"] for _, m, _, _ in runs]
+    rejected = [m["solver_rejected"] for _, m, _, _ in runs]
+    return {"trbdf2_s": row["engine_s"], "trbdf2_ratio": row["engine_s"] / rk4_s,
+            "trbdf2_steps": float(np.mean(steps)), "trbdf2_rejected": float(np.mean(rejected)),
+            "trbdf2_status": "".join(str(r[0].status) for r in runs)}  # fmt: skip
+
+
+def _measure_rk4(case: Case, dt: float, reps: int) -> dict:
+    from ailc_cli.experiment import build_loop, compose
+
+    cfg = compose(case.config, [*case.overrides, f"dt={dt!r}", "solver=rk4"])
     loop = build_loop(cfg)
     runs = engine_iterations(cfg, loop)  # also warms the JIT
     its = [r[0] for r in runs]
@@ -408,6 +435,20 @@ def main(argv=None) -> int:
                     f"{r['cpu_ratio']:.2f}×", f"{r['agree']:.0e}"]  # fmt: skip
         table.add_row(r["case"], f"{r['dt']:g}", f"{r['n_steps']}", *engine, *mono)
     console.print(table)
+    tb = Table(title="solver=trbdf2 (error-controlled, default tolerances) beside rk4, per "
+                 "iteration")  # fmt: skip
+    for col in ("case", "dt", "rk4 ms/it", "trbdf2 ms/it", "trbdf2/rk4", "steps/it",
+                "rejected/it", "statuses"):  # fmt: skip
+        tb.add_column(col, justify="left" if col == "case" else "right")
+    for r in rows:
+        if "trbdf2_s" in r:
+            ok = r["trbdf2_ratio"] <= MAX_TRBDF2_RATIO
+            tb.add_row(r["case"], f"{r['dt']:g}", f"{r['engine_s'] * 1e3:.2f}",
+                       f"{r['trbdf2_s'] * 1e3:.2f}",
+                       f"[{'green' if ok else 'red'}]{r['trbdf2_ratio']:.2f}×[/]",
+                       f"{r['trbdf2_steps']:.0f}", f"{r['trbdf2_rejected']:.0f}",
+                       r["trbdf2_status"])  # fmt: skip
+    console.print(tb)
     paired = ", ".join(f"{r['paired_ratio']:.2f}×" for r in rows if not math.isnan(r["ratio"]))
     console.print(
         f"median over {rows[0]['samples']} timed iterations per row ({args.reps} passes over "
@@ -463,6 +504,9 @@ def main(argv=None) -> int:
 
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows
               if r["ratio"] > MAX_RATIO]  # fmt: skip
+    failed += [f"{r['case']}: trbdf2 {r['trbdf2_ratio']:.2f}× rk4 > {MAX_TRBDF2_RATIO}×"
+               for r in rows if r.get("trbdf2_ratio", 0.0) > MAX_TRBDF2_RATIO
+               and r["case"].startswith(("chapter 2", "chapter 3", "chapter 4"))]  # fmt: skip
     failed += [f"{s['case']}: cold start {s['cold']:.1f} s ≥ {MAX_COLD_S} s" for s in starts
                if s["cold"] >= MAX_COLD_S]  # fmt: skip
     if warm is not None and not warm["ratio"] <= MAX_WARM_RATIO:
