@@ -190,6 +190,11 @@ def _null_or_positive(v) -> str | None:
     return None if ok else "null or a finite number > 0"
 
 
+def _null_or_non_negative(v) -> str | None:
+    ok = _is_number(v) and v >= 0 and math.isfinite(v)
+    return None if ok else "null or a finite number ≥ 0"
+
+
 def _names(v) -> str | None:
     ok = isinstance(v, ListConfig) and len(v) >= 1 and all(isinstance(x, str) for x in v)
     return None if ok else "null or a non-empty list of state and signal names"
@@ -254,7 +259,7 @@ RULES: dict[str, Callable] = {
     "actuator.c": _positive,
     # chapter 5, §5.3
     "u_M": _positive,
-    "eta_min": _non_negative,
+    "eta_min": _null_or_non_negative,  # null in chapters 2, 3, 4, 6: the solver's floor
     "gamma1": _open_unit,
     "gamma2": _open_unit,
     "delta": _positive,

@@ -92,7 +92,8 @@ def test_the_sweeps_numerical_divergences_complete(overrides):
 
 @pytest.mark.parametrize("override, key", [("solver=rk5", "solver"), ("rtol=0", "rtol"),
                                            ("rtol=1", "rtol"), ("atol=-1e-9", "atol"),
-                                           ("eta_min=-1", "eta_min")])  # fmt: skip
+                                           ("eta_min=-1", "eta_min"), ("eta_min=abc", "eta_min"),
+                                           ("solver=null", "solver")])  # fmt: skip
 def test_solver_keys_are_checked(override, key):
     with pytest.raises(ConfigError, match=key):
         compose("chapter2", [override])
