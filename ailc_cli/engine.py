@@ -56,9 +56,14 @@ RK4 = "rk4"
 SOLVERS = (TRBDF2, RK4)
 H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
 # The forward-difference increment of the Jacobian's fast columns, relative to max(|x|, 1): far
-# below the boundary layer's width (the stiff mode's curvature lives on the scale of η, down to
-# its floor eta_min), far above round-off (docs/decisions.md).
-FD_STEP = 2.0**-36
+# below the distance from the layer's edge at which the loop slides (s ~ 1e-11 at k >= 2 in
+# chapter 2, where the gain jumps at the edge), above round-off (2^-42 is 1024 ulps of 1). At
+# 2^-36 the difference straddled the edge and Newton failed: 345 000 times in chapter 2's
+# tenth iteration, 1.4 s instead of 0.025 s (docs/decisions.md).
+FD_STEP = 2.0**-42
+# Jacobians TR-BDF2 takes anew at a stage's iterate before it cuts the step: more (4) let
+# chapter 2's slide along the layer's edge at k >= 2 fail on the error test instead (measured)
+NEWTON_REFRESHES = 1
 JAC_KEPT_ITERATIONS = 3  # TR-BDF2 keeps its Jacobian while each stage converged in this many
 
 
@@ -381,7 +386,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                         X[0, i] = A[0, i] + gam * hs * F[0, i]
                     else:
                         X[1, i] = cst[i] + d * hs * F[1, i]
-                refreshed = False
+                refreshed = 0  # Jacobians taken anew at an iterate in this stage
                 iters, prev_norm = 0, 0.0
                 while True:
                     if jac_from >= 0:  # forward differences of the fast columns
@@ -435,10 +440,11 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                         break  # converged
                     prev_norm = norm
                     if theta >= 0.99 or iters >= 8:  # diverging or too slow
-                        if refreshed:
+                        if refreshed == NEWTON_REFRESHES:
                             ok = False
+                            stats[4] += 1
                             break
-                        refreshed = True  # the Jacobian anew, at the last finite iterate
+                        refreshed += 1  # the Jacobian anew, at the last finite iterate
                         if not (norm < 1e300):
                             for i in range(ny):
                                 X[stage, i] -= delta[i]
@@ -446,7 +452,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                         iters, eta_k = 0, 1.0
                 if not ok:
                     break
-                most = max(most, iters + (8 if refreshed else 0))
+                most = max(most, iters + 8 * refreshed)
                 for i in range(ny):  # f at the stage from its equation (exact once converged)
                     F[stage + 1, i] = (X[stage, i] - cst[i]) / (d * hs)
             if ok:
@@ -680,7 +686,7 @@ def warm_up(loop: ClosedLoop, solver: Solver) -> None:
     Y = np.zeros((2, y0.size))
     S = np.zeros((2, len(loop.signals)))
     noise = np.zeros((2, max(loop.n_noise, 1)))
-    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S, np.zeros(4))
+    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S, np.zeros(5))
 
 
 def run_iteration(
@@ -705,7 +711,7 @@ def run_iteration(
         prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
     else:
         prev_Y, prev_S = previous.Y, previous.S
-    stats = np.zeros(4)
+    stats = np.zeros(5)
     start = time.perf_counter()
     status, n = _call(loop, solver, y0, z0, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S,
                       stats)  # fmt: skip
@@ -714,5 +720,6 @@ def run_iteration(
     it = Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)
     if solver.name != RK4:
         it.solver_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
-                           "rhs_calls": int(stats[2]), "h_min": float(stats[3])}  # fmt: skip
+                           "rhs_calls": int(stats[2]), "h_min": float(stats[3]),
+                           "newton_failed": int(stats[4])}  # fmt: skip
     return it
