@@ -7,7 +7,7 @@ default tolerances against rtol and atol 100× tighter (same dt), and what each 
 
 For each experiment of the catalogue (``ailc_cli.catalogue.experiments``, chapters 2-6, both
 variants where there are two) it runs the book's overrides with ``solver=trbdf2`` at the
-defaults and at ``rtol``/100, ``atol``/100, and prints per experiment the worst relative
+defaults and at its ``rtol``/100, ``atol``/100, and prints per experiment the worst relative
 difference of each metric over the iterations (fractions as absolute differences), whether
 it is within 1 % (fractions 0.01), the statuses, and the simulation time of both against rk4
 at the same dt. Metrics below 1e-12 in both runs count as equal.
@@ -52,7 +52,7 @@ def worst(a: list[dict], b: list[dict]) -> tuple[str, float, bool]:
 
 def main() -> int:
     from ailc_cli.catalogue import experiments
-    from ailc_cli.experiment import simulate
+    from ailc_cli.experiment import compose, simulate
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", nargs="*", default=None, help="experiment ids")
@@ -64,9 +64,11 @@ def main() -> int:
         if args.only and ex.id not in args.only:
             continue
         base = [*ex.overrides, *([f"iterations={args.iterations}"] if args.iterations else [])]
+        cfg = compose(ex.config, base)
+        tight = [f"rtol={cfg.rtol / 100:g}", f"atol={cfg.atol / 100:g}"]
         runs = {}
         for label, extra in (("rk4", ["solver=rk4"]), ("trbdf2", ["solver=trbdf2"]),
-                             ("tight", ["solver=trbdf2", "rtol=1e-11", "atol=1e-14"])):  # fmt: skip
+                             ("tight", ["solver=trbdf2", *tight])):  # fmt: skip
             simulate(ex.config, [*base, *extra, "iterations=1", "T=0.01"])  # compile first
             start = time.perf_counter()
             loop, its, rows = simulate(ex.config, [*base, *extra])

@@ -22,6 +22,7 @@ from ailc_cli.engine import COMPLETE
 from ailc_cli.experiment import compose, simulate
 
 REFERENCE = Path(__file__).parent / "data" / "chapter2_exp1_k1_reference.npz"
+FLOORED = Path(__file__).parent / "data" / "chapter2_exp1_k1_reference_floor1e-7.npz"
 FIXED = ["x0=[0.2,1.3]"]
 
 
@@ -51,6 +52,20 @@ def test_trbdf2_follows_the_reference_through_the_layer():
     t, Y, _ = _states("rk4", 5.0)
     assert _worst(t, Y, 0.0, 4.6) < 1e-6  # the same loop until the layer
     assert _worst(t, Y, 4.8, 5.0) > 1e-2
+
+
+def test_trbdf2_follows_the_floored_reference_over_the_whole_iteration():
+    """With η floored at 1e-7 (jitcdde at 1e-11, good to 1.1e-7 on [5, 10]), trbdf2 at rtol
+    1e-10 follows the reference over [0, 10] within 1e-4 (measured 3.6e-5): the slide along
+    the layer's edge, the departure from it and the return. At its default rtol 1e-9 it does
+    not (measured 4.7e2 on [6, 8]): the reason the default floor is 9e-7, not 1e-7."""
+    ref = np.load(FLOORED)
+    _, its, _ = simulate("chapter2", [*FIXED, "iterations=1", "solver=trbdf2", "eta_min=1e-7",
+                                      "rtol=1e-10", "atol=1e-13"])  # fmt: skip
+    it = its[0]
+    assert it.status == COMPLETE and np.array_equal(ref["t"], it.t)
+    d = np.maximum(np.abs(it.Y[:, 0] - ref["x1"]), np.abs(it.Y[:, 1] - ref["x2"]))
+    assert d.max() < 1e-4
 
 
 def test_metrics_unchanged_when_the_tolerances_tighten():
