@@ -387,6 +387,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                     else:
                         X[1, i] = cst[i] + d * hs * F[1, i]
                 refreshed = 0  # Jacobians taken anew at an iterate in this stage
+                at_ts = False  # whether Yd holds the reference at ts
                 iters, prev_norm = 0, 0.0
                 while True:
                     if jac_from >= 0:  # forward differences of the fast columns
@@ -413,9 +414,12 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                                 B[i, q] = (dy[i] - est[i]) / step
                         n_f += m
                         jac_from = -1
+                        at_ts = False
                     for i in range(ny):
                         ys[i] = X[stage, i]
-                    _fill_reference(ref, ts, Yd)
+                    if not at_ts:  # the reference at the stage time, once per stage
+                        _fill_reference(ref, ts, Yd)
+                        at_ts = True
                     rhs(ts, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
                     n_f += 1
                     for i in range(ny):

@@ -20,8 +20,8 @@ iterations: 5           # §5.4.3 exp 1: "runs on [0, 4π] for five iterations"
 T: 12.566               # §5.4.3 exp 1: t ∈ [0, 4π]; 4π rounded down to 12.566 so that dt = 1e-3 divides T
 dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter5.md: results at 5e-4 agree)
 solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
-atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
+rtol: 1.0e-6            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: no boundary layer in §5.4; chapters 2-4 and 6 need 1e-9)
+atol: 1.0e-9            # not given in the book: trbdf2's absolute local error tolerance
 x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # not given in the book: §5.3's intervals shifted by X_d(0) (spec decision), set per exp
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
