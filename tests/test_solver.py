@@ -151,3 +151,22 @@ def test_a_metric_that_grows_a_thousandfold_is_said():
         "int_z1_sq grew 2e+03×"
     )
     assert growth([{"k": 1, "int_s2": 0.0}, {"k": 2, "int_s2": 1.0}]) == ""
+
+
+def test_a_resume_never_mixes_solvers(ailc):
+    """A job folder written before the solver keys (its config.yaml without them, as every
+    folder before trbdf2: it ran rk4) is not complete for a resume, which reruns it and
+    keeps the other; a resume that changes the solver is another sweep, refused."""
+    sweep = ["run", "-m", "chapter2", "q=1,2", "iterations=1", "T=1", "hydra.sweep.dir=S"]
+    assert ailc(*sweep).returncode == 0
+    old = ailc.cwd / "S" / "0" / "config.yaml"
+    kept = ailc.cwd / "S" / "1" / "run.json"
+    lines = old.read_text().splitlines(keepends=True)
+    old.write_text("".join(x for x in lines if not x.startswith(("solver:", "rtol:", "atol:",
+                                                                   "eta_min:"))))  # fmt: skip
+    before = kept.stat().st_mtime_ns
+    assert ailc(*sweep, "resume=true").returncode == 0
+    assert "solver: rk4" in old.read_text()  # rerun, under the solver its config now names
+    assert kept.stat().st_mtime_ns == before  # complete, kept
+    res = ailc(*sweep, "resume=true", "solver=trbdf2")
+    assert res.returncode == 2 and "not in this sweep" in res.stderr
