@@ -163,8 +163,6 @@ def _simulate(cfg, out, overrides, show_bar):
         if diverged:
             record["diverged_k"], record["diverged_t"] = diverged
             record["diverged_signal"] = crossing[0]
-            if cfg.solver == RK4:  # the loop's divergence, or a step too coarse for it?
-                record["note"] = finer_step(cfg, diverged[0])
         elif grown := growth(rows):
             record["note"] = grown
         write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
@@ -175,7 +173,13 @@ def _simulate(cfg, out, overrides, show_bar):
         if writer is not None:
             writer.abort(status)
         reason = _reason(exc, out)
-        record.update(status=status, iterations_done=len(rows), error=reason)
+        done = len(rows)
+        if isinstance(exc, SolverFailed):  # the iterations before it, and where it stopped
+            with contextlib.suppress(OSError):
+                write_tables(out, "summary", rows)
+            done -= 1
+            record["failed_k"], record["failed_t"] = exc.args[1:]
+        record.update(status=status, iterations_done=done, error=reason)
         try:
             write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
         except OSError:
@@ -186,6 +190,9 @@ def _simulate(cfg, out, overrides, show_bar):
             where = f", kept in {kept}" if kept and rows else ""
             raise RunFailed(f"{reason}; {len(rows)} iteration(s) done{where}") from exc
         raise
+    if diverged and cfg.solver == RK4:  # the loop's divergence, or a step too coarse for it?
+        record["note"] = finer_step(cfg, diverged[0])  # the run is recorded: this adds to it
+        write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     return status, rows, diverged
 
 
@@ -215,10 +222,12 @@ def _iterations(cfg, loop, writer, rows, show_bar) -> tuple[str, tuple[int, floa
             if it.status == DIVERGED:
                 return "diverged", (it.k, float(it.t[it.n_valid])), crossed(loop, it, cfg)
             if it.status == FAILED:  # the loop did not diverge: the solver could not go on
+                t = float(it.t[it.n_valid - 1]) if it.n_valid else 0.0  # the last grid point
                 raise SolverFailed(
-                    f"the solver {cfg.solver} could not proceed at k = {it.k}, t = "
-                    f"{it.t[it.n_valid]:.4g} (step size below {H_MIN:g}·dt; rtol = {cfg.rtol:g}, "
-                    f"atol = {cfg.atol:g})"
+                    f"the solver {cfg.solver} could not proceed at k = {it.k}, t = {t:.4g} "
+                    f"(step size below {H_MIN:g}·dt; rtol = {cfg.rtol:g}, atol = {cfg.atol:g})",
+                    it.k,
+                    t,
                 )
             last = f"∫s² = {metrics['int_s2']:.3g}" if "int_s2" in metrics else ""
             bar.update(task, advance=1, last=last)
@@ -239,14 +248,20 @@ def crossed(loop, it, cfg) -> str:
 
 def finer_step(cfg, k: int) -> str:
     """Under rk4, whether a run that diverged at iteration ``k`` completes through it at dt/4
-    (simulated in memory from k = 1, nothing written): the step or the loop."""
+    (simulated in memory from k = 1 with the same initial states and the same disturbance,
+    each noise value held over its four steps; only the current iteration kept, nothing
+    written): the step or the loop."""
     finer = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     finer.dt, finer.iterations = cfg.dt / 4, k
-    its = [it for it, _ in iterate(finer, build_loop(finer))]
-    if len(its) == k and its[-1].status != DIVERGED:
+    try:
+        last = None
+        for last, _ in iterate(finer, build_loop(finer), hold=4):  # noqa: B007 - the last one
+            pass
+    except Exception as exc:  # noqa: BLE001 - the run is recorded; the check is extra
+        return f"the check at dt = {finer.dt:g} could not be done ({type(exc).__name__})"
+    if last.k == k and last.status != DIVERGED:
         return (f"diverged at dt = {cfg.dt:g} only: completes at dt = {finer.dt:g}; the step is "
                 "too coarse")  # fmt: skip
-    last = its[-1]
     return (f"diverges at dt = {finer.dt:g} too (k = {last.k}, t = {last.t[last.n_valid]:.4g}): "
             "the loop's")  # fmt: skip
 

@@ -367,7 +367,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                 ys[i] = A[0, i]
             # where the Jacobian is taken: the start (unless the last step's is kept), an iterate
             jac_t, jac_from = t0, (-1 if keep_jac else 0)
-            ok, most = True, 0
+            ok, most, err = True, 0, math.inf  # err: none yet (a stage may not converge)
             for stage in range(2):
                 ts = t0 + gam * hs if stage == 0 else t1
                 # the first guess: the cubic through the last two accepted points, extrapolated
@@ -485,6 +485,8 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                 A[0, i] = X[1, i]
                 A[1, i] = F[2, i]
             if not _healthy(X[1], bound):
+                for i in range(ny):  # the row that crossed the bound, as rk4 leaves it
+                    Y[n + 1, i] = X[1, i]
                 stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
                 return DIVERGED, n + 1
             grow = 5.0 if err < 1e-12 else min(5.0, 0.9 * err ** (-1.0 / 3.0))

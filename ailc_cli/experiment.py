@@ -19,6 +19,7 @@ from ailc_cli.config import CONF_DIR, MODULE_KEYS, ConfigError, controller
 from ailc_cli.engine import (
     COMPLETE,
     RK4,
+    TRBDF2,
     ClosedLoop,
     Iteration,
     Solver,
@@ -67,7 +68,8 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     plan = save_plan(cfg, loop)
     disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
     table = 3 * row * loop.outputs * ORDERS  # ClosedLoop.reference_table
-    return disk, 4 * one + row * max(loop.n_noise, 1) + table
+    dense = 2 * row * len(loop.states) if cfg.get("solver") == TRBDF2 else 0  # its D and E
+    return disk, 4 * one + row * max(loop.n_noise, 1) + table + dense
 
 
 def _available_memory() -> int:
@@ -173,10 +175,13 @@ def initial_states(cfg: DictConfig, rng: np.random.Generator) -> Iterator[np.nda
             yield rng.uniform(lo, hi)
 
 
-def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict]]:
+def iterate(cfg: DictConfig, loop: ClosedLoop, hold: int = 1) -> Iterator[tuple[Iteration, dict]]:
     """Run the iterations of ``cfg``; yield each with its metrics; stop after a divergence.
 
     Random draws come from two streams spawned from ``cfg.seed``: initial states and noise.
+    ``hold`` > 1 draws the noise on a grid ``hold`` times coarser than ``cfg.dt`` and holds
+    each value over its ``hold`` steps: the same draws, the same disturbance as the run at
+    ``hold · dt`` (the check of a divergence at a finer step, :func:`ailc_cli.app.finer_step`).
     """
     x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
     x0s = initial_states(cfg, np.random.default_rng(x0_seq))
@@ -186,7 +191,9 @@ def iterate(cfg: DictConfig, loop: ClosedLoop) -> Iterator[tuple[Iteration, dict
     warm_up(loop, solver)  # so that wall_s of iteration 1 is simulation, not compilation
     learned = None  # what the next iteration learns from (the loop's step between iterations)
     for k in range(1, cfg.iterations + 1):
-        noise = draw_noise(noise_rng, n_steps, loop.n_noise, cfg.rand)
+        noise = draw_noise(noise_rng, n_steps // hold, loop.n_noise, cfg.rand)
+        if hold > 1:
+            noise = np.repeat(noise, hold, axis=0)[: n_steps + 1]
         it = run_iteration(loop, k, next(x0s), noise, learned, cfg.T, cfg.dt, cfg.diverge_bound,
                            solver)  # fmt: skip
         yield it, iteration_metrics(loop, it)

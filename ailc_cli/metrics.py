@@ -106,8 +106,9 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
         trace = it.signal(loop, name)
         out[f"max_abs_{name}"] = peak(trace)
     floor = loop.info.get("eta_min", 0.0)
-    if "eta" in have and floor > 0.0:  # from when η(t) = eta_min, not the book's ε e^{−Kt}
-        floored = it.signal(loop, "eta") <= floor
+    layer = next((n for n in ("eta", "eta_1") if n in have), None)  # chapter 6: η_1, η_2 alike
+    if layer and floor > 0.0:  # from when η(t) = eta_min, not the book's ε e^{−Kt}
+        floored = it.signal(loop, layer) <= floor
         out["regularised_from"] = float(t[np.argmax(floored)]) if floored.any() else NAN
     for key, value in it.solver_stats.items():  # TR-BDF2's work: steps, rejected, rhs calls
         out[f"solver_{key}"] = value

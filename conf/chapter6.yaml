@@ -36,7 +36,7 @@ K: 2.0                  # K of η_i = ε_i e^{−Kt} (6.25)
 epsilon_1: 1.0          # ε_11 = ε_12 = 1
 epsilon_2: 1.0          # ε_21 = ε_22 = 1
 epsilon: null           # null: ε_i = λ_i ε_1i + ε_2i (= 3 in §6.5)
-eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 9e-7 under solver=trbdf2 (acts from t = 7.51 s in §6.5), 0 (the book's η) under rk4 (docs/decisions.md)
+eta_min: null           # not given in the book: η(t) = max(ε e^{−Kt}, eta_min); null = 9e-7 under solver=trbdf2 (from t = 7.51 s: after §6.5's T = 2, so it does not act there), 0 (the book's η) under rk4 (docs/decisions.md)
 delta1: 0.01            # not given in the book: δ1 of the regularised inverse (6.38) (spec decision)
 inverse: transpose      # spec decision: u = Ĝᵀ(δ1 I + ĜĜᵀ)^{−1}Υ, the form the identity under (6.39) needs; printed = Ĝ(δ1 I + ĜᵀĜ)^{−1}Υ (6.38)
 Delta_q: 1.0            # §6.5: Δ_k = 1/k³ of the robust term (6.40) (Δ_k = Delta_q / k^Delta_p)

@@ -170,3 +170,22 @@ def test_a_resume_never_mixes_solvers(ailc):
     assert kept.stat().st_mtime_ns == before  # complete, kept
     res = ailc(*sweep, "resume=true", "solver=trbdf2")
     assert res.returncode == 2 and "not in this sweep" in res.stderr
+
+
+def test_a_solver_failure_keeps_the_iterations_before_it(ailc):
+    """Without the floor, η(t) = 3e^{−3t} outruns double precision: trbdf2 fails (its step
+    below 1e-9·dt). The run is ``failed`` (exit 1) at a named k and t, and the summary keeps
+    the iterations before it, which run.json counts as done."""
+    res = ailc("run", "chapter2", "solver=trbdf2", "eta_min=0", "x0=[0.2,1.3]", "save=metrics",
+               "iterations=3", "hydra.run.dir=R")  # fmt: skip
+    assert res.returncode == 1 and "could not proceed at k = " in res.stderr
+    record = json.loads((ailc.cwd / "R" / "run.json").read_text())
+    assert record["status"] == "failed" and record["failed_t"] > 5.0
+    rows = (ailc.cwd / "R" / "summary.csv").read_text().splitlines()[1:]
+    assert len(rows) == record["failed_k"] == record["iterations_done"] + 1
+
+
+def test_regularised_from_in_chapter_6():
+    """Chapter 6's η_1, η_2 (6.25) take the floor too: 3e^{−2t} = 0.1 at t = ln(30)/2."""
+    _, _, rows = simulate("chapter6", ["variant=corrected", "iterations=1", "eta_min=0.1"])
+    assert rows[0]["regularised_from"] == pytest.approx(math.ceil(math.log(30) / 2 / 1e-3) * 1e-3)
