@@ -347,13 +347,22 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     return [r["status"] for r in rows]
 
 
-def sweep_status(sweep: Path, jobs: list[list[str]]) -> tuple[dict[str, int], int]:
-    """(how many of the sweep's jobs have each status, the bytes the sweep folder holds)."""
+def sweep_status(sweep: Path, jobs: list[list[str]]) -> tuple[dict[str, int], int, dict]:
+    """(how many of the sweep's jobs have each status, the bytes the sweep folder holds, how
+    many diverged jobs :func:`finer_step` found a step too coarse and how many the loop's)."""
     counts = dict.fromkeys(STATUSES, 0)
+    verdicts = {"a step too coarse (complete at dt/4)": 0, "the loop's": 0}
     for num in range(len(jobs)):
-        counts[_status(sweep / str(num))] += 1
+        status = _status(sweep / str(num))
+        counts[status] += 1
+        if status == "diverged":
+            note = _note(sweep / str(num))
+            if "the step is too coarse" in note:
+                verdicts["a step too coarse (complete at dt/4)"] += 1
+            elif note.endswith("the loop's"):
+                verdicts["the loop's"] += 1
     size = sum(p.stat().st_size for p in sweep.rglob("*") if p.is_file() and not p.is_symlink())
-    return counts, size
+    return counts, size, verdicts
 
 
 def key_columns(jobs: list[list[str]]) -> list[dict[str, int | float | str]]:

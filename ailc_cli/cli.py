@@ -245,10 +245,11 @@ def _sweep_status(rest: list[str]) -> int:
         jobs = sweep_jobs(task)
     except Exception as exc:  # noqa: BLE001 - a damaged multirun.yaml
         _fail(f"{sweep / 'multirun.yaml'}: cannot read its sweep ({first_line(exc)})")
-    counts, size = sweep_status(sweep, jobs)
+    counts, size, verdicts = sweep_status(sweep, jobs)
     told = ", ".join(f"{n} {status}" for status, n in counts.items() if status != "not run")
-    print(f"sweep {sweep}: {len(jobs)} jobs: {told}, {counts['not run']} not started; "
-          f"{size_text(size)} on disk")  # fmt: skip
+    why = ", ".join(f"{n} {verdict}" for verdict, n in verdicts.items() if n)
+    print(f"sweep {sweep}: {len(jobs)} jobs: {told}, {counts['not run']} not started"
+          f"{f' (diverged: {why})' if why else ''}; {size_text(size)} on disk")  # fmt: skip
     return 0
 
 

@@ -138,6 +138,9 @@ def test_a_rk4_divergence_says_whether_the_step_or_the_loop(ailc):
     assert "the step is too coarse" in res.stdout and "crossed diverge_bound" in res.stdout
     summary = (ailc.cwd / "S" / "sweep_summary.csv").read_text()
     assert summary.count("the step is too coarse") == 2 and summary.count("too (k = 1") == 2
+    status = ailc("status", "S")
+    assert "4 diverged" in status.stdout
+    assert "(diverged: 2 a step too coarse (complete at dt/4), 2 the loop's)" in status.stdout
 
 
 def test_a_metric_that_grows_a_thousandfold_is_said():
