@@ -9,6 +9,8 @@ import math
 
 from numba import njit
 
+from ailc_cli.engine import RK4
+
 
 @njit(cache=True)
 def sgn(x: float) -> float:
@@ -43,7 +45,7 @@ def eta_floor(cfg) -> float:
     value = cfg.get("eta_min")
     if value is not None:
         return float(value)
-    return 0.0 if cfg.get("solver", "rk4") == "rk4" else ETA_MIN
+    return 0.0 if cfg.get("solver", RK4) == RK4 else ETA_MIN
 
 
 @njit(cache=True)

@@ -219,7 +219,7 @@ RULES: dict[str, Callable] = {
     "T": _positive,
     "dt": _positive,
     "diverge_bound": _positive,
-    "solver": _choice("rk4", "trbdf2"),  # ailc_cli.engine.SOLVERS
+    "solver": _choice("rk4", "trbdf2"),  # ailc_cli.engine.RK4, TRBDF2
     "rtol": _tolerance,
     "atol": _positive,
     "save": _choice("full", "metrics"),

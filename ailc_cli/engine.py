@@ -51,9 +51,8 @@ COMPLETE = 0
 DIVERGED = 1
 FAILED = 2  # TR-BDF2's step size fell below H_MIN: the solver, not the loop, gave up
 
-TRBDF2 = "trbdf2"
+TRBDF2 = "trbdf2"  # the solver keys' values
 RK4 = "rk4"
-SOLVERS = (TRBDF2, RK4)
 H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
 # The forward-difference increment of the Jacobian's fast columns, relative to max(|x|, 1): far
 # below the distance from the layer's edge at which the loop slides (s ~ 1e-11 at k >= 2 in
@@ -68,12 +67,12 @@ JAC_KEPT_ITERATIONS = 3  # TR-BDF2 keeps its Jacobian while each stage converged
 
 
 class Solver(NamedTuple):
-    """How an iteration is integrated: ``name`` one of :data:`SOLVERS`; ``rtol`` and ``atol``
-    TR-BDF2's local error tolerances (unused by fixed-step RK4)."""
+    """How an iteration is integrated: ``name`` :data:`RK4` or :data:`TRBDF2`; ``rtol`` and
+    ``atol`` TR-BDF2's local error tolerances (unused by fixed-step RK4)."""
 
-    name: str = TRBDF2
-    rtol: float = 1e-6
-    atol: float = 1e-9
+    name: str
+    rtol: float = 0.0
+    atol: float = 0.0
 
 
 def columns(names: Sequence[str]) -> tuple:
@@ -275,6 +274,13 @@ def _scaled_rms(v: np.ndarray, y: np.ndarray, rtol: float, atol: float) -> float
     return math.sqrt(total / v.shape[0])
 
 
+@njit(cache=True, inline="always")
+def _tally(stats: np.ndarray, accepted: int, rejected: int, calls: int, h_min: float) -> None:
+    """What an iteration of :func:`_trbdf2` took, as it ends (``stats[4]``, Newton's
+    failures, is counted as they happen)."""
+    stats[0], stats[1], stats[2], stats[3] = accepted, rejected, calls, h_min
+
+
 def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, Y, S, fast, rtol,
             atol, stats):  # pragma: no cover  # fmt: skip
     """One iteration by TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996: MATLAB's ode23tb,
@@ -297,7 +303,8 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     by W⁻¹ for stiff components) is held to ``rtol`` and ``atol`` per state. The right-hand side
     is smooth inside a grid step only (noise held over the step, the previous iteration's
     traces read linearly, actuator memory rolled per grid point), hence no step crosses a grid
-    point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step].
+    point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step,
+    stages whose Newton iterations failed].
     """
     ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
     m = fast.shape[0]
@@ -350,7 +357,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             D[n, i] = dy[i]
             A[1, i] = dy[i]
         if not _healthy(sig, bound):
-            stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+            _tally(stats, n_acc, n_rej, n_f, h_small)
             return DIVERGED, n
         if n == n_steps:
             break
@@ -473,7 +480,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                 h = hs * (0.25 if not (err < 1e12) or err <= 1.0 else
                           max(0.2, 0.9 * err ** (-1.0 / 3.0)))  # fmt: skip
                 if h < H_MIN * dt:
-                    stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h
+                    _tally(stats, n_acc, n_rej, n_f, h)
                     return FAILED, n + 1
                 continue
             n_acc += 1
@@ -487,7 +494,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             if not _healthy(X[1], bound):
                 for i in range(ny):  # the row that crossed the bound, as rk4 leaves it
                     Y[n + 1, i] = X[1, i]
-                stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+                _tally(stats, n_acc, n_rej, n_f, h_small)
                 return DIVERGED, n + 1
             grow = 5.0 if err < 1e-12 else min(5.0, 0.9 * err ** (-1.0 / 3.0))
             h = min(max(hs * max(grow, 0.2), h if hs < h else 0.0), dt)  # a step cut short by
@@ -495,7 +502,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
         for i in range(ny):
             Y[n + 1, i] = A[0, i]
             E[n, i] = A[1, i]
-    stats[0], stats[1], stats[2], stats[3] = n_acc, n_rej, n_f, h_small
+    _tally(stats, n_acc, n_rej, n_f, h_small)
     return COMPLETE, n_steps
 
 
@@ -558,10 +565,6 @@ class Loop:
         stage = njit(inline="always")(copy)
         return specialise(_trbdf2, f"{self.name}_trbdf2", rhs=stage,
                           update=self._update)  # fmt: skip
-
-    def of(self, solver: str) -> Callable:
-        """The compiled loop of ``solver`` (one of :data:`SOLVERS`)."""
-        return getattr(self, solver)
 
 
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
@@ -674,15 +677,20 @@ def fast_columns(loop: ClosedLoop) -> np.ndarray:
     return np.array([loop.states.index(name) for name in names], dtype=np.int64)
 
 
-def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S,
+def _reference(loop: ClosedLoop, solver: Solver, dt: float, n_steps: int):
+    """What the solver's loop reads y_d from: RK4 the table on its stage times, TR-BDF2 the
+    reference itself (it evaluates it at any t)."""
+    return loop.reference_table(dt, n_steps) if solver.name == RK4 else loop.reference
+
+
+def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
           stats) -> tuple[int, int]:  # fmt: skip
     if solver.name == RK4:
-        R = loop.reference_table(dt, n_steps)
-        return loop.integrate.rk4(y0, z0, loop.params, prev_Y, prev_S, noise, R, dt, n_steps,
+        return loop.integrate.rk4(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps,
                                   bound, Y, S)  # fmt: skip
-    return loop.integrate.of(solver.name)(
-        y0, z0, loop.params, prev_Y, prev_S, noise, loop.reference, loop.outputs, dt, n_steps,
-        bound, Y, S, fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
+    return loop.integrate.trbdf2(
+        y0, z0, loop.params, prev_Y, prev_S, noise, ref, loop.outputs, dt, n_steps, bound, Y, S,
+        fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
 
 
 def warm_up(loop: ClosedLoop, solver: Solver) -> None:
@@ -692,7 +700,8 @@ def warm_up(loop: ClosedLoop, solver: Solver) -> None:
     Y = np.zeros((2, y0.size))
     S = np.zeros((2, len(loop.signals)))
     noise = np.zeros((2, max(loop.n_noise, 1)))
-    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, 1e-3, 1, 1e300, Y, S, np.zeros(5))
+    ref = _reference(loop, solver, 1e-3, 1)
+    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, ref, 1e-3, 1, 1e300, Y, S, np.zeros(5))
 
 
 def run_iteration(
@@ -717,9 +726,10 @@ def run_iteration(
         prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
     else:
         prev_Y, prev_S = previous.Y, previous.S
+    ref = _reference(loop, solver, dt, n_steps)
     stats = np.zeros(5)
     start = time.perf_counter()
-    status, n = _call(loop, solver, y0, z0, prev_Y, prev_S, noise, dt, n_steps, bound, Y, S,
+    status, n = _call(loop, solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
                       stats)  # fmt: skip
     wall = time.perf_counter() - start
     n_valid = n_steps + 1 if status == COMPLETE else n

@@ -63,7 +63,8 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
     (value at T minus value at 0), ``peak_values`` → ``max_abs_<name>``. Where η(t) has a
     floor (``loop.info["eta_min"]`` > 0), ``regularised_from`` is the first grid time at which
     it acts (NaN if it does not); under TR-BDF2, ``solver_steps``, ``solver_rejected``,
-    ``solver_rhs_calls`` and ``solver_h_min`` say what the integration took."""
+    ``solver_rhs_calls``, ``solver_h_min`` and ``solver_newton_failed`` say what the
+    integration took."""
     t = it.t[: it.n_valid]
     out: dict[str, float] = {"k": it.k}
     have = set(loop.signals)
