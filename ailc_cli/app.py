@@ -341,9 +341,12 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     if rows:
         write_tables(sweep, "sweep_summary", rows)
         swept = [k for k in columns[0] if len({str(c[k]) for c in columns}) > 1]
-        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1], "note"]  # the keys that vary
+        wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1]]  # the keys that vary
         cols = [c for c in wanted if any(c in r for r in rows)]
         PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
+        for r in rows:  # a note is a sentence: under the table, not squeezed into a column
+            if "note" in r:
+                _say(f"job {r['job']}: {r['note']}", sys.stdout)
     return [r["status"] for r in rows]
 
 
