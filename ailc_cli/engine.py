@@ -239,24 +239,36 @@ def _fill_reference(ref, t: float, Yd: np.ndarray) -> None:
 
 
 @njit(cache=True, inline="always")
-def _solve_small(M: np.ndarray, b: np.ndarray) -> None:
-    """b ← M⁻¹ b by Gaussian elimination with partial pivoting (M is overwritten): the
-    m × m system of the Jacobian's fast block, m ≤ a few."""
-    m = b.shape[0]
+def _lu(M: np.ndarray, piv: np.ndarray) -> None:
+    """M ← its LU factors with partial pivoting (row swaps in ``piv``), in place."""
+    m = M.shape[0]
     for c in range(m):
         p = c
         for r in range(c + 1, m):
             if math.fabs(M[r, c]) > math.fabs(M[p, c]):
                 p = r
+        piv[c] = p
         if p != c:
             for k in range(m):
                 M[c, k], M[p, k] = M[p, k], M[c, k]
-            b[c], b[p] = b[p], b[c]
         for r in range(c + 1, m):
             f = M[r, c] / M[c, c]
-            for k in range(c, m):
+            M[r, c] = f
+            for k in range(c + 1, m):
                 M[r, k] -= f * M[c, k]
-            b[r] -= f * b[c]
+
+
+@njit(cache=True, inline="always")
+def _lu_solve(M: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
+    """b ← A⁻¹ b from A's factors by :func:`_lu`."""
+    m = b.shape[0]
+    for c in range(m):  # the row swaps first: the multipliers below were swapped with them
+        p = piv[c]
+        if p != c:
+            b[c], b[p] = b[p], b[c]
+    for c in range(m):
+        for r in range(c + 1, m):
+            b[r] -= M[r, c] * b[c]
     for c in range(m - 1, -1, -1):
         total = b[c]
         for k in range(c + 1, m):
@@ -326,7 +338,9 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     X = np.empty((2, ny))  # the stages' values z and y1
     cst, delta, est = np.empty(ny), np.empty(ny), np.empty(ny)
     B = np.empty((ny, m))  # the fast block's columns of the Jacobian
-    M = np.empty((m, m))
+    M = np.empty((m, m))  # the factors of I − d h Pᵀ B, for gh_factored
+    piv = np.empty(m, dtype=np.int64)
+    gh_factored = -1.0  # none yet
     c = np.empty(m)
     sig = np.empty(n_sig)
     w = np.empty(n_noise)
@@ -421,6 +435,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                                 B[i, q] = (dy[i] - est[i]) / step
                         n_f += m
                         jac_from = -1
+                        gh_factored = -1.0
                         at_ts = False
                     for i in range(ny):
                         ys[i] = X[stage, i]
@@ -431,7 +446,10 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                     n_f += 1
                     for i in range(ny):
                         delta[i] = cst[i] + d * hs * dy[i] - X[stage, i]
-                    _w_solve(B, fast, d * hs, M, c, delta)
+                    if gh_factored != d * hs:
+                        gh_factored = d * hs
+                        _w_factor(B, fast, gh_factored, M, piv)
+                    _w_solve(B, fast, gh_factored, M, piv, c, delta)
                     for i in range(ny):
                         X[stage, i] += delta[i]
                     norm = _scaled_rms(delta, X[stage], rtol, atol)
@@ -470,7 +488,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
                 for i in range(ny):  # Hosea-Shampine's estimate, filtered for stiff components
                     est[i] = kc * hs * (F[0, i] / gam - F[1, i] / (gam * (1.0 - gam))
                                         + F[2, i] / (1.0 - gam))  # fmt: skip
-                _w_solve(B, fast, d * hs, M, c, est)
+                _w_solve(B, fast, gh_factored, M, piv, c, est)
                 err = _scaled_rms(est, X[1], rtol, atol)
                 ok = err <= 1.0
             # the next step keeps this Jacobian while its stages converge in a few iterations
@@ -507,15 +525,24 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
 
 
 @njit(cache=True, inline="always")
-def _w_solve(B, fast, gh, M, c, b) -> None:
-    """b ← W⁻¹ b for W = I − gh B Pᵀ (B: the fast columns, P selects them), by Woodbury:
-    W⁻¹ b = b + gh B (I − gh Pᵀ B)⁻¹ Pᵀ b."""
+def _w_factor(B, fast, gh, M, piv) -> None:
+    """M, piv ← the LU factors of I − gh Pᵀ B (B: the fast columns, P selects them): the
+    m × m matrix of :func:`_w_solve`, factored once per Jacobian and step size."""
     m = fast.shape[0]
     for r in range(m):
         for q in range(m):
             M[r, q] = (1.0 if r == q else 0.0) - gh * B[fast[r], q]
+    _lu(M, piv)
+
+
+@njit(cache=True, inline="always")
+def _w_solve(B, fast, gh, M, piv, c, b) -> None:
+    """b ← W⁻¹ b for W = I − gh B Pᵀ, by Woodbury: W⁻¹ b = b + gh B (I − gh Pᵀ B)⁻¹ Pᵀ b,
+    with (I − gh Pᵀ B) factored by :func:`_w_factor`."""
+    m = fast.shape[0]
+    for r in range(m):
         c[r] = b[fast[r]]
-    _solve_small(M, c)
+    _lu_solve(M, piv, c)
     for i in range(b.shape[0]):
         total = 0.0
         for q in range(m):

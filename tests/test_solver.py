@@ -192,3 +192,19 @@ def test_regularised_from_in_chapter_6():
     """Chapter 6's η_1, η_2 (6.25) take the floor too: 3e^{−2t} = 0.1 at t = ln(30)/2."""
     _, _, rows = simulate("chapter6", ["variant=corrected", "iterations=1", "eta_min=0.1"])
     assert rows[0]["regularised_from"] == pytest.approx(math.ceil(math.log(30) / 2 / 1e-3) * 1e-3)
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 8, 30])
+def test_the_newton_matrix_factors_solve_what_numpy_solves(m):
+    """TR-BDF2 factors I − γh Pᵀ B once per Jacobian and step (engine._lu) and solves with the
+    factors at every Newton iteration (engine._lu_solve): row swaps and multipliers must agree,
+    which only matrices with several pivots test."""
+    from ailc_cli.engine import _lu, _lu_solve
+
+    rng = np.random.default_rng(m)
+    for _ in range(20):
+        A, b = rng.normal(size=(m, m)), rng.normal(size=m)
+        M, piv, x = A.copy(), np.empty(m, dtype=np.int64), b.copy()
+        _lu(M, piv)
+        _lu_solve(M, piv, x)
+        assert np.allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-10)
