@@ -52,7 +52,12 @@ SUMMARY_COLUMNS = [
 
 
 class SolverFailed(RuntimeError):
-    """The integrator could not proceed (its step size underflowed): not the loop's divergence."""
+    """The integrator could not proceed (its step size underflowed) in iteration ``k`` after
+    grid time ``t``: not the loop's divergence."""
+
+    def __init__(self, message: str, k: int, t: float) -> None:
+        super().__init__(message)
+        self.k, self.t = k, t
 
 
 class RunFailed(RuntimeError):
@@ -178,7 +183,7 @@ def _simulate(cfg, out, overrides, show_bar):
             with contextlib.suppress(OSError):
                 write_tables(out, "summary", rows)
             done -= 1
-            record["failed_k"], record["failed_t"] = exc.args[1:]
+            record["failed_k"], record["failed_t"] = exc.k, exc.t
         record.update(status=status, iterations_done=done, error=reason)
         try:
             write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
@@ -188,7 +193,7 @@ def _simulate(cfg, out, overrides, show_bar):
             kept = next((f for f in (out / "traces.h5.part", out / "traces.h5") if f.exists()),
                         None)  # fmt: skip
             where = f", kept in {kept}" if kept and rows else ""
-            raise RunFailed(f"{reason}; {len(rows)} iteration(s) done{where}") from exc
+            raise RunFailed(f"{reason}; {done} iteration(s) done{where}") from exc
         raise
     if diverged and cfg.solver == RK4:  # the loop's divergence, or a step too coarse for it?
         record["note"] = finer_step(cfg, diverged[0])  # the run is recorded: this adds to it

@@ -19,8 +19,8 @@ iterations: 5           # §3.5.1 exp 1: five iterations
 T: 12.566               # §3.5.1: t ∈ [0, 4π]; 4π = 12.56637 rounded down to 12.566 so that dt = 1e-3 divides T
 dt: 1.0e-3              # not given in the book: RK4 step (docs/decisions.md, Chapter 3)
 solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
-atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
+rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
+atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
 x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §3.5.1 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)

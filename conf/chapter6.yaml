@@ -19,8 +19,8 @@ iterations: 10          # §6.5: Fig. 6.2 shows k = 10
 T: 2.0                  # §6.5: "The system runs on [0, 2] repeatedly"
 dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter6.md: 5e-4 agrees)
 solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
-atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
+rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
+atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
 x0: [0.05, 0.95, 6.383185307179586, -0.1]   # not given in the book: q(0) = q_d(0) + [0.05, −0.05], q̇(0) = q̇_d(0) + [0.1, −0.1] (spec); null: drawn from x0_interval
 x0_interval: [[0.0, 0.1], [0.9, 1.0], [6.183185307179586, 6.583185307179586], [-0.2, 0.2]]   # not given in the book: used only with x0=null; |e_s,i(0)| ≤ ε_i (6.27) on it
 rand: uniform           # random factor of d = [0.1 rand sin t, 0.1 rand sin t]: uniform on [0, 1] per step, one per joint (spec decision)

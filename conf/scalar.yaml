@@ -16,8 +16,8 @@ iterations: 10          # not given in the book
 T: 5.0                  # not given in the book: t ∈ [0, 5]
 dt: 1.0e-3              # not given in the book: RK4 step
 solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-9            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-9 follows chapter 2's layer)
-atol: 1.0e-12           # not given in the book: trbdf2's absolute local error tolerance
+rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
+atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
 x0: [0.0]               # not given in the book: x_k(0) = x_r(0) = 0 (identical initial condition of the CEF analysis)
 x0_interval: [[0.0, 0.0]]   # used only with x0: null
 rand: 0.0               # the plant has no random disturbance

@@ -55,13 +55,12 @@ def test_trbdf2_follows_the_reference_through_the_layer():
 
 
 def test_trbdf2_follows_the_floored_reference_over_the_whole_iteration():
-    """With η floored at 1e-7 (jitcdde at 1e-11, good to 1.1e-7 on [5, 10]), trbdf2 at rtol
-    1e-10 follows the reference over [0, 10] within 1e-4 (measured 3.6e-5): the slide along
-    the layer's edge, the departure from it and the return. At its default rtol 1e-9 it does
-    not (measured 4.7e2 on [6, 8]): the reason the default floor is 9e-7, not 1e-7."""
+    """With η floored at 1e-7 (jitcdde at 1e-11, good to 1.1e-7 on [5, 10]), trbdf2 at its
+    default rtol 1e-10 follows the reference over [0, 10] within 1e-4 (measured 3.6e-5): the
+    slide along the layer's edge, the departure from it and the return. At rtol 1e-9 it does
+    not (measured 4.7e2 on [6, 8])."""
     ref = np.load(FLOORED)
-    _, its, _ = simulate("chapter2", [*FIXED, "iterations=1", "solver=trbdf2", "eta_min=1e-7",
-                                      "rtol=1e-10", "atol=1e-13"])  # fmt: skip
+    _, its, _ = simulate("chapter2", [*FIXED, "iterations=1", "solver=trbdf2", "eta_min=1e-7"])
     it = its[0]
     assert it.status == COMPLETE and np.array_equal(ref["t"], it.t)
     d = np.maximum(np.abs(it.Y[:, 0] - ref["x1"]), np.abs(it.Y[:, 1] - ref["x2"]))
@@ -73,7 +72,7 @@ def test_metrics_unchanged_when_the_tolerances_tighten():
     from t = 5.007 s) at the default tolerances and at 100× tighter ones: within 1 %, the
     fractions within 0.01."""
     runs = [simulate("chapter2", [*FIXED, "iterations=2", "solver=trbdf2", *tol])[2]
-            for tol in ([], ["rtol=1e-11", "atol=1e-14"])]  # fmt: skip
+            for tol in ([], ["rtol=1e-12", "atol=1e-15"])]  # fmt: skip
     for loose, tight in zip(*runs, strict=True):
         for key in ("int_s2", "int_es2", "int_e1_sq", "max_abs_e1", "max_abs_v", "max_abs_u"):
             assert loose[key] == pytest.approx(tight[key], rel=1e-2), key
@@ -94,6 +93,19 @@ def test_the_floor_of_eta_acts_from_where_it_says():
     assert its[0].signal(loop, "eta")[-1] == pytest.approx(3.0 * math.exp(-18.0), rel=1e-12)
     _, _, row = _states("rk4", 6.0, "eta_min=1e-5")  # a floor given is a floor under rk4 too
     assert row["regularised_from"] == pytest.approx(math.ceil(math.log(3e5) / 3 / 1e-3) * 1e-3)
+
+
+def test_the_main_job_completes_under_trbdf2():
+    """``ailc run chapter2`` (the book's random initial state, seed 0, ten iterations) under
+    trbdf2 at its defaults completes, with each ∫s² within 1 % of rtol 1e-11's: at rtol 1e-9
+    the slide along the floored layer broke (max|v| = 1.2e5 at k = 7, "diverged")."""
+    runs = [simulate("chapter2", ["solver=trbdf2", *tol]) for tol in
+            ([], ["rtol=1e-11", "atol=1e-14"])]  # fmt: skip
+    for _, its, _ in runs:
+        assert [it.status for it in its] == [COMPLETE] * 10
+    for loose, tight in zip(runs[0][2], runs[1][2], strict=True):
+        assert loose["int_s2"] == pytest.approx(tight["int_s2"], rel=1e-2)
+        assert loose["max_abs_v"] < 10.0
 
 
 @pytest.mark.parametrize("overrides", [["q=4", "seed=19"], ["q=0.5", "seed=51"]])
@@ -181,9 +193,12 @@ def test_a_solver_failure_keeps_the_iterations_before_it(ailc):
     the iterations before it, which run.json counts as done."""
     res = ailc("run", "chapter2", "solver=trbdf2", "eta_min=0", "x0=[0.2,1.3]", "save=metrics",
                "iterations=3", "hydra.run.dir=R")  # fmt: skip
-    assert res.returncode == 1 and "could not proceed at k = " in res.stderr
+    assert res.returncode == 1
     record = json.loads((ailc.cwd / "R" / "run.json").read_text())
     assert record["status"] == "failed" and record["failed_t"] > 5.0
+    line = f"could not proceed at k = {record['failed_k']}, t = {record['failed_t']:.4g} "
+    said = res.stderr.strip().splitlines()[-1]
+    assert line in said and f"; {record['iterations_done']} iteration(s) done" in said
     rows = (ailc.cwd / "R" / "summary.csv").read_text().splitlines()[1:]
     assert len(rows) == record["failed_k"] == record["iterations_done"] + 1
 
