@@ -110,6 +110,14 @@ def load_run(folder: str | Path) -> RunData:
     return RunData(Path(folder))
 
 
+def no_summary(folder: Path) -> str:
+    """Why a folder has no sweep summary to read, in one line."""
+    if (folder / "multirun.yaml").exists():
+        return (f"{folder}: a sweep without its summary (its resume was interrupted, or still "
+                "runs): ailc status tells its jobs; resume=true finishes it")  # fmt: skip
+    return f"{folder}: not a sweep folder (no sweep_summary.csv)"
+
+
 def load_sweep(folder: str | Path) -> pd.DataFrame:
     """A sweep folder's ``sweep_summary.csv`` as one row per job (index ``job``): ``folder``,
     one column per key of the overrides (numeric where its values are numbers), ``status``
@@ -118,7 +126,7 @@ def load_sweep(folder: str | Path) -> pd.DataFrame:
     folder = Path(folder)
     path = folder / "sweep_summary.csv"
     if not path.exists():
-        raise BadFile(f"{folder}: not a sweep folder (no sweep_summary.csv)")
+        raise BadFile(no_summary(folder))
     rows = read_rows(path)
     header = list(rows[0])
     if not {"job", "overrides", "status"} <= set(header):

@@ -7,8 +7,9 @@ launcher can each run it.
 
 One status vocabulary is used by traces.h5, run.json and the sweep summary (:data:`STATUSES`):
 ``running`` (being written, or killed while written), ``complete``, ``diverged``,
-``interrupted`` (SIGINT or SIGTERM), ``failed`` (an error, a full disk, a killed worker) and
-``not run`` (a sweep job that never started).
+``interrupted`` (SIGINT or SIGTERM), ``failed`` (an error, a full disk, a killed worker),
+``not run`` (a sweep job that never started) and, read from a folder only, ``changed`` (a
+finished run whose files are no longer what it wrote: :mod:`ailc_cli.manifest`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ailc_cli.engine import DIVERGED, FAILED, H_MIN, RK4
 from ailc_cli.experiment import build_loop, iterate
 from ailc_cli.folder import LOCK, FolderError, lock_alive, own_job
 from ailc_cli.interrupt import handled, raise_pending, silence_stdout
+from ailc_cli.manifest import damage, written
 from ailc_cli.metrics import theorem_bounds
 from ailc_cli.tables import (
     PipeConsole,
@@ -40,7 +42,7 @@ from ailc_cli.tables import (
 )
 from ailc_cli.traces import TraceWriter, save_plan
 
-STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "not run")
+STATUSES = ("running", "complete", "diverged", "interrupted", "failed", "changed", "not run")
 
 # Statuses of the runs finished in this process (the CLI's exit code reads them).
 FINISHED: list[str] = []
@@ -170,6 +172,8 @@ def _simulate(cfg, out, overrides, show_bar):
             record["diverged_signal"] = crossing[0]
         elif grown := growth(rows):
             record["note"] = grown
+        names = ["config.yaml", "summary.csv", "summary.md"]
+        record["files"] = written(out, names + (["traces.h5"] if writer is not None else []))
         write_atomic(out / "run.json", json.dumps(record, indent=2) + "\n")
     except BaseException as exc:
         status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
@@ -282,15 +286,8 @@ def growth(rows: list[dict]) -> str:
 
 
 def _note(out: Path) -> str:
-    """What run.json says beside the status: the signal that crossed the bound, and the note
-    (:func:`finer_step`, :func:`growth`), if any."""
-    try:
-        record = json.loads((out / "run.json").read_text())
-        signal, note = record.get("diverged_signal"), record.get("note", "")
-    except (OSError, ValueError, AttributeError):
-        return ""
-    crossed = f"{signal} crossed diverge_bound" if signal else ""
-    return "; ".join(x for x in (crossed, str(note)) if x)
+    """What run.json says beside the status (:func:`job`)."""
+    return job(out)[1]
 
 
 def _reason(exc: BaseException, out: Path) -> str:
@@ -333,9 +330,9 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
     rows, columns = [], key_columns(jobs)
     for num, (overrides, keys) in enumerate(zip(jobs, columns, strict=True)):
         folder = sweep / str(num)
-        row: dict = {"job": num, "overrides": " ".join(overrides), **keys,
-                     "status": _status(folder)}  # fmt: skip
-        if note := _note(folder):  # the signal that crossed the bound, a verdict, a growth
+        status, note = job(folder)
+        row: dict = {"job": num, "overrides": " ".join(overrides), **keys, "status": status}
+        if note:  # why it changed, the signal that crossed the bound, a verdict, a growth
             row["note"] = note
         summary = folder / "summary.csv"
         if row["status"] in ("complete", "diverged") and summary.exists():
@@ -361,10 +358,9 @@ def sweep_status(sweep: Path, jobs: list[list[str]]) -> tuple[dict[str, int], in
     counts = dict.fromkeys(STATUSES, 0)
     verdicts = {"a step too coarse (complete at dt/4)": 0, "the loop's": 0}
     for num in range(len(jobs)):
-        status = _status(sweep / str(num))
+        status, note = job(sweep / str(num))
         counts[status] += 1
         if status == "diverged":
-            note = _note(sweep / str(num))
             if "the step is too coarse" in note:
                 verdicts["a step too coarse (complete at dt/4)"] += 1
             elif note.endswith("the loop's"):
@@ -391,15 +387,25 @@ def _unquoted(value: str) -> str:
     return value[1:-1] if quoted else value
 
 
-def _status(folder: Path) -> str:
-    """A job folder's status: run.json's, else ``running`` / ``failed`` / ``not run``."""
+def job(folder: Path) -> tuple[str, str]:
+    """A job folder's (status, note), from one read of its run.json. The status is run.json's,
+    ``changed`` if a finished run's files are not what it wrote, else ``running`` /
+    ``failed`` / ``not run``; the note says why it changed, or the signal that crossed the
+    bound and :func:`finer_step`'s or :func:`growth`'s note."""
     if not folder.is_dir():
-        return "not run"
+        return "not run", ""
     try:
-        status = json.loads((folder / "run.json").read_text())["status"]
-        return status if status in STATUSES else "failed"
+        record = json.loads((folder / "run.json").read_text())
+        status = record["status"]
     except FileNotFoundError:
         # no record: its process was killed (a lock without an owner), or it still runs
-        return "running" if lock_alive(folder / LOCK) else "failed"
+        return ("running" if lock_alive(folder / LOCK) else "failed"), ""
     except (OSError, ValueError, KeyError, TypeError):
-        return "failed"
+        return "failed", ""
+    if status not in STATUSES or status == "changed":
+        return "failed", ""
+    if status in ("complete", "diverged") and (why := damage(folder, record)):
+        return "changed", f"{why} since its run ended ({status})"
+    signal, note = record.get("diverged_signal"), record.get("note", "")
+    crossed = f"{signal} crossed diverge_bound" if signal else ""
+    return status, "; ".join(x for x in (crossed, str(note)) if x)

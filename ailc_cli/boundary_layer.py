@@ -35,7 +35,8 @@ def eta(epsilon: float, K: float, t: float, eta_min: float = 0.0) -> float:
 
 
 # The floor of η(t) under TR-BDF2 (docs/decisions.md): the thinnest layer it resolved in every
-# iteration of chapter 2 exp 1 at rtol = 1e-9; it acts from t = 5.007 s there (η(5) = 9.2e-7).
+# iteration of chapter 2 exp 1 at rtol 1e-9 and 1e-10 (3e-7 did not); it acts from t = 5.007 s
+# there (η(5) = 9.2e-7), the earliest the book's equations allow.
 ETA_MIN = 9e-7
 
 

@@ -281,6 +281,10 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
                 return 0
     except BadFile as exc:
         _fail(str(exc))
+    if (folder / "multirun.yaml").exists():
+        from ailc_cli.analysis import no_summary
+
+        _fail(no_summary(folder))
     _fail(f"{folder}: no summary.csv or sweep_summary.csv")
     return 2
 

@@ -229,6 +229,6 @@ def _describe(folder: Path) -> str:
             return f"a run that is {json.loads(run.read_text())['status']} (run.json)"
         except (OSError, ValueError, KeyError, TypeError):
             return "a run (an unreadable run.json)"
-    if (folder / "sweep_summary.csv").exists():
+    if (folder / "sweep_summary.csv").exists() or (folder / "multirun.yaml").exists():
         return "a sweep"
     return f"files of another run ({', '.join(p.name for p in contents(folder)[:3])})"

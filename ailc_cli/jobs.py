@@ -188,6 +188,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
 
     groups = _groups(name)
     try:
+        _check_hydra(name, parse(overrides))
         jobs = _combinations(overrides, multirun)
         if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
             jobs = [list(overrides)]
@@ -218,6 +219,58 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+# The keys of Hydra's config a user may set: what names the run's or sweep's folder, the
+# launcher and its options, logging, the job's name and environment. Every other ``hydra.``
+# key (``hydra.sweep.subdir``, ``hydra.output_subdir``, ``hydra.sweeper.*``, ``hydra.runtime.*``,
+# ...) changes where a job's files go, or which jobs run, behind the back of the summary,
+# status, resume and ``load_sweep``, which read the layout ailc gives a sweep: refused.
+HYDRA_KEYS = ("hydra.run.dir", "hydra.sweep.dir", "hydra.mode", "hydra.verbose",
+              "hydra.job.name", "hydra.job.chdir")  # fmt: skip
+HYDRA_PREFIXES = ("hydra.launcher.", "hydra.job.env_set.", "hydra.job.config.override_dirname.",
+                  "hydra.job_logging.", "hydra.hydra_logging.")  # fmt: skip
+HYDRA_GROUPS = ("hydra/launcher", "hydra/job_logging", "hydra/hydra_logging")
+
+
+def _check_hydra(name: str, parsed: Iterable[Override]) -> None:
+    """Each override of Hydra's config is one a user may set (:data:`HYDRA_KEYS`), with one
+    value (a sweep over a Hydra key would make jobs that differ in nothing the summary sees),
+    never deleted; ``hydra.searchpath`` only as ``user=DIR`` makes it: the experiment's own
+    entries, then one folder."""
+    for o in parsed:
+        key = o.key_or_group
+        if not is_hydra(key):
+            continue
+        if key == "hydra.searchpath" and not o.is_delete() and _appends_one(name, o):
+            continue
+        allowed = key in HYDRA_KEYS or key.startswith(HYDRA_PREFIXES) or key in HYDRA_GROUPS
+        if not allowed:
+            hint = " (a folder of one's own configs: user=DIR)" if key == "hydra.searchpath" else ""
+            raise ConfigError(f"{key}: refused{hint}: ailc lays out run and sweep folders "
+                              "itself; Hydra keys a run may set: hydra.run.dir, hydra.sweep.dir, "
+                              "hydra/launcher, hydra.launcher.*, hydra.job.name, "
+                              "hydra.job.env_set.*, logging")  # fmt: skip
+        if o.is_delete():
+            raise ConfigError(f"{key}: deleting a Hydra key is refused ({typed(o.input_line)})")
+        if o.is_sweep_override():
+            raise ConfigError(f"{key}: one value per run, not a sweep ({typed(o.input_line)}): "
+                              "the jobs would differ in nothing the sweep's summary and "
+                              "resume tell apart")  # fmt: skip
+
+
+def _appends_one(name: str, o: Override) -> bool:
+    """Whether ``hydra.searchpath=[...]`` is the experiment's own search path plus one folder,
+    as :func:`user_folder` writes it."""
+    import yaml
+
+    value = o.value()
+    if not isinstance(value, list):
+        return False
+    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
+    entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
+               for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+    return len(value) == len(entries) + 1 and [str(v) for v in value[:-1]] == entries
 
 
 def _check_mode(parsed: Iterable[Override], multirun: bool) -> None:

@@ -3,16 +3,19 @@
 Only the jobs that are not complete are simulated. The sweep folder's job folders are matched
 to this sweep's jobs by their overrides (``.hydra/overrides.yaml``), not by their numbers. A
 job is complete when its ``run.json`` says ``complete`` or ``diverged`` (a deterministic end:
-rerunning gives the same) and its ``config.yaml`` is the resolved config the job would run
-now. Complete job folders are kept untouched, only renamed to their job's number if the sweep
-lists its jobs in another order; every other job folder (a ``.part`` trace, failed,
-interrupted, another config, no record) is deleted and its job runs again. A job folder locked
-by a live process is refused; one whose owner is gone is taken over. A job folder that is no
-job of this sweep is refused: the resumed sweep must be the same sweep.
+rerunning gives the same), its files are what that run wrote (:mod:`ailc_cli.manifest`) and its
+``config.yaml`` is the resolved config the job would run now. Complete job folders are kept
+untouched, only renamed to their job's number if the sweep lists its jobs in another order;
+every other job folder (a ``.part`` trace, failed, interrupted, changed files, another config,
+no record) is deleted and its job runs again. The sweep's summary goes before any job folder
+changes, and is written anew when the jobs end: a resume that is killed leaves none. A job
+folder locked by a live process is refused; one whose owner is gone is taken over. A job folder
+that is no job of this sweep is refused: the resumed sweep must be the same sweep.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 from pathlib import Path
@@ -20,6 +23,10 @@ from pathlib import Path
 import yaml
 
 from ailc_cli.folder import LOCK, FolderError, lock_alive
+from ailc_cli.manifest import damage
+
+# the sweep's summary tables, written when its jobs end (ailc_cli.app.sweep_summary)
+SUMMARY = ("sweep_summary.csv", "sweep_summary.md")
 
 
 def _overrides(folder: Path) -> tuple[str, ...] | None:
@@ -31,8 +38,9 @@ def _overrides(folder: Path) -> tuple[str, ...] | None:
 
 def _complete(folder: Path, config: str) -> bool:
     try:
-        status = json.loads((folder / "run.json").read_text())["status"]
-        return status in ("complete", "diverged") and (folder / "config.yaml").read_text() == config
+        record = json.loads((folder / "run.json").read_text())
+        return (record["status"] in ("complete", "diverged") and not damage(folder, record)
+                and (folder / "config.yaml").read_text() == config)  # fmt: skip
     except (OSError, ValueError, KeyError, TypeError):
         return False
 
@@ -56,6 +64,9 @@ def plan(sweep: Path, jobs: list[list[str]], configs: list[str]) -> list[int]:
             stale.append(folder)
         else:
             found[number[key]] = folder
+    for stem in SUMMARY:  # the folders change from here on: a summary would describe others
+        with contextlib.suppress(FileNotFoundError):
+            (sweep / stem).unlink()
     keep = {n: f for n, f in found.items() if _complete(f, configs[n])}
     stale += [f for n, f in found.items() if n not in keep]
     for folder in stale:

@@ -11,7 +11,7 @@ import yaml
 
 from ailc_cli.folder import lock_alive
 
-STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "not run"}
+STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "changed", "not run"}
 
 
 def _status(path: Path) -> str | None:

@@ -37,10 +37,10 @@ def test_resume_runs_only_the_jobs_that_are_not_complete(ailc):
     (sweep / "2" / "run.json").write_text(json.dumps({**record, "status": "failed"}))
     (sweep / "3" / "config.yaml").write_text("q: 99\n")  # another config: runs again
     kept = _fingerprint(sweep / "0")
-    r = ailc("status", str(sweep))  # as recorded: job 3's run.json still says complete
+    r = ailc("status", str(sweep))  # job 3's run.json says complete, its config.yaml changed
     assert r.returncode == 0
-    assert "4 jobs: 0 running, 2 complete, 0 diverged, 0 interrupted, 2 failed, 0 not started" \
-        in r.stdout  # fmt: skip
+    assert ("4 jobs: 0 running, 1 complete, 0 diverged, 0 interrupted, 2 failed, 1 changed, "
+            "0 not started") in r.stdout  # fmt: skip
     # the same sweep in another order, with one job more: matched by overrides, not numbers
     r = ailc("run", "-m", "chapter2", "q=8,4,2,1,16", *QUICK, "hydra.sweep.dir=s", "resume=true")
     assert r.returncode == 0, r.stderr

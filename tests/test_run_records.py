@@ -1,0 +1,141 @@
+"""A run folder is never wrong, round two: Hydra's output-layout keys, resume and status after
+tampering (issue 22). Each test names the promise it holds (README, "What a run folder
+promises")."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from ailc_cli.analysis import load_sweep
+from ailc_cli.config import CONF_DIR, ConfigError
+from ailc_cli.jobs import check, user_folder
+from ailc_cli.tables import BadFile
+from tests.conftest import AILC
+from tests.promises import check_run_folder
+
+
+@pytest.fixture(autouse=True)
+def _conf_dir(monkeypatch):
+    monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))  # as ailc run sets it
+
+
+# Keys that would move a job's files where the summary, status, resume and load_sweep do not
+# look (or change which jobs run): each is refused before anything runs
+LAYOUT = ["hydra.sweep.subdir=${seed}", "hydra.sweep.subdir=0", "hydra.sweep.subdir=.",
+          "hydra.output_subdir=../victim", "hydra.output_subdir=null", "hydra.run.dir=a,b",
+          "hydra.sweep.dir=/x,/y", "hydra.launcher.n_jobs=1,2", "hydra/sweeper=basic",
+          "hydra.sweeper.skip=[0]", "hydra.runtime.output_dir=/tmp", "hydra.job.num=3",
+          "+hydra.callbacks.x={}", "~hydra.job.name", "hydra.searchpath=[/tmp]",
+          "hydra.job.id=7", "++hydra.sweep.subdir=x"]  # fmt: skip
+
+
+@pytest.mark.parametrize("override", LAYOUT)
+def test_a_hydra_key_that_changes_the_layout_is_refused(override):
+    key = override.lstrip("+~").split("=")[0]
+    with pytest.raises(ConfigError, match=f"^{key.replace('.', '[.]')}: "):
+        check("chapter2", ["seed=0,1", override], multirun=True)
+
+
+@pytest.mark.parametrize("override", ["hydra.job.name=mine", "+hydra.job.env_set.A=1",
+                                      "hydra.job.chdir=false", "hydra/launcher=basic",
+                                      "hydra.launcher.n_jobs=1", "hydra.verbose=true",
+                                      "hydra/job_logging=disabled"])  # fmt: skip
+def test_the_hydra_keys_a_run_may_set_compose(override):
+    jobs = check("chapter2", ["seed=0,1", override], multirun=True)
+    assert [job.cfg.seed for job in jobs] == [0, 1]
+
+
+def test_user_folders_search_path_is_the_only_one_allowed(tmp_path):
+    """``user=DIR`` appends one folder to the experiment's search path; typed by hand, the same
+    override is the same thing, and any other search path is refused."""
+    (job,) = check("chapter2", [user_folder("chapter2", str(tmp_path))], multirun=False)
+    assert job.cfg.scheme == "chapter2"
+    with pytest.raises(ConfigError, match="user=DIR"):
+        check("chapter2", [f"hydra.searchpath=['file://{tmp_path}']"], multirun=False)
+
+
+def test_a_refused_hydra_key_writes_nothing(ailc):
+    """Exit 2, one line naming the key, and no folder: the sweep of issue 22's first case (each
+    job's metrics in the other's row) does not start."""
+    res = ailc("run", "-m", "chapter2", "seed=1,0", "iterations=2", "T=2", "hydra.sweep.dir=S",
+               "hydra.sweep.subdir=${seed}")  # fmt: skip
+    assert res.returncode == 2
+    assert res.stderr.strip().splitlines() == [res.stderr.strip()]
+    assert res.stderr.startswith("ailc: error: hydra.sweep.subdir: refused")
+    assert not (ailc.cwd / "S").exists() and not (ailc.cwd / "multirun").exists()
+
+
+def _garble(path):
+    path.write_bytes(bytes(path.stat().st_size))  # the same size, other bytes
+
+
+TAMPERED = {  # what happens to a finished job's files after its run (copies, hands, disks)
+    0: lambda f: (f / "traces.h5").rename(f / "traces.h5.part"),
+    1: lambda f: (f / "traces.h5").write_bytes((f / "traces.h5").read_bytes()[:4096]),
+    2: lambda f: _garble(f / "traces.h5"),
+    3: lambda f: (f / "traces.h5").unlink(),
+    4: lambda f: (f / "config.yaml").write_text((f / "config.yaml").read_text() + "# edited\n"),
+    5: lambda f: (f / "summary.csv").unlink(),
+}
+
+
+@pytest.mark.serial  # three sweeps in a row, each on both cores
+def test_status_and_resume_check_the_files_not_only_run_json(ailc):
+    """A finished job is complete only while its files are what its run wrote (run.json's
+    ``files``): renamed to .part, truncated, garbled, deleted or edited, it is ``changed`` for
+    ``ailc status`` and the sweep summary, and ``resume=true`` runs it again; the untouched job
+    is kept as it was."""
+    sweep_args = ["run", "-m", "chapter2", "seed=range(7)", "iterations=1", "T=0.5",
+                  "hydra.sweep.dir=S"]  # fmt: skip
+    assert ailc(*sweep_args).returncode == 0
+    sweep = ailc.cwd / "S"
+    for n, tamper in TAMPERED.items():
+        tamper(sweep / str(n))
+    kept = (sweep / "6" / "traces.h5").stat().st_mtime_ns
+    r = ailc("status", str(sweep))
+    assert "7 jobs: 0 running, 1 complete, 0 diverged, 0 interrupted, 0 failed, 6 changed" \
+        in r.stdout  # fmt: skip
+    r = ailc(*sweep_args, "resume=true")
+    assert r.returncode == 0, r.stderr
+    ran = sorted(int(line[5:].split("]")[0]) for line in r.stdout.splitlines()
+                 if line.startswith("[job "))  # fmt: skip
+    assert ran == sorted(TAMPERED)
+    assert (sweep / "6" / "traces.h5").stat().st_mtime_ns == kept
+    r = ailc("status", str(sweep))
+    assert "7 jobs: 0 running, 7 complete" in r.stdout
+    for n in range(7):
+        check_run_folder(sweep / str(n))
+
+
+@pytest.mark.serial  # a process killed while it runs: alone, on both cores
+def test_a_killed_resume_leaves_no_summary_of_other_folders(ailc):
+    """The summary goes before a resume changes any job folder: killed with -9 while a job
+    reruns, the sweep has no summary for ``ailc table`` or ``load_sweep`` to read as current,
+    and both say so in one line."""
+    args = ["run", "-m", "chapter2", "seed=0,1", "iterations=3", "dt=1e-5", "hydra.sweep.dir=S"]
+    assert ailc(*args).returncode == 0
+    sweep = ailc.cwd / "S"
+    assert (sweep / "sweep_summary.csv").exists()
+    (sweep / "1" / "run.json").unlink()  # job 1 runs again
+    proc = subprocess.Popen([str(AILC), *args, "resume=true"], cwd=ailc.cwd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)  # fmt: skip
+    deadline = time.monotonic() + 60
+    while not (sweep / "1" / ".ailc.lock").exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the resumed job ended before it could be killed"
+    assert not (sweep / "sweep_summary.csv").exists()  # stale while the resume runs: gone
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (sweep / "sweep_summary.csv").exists()
+    r = ailc("table", str(sweep))
+    assert r.returncode == 2 and "a sweep without its summary" in r.stderr
+    with pytest.raises(BadFile, match="a sweep without its summary"):
+        load_sweep(sweep)
+    r = ailc(*args, "resume=true")  # and a resume finishes it
+    assert r.returncode == 0 and (sweep / "sweep_summary.csv").exists()
