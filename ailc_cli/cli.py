@@ -125,6 +125,7 @@ def _run(args: list[str]) -> int:
     from ailc_cli.experiment import check_room
     from ailc_cli.folder import FolderError, claim
 
+    lock = None
     try:
         flags, overrides = _take_flags(overrides)
         if flags["resume"] and not multirun:
@@ -144,6 +145,8 @@ def _run(args: list[str]) -> int:
             done = resume.plan(Path(folder), jobs, [resolved(job.cfg) for job in checked])
             overrides.append(f"hydra.sweeper.skip=[{','.join(map(str, done))}]")
     except (ConfigError, FolderError) as exc:
+        if lock is not None:
+            lock.release()
         _fail(str(exc))
     overrides = [o for o in overrides if not o.startswith(key + "=")]
     overrides.append(f"{key}={quoted}")

@@ -45,25 +45,65 @@ def _complete(folder: Path, config: str) -> bool:
         return False
 
 
+# what a job folder holds when its job was killed before Hydra wrote its overrides: its lock,
+# Hydra's partial .hydra/ and its log (``<job name>.log``)
+LEFTOVERS = (LOCK, ".hydra")
+
+
+def _is_sweep(sweep: Path) -> None:
+    """Refuse to resume into what is not a sweep folder: a single run's folder, or a folder
+    with files but no ``multirun.yaml``."""
+    if (sweep / "run.json").exists() or (sweep / "traces.h5").exists():
+        raise FolderError(f"resume: {sweep} holds a single run (run.json), not a sweep; "
+                          "choose the sweep's own hydra.sweep.dir")  # fmt: skip
+    held = [p.name for p in sweep.iterdir() if p.name != LOCK]
+    if held and not (sweep / "multirun.yaml").exists():
+        raise FolderError(f"resume: {sweep} is not a sweep folder (no multirun.yaml; it holds "
+                          f"{', '.join(sorted(held)[:3])}); choose the sweep's folder")  # fmt: skip
+
+
+def _killed_early(folder: Path) -> bool:
+    """Whether a job folder without overrides is one Hydra made and a kill cut short (only
+    :data:`LEFTOVERS` and a log in it), not a folder of the user's that is named by a number."""
+    return all(p.name in LEFTOVERS or (p.suffix == ".log" and p.is_file())
+               for p in folder.iterdir())  # fmt: skip
+
+
 def plan(sweep: Path, jobs: list[list[str]], configs: list[str]) -> list[int]:
     """Prepare ``sweep`` for its rerun; return the numbers of the complete jobs (to skip).
-    ``configs[n]`` is the resolved config job ``n`` writes into its ``config.yaml``."""
-    number = {tuple(job): n for n, job in enumerate(jobs)}
+    ``configs[n]`` is the resolved config job ``n`` writes into its ``config.yaml``. A job
+    given twice (``q=1,1``) is two jobs, as in Hydra: each of its folders is matched to one."""
+    _is_sweep(sweep)
+    numbers: dict[tuple[str, ...], list[int]] = {}
+    for n, job in enumerate(jobs):
+        numbers.setdefault(tuple(job), []).append(n)
     found: dict[int, Path] = {}
     stale: list[Path] = []
-    for folder in sorted(p for p in sweep.iterdir() if p.is_dir() and p.name.isdigit()):
+    numbered = [p for p in sweep.iterdir() if p.name.isdigit() and (p.is_dir() or p.is_symlink())]
+    for folder in sorted(numbered, key=lambda p: int(p.name)):
+        if folder.is_symlink():
+            raise FolderError(f"resume: {folder} is a symbolic link, not a job folder a "
+                              "sweep wrote; move it, or start the sweep again with "
+                              "replace=true")  # fmt: skip
         if lock_alive(folder / LOCK):
             raise FolderError(f"resume: job folder {folder} is in use by a running process")
         key = _overrides(folder)
-        if key is None:  # killed before Hydra wrote its overrides: nothing to keep
+        if key is None and _killed_early(folder):  # killed before Hydra wrote its overrides
             stale.append(folder)
-        elif key not in number:
+        elif key is None:
+            raise FolderError(f"resume: {folder} is not a job folder of a sweep (no "
+                              ".hydra/overrides.yaml); move it, or start the sweep again "
+                              "with replace=true")  # fmt: skip
+        elif key not in numbers:
             raise FolderError(f"resume: {folder} holds a job that is not in this sweep "
                               f"({' '.join(key)}); resume the same sweep")  # fmt: skip
-        elif number[key] in found:
-            stale.append(folder)
         else:
-            found[number[key]] = folder
+            free = [n for n in numbers[key] if n not in found]
+            if not free:  # the same job twice more than the sweep lists it
+                stale.append(folder)
+            else:  # its own number if that is one of the job's, else the first free one
+                n = int(folder.name) if int(folder.name) in free else free[0]
+                found[n] = folder
     for stem in SUMMARY:  # the folders change from here on: a summary would describe others
         with contextlib.suppress(FileNotFoundError):
             (sweep / stem).unlink()

@@ -139,3 +139,42 @@ def test_a_killed_resume_leaves_no_summary_of_other_folders(ailc):
         load_sweep(sweep)
     r = ailc(*args, "resume=true")  # and a resume finishes it
     assert r.returncode == 0 and (sweep / "sweep_summary.csv").exists()
+
+
+@pytest.mark.serial  # sweeps and resumes in a row
+def test_resume_refuses_what_is_not_this_sweep_and_keeps_duplicate_jobs(ailc):
+    """``q=1,1`` is two jobs, and a resume keeps both; a numbered folder of the user's, a job
+    folder that is a symbolic link and a single run's folder are refused (exit 2, one line),
+    and left as they were."""
+    args = ["run", "-m", "chapter2", "q=1,1", "iterations=1", "T=0.5", "hydra.sweep.dir=S"]
+    r = ailc(*args)
+    assert r.returncode == 0 and r.stdout.count("[job ") == 2
+    r = ailc(*args, "resume=true")
+    assert r.returncode == 0 and "[job " not in r.stdout  # both kept: nothing reruns
+    sweep = ailc.cwd / "S"
+    user = sweep / "2024"
+    user.mkdir()
+    (user / "thesis.tex").write_text("mine")
+    r = ailc(*args, "resume=true")
+    assert r.returncode == 2 and "2024 is not a job folder of a sweep" in r.stderr
+    assert (user / "thesis.tex").read_text() == "mine"
+    user.rename(ailc.cwd / "mine")
+    (sweep / "1").rename(ailc.cwd / "job1")
+    (sweep / "1").symlink_to(ailc.cwd / "job1")
+    r = ailc(*args, "resume=true")
+    assert r.returncode == 2 and "is a symbolic link" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and (ailc.cwd / "job1" / "run.json").exists()
+    assert not (sweep / ".ailc.lock").exists()
+    single = ["run", "chapter2", "iterations=1", "T=0.5", "hydra.run.dir=R"]
+    assert ailc(*single).returncode == 0
+    r = ailc("run", "-m", "chapter2", "q=1,2", "iterations=1", "hydra.sweep.dir=R", "resume=true")
+    assert r.returncode == 2 and "holds a single run" in r.stderr
+    assert sorted(p.name for p in (ailc.cwd / "R").iterdir() if p.name != ".hydra") == [
+        "cli.log",
+        "config.yaml",
+        "run.json",
+        "summary.csv",
+        "summary.md",
+        "traces.h5",
+    ]
+    check_run_folder(ailc.cwd / "R")
