@@ -1,8 +1,9 @@
 """ailc: adaptive iterative learning control of nonlinear time-delay systems.
 
 Importing the package points numba's on-disk cache at a folder keyed by a hash of the
-package's compiled modules' sources: numba does not notice when a function that a cached
-function calls changes in another file, so a cache per source version is the only safe one.
+package's compiled modules' sources (inside ``NUMBA_CACHE_DIR`` when the environment sets it):
+numba does not notice when a function that a cached function calls changes in another file,
+so a cache per source version is the only safe one.
 Inside it the package's functions are found by their place in the package
 (:mod:`ailc_cli.jitcache`), so every checkout of the same sources shares them.
 """
@@ -29,9 +30,21 @@ def _source_hash(package: Path = PACKAGE_DIR) -> str:
     return digest.hexdigest()[:16]
 
 
-if "NUMBA_CACHE_DIR" not in os.environ:
-    _cache_root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    os.environ["NUMBA_CACHE_DIR"] = str(_cache_root / "ailc" / "numba" / _source_hash())
+def _keyed_cache(environ: dict) -> str:
+    """The numba cache folder of this version of the sources: ``ailc-<hash>`` inside the
+    user's ``NUMBA_CACHE_DIR`` (as cluster sites set it) or inside ``~/.cache/ailc/numba``.
+    Idempotent: a worker that inherits the keyed folder keeps it."""
+    leaf = f"ailc-{_source_hash()}"
+    given = environ.get("NUMBA_CACHE_DIR")
+    if given and Path(given).name == leaf:
+        return given
+    if given:
+        return str(Path(given) / leaf)
+    root = Path(environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    return str(root / "ailc" / "numba" / leaf)
+
+
+os.environ["NUMBA_CACHE_DIR"] = _keyed_cache(os.environ)
 # The package's own functions are cached by their file's place in the package, not its
 # absolute path (ailc_cli/jitcache.py); any other file as numba caches it.
 os.environ.setdefault("NUMBA_CACHE_LOCATOR_CLASSES", ",".join([

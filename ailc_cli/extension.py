@@ -8,8 +8,13 @@ import functools
 import hashlib
 import importlib
 import inspect
+import os
 import re
+import sys
+from pathlib import Path
 from types import ModuleType
+
+import numpy as np
 
 
 def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
@@ -28,12 +33,73 @@ def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
 
 @functools.cache
 def source_key(module: ModuleType) -> str:
-    """The module's name and the sha256 of its source file (12 digits), as an identifier: a
-    loop compiled with the module's functions is cached under it (numba does not notice when
-    a function in another file changes), and a run records it. Read once per process, the
-    first time it is asked for (soon after the import): a file edited later in a long process
-    (a sweep, a tuning study) does not give the code this process imported the new file's key,
-    under which a later process would load that older code."""
-    with open(inspect.getsourcefile(module), "rb") as f:
-        digest = hashlib.sha256(f.read()).hexdigest()[:12]
-    return f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest}"
+    """The module's name and a sha256 (12 digits) of what its compiled code is made of, as an
+    identifier: a loop compiled with the module's functions is cached under it, and a run
+    records it. numba keys a cached function by its own file alone, and freezes the global
+    values it reads at compile time; so the hash covers every ``.py`` file in the module's
+    folder tree (the helpers it may import: :func:`_sources`) and the global constants
+    (numbers, strings, tuples, arrays: a value read from the environment at import) of the
+    module and of the modules of that tree its globals lead to (:func:`_reached`). Read once
+    per process, the first time it is asked for (soon after the import): a file edited later in
+    a long process (a sweep, a tuning study) does not give the code this process imported the
+    new file's key, under which a later process would load that older code."""
+    root = Path(inspect.getsourcefile(module)).resolve().parent
+    digest = hashlib.sha256()
+    for path in _sources(root):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    for mod in _reached(module, root):
+        for key, value in sorted(vars(mod).items()):
+            if isinstance(value, (bool, int, float, complex, str, bytes, tuple, np.ndarray)):
+                digest.update(f"\0{mod.__name__}.{key}={_constant(value)}".encode())
+    return f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest.hexdigest()[:12]}"
+
+
+# folders of a user's tree that hold no module of the user's own
+SKIPPED = ("site-packages", "__pycache__", "node_modules")
+
+
+# more .py files than this under a module's folder: not a folder of one's own components
+MAX_SOURCES = 2000
+
+
+def _reached(module: ModuleType, root: Path) -> list[ModuleType]:
+    """``module`` and the modules under ``root`` that its globals lead to, by name: a module
+    it imports, or the module a function, class or constant it imports was defined in (the
+    globals that function reads), and theirs in turn. What a process happens to have imported
+    besides does not count, so every process computes the same key."""
+    found, todo = {module.__name__: module}, [module]
+    while todo:
+        for value in vars(todo.pop()).values():
+            mod = value if isinstance(value, ModuleType) else sys.modules.get(
+                getattr(value, "__module__", None) or "")  # fmt: skip
+            path = getattr(mod, "__file__", None)
+            if mod is not None and mod.__name__ not in found and path and _within(Path(path), root):
+                found[mod.__name__] = mod
+                todo.append(mod)
+    return [found[name] for name in sorted(found)]
+
+
+def _within(path: Path, root: Path) -> bool:
+    real = path.resolve()
+    if path.suffix != ".py" or not real.is_relative_to(root):
+        return False
+    return not any(p in SKIPPED or p.startswith(".") for p in real.relative_to(root).parts)
+
+
+def _sources(root: Path) -> list[Path]:
+    """Every ``.py`` file under ``root``, hidden folders and installed packages left out."""
+    found: list[Path] = []
+    for folder, dirs, files in os.walk(root):
+        dirs[:] = sorted(d for d in dirs if d not in SKIPPED and not d.startswith("."))
+        found += [Path(folder) / f for f in sorted(files) if f.endswith(".py")]
+        if len(found) > MAX_SOURCES:
+            raise ValueError(f"{root} holds over {MAX_SOURCES} .py files: give the components "
+                             "of one's own a folder of their own (user=DIR)")  # fmt: skip
+    return found
+
+
+def _constant(value) -> str:
+    """A global's value as numba would freeze it, as text (an array by its bytes)."""
+    if isinstance(value, np.ndarray):
+        return f"{value.dtype}{value.shape}{hashlib.sha256(value.tobytes()).hexdigest()}"
+    return repr(value)

@@ -186,7 +186,8 @@ def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
         seen.append((path, int(hits), int(misses)))
     (path_a, hits_a, misses_a), (path_b, hits_b, misses_b) = seen
     key = ailc_cli._source_hash()
-    assert path_a == path_b == str(tmp_path / "cache" / "ailc" / "numba" / key / "ailc_cli")
+    assert path_a == path_b == str(tmp_path / "cache" / "ailc" / "numba" / f"ailc-{key}" /
+                                   "ailc_cli")  # fmt: skip
     assert (hits_a, misses_a) == (0, 1) and (hits_b, misses_b) == (1, 0)  # b compiled nothing
 
 
@@ -210,7 +211,18 @@ def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tm
     code = "import os, ailc_cli; print(os.environ['NUMBA_CACHE_DIR'])"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout.strip()  # fmt: skip
-    assert out == str(tmp_path / "cache" / "ailc" / "numba" / key)
+    assert out == str(tmp_path / "cache" / "ailc" / "numba" / f"ailc-{key}")
+    # a cache folder the environment names (as cluster sites do) is keyed inside it, once: a
+    # worker that inherits the keyed folder keeps it
+    mine = tmp_path / "site-cache"
+    code = (
+        "import os, subprocess, sys, ailc_cli; print(os.environ['NUMBA_CACHE_DIR']); "
+        "print(subprocess.run([sys.executable, '-c', 'import os, ailc_cli; "
+        'print(os.environ["NUMBA_CACHE_DIR"])\'], capture_output=True, text=True).stdout)'
+    )
+    out = subprocess.run([sys.executable, "-c", code], env={**env, "NUMBA_CACHE_DIR": str(mine)},
+                         capture_output=True, text=True, check=True).stdout.split()  # fmt: skip
+    assert out == [str(mine / f"ailc-{key}")] * 2
     helper = copy / "boundary_layer.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
     assert ailc_cli._source_hash(copy) != key

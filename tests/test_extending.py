@@ -43,6 +43,17 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
 
 
+def _key(folder: Path, module: str) -> str:
+    """The key of ``module`` of ``folder`` (:func:`ailc_cli.extension.source_key`) as a fresh
+    process imports it: what a run's record must name."""
+    code = (
+        "import importlib, sys; sys.path.insert(0, sys.argv[1]); from ailc_cli.extension "
+        "import source_key; print(source_key(importlib.import_module(sys.argv[2])))"
+    )
+    return subprocess.run([sys.executable, "-c", code, str(folder), module], check=True,
+                          capture_output=True, text=True).stdout.strip()  # fmt: skip
+
+
 def own_folder(tmp_path: Path, group: str, book: str, module: str, source: str) -> Path:
     """A folder of one's own holding ``module``.py (``source``) and the option ``mine`` of
     ``group``: the book's ``book`` YAML of that group, naming the module."""
@@ -70,13 +81,12 @@ def test_the_readmes_runs_learn_from_inside_the_folder(tmp_path):
         recorded = (run / "config.yaml").read_text()
         assert "module: pendulum" in recorded and "g_over_l: 2.0" in recorded
         info = json.loads((run / "run.json").read_text())["info"]
-        assert info["plant_module"] == f"pendulum_{_digest(folder / 'pendulum.py')}"
+        assert info["plant_module"] == _key(folder, "pendulum")
         if "law=saturated_difference" in line:  # the law of one's own: its source recorded
-            assert info["law_module"] == f"saturated_law_{_digest(folder / 'saturated_law.py')}"
+            assert info["law_module"] == _key(folder, "saturated_law")
             assert "w_max: 0.1" in recorded
         if "actuator=deadband_hold" in line:  # the actuator of one's own, its memory rolled
-            assert info["actuator_module"] == \
-                f"deadband_hold_{_digest(folder / 'deadband_hold.py')}"  # fmt: skip
+            assert info["actuator_module"] == _key(folder, "deadband_hold")
             _assert_deadband_hold(run / "traces.h5", delta=0.05)
     assert any("law=saturated_difference" in ln for ln in lines)
     assert any("actuator=deadband_hold" in ln for ln in lines)
@@ -122,10 +132,10 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     monkeypatch.syspath_prepend(str(tmp_path))
     module = load("edited_plant", ("FORM",), "ailc_cli.plant")
     before = _digest(source)
-    assert source_key(module) == f"edited_plant_{before}"
+    key = source_key(module)
     source.write_text("FORM = '(3.59)'\nGAIN = 3.0\n")
     assert _digest(source) != before and module.GAIN == 1.0  # the process runs the old code
-    assert source_key(module) == f"edited_plant_{before}"  # and names it by the old source
+    assert source_key(module) == key  # and names it by the old source
 
 
 @pytest.mark.parametrize(("args", "edit", "told"), [
@@ -207,7 +217,7 @@ def test_a_classical_law_closes_its_loop_around_the_plant_of_ones_own(tmp_path):
     r = _ailc(folder, args)
     assert r.returncode == 0, r.stderr
     info = json.loads((run / "run.json").read_text())["info"]
-    assert info["plant_module"] == f"pendulum_{_digest(folder / 'pendulum.py')}"
+    assert info["plant_module"] == _key(folder, "pendulum")
     recorded = (run / "config.yaml").read_text()
     assert info["law"] == "p_type_closed" and "module: pendulum" in recorded
     e1 = _metric(run, "int_e1_sq")

@@ -7,7 +7,7 @@ import json
 import h5py
 import pytest
 
-from tests.test_extending import _ailc, _digest, _metric, own_folder
+from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # The two-link arm of §6.5 written again as a module of one's own, from (6.1) and §6.5's M, C,
 # G, H, d: the same arithmetic as ailc_cli.manipulator, so the two routes agree bit for bit. It
@@ -111,7 +111,7 @@ def test_chapter6_takes_a_manipulator_of_ones_own(tmp_path):
                                f"hydra.run.dir={run}"])  # fmt: skip
             assert r.returncode == 0, r.stderr
     info = {k: json.loads((run / "run.json").read_text())["info"] for k, run in runs.items()}
-    assert info["mine", "learn"]["plant_module"] == f"arm_61_{_digest(folder / 'arm_61.py')}"
+    assert info["mine", "learn"]["plant_module"] == _key(folder, "arm_61")
     for key in ("m1", "Wg0_bias"):
         assert info["mine", "learn"][key] == info["manipulator", "learn"][key]
     assert info["mine", "lmi"]["K0"] == info["manipulator", "lmi"]["K0"]

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from tests.test_extending import _ailc, _digest, _metric, own_folder
+from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # Plant (5.81) written again as a module of one's own, from the book's equation: the same
 # arithmetic as ailc_cli.plant.chapter5_accel, so the two routes must agree bit for bit.
@@ -58,6 +58,6 @@ def test_chapter5s_controllers_take_a_plant_of_the_form_5_81_of_ones_own(tmp_pat
                            f"hydra.run.dir={tmp_path / run}"])  # fmt: skip
         assert r.returncode == 0, r.stderr
     info = json.loads((tmp_path / "run_mine" / "run.json").read_text())["info"]
-    assert info["plant_module"] == f"plant_581_{_digest(folder / 'plant_581.py')}"
+    assert info["plant_module"] == _key(folder, "plant_581")
     for metric in ("int_z1_sq", "int_s2" if name == "chapter5" else "int_e1_sq"):
         assert _metric(tmp_path / "run_book", metric) == _metric(tmp_path / "run_mine", metric)

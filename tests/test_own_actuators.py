@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.test_extending import _ailc, _digest, own_folder
+from tests.test_extending import _ailc, _key, own_folder
 
 # Dead zone (2.3) written again from the book's equation, with the same arithmetic as
 # ailc_cli.actuator.dead_zone: the two routes must agree bit for bit.
@@ -71,7 +71,7 @@ def test_the_books_dead_zone_as_a_module_of_ones_own_runs_bit_for_bit(tmp_path, 
                            f"hydra.run.dir={tmp_path / run}"])  # fmt: skip
         assert r.returncode == 0, r.stderr
     info = json.loads((tmp_path / "run_mine" / "run.json").read_text())["info"]
-    assert info["actuator_module"] == f"my_dead_zone_{_digest(folder / 'my_dead_zone.py')}"
+    assert info["actuator_module"] == _key(folder, "my_dead_zone")
     book, mine = (
         _traces(tmp_path / "run_book" / "traces.h5"),
         _traces(tmp_path / "run_mine" / "traces.h5"),

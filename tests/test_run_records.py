@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
@@ -178,3 +179,27 @@ def test_resume_refuses_what_is_not_this_sweep_and_keeps_duplicate_jobs(ailc):
         "traces.h5",
     ]
     check_run_folder(ailc.cwd / "R")
+
+
+def _key_in_a_fresh_process(folder, env=None) -> str:
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[1]); from ailc_cli.extension import load, "
+        "source_key; print(source_key(load('mine', ('FORM',), 'ailc_cli.plant')))"
+    )
+    return subprocess.run([sys.executable, "-c", code, str(folder)], capture_output=True,
+                          text=True, check=True, env={**os.environ, **(env or {})}
+                          ).stdout.strip()  # fmt: skip
+
+
+def test_a_modules_compiled_code_is_keyed_by_its_helpers_and_frozen_globals(tmp_path):
+    """numba keys a cached function by its own file and freezes the globals it reads: the key
+    of a module of one's own changes with a helper file it imports and with a global it reads
+    from the environment, and stays with the same sources and environment."""
+    (tmp_path / "helper.py").write_text("SCALE = 2.0\n")
+    (tmp_path / "mine.py").write_text("import os\nfrom helper import SCALE\nFORM = '(3.59)'\n"
+                                      "GAIN = float(os.environ.get('MY_GAIN', '1'))\n")  # fmt: skip
+    key = _key_in_a_fresh_process(tmp_path)
+    assert key == _key_in_a_fresh_process(tmp_path) and key.startswith("mine_")
+    assert _key_in_a_fresh_process(tmp_path, {"MY_GAIN": "3"}) != key
+    (tmp_path / "helper.py").write_text("SCALE = 4.0\n")
+    assert _key_in_a_fresh_process(tmp_path) != key

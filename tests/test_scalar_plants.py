@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from tests.test_extending import _ailc, _digest, _metric, own_folder
+from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # Plant (1.14) written again as a module of one's own, from the book's equation: the same
 # arithmetic as ailc_cli.plant.scalar_theta and scalar_xi, so the two routes agree bit for bit.
@@ -50,7 +50,7 @@ def test_the_scalar_laws_take_a_plant_of_the_form_1_14_of_ones_own(tmp_path, law
                            f"hydra.run.dir={tmp_path / run}"])  # fmt: skip
         assert r.returncode == 0, r.stderr
     info = json.loads((tmp_path / "run_mine" / "run.json").read_text())["info"]
-    assert info["plant_module"] == f"plant_114_{_digest(folder / 'plant_114.py')}"
+    assert info["plant_module"] == _key(folder, "plant_114")
     e1 = _metric(tmp_path / "run_mine", "int_e1_sq")
     assert e1 == _metric(tmp_path / "run_book", "int_e1_sq")
     assert e1[-1] < e1[0]  # the estimate of θ(t) learns over the iterations
