@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from omegaconf import DictConfig
 
 USAGE = """usage: ailc run NAME [-m] [key=value ...]   run an experiment (-m: a sweep)
+       ailc --version                        ailc's version (and git commit, in a checkout)
        ailc list                             the experiments and config groups
        ailc lmi chapter5|chapter6 [key=value]  solve and verify the observer LMI (5.11)/(6.10)
        ailc book [chapters=[2,3]] [out=DIR] [jobs=N] [key=value]  every experiment of the book
@@ -332,6 +333,11 @@ def _dispatch(args: list[str]) -> int:
         print(USAGE)
         return 0 if args else 2
     command, rest = args[0], args[1:]
+    if command in ("--version", "version"):
+        from ailc_cli.traces import identity
+
+        print(identity())
+        return 0
     if command == "run":
         return _run(rest)  # turns the collector on when its start-up is over
     gc.enable()  # off since start-up (ailc_cli.__main__)

@@ -66,17 +66,31 @@ def versions() -> dict[str, str]:
 
 @functools.cache
 def git_commit() -> str:
-    """The git commit, ``-dirty`` if the work tree has changes; ``unknown`` outside git (once
-    per process: a sweep's driver asks before it forks its workers)."""
+    """ailc's own git commit, ``-dirty`` if its work tree has changes; ``unknown`` when the
+    package is not a checkout of ailc's repository (a wheel, or an install inside another
+    repository, whose HEAD says nothing about ailc): the repository's top folder must be the
+    package's parent and track the package. Once per process: a sweep's driver asks before it
+    forks its workers."""
     try:
         run = lambda *a: subprocess.run(  # noqa: E731
             ["git", *a], cwd=PACKAGE_DIR, capture_output=True, text=True, timeout=10, check=True
         ).stdout.strip()
+        top = Path(run("rev-parse", "--show-toplevel")).resolve()
+        if top != PACKAGE_DIR.parent:
+            return "unknown"
+        run("ls-files", "--error-unmatch", "__init__.py")  # relative to cwd: the package
         commit = run("rev-parse", "HEAD")
         dirty = run("status", "--porcelain", "--untracked-files=no")
         return commit + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+def identity() -> str:
+    """What ``ailc --version`` prints: the version and commit every output file records
+    (``versions["ailc"]``, ``git_commit``)."""
+    commit = git_commit()
+    return f"ailc {__version__}" + (f" (git {commit})" if commit != "unknown" else "")
 
 
 class DiskFull(OSError):

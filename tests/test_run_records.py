@@ -5,6 +5,7 @@ promises")."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -12,6 +13,7 @@ import time
 
 import pytest
 
+import ailc_cli
 from ailc_cli.analysis import load_sweep
 from ailc_cli.config import CONF_DIR, ConfigError
 from ailc_cli.jobs import check, user_folder
@@ -203,3 +205,34 @@ def test_a_modules_compiled_code_is_keyed_by_its_helpers_and_frozen_globals(tmp_
     assert _key_in_a_fresh_process(tmp_path, {"MY_GAIN": "3"}) != key
     (tmp_path / "helper.py").write_text("SCALE = 4.0\n")
     assert _key_in_a_fresh_process(tmp_path) != key
+
+
+def test_the_commit_recorded_is_ailcs_own(tmp_path, ailc):
+    """``git_commit`` is ailc's commit in a checkout of ailc, and ``unknown`` for a copy of the
+    package inside another repository (a wheel installed in someone's project), whose HEAD
+    says nothing about ailc; ``ailc --version`` prints the same identity."""
+
+    other = tmp_path / "project"
+    copy = other / "venv" / "site" / "ailc_cli"
+    shutil.copytree(ailc_cli.PACKAGE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    git = ["git", "-c", "user.name=x", "-c", "user.email=x@y"]
+    subprocess.run([*git, "init", "-q", str(other)], check=True)
+    subprocess.run([*git, "-C", str(other), "add", "-A"], check=True)
+    subprocess.run([*git, "-C", str(other), "commit", "-qm", "their project"], check=True)
+    code = (
+        "import sys, ailc_cli; assert ailc_cli.__file__.startswith(sys.argv[1]); "
+        "from ailc_cli.traces import git_commit; print(git_commit())"
+    )  # the copy, not ours
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(copy)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, "PYTHONPATH": str(copy.parent)},
+    ).stdout.strip()
+    assert out == "unknown"
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ailc_cli.PACKAGE_DIR,
+                          capture_output=True, text=True, check=True).stdout.strip()  # fmt: skip
+    r = ailc("--version")
+    assert r.returncode == 0 and r.stdout.startswith(f"ailc {ailc_cli.__version__} (git {head}")
