@@ -344,10 +344,15 @@ def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]
 def _out_folder(value: str) -> Path:
     """``out=DIR``: a folder that exists, or can be made inside the nearest existing folder."""
     from ailc_cli.config import ConfigError
+    from ailc_cli.folder import FolderError, check_path
 
     if not value.strip():
         raise ConfigError("out: expected a folder, got ''")
     out = Path(value)
+    try:
+        check_path(out, "out")
+    except FolderError as exc:
+        raise ConfigError(str(exc)) from None
     existing = next(p for p in (out, *out.absolute().parents) if p.exists())
     if not existing.is_dir():
         raise ConfigError(f"out: {existing} exists and is not a folder")
@@ -442,15 +447,27 @@ def main(args: list[str]) -> int:
     except ConfigError as exc:
         print(f"ailc: error: {exc}", file=sys.stderr)
         return 2
+    from ailc_cli.folder import BOOK_MARKS, FolderError, own_output
+
     with _pool(jobs, len(_selected(chapters))) as pool:
         try:
             cfgs = check_overrides(chapters, extra, pool)
-        except ConfigError as exc:
+            lock = own_output(out, BOOK_MARKS)  # one book per folder, never inside another's
+        except (ConfigError, FolderError) as exc:
             pool.shutdown(cancel_futures=True)
             print(f"ailc: error: {exc}", file=sys.stderr)
             return 2
-        start = time.perf_counter()
-        results = run_book(chapters, out, extra, cfgs, pool)
+        try:
+            return _book(chapters, out, extra, cfgs, pool)
+        finally:
+            lock.release()
+
+
+def _book(chapters: list[str] | None, out: Path, extra: list[str], cfgs: dict,
+          pool: ProcessPoolExecutor) -> int:  # fmt: skip
+    """The book into ``out``, which :func:`main` owns, its configs checked."""
+    start = time.perf_counter()
+    results = run_book(chapters, out, extra, cfgs, pool)
     by_id = {r["id"]: r for r in results}
     claim_rows = evaluate_claims(out, by_id, chapters)
     write_atomic(out / "claims.md", claims_markdown(claim_rows))

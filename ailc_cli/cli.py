@@ -63,6 +63,9 @@ def _take_flags(overrides: list[str]) -> tuple[dict, list[str]]:
     for o in overrides:
         name, _, value = o.partition("=")
         if name == "user":
+            if flags["user"] is not None:
+                raise ConfigError(f"user: given twice ({flags['user']}, {value}): one folder "
+                                  "of one's own components per run")  # fmt: skip
             flags["user"] = value
         elif name in flags:
             if value.lower() not in ("true", "false"):
@@ -124,7 +127,7 @@ def _run(args: list[str]) -> int:
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     from ailc_cli import resume
     from ailc_cli.experiment import check_room
-    from ailc_cli.folder import FolderError, claim
+    from ailc_cli.folder import FolderError, check_path, claim
 
     lock = None
     try:
@@ -137,6 +140,7 @@ def _run(args: list[str]) -> int:
             overrides.append(user_folder(name, flags["user"]))
         checked = check(name, overrides, multirun)
         key, folder = output_folder(checked[0].with_hydra(), multirun)
+        check_path(folder, key)
         jobs = sweep_jobs(overrides) if multirun else [task_overrides(overrides)]
         loops = check_room(checked, len(jobs), folder)
         folder = os.path.abspath(folder) if folder.strip() else folder
@@ -239,8 +243,13 @@ def _sweep_status(rest: list[str]) -> int:
     from omegaconf import OmegaConf
 
     from ailc_cli.app import sweep_status
+    from ailc_cli.folder import FolderError, check_path
     from ailc_cli.tables import size_text
 
+    try:
+        check_path(rest[0] if rest else "", "folder")
+    except FolderError as exc:
+        _fail(str(exc))
     if len(rest) != 1 or not (Path(rest[0]) / "multirun.yaml").is_file():
         _fail(f"ailc status needs one sweep folder (with its multirun.yaml), got {rest}")
     sweep = Path(rest[0])
@@ -262,8 +271,13 @@ STATISTICS = {"plot": ("x", "metric"), "table": ("by", "metric")}
 
 
 def _plot_or_table(command: str, rest: list[str]) -> int:
+    from ailc_cli.folder import FolderError, check_path
     from ailc_cli.tables import BadFile, read_rows, write_tables
 
+    try:
+        check_path(rest[0] if rest else "", "folder")
+    except FolderError as exc:
+        _fail(str(exc))
     if not rest or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])
@@ -271,6 +285,9 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
     try:
         if options:
             return _statistics(command, folder, options)
+        if command == "plot" and (folder / "multirun.yaml").exists():
+            _fail(f"{folder} is a sweep: ailc plot {folder} x=KEY [metric=METRIC] plots a "
+                  f"metric against a swept key; ailc plot {folder}/N a job's figures")  # fmt: skip
         if command == "plot":
             from ailc_cli.figures import plot_run
 
@@ -285,6 +302,9 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
                 return 0
     except BadFile as exc:
         _fail(str(exc))
+    except OSError as exc:  # a read-only folder, a file where tables/ or figures/ go, a full disk
+        _fail(f"{folder}: cannot write the {'figures' if command == 'plot' else 'tables'} "
+              f"into it ({exc.strerror or type(exc).__name__}: {exc.filename})")  # fmt: skip
     if (folder / "multirun.yaml").exists():
         from ailc_cli.analysis import no_summary
 
@@ -332,6 +352,9 @@ def _dispatch(args: list[str]) -> int:
     if not args or args[0] in ("-h", "--help", "help"):
         print(USAGE)
         return 0 if args else 2
+    if os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0"):
+        _fail("NUMBA_DISABLE_JIT: ailc's closed loops are compiled by numba, which this "
+              "variable turns off; unset it")
     command, rest = args[0], args[1:]
     if command in ("--version", "version"):
         from ailc_cli.traces import identity

@@ -128,7 +128,16 @@ def main(args: list[str]) -> int:
             compose(name, [*rest, *law_overrides(name, law)])
     except (ConfigError, KeyError) as exc:
         return _fail(str(exc).strip("'\""))
-    rows = compare(name, laws, rest, out)
+    from ailc_cli.folder import COMPARE_MARKS, FolderError, own_output
+
+    try:  # the outputs' folder is owned before anything is simulated
+        lock = own_output(out, COMPARE_MARKS)
+    except FolderError as exc:
+        return _fail(str(exc))
+    try:
+        rows = compare(name, laws, rest, out)
+    finally:
+        lock.release()
     for law, v in last_values(rows).items():
         print(f"  {law:<14} ∫e1² at k = {max(r['k'] for r in rows if r['law'] == law)}: "
               f"{v:.4g}" if math.isfinite(v) else f"  {law:<14} ∫e1²: nan")  # fmt: skip

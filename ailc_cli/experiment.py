@@ -27,7 +27,7 @@ from ailc_cli.engine import (
     steps,
     warm_up,
 )
-from ailc_cli.jobs import Job, check, first_line, quote_exp, with_user
+from ailc_cli.jobs import Job, check, first_line, is_hydra, quote_exp, with_user
 from ailc_cli.metrics import iteration_metrics
 from ailc_cli.reference import ORDERS
 from ailc_cli.tables import size_text
@@ -103,7 +103,7 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
                     f"{cfg.scheme}: cannot build the closed loop from this config "
                     f"({type(exc).__name__}: {first_line(exc)})"
                 ) from None
-            _compile_own_modules(cfg, *loops[shape])
+            _compile_own_modules(cfg, *loops[shape], job)
         on_disk, in_memory = footprint(cfg, loops[shape][0])
         disk += on_disk
         what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
@@ -125,11 +125,13 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     return list(loops.values())
 
 
-def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver) -> None:
+def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver,
+                         job: list[str]) -> None:  # fmt: skip
     """Compile (or load from numba's cache) ``loop`` if it holds a module of one's own
-    (``plant.module``, ``law_module``, ``actuator.module``): a module that numba cannot compile
-    is refused as bad input, naming its key, before anything is written. (The package's own
-    loops compile in the run, under its progress bar.)"""
+    (``plant.module``, ``law_module``, ``actuator.module``) and take one step: a module that
+    numba cannot compile, or whose code raises in that step, is refused as bad input, naming
+    its key and the job's overrides, before anything is written. (The package's own loops
+    compile in the run, under its progress bar.)"""
     from numba.core.errors import NumbaError
 
     own = [f"{key}={OmegaConf.select(cfg, key)}" for key in MODULE_KEYS.values()
@@ -144,6 +146,12 @@ def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver) -> N
         raise ConfigError(
             f"{', '.join(own)}: numba cannot compile the closed loop with it "
             f"({type(exc).__name__}: {why or first_line(exc)})"
+        ) from None
+    except Exception as exc:  # noqa: BLE001 - the module's own code raised in its first step
+        raise ConfigError(
+            f"{', '.join(own)}: its code raises in the first step of the job "
+            f"{' '.join(o for o in job if not is_hydra(o)) or '(defaults)'} "
+            f"({type(exc).__name__}: {first_line(exc)})"
         ) from None
 
 

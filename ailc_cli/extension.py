@@ -20,8 +20,18 @@ import numpy as np
 def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
     """Module ``name`` with the attributes ``needs`` (``contract``: where they are written
     down); ValueError names what is wrong."""
+    from ailc_cli.interrupt import is_signal
+
     try:
         module = importlib.import_module(name)
+    except KeyboardInterrupt as exc:
+        if is_signal(exc):  # Ctrl-C or SIGTERM while it imports: the run is interrupted
+            raise
+        raise ValueError(f"cannot import {name!r} (it raised KeyboardInterrupt at its "
+                         "import)") from None  # fmt: skip
+    except SystemExit as exc:  # sys.exit() at its import: not ailc's exit code
+        raise ValueError(f"cannot import {name!r} (it calls sys.exit({exc.code!r}) at its "
+                         "import)") from None  # fmt: skip
     except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
         raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
                          "given with user=DIR?") from None  # fmt: skip

@@ -12,7 +12,10 @@ the task function runs):
   written on another host is respected;
 - a folder that holds anything else (a finished or an interrupted run) is refused, unless the
   run says ``replace=true``: then everything in it is deleted first (unless a live run holds a
-  folder inside it), so the folder is replaced as a whole and never mixes two runs.
+  folder inside it), so the folder is replaced as a whole and never mixes two runs. Only what
+  runs write (:func:`foreign`: a run's and a sweep's files and folders, by name) is ever
+  deleted: a folder that holds anything else (a ``thesis.tex``) is refused, even with
+  ``replace=true``.
 
 A refusal raises :class:`FolderError` with one line; the CLI exits 2 on it.
 """
@@ -146,11 +149,102 @@ def contents(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if not p.name.startswith(LOCK))
 
 
+# what ``ailc run`` writes into a run or sweep folder, and what ``ailc plot``/``table`` add
+RUN_NAMES = {"run.json", "traces.h5", "traces.h5.part", "summary.csv", "summary.md",
+             "config.yaml", ".hydra", "figures", "tables", "multirun.yaml", "sweep_summary.csv",
+             "sweep_summary.md"}  # fmt: skip
+
+
+def foreign(folder: Path) -> list[str]:
+    """What ``folder`` holds that no run wrote, as paths relative to it: everything but
+    :data:`RUN_NAMES`, Hydra's job log (``*.log``), a resume's parked ``.resume-N``, numbered
+    job folders and the folders of runs made inside it, which are looked into in turn."""
+    found = []
+    for path in contents(folder):
+        name = path.name
+        if path.is_symlink():
+            found.append(name)
+        elif path.is_dir() and (name.isdigit() or name.startswith(".resume-") or _is_run(path)):
+            found += [f"{name}/{inner}" for inner in foreign(path)]
+        elif not (name in RUN_NAMES or (name.endswith(".log") and path.is_file())):
+            found.append(name)
+    return found
+
+
+def _is_run(folder: Path) -> bool:
+    """Whether a folder inside another is a run's or sweep's folder (a run into a subfolder)."""
+    return any((folder / name).exists() for name in (LOCK, "run.json", ".hydra", "multirun.yaml"))
+
+
 def _remove(path: Path) -> None:
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path)
     else:
         path.unlink()
+
+
+# the files that make a folder the output of some writer: a run, a sweep, a book, a tuning
+# study, a comparison (each tuple: all of its files)
+BOOK_MARKS = (("book.md",), ("claims.md", "timing.md"))
+STUDY_MARKS = (("study.db", "trials.csv"),)
+COMPARE_MARKS = (("compare.csv", "compare.md"),)
+OUTPUT_MARKS = (("run.json",), ("traces.h5",), ("multirun.yaml",), *BOOK_MARKS, *STUDY_MARKS,
+                *COMPARE_MARKS)  # fmt: skip
+
+
+def inside_another(folder: Path, key: str) -> None:
+    """Refuse ``folder`` inside a folder that a live process holds, or that is another
+    writer's output (:data:`OUTPUT_MARKS`): every writer owns its folder, and no output goes
+    inside another's. Checked along the absolute path and along the real one (a symbolic link
+    that resolves inside such a folder)."""
+    seen: set[Path] = set()
+    for start in (Path(os.path.abspath(folder)), Path(folder).resolve()):
+        for parent in start.parents:
+            if parent in seen:
+                continue
+            seen.add(parent)
+            if lock_alive(parent / LOCK):
+                raise FolderError(f"{key}: {folder} is inside {parent}, which a running "
+                                  f"process holds ({_owner_text(parent / LOCK)})")  # fmt: skip
+            mark = next((m for m in OUTPUT_MARKS if all((parent / f).exists() for f in m)), None)
+            if mark:
+                raise FolderError(f"{key}: {folder} is inside {parent}, the output of another "
+                                  f"run ({mark[0]}); choose a folder outside it")  # fmt: skip
+
+
+NAME_MAX = 255  # bytes of one path component (Linux, macOS)
+
+
+def check_path(folder: Path | str, key: str) -> None:
+    """Refuse a path the file system cannot hold (a component over :data:`NAME_MAX` bytes,
+    ENAMETOOLONG) in one line, before anything asks the file system about it."""
+    for part in Path(folder).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise FolderError(f"{key}: a folder name of {len(os.fsencode(part))} bytes "
+                              f"({part[:24]}...): more than the {NAME_MAX} a file system "
+                              "takes")  # fmt: skip
+
+
+def own_output(out: Path, mine: tuple[tuple[str, ...], ...], key: str = "out") -> Lock:
+    """Own the output folder of a book, a tuning study or a comparison for the whole command,
+    before anything is simulated: not a file, not another kind of writer's output (``mine``:
+    the marks of its own kind, among :data:`OUTPUT_MARKS`: a book reruns into a book's folder),
+    not inside another writer's folder (:func:`inside_another`), made and locked (a second
+    writer into it is refused)."""
+    check_path(out, key)
+    if out.exists() and not out.is_dir():
+        raise FolderError(f"{key}: {out} is a file, not a folder")
+    other = next((m for m in OUTPUT_MARKS if m not in mine and out.is_dir()
+                  and all((out / f).exists() for f in m)), None)  # fmt: skip
+    if other:
+        raise FolderError(f"{key}: {out} is the output of another run ({other[0]}); choose a "
+                          "folder of its own")  # fmt: skip
+    inside_another(out, key)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise FolderError(f"{key}: cannot make the folder {out} ({_why(exc)})") from None
+    return take(out, key)
 
 
 def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock:
@@ -159,12 +253,10 @@ def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock
     if not folder_text.strip():
         raise FolderError(f"{key}: expected a folder, got an empty path")
     folder = Path(folder_text)
+    check_path(folder, key)
     if folder.exists() and not folder.is_dir():
         raise FolderError(f"{key}: {folder} is a file, not a folder")
-    for parent in Path(os.path.abspath(folder)).parents:
-        if lock_alive(parent / LOCK):
-            raise FolderError(f"{key}: {folder} is inside {parent}, which a running process "
-                              f"holds ({_owner_text(parent / LOCK)})")  # fmt: skip
+    inside_another(folder, key)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -174,13 +266,20 @@ def claim(folder_text: str, key: str, replace: bool, keep: bool = False) -> Lock
         return lock
     try:
         held = contents(folder)
-        if held and not replace:
-            raise FolderError(f"{key}: {folder} holds {_describe(folder)}; "
-                              "choose another folder or rerun with replace=true")  # fmt: skip
+        others = foreign(folder) if held else []
+        if others:  # never deleted, with or without replace=true
+            shown = ", ".join(others[:3]) + (f" and {len(others) - 3} more" if len(others) > 3
+                                             else "")  # fmt: skip
+            raise FolderError(f"{key}: {folder} holds files no run wrote ({shown}); "
+                              "choose another folder (replace=true replaces a run's own files "
+                              "only)")  # fmt: skip
         busy = next((p for p in folder.rglob(LOCK) if p.parent != folder and lock_alive(p)), None)
         if busy is not None:
             raise FolderError(f"{key}: {folder} holds {busy.parent}, which a running process "
                               f"holds ({_owner_text(busy)}); it cannot be replaced")  # fmt: skip
+        if held and not replace:
+            raise FolderError(f"{key}: {folder} holds {_describe(folder)}; "
+                              "choose another folder or rerun with replace=true")  # fmt: skip
         # the marks of a finished run go first, so an interrupted deletion never leaves a
         # folder that looks finished
         for name in ("run.json", "sweep_summary.csv", "traces.h5", "summary.csv"):

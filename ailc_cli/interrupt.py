@@ -55,6 +55,12 @@ def catch_signals() -> None:
     sys.unraisablehook = quiet
 
 
+def is_signal(exc: KeyboardInterrupt) -> bool:
+    """Whether ``exc`` is the interrupt a signal raised (not one that code raised itself, such
+    as a module of one's own at its import)."""
+    return bool(_pending) and _pending[0] is exc
+
+
 def raise_pending() -> None:
     """Raise an interrupt that arrived and was swallowed; call between units of work."""
     if _pending:

@@ -71,6 +71,13 @@ def user_folder(name: str, folder: str) -> str:
     own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
     entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
                for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+    for mine in sorted(path.glob("*/*.yaml")):  # the package's options come first in the path
+        group = mine.parent.name
+        for conf in (CONF_DIR / group, CONF_DIR / name / group):
+            if (conf / mine.name).is_file():
+                raise ConfigError(f"user: {mine} has the name of the package's option "
+                                  f"{group}={mine.stem} ({conf / mine.name}), which Hydra "
+                                  "would choose instead: give it a name of its own")  # fmt: skip
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
     known = os.environ.get("PYTHONPATH", "")
@@ -83,6 +90,10 @@ def with_user(name: str, overrides: list[str]) -> list[str]:
     """``overrides`` with a ``user=DIR`` among them replaced by :func:`user_folder`'s override:
     how ``ailc tune`` and :func:`ailc_cli.experiment.compose` take ``user=DIR`` as ``ailc run``
     does (which takes it out with its other flags)."""
+    given = [o.split("=", 1)[1] for o in overrides if o.startswith("user=")]
+    if len(given) > 1:
+        raise ConfigError(f"user: given twice ({', '.join(given)}): one folder of one's own "
+                          "components per run")  # fmt: skip
     return [user_folder(name, o.split("=", 1)[1]) if o.startswith("user=") else o
             for o in overrides]  # fmt: skip
 

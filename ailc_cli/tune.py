@@ -206,8 +206,9 @@ def _open_study(out: Path) -> optuna.Study | None:
     """The study in ``out``, None for a folder that does not exist or is empty."""
     import optuna
 
-    from ailc_cli.folder import FolderError, contents
+    from ailc_cli.folder import FolderError, check_path, contents
 
+    check_path(out, "out")
     if out.exists() and not out.is_dir():
         raise FolderError(f"out: {out} is a file, not a folder")
     if not out.is_dir() or not contents(out):
@@ -301,15 +302,12 @@ def optimize(job: Plan) -> int:
     """Run the trials that the study in ``job.out`` lacks, then write its outputs."""
     import optuna
 
-    from ailc_cli.folder import FolderError, take
+    from ailc_cli.folder import STUDY_MARKS, FolderError, own_output
     from ailc_cli.interrupt import exit_code, handled, signal_name
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     try:
-        job.out.mkdir(parents=True, exist_ok=True)
-        lock = take(job.out, "out")
-    except OSError as exc:
-        return _fail(f"out: cannot make the folder {job.out} ({exc.strerror})")
+        lock = own_output(job.out, STUDY_MARKS)
     except FolderError as exc:
         return _fail(str(exc))
     try:

@@ -236,3 +236,122 @@ def test_the_commit_recorded_is_ailcs_own(tmp_path, ailc):
                           capture_output=True, text=True, check=True).stdout.strip()  # fmt: skip
     r = ailc("--version")
     assert r.returncode == 0 and r.stdout.startswith(f"ailc {ailc_cli.__version__} (git {head}")
+
+
+def test_replace_replaces_a_runs_own_files_and_nothing_else(ailc):
+    """``hydra.run.dir=.`` in a folder with the user's thesis is refused, with and without
+    ``replace=true``, and the thesis stays; so is ``/``. A finished run is replaced as before,
+    and a file of the user's put into it since makes it the user's: refused too."""
+    (ailc.cwd / "thesis.tex").write_text("mine")
+    for extra in ([], ["replace=true"]):
+        r = ailc("run", "chapter2", "iterations=1", "T=0.2", "hydra.run.dir=.", *extra)
+        assert r.returncode == 2 and "holds files no run wrote (thesis.tex)" in r.stderr
+        assert "rerun with replace=true" not in r.stderr
+    assert [p.name for p in ailc.cwd.iterdir()] == ["thesis.tex"]
+    r = ailc("run", "chapter2", "iterations=1", "hydra.run.dir=/", "replace=true")
+    assert r.returncode == 2 and "holds files no run wrote" in r.stderr
+    run = ["run", "chapter2", "iterations=1", "T=0.2", "hydra.run.dir=R"]
+    assert ailc(*run).returncode == 0
+    assert ailc(*run, "replace=true").returncode == 0
+    (ailc.cwd / "R" / "notes.txt").write_text("mine too")
+    r = ailc(*run, "replace=true")
+    assert r.returncode == 2 and "(notes.txt)" in r.stderr
+    assert (ailc.cwd / "R" / "notes.txt").read_text() == "mine too"
+    check_run_folder(ailc.cwd / "R")
+
+
+def test_every_writer_owns_its_folder_and_writes_inside_no_others(ailc):
+    """No output goes inside another's: a run into a finished run's folder (by its path or by a
+    symbolic link that resolves there), a comparison or a study into a run's folder, a book
+    into a folder a live process holds, are refused before anything is simulated (exit 2, one
+    line), and the run's folder is left as it was."""
+    from ailc_cli.folder import take
+
+    run = ailc.cwd / "R"
+    assert ailc("run", "chapter2", "iterations=1", "T=0.2", "hydra.run.dir=R").returncode == 0
+    before = sorted(p.name for p in run.iterdir())
+    (ailc.cwd / "L").symlink_to(run / "new")  # resolves inside R
+    for args in (["run", "chapter2", "iterations=1", "hydra.run.dir=R/sub"],
+                 ["run", "chapter2", "iterations=1", "hydra.run.dir=L"],
+                 ["compare", "chapter3", "laws=[book,p_type]", "iterations=1", "out=R"],
+                 ["compare", "chapter3", "laws=[book,p_type]", "iterations=1", "out=R/cmp"],
+                 ["tune", "chapter2", "q=interval(0.5,4)", "objective=int_s2", "trials=1",
+                  "iterations=1", "out=R/tune"]):  # fmt: skip
+        r = ailc(*args)
+        assert r.returncode == 2, (args, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1 and "the output of another run" in r.stderr
+    assert sorted(p.name for p in run.iterdir()) == before
+    check_run_folder(run)
+    book = ailc.cwd / "B"
+    book.mkdir()
+    lock = take(book, "out")  # a live writer of B: this process
+    try:
+        r = ailc("book", "chapters=[2]", "iterations=1", "out=B")
+        assert r.returncode == 2 and "is in use by" in r.stderr
+        r = ailc("run", "chapter2", "iterations=1", "hydra.run.dir=B/x")
+        assert r.returncode == 2 and "which a running process holds" in r.stderr
+    finally:
+        lock.release()
+    assert [p.name for p in book.iterdir()] == []
+
+
+LONG = "a" * 300  # one path component over the 255 bytes a file system takes
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "chapter2", "iterations=1", f"hydra.run.dir={LONG}"],
+    ["run", "-m", "chapter2", "q=1,2", "iterations=1", f"hydra.sweep.dir=x/{LONG}"],
+    ["book", "chapters=[2]", "iterations=1", f"out={LONG}"],
+    ["compare", "chapter3", "laws=[book,p_type]", "iterations=1", f"out={LONG}"],
+    ["tune", "chapter2", "q=interval(0.5,4)", "objective=int_s2", "trials=1", f"out={LONG}"],
+    ["table", LONG], ["plot", LONG], ["status", LONG]])  # fmt: skip
+def test_a_folder_name_too_long_is_refused_in_one_line(ailc, args):
+    r = ailc(*args)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.startswith("ailc: error: ") and len(r.stderr.strip().splitlines()) == 1
+    assert "more than the 255" in r.stderr
+    assert list(ailc.cwd.iterdir()) == []
+
+
+PENDULUM = ["run", "-m", "chapter3", "user=.", "plant=pendulum", "lam=1,2", "iterations=1",
+            "T=0.2", "hydra.sweep.dir=S"]  # fmt: skip
+
+
+@pytest.mark.parametrize(("edit", "told"), [
+    (('    """ẋ2 of the delayed pendulum."""\n',
+      '    """ẋ2 of the delayed pendulum."""\n    if t == 0.0:\n        raise ValueError("no")\n'),
+     "plant.module=pendulum: its code raises in the first step of the job plant=pendulum lam=1 "
+     "iterations=1 T=0.2 (ValueError: no)"),
+    (("FORM = ", "import sys\nsys.exit(0)\nFORM = "), "it calls sys.exit(0) at its import"),
+    (("FORM = ", "import sys\nsys.exit(3)\nFORM = "), "it calls sys.exit(3) at its import"),
+    (("FORM = ", "raise KeyboardInterrupt\nFORM = "), "it raised KeyboardInterrupt at its import"),
+])  # fmt: skip
+def test_a_module_of_ones_own_that_raises_or_exits_is_refused(tmp_path, edit, told):
+    """A module whose code raises in its first step (it killed the sweep with the warm-up's
+    traceback), or that calls sys.exit() or raises KeyboardInterrupt at its import (exit 0
+    having run nothing, exit 3 read as "diverged", an interrupt), is refused like any bad
+    input: exit 2, one line, nothing run."""
+    from tests.test_extending import _ailc, _example
+
+    folder = _example(tmp_path)
+    source = folder / "pendulum.py"
+    assert edit[0] in source.read_text()
+    source.write_text(source.read_text().replace(*edit, 1))
+    r = _ailc(folder, PENDULUM)
+    assert r.returncode == 2, r.stderr
+    assert told in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (folder / "S").exists()
+
+
+def test_user_twice_and_a_shadowing_option_are_refused(tmp_path):
+    """Two ``user=`` (the first was dropped) and a YAML of one's own with the name of one of
+    the package's options (Hydra chose the package's, silently) are refused, naming them."""
+    from tests.test_extending import _ailc, _example
+
+    folder = _example(tmp_path)
+    r = _ailc(folder, ["run", "chapter3", "user=.", "user=/tmp", "plant=pendulum"])
+    assert r.returncode == 2 and "user: given twice (., /tmp)" in r.stderr
+    shutil.copy(folder / "plant" / "pendulum.yaml", folder / "plant" / "linear.yaml")
+    r = _ailc(folder, ["run", "chapter3", "user=.", "plant=linear", "iterations=1"])
+    assert r.returncode == 2 and "has the name of the package's option plant=linear" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
