@@ -23,6 +23,7 @@ interrupt (after the finished trials were recorded).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -216,11 +217,27 @@ def _open_study(out: Path) -> optuna.Study | None:
     if not (out / "study.db").is_file():
         raise FolderError(f"out: {out} holds files but no study.db (not a tune folder); "
                           "choose another out=")  # fmt: skip
+    if not _holds_study(out / "study.db"):  # read-only: a refused study.db is left as it was
+        raise FolderError(f"out: {out / 'study.db'} is not a readable study of ailc tune "
+                          "(no study named ailc in it)")  # fmt: skip
     try:
         return optuna.load_study(study_name=STUDY, storage=_storage(out))
     except Exception as exc:  # noqa: BLE001 - SQLAlchemy's, Alembic's or Optuna's errors
         raise FolderError(f"out: {out / 'study.db'} is not a readable study "
                           f"({type(exc).__name__})") from None  # fmt: skip
+
+
+def _holds_study(db: Path) -> bool:
+    """Whether ``db`` is an SQLite file holding Optuna's study :data:`STUDY`, read without
+    writing (Optuna's own load writes its tables into an empty or foreign file first)."""
+    import sqlite3
+
+    try:
+        with contextlib.closing(sqlite3.connect(f"{db.resolve().as_uri()}?mode=ro", uri=True)) as c:
+            return c.execute("SELECT 1 FROM studies WHERE study_name = ?", (STUDY,)).fetchone() \
+                is not None  # fmt: skip
+    except sqlite3.Error:
+        return False
 
 
 def _storage(out: Path) -> str:
@@ -277,6 +294,10 @@ def plan(args: list[str]) -> Plan:
         raise ConfigError("out: expected a folder, got an empty path")
     checked = _checked(name, fixed, space)
     known = columns(checked[0].cfg)
+    if options["objective"] in NOT_METRICS:
+        raise ConfigError(f"objective: {options['objective']} is a summary column, not a result "
+                          "of the equations (the wall time differs from run to run: a study on "
+                          f"it would not reproduce); available: {', '.join(known)}")  # fmt: skip
     if options["objective"] not in known:
         raise ConfigError(f"objective: {name} writes no column {options['objective']!r}; "
                           f"available: {', '.join(known)}")  # fmt: skip
@@ -397,6 +418,13 @@ def _folder(job: Plan, number: int) -> Path:
     return job.out / "trials" / f"{number:04d}"
 
 
+def _folder_of(job: Plan, number: int) -> str:
+    """A trial's folder as ``trials.csv`` names it, for a trial interrupted before its outcome
+    was told (its folder records the interruption): "" if it never got one."""
+    folder = _folder(job, number)
+    return str(folder.relative_to(job.out)) if folder.is_dir() else ""
+
+
 def _worker(conn, parent: int, name: str, overrides: list[str], folder: Path, objective: str
             ) -> None:  # fmt: skip
     """A trial in a forked process: sends (status, objective value, reason) back."""
@@ -502,7 +530,8 @@ def report(job: Plan, study: optuna.Study) -> bool:
     rows = [{"number": t.number, **{s.key: t.params.get(s.key, "") for s in job.space},
              "objective": t.value if t.state == TrialState.COMPLETE else "",
              "status": t.user_attrs.get("status", "interrupted"),
-             "folder": t.user_attrs.get("folder", "")} for t in trials]  # fmt: skip
+             "folder": t.user_attrs.get("folder", _folder_of(job, t.number))}
+            for t in trials]  # fmt: skip
     write_atomic(job.out / "trials.csv", to_csv(rows))
     _figure(job, trials)
     complete = sorted((r for r in rows if r["objective"] != ""), key=lambda r: r["objective"])

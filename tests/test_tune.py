@@ -88,6 +88,7 @@ def test_a_study_is_reproducible_by_ailc_run_and_continues(ailc):
         (["q=range(2,2)"], "q"),  # b is excluded: empty
         (["q=0.5,8"], "q"),
         (["q=interval(0.5,8)", "objective=int_z1_sq"], "objective"),  # not a chapter 2 column
+        (["q=interval(0.5,8)", "objective=wall_s"], "objective"),  # not a result: not reproducible
         (["q=interval(0.5,8)", "trials=0"], "trials"),
         (["q=interval(0.5,8)", "sampler_seed=-1"], "sampler_seed"),
         (["q=interval(0.5,8)", "K1=-1"], "K1"),
@@ -127,3 +128,47 @@ def test_ailc_run_does_not_import_optuna():
     code = "import sys, ailc_cli.cli, ailc_cli.app; print('optuna' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.strip() == "False"  # fmt: skip
+
+
+def test_a_study_db_that_holds_no_study_is_refused_and_left_as_it_was(tmp_path, monkeypatch,
+                                                                      capsys):  # fmt: skip
+    """An empty (or foreign) ``study.db`` in ``out=`` is refused in one line, and not written
+    into: Optuna's own load creates its tables first."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "o").mkdir()
+    (tmp_path / "o" / "study.db").write_bytes(b"")
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["tune", "chapter2", "q=interval(0.5,8)", "objective=int_s2", "trials=1",
+                  "out=o"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "is not a readable study" in err, err
+    assert (tmp_path / "o" / "study.db").read_bytes() == b""
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["study.db"]
+
+
+@pytest.mark.serial  # a process interrupted while its trials run
+def test_an_interrupted_trial_names_its_folder_in_trials_csv(ailc):
+    """SIGINT while the trials run: the trial that was interrupted is ``interrupted`` in
+    trials.csv, with the folder that records it (the column was blank)."""
+    import signal
+    import subprocess
+    import time
+
+    from tests.conftest import AILC
+
+    args = ["tune", "chapter2", "q=interval(0.5,8)", "objective=int_s2", "trials=2",
+            "iterations=10", "dt=1e-5", "out=o"]  # fmt: skip
+    proc = subprocess.Popen([str(AILC), *args], cwd=ailc.cwd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)  # fmt: skip
+    first = ailc.cwd / "o" / "trials" / "0000"
+    deadline = time.monotonic() + 120
+    while not (first / "traces.h5.part").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(120) == 130
+    with open(ailc.cwd / "o" / "trials.csv") as f:
+        rows = list(csv.DictReader(f))
+    stopped = {r["number"]: r["folder"] for r in rows if r["status"] == "interrupted"}
+    assert stopped.get("0") == "trials/0000"  # it was running: its folder records it
+    for number, folder in stopped.items():  # a folder is named exactly when there is one
+        assert (ailc.cwd / "o" / "trials" / f"{int(number):04d}").is_dir() == bool(folder)
