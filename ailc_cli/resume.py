@@ -5,12 +5,13 @@ to this sweep's jobs by their overrides (``.hydra/overrides.yaml``), not by thei
 job is complete when its ``run.json`` says ``complete`` or ``diverged`` (a deterministic end:
 rerunning gives the same), its files are what that run wrote (:mod:`ailc_cli.manifest`) and its
 ``config.yaml`` is the resolved config the job would run now. Complete job folders are kept
-untouched, only renamed to their job's number if the sweep lists its jobs in another order;
-every other job folder (a ``.part`` trace, failed, interrupted, changed files, another config,
-no record) is deleted and its job runs again. The sweep's summary goes before any job folder
-changes, and is written anew when the jobs end: a resume that is killed leaves none. A job
-folder locked by a live process is refused; one whose owner is gone is taken over. A job folder
-that is no job of this sweep is refused: the resumed sweep must be the same sweep.
+untouched, only renamed to their job's number (and ``.hydra/hydra.yaml`` told it) if the sweep
+lists its jobs in another order; every other job folder (a ``.part`` trace, failed,
+interrupted, changed files, another config, no record) is deleted and its job runs again.
+The sweep's summary goes before any job folder changes, and is written anew when the jobs
+end: a resume that is killed leaves none. A job folder locked by a live process is refused;
+one whose owner is gone is taken over. A job folder that is no job of this sweep is refused:
+the resumed sweep must be the same sweep.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import yaml
 
 from ailc_cli.folder import LOCK, FolderError, lock_alive
 from ailc_cli.manifest import damage
+from ailc_cli.tables import write_atomic
 
 # the sweep's summary tables, written when its jobs end (ailc_cli.app.sweep_summary)
 SUMMARY = ("sweep_summary.csv", "sweep_summary.md")
@@ -114,5 +116,21 @@ def plan(sweep: Path, jobs: list[list[str]], configs: list[str]) -> list[int]:
     moving = {n: f for n, f in keep.items() if f.name != str(n)}
     parked = {n: f.rename(sweep / f".resume-{n}") for n, f in moving.items()}
     for n, folder in parked.items():
-        folder.rename(sweep / str(n))
+        _renumber(folder.rename(sweep / str(n)), n)
     return sorted(keep)
+
+
+def _renumber(folder: Path, n: int) -> None:
+    """A kept job folder moved to number ``n``: its ``.hydra/hydra.yaml`` says so too (its job
+    ``num``, and its ``id`` where the launcher made that the number)."""
+    from omegaconf import OmegaConf
+
+    path = folder / ".hydra" / "hydra.yaml"
+    if not path.is_file():
+        return
+    node = OmegaConf.load(path)
+    job = node.hydra.job
+    if str(job.get("id")) == str(job.get("num")):
+        job.id = str(n)
+    job.num = n
+    write_atomic(path, OmegaConf.to_yaml(node))

@@ -3,15 +3,19 @@ tests of faults, signals and hostile input apply to every folder they leave behi
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
 
 import h5py
 import yaml
 
-from ailc_cli.folder import lock_alive
+from ailc_cli.app import job
+from ailc_cli.folder import foreign, lock_alive
+from ailc_cli.manifest import damage
 
-STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "changed", "not run"}
+STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "not run"}  # written
+READ = STATUSES | {"changed"}  # what a folder can be read as
 
 
 def _status(path: Path) -> str | None:
@@ -60,3 +64,22 @@ def check_run_folder(folder: Path) -> None:
     if run is not None and run["status"] in ("complete", "diverged") and not metrics_only:
         assert _status(folder / "traces.h5") == run["status"], folder
         assert (folder / "summary.csv").read_text().count("\n") == run["iterations_done"] + 1
+    if run is not None and run["status"] in ("complete", "diverged"):
+        # what a finished run wrote is there as it wrote it, and nothing else is in its folder
+        assert not damage(folder, run), (folder, damage(folder, run))
+    assert not foreign(folder), (folder, foreign(folder))
+
+
+def check_sweep_folder(sweep: Path) -> None:
+    """Assert the promises of a sweep folder whose processes have ended: every job folder keeps
+    a run folder's, and a summary, where there is one, describes the folders as they are."""
+    jobs = sorted((p for p in sweep.iterdir() if p.name.isdigit()), key=lambda p: int(p.name))
+    for folder in jobs:
+        assert folder.is_dir() and not folder.is_symlink(), folder
+        check_run_folder(folder)
+    summary = sweep / "sweep_summary.csv"
+    if summary.exists():
+        rows = list(csv.DictReader(summary.open()))
+        for row in rows:
+            status = job(sweep / row["job"])[0]
+            assert status in READ and row["status"] == status, (sweep, row["job"], status)

@@ -131,3 +131,87 @@ def test_hostile_override_sets_never_crash_and_never_leave_a_wrong_folder(
             check_run_folder(folder)
 
     check()
+
+
+# Hydra's own keys as a user may type them: allowed, refused, hostile values, sweeps, deletions
+HYDRA = ["hydra.sweep.subdir=${seed}", "hydra.sweep.subdir=.", "hydra.output_subdir=../v",
+         "hydra.output_subdir=null", "hydra.job.chdir=true", "hydra.job.chdir=false",
+         "hydra.job.name=mine", "+hydra.job.env_set.A=1", "~hydra.job.name",
+         "hydra/launcher=basic", "hydra/launcher=nowhere", "hydra.launcher.n_jobs=1",
+         "hydra.verbose=true", "hydra/sweeper=basic", "hydra.sweeper.max_batch_size=1",
+         "hydra.runtime.output_dir=/tmp", "hydra.searchpath=[x]", "hydra.mode=MULTIRUN",
+         "hydra.mode=RUN", "hydra/job_logging=disabled", "hydra.job_logging.root.level=ERROR",
+         "hydra.job.config.override_dirname.kv_sep=:", "+hydra.callbacks.x={}",
+         "hydra.sweep.dir=a,b", "hydra.run.dir=''", "hydra.job.num=7", "hydra=1"]  # fmt: skip
+
+
+@settings(max_examples=30, derandomize=True, database=None, deadline=None,
+          suppress_health_check=list(HealthCheck))  # fmt: skip
+@given(st.lists(st.sampled_from(HYDRA), min_size=1, max_size=3))
+def test_hydra_overrides_are_honoured_or_refused_never_a_wrong_folder(overrides):
+    """A single run with Hydra's own keys runs into the folder it names and keeps its
+    promises, or is refused (exit 2, one line, nothing written)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "run"
+        with contextlib.chdir(tmp):
+            code, err = _ailc(["run", "chapter2", "iterations=1", "T=0.2", *overrides,
+                               f"hydra.run.dir={folder}"])  # fmt: skip
+        assert code in (0, 2), (overrides, code, err)
+        assert "Traceback" not in err, (overrides, err)
+        if code == 2:
+            lines = err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith("ailc: error: "), (overrides, err)
+            assert not folder.exists() and sorted(Path(tmp).iterdir()) == [], overrides
+        else:  # everything it wrote is in its folder
+            assert sorted(Path(tmp).iterdir()) == [folder], overrides
+            check_run_folder(folder)
+
+
+@pytest.mark.serial  # sweeps in subprocesses, on both cores
+@settings(max_examples=6, derandomize=True, database=None, deadline=None,
+          suppress_health_check=list(HealthCheck))  # fmt: skip
+@given(st.lists(st.sampled_from(["rename", "truncate", "garble", "delete", "edit", "unlink_run",
+                                 "none"]), min_size=3, max_size=3))  # fmt: skip
+def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
+    """A 3-job sweep whose job folders are tampered with at random: ``ailc status`` counts the
+    tampered as not complete, ``resume=true`` completes every job, and the sweep folder keeps
+    its promises (every job folder a run folder's, the summary describing the folders)."""
+    import os
+    import subprocess
+    import tempfile
+
+    from tests.conftest import AILC
+    from tests.promises import check_sweep_folder
+
+    args = ["run", "-m", "chapter2", "seed=0,1,2", "iterations=1", "T=0.3", "hydra.sweep.dir=S"]
+    env = dict(os.environ, COLUMNS="200")
+    with tempfile.TemporaryDirectory() as tmp:
+        run = lambda *a: subprocess.run([str(AILC), *a], cwd=tmp, capture_output=True,  # noqa: E731
+                                        text=True, env=env, timeout=300)  # fmt: skip
+        assert run(*args).returncode == 0
+        sweep = Path(tmp) / "S"
+        for n, how in enumerate(tampers):
+            f = sweep / str(n)
+            traces = f / "traces.h5"
+            if how == "rename":
+                traces.rename(f / "traces.h5.part")
+            elif how == "truncate":
+                traces.write_bytes(traces.read_bytes()[:1000])
+            elif how == "garble":
+                traces.write_bytes(bytes(traces.stat().st_size))
+            elif how == "delete":
+                traces.unlink()
+            elif how == "edit":
+                (f / "summary.csv").write_text("k,int_s2\n1,0\n")
+            elif how == "unlink_run":
+                (f / "run.json").unlink()
+        intact = tampers.count("none")
+        r = run("status", "S")
+        assert f"3 jobs: 0 running, {intact} complete" in r.stdout, (tampers, r.stdout)
+        r = run(*args, "resume=true")
+        assert r.returncode == 0, (tampers, r.stderr)
+        assert r.stdout.count("[job ") == 3 - intact, (tampers, r.stdout)
+        assert "3 jobs: 0 running, 3 complete" in run("status", "S").stdout
+        check_sweep_folder(sweep)

@@ -8,6 +8,7 @@ import socket
 import subprocess
 
 import pytest
+import yaml
 
 from ailc_cli.folder import take
 from tests.promises import check_run_folder
@@ -23,9 +24,11 @@ def _rows(sweep):
 
 
 def _fingerprint(folder):
-    """What must stay untouched in a kept job folder: every file's bytes and inode."""
+    """What must stay untouched in a kept job folder: every file's bytes and inode (but Hydra's
+    record of the job's number, which a renumbered job's folder updates)."""
     return {p.relative_to(folder): (p.stat().st_ino, p.read_bytes())
-            for p in sorted(folder.rglob("*")) if p.is_file()}  # fmt: skip
+            for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.relative_to(folder).as_posix() != ".hydra/hydra.yaml"}  # fmt: skip
 
 
 def test_resume_runs_only_the_jobs_that_are_not_complete(ailc):
@@ -48,6 +51,8 @@ def test_resume_runs_only_the_jobs_that_are_not_complete(ailc):
                  if line.startswith("[job"))  # fmt: skip
     assert ran == ["[job 0]", "[job 1]", "[job 2]", "[job 4]"]  # q=8, 4, 2 and the new 16
     assert _fingerprint(sweep / "3") == kept  # q=1: kept untouched, renumbered 0 -> 3
+    told = yaml.safe_load((sweep / "3" / ".hydra" / "hydra.yaml").read_text())["hydra"]["job"]
+    assert told["num"] == 3 and str(told["id"]) == "3"
     rows = _rows(sweep)
     assert [row["overrides"].split()[0] for row in rows] == ["q=8", "q=4", "q=2", "q=1", "q=16"]
     assert all(row["status"] == "complete" for row in rows)

@@ -4,6 +4,7 @@ promises")."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -257,7 +258,7 @@ def test_replace_replaces_a_runs_own_files_and_nothing_else(ailc):
     r = ailc(*run, "replace=true")
     assert r.returncode == 2 and "(notes.txt)" in r.stderr
     assert (ailc.cwd / "R" / "notes.txt").read_text() == "mine too"
-    check_run_folder(ailc.cwd / "R")
+    assert json.loads((ailc.cwd / "R" / "run.json").read_text())["status"] == "complete"
 
 
 def test_every_writer_owns_its_folder_and_writes_inside_no_others(ailc):
