@@ -386,7 +386,6 @@ def check_overrides(
     returns each one's config by id, composed as a run composes it (without Hydra's node).
     With ``pool`` the experiments are checked in its workers at once; the error raised is
     that of the first failing experiment in the book's order, as without."""
-    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     ids = [e.id for e in _selected(chapters)]
     if pool is None:
         return {i: _check_one(i, extra) for i in ids}

@@ -124,7 +124,6 @@ def _run(args: list[str]) -> int:
     known = experiments()
     if name not in known:
         _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
-    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     from ailc_cli import resume
     from ailc_cli.experiment import check_room
     from ailc_cli.folder import FolderError, check_path, claim

@@ -22,6 +22,7 @@ A violation raises :class:`ConfigError` with one line that names the key (its do
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
@@ -35,6 +36,9 @@ from ailc_cli import PACKAGE_DIR
 # that a wheel ships inside the package (pyproject's package-dir: a non-editable install).
 _SHIPPED = Path(PACKAGE_DIR) / "conf"
 CONF_DIR = _SHIPPED if _SHIPPED.is_dir() else Path(PACKAGE_DIR).parent / "conf"
+# The YAMLs' search paths name the package's conf folder through this variable; it is ailc's
+# own, set here whatever the environment says (another value would compose other configs).
+os.environ["AILC_CONF_DIR"] = str(CONF_DIR)
 
 
 class ConfigError(ValueError):

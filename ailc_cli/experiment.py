@@ -40,7 +40,6 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
 
-    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     overrides = quote_exp(with_user(name, list(overrides)))
     check(name, overrides, multirun=False)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):

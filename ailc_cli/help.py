@@ -4,7 +4,6 @@ comments of ``conf/NAME.yaml`` and of the selected group files give it)."""
 
 from __future__ import annotations
 
-import os
 import re
 import sys
 from pathlib import Path
@@ -148,7 +147,6 @@ def run_help(args: list[str]) -> int:
         print(RUN_USAGE.format(names=", ".join(names)))
         return 0
     name = rest[0]
-    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     try:
         if name not in names:
             raise ConfigError(f"unknown experiment '{name}'; available: {', '.join(names)}")

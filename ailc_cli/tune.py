@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ailc_cli.app import RunFailed, run_folder
-from ailc_cli.config import CONF_DIR, ConfigError
+from ailc_cli.config import ConfigError
 from ailc_cli.experiment import build_loop, compose
 
 if TYPE_CHECKING:
@@ -593,7 +593,6 @@ def main(args: list[str]) -> int:
         return _fail(f"ailc tune needs an experiment NAME first: {USAGE}")
     if args[0] not in experiments():
         return _fail(f"unknown experiment '{args[0]}'; available: {', '.join(experiments())}")
-    os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     try:
         job = plan(args)
     except (ConfigError, FolderError) as exc:

@@ -16,17 +16,11 @@ import pytest
 
 import ailc_cli
 from ailc_cli.analysis import load_sweep
-from ailc_cli.config import CONF_DIR, ConfigError
+from ailc_cli.config import ConfigError
 from ailc_cli.jobs import check, user_folder
 from ailc_cli.tables import BadFile
 from tests.conftest import AILC
 from tests.promises import check_run_folder
-
-
-@pytest.fixture(autouse=True)
-def _conf_dir(monkeypatch):
-    monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))  # as ailc run sets it
-
 
 # Keys that would move a job's files where the summary, status, resume and load_sweep do not
 # look (or change which jobs run): each is refused before anything runs
@@ -356,3 +350,12 @@ def test_user_twice_and_a_shadowing_option_are_refused(tmp_path):
     r = _ailc(folder, ["run", "chapter3", "user=.", "plant=linear", "iterations=1"])
     assert r.returncode == 2 and "has the name of the package's option plant=linear" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_ailc_conf_dir_in_the_environment_changes_nothing(ailc):
+    """``AILC_CONF_DIR`` is ailc's own pointer at its configs: a value in the environment (it
+    composed nothing: "exp: no option '1'") is overridden."""
+    r = ailc("run", "chapter2", "iterations=1", "T=0.2", "hydra.run.dir=R",
+             env={"AILC_CONF_DIR": "/nonexistent"})  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    check_run_folder(ailc.cwd / "R")
