@@ -352,8 +352,10 @@ def _dispatch(args: list[str]) -> int:
         print(USAGE)
         return 0 if args else 2
     if os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0"):
-        _fail("NUMBA_DISABLE_JIT: ailc's closed loops are compiled by numba, which this "
-              "variable turns off; unset it")
+        _fail(
+            "NUMBA_DISABLE_JIT: ailc's closed loops are compiled by numba, which this "
+            "variable turns off; unset it"
+        )
     command, rest = args[0], args[1:]
     if command in ("--version", "version"):
         from ailc_cli.traces import identity
