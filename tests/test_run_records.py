@@ -359,3 +359,30 @@ def test_ailc_conf_dir_in_the_environment_changes_nothing(ailc):
              env={"AILC_CONF_DIR": "/nonexistent"})  # fmt: skip
     assert r.returncode == 0, r.stderr
     check_run_folder(ailc.cwd / "R")
+
+
+def test_numba_disable_jit_and_a_sweep_plotted_without_its_key_are_told(ailc):
+    """``NUMBA_DISABLE_JIT=1`` is refused naming the variable (it said "cannot build the closed
+    loop"); ``ailc plot SWEEP`` without ``x=`` says how to plot a sweep ("summary.csv:
+    missing"); a table that cannot be written says so in one line (a traceback)."""
+    r = ailc("run", "chapter2", "iterations=1", env={"NUMBA_DISABLE_JIT": "1"})
+    assert r.returncode == 2 and r.stderr.startswith("ailc: error: NUMBA_DISABLE_JIT: ")
+    args = ["run", "-m", "chapter2", "seed=0,1", "iterations=1", "T=0.2", "hydra.sweep.dir=S"]
+    assert ailc(*args).returncode == 0
+    r = ailc("plot", "S")
+    assert r.returncode == 2 and "S is a sweep: ailc plot S x=KEY" in r.stderr
+    (ailc.cwd / "S" / "0" / "tables").write_text("in the way")
+    r = ailc("table", "S/0")
+    assert r.returncode == 2 and "cannot write the tables into it" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", [["compare", "chapter3", "laws=[book,p_type]"],
+                                     ["book", "chapters=[2]"]])  # fmt: skip
+def test_an_output_folder_that_cannot_be_made_is_refused_before_simulating(ailc, command):
+    """``compare`` made its folder after it had simulated every law (a traceback then): the
+    output folder is made and owned first."""
+    start = time.monotonic()
+    r = ailc(*command, "iterations=1", "out=/proc/ailc-out")
+    assert r.returncode == 2 and "out: cannot make the folder /proc/ailc-out" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and time.monotonic() - start < 30
