@@ -233,14 +233,16 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
 
 
 # The keys of Hydra's config a user may set: what names the run's or sweep's folder, the
-# launcher and its options, logging, the job's name and environment. Every other ``hydra.``
-# key (``hydra.sweep.subdir``, ``hydra.output_subdir``, ``hydra.sweeper.*``, ``hydra.runtime.*``,
-# ...) changes where a job's files go, or which jobs run, behind the back of the summary,
-# status, resume and ``load_sweep``, which read the layout ailc gives a sweep: refused.
+# launcher and its options, the choice of logging, the job's name and environment. Every
+# other ``hydra.`` key (``hydra.sweep.subdir``, ``hydra.output_subdir``, ``hydra.sweeper.*``,
+# ``hydra.runtime.*``, a log handler's file, ...) changes where a job's files go, or which jobs
+# run, behind the back of the summary, status, resume and ``load_sweep``, which read the
+# layout ailc gives a sweep: refused.
 HYDRA_KEYS = ("hydra.run.dir", "hydra.sweep.dir", "hydra.mode", "hydra.verbose",
               "hydra.job.name", "hydra.job.chdir")  # fmt: skip
-HYDRA_PREFIXES = ("hydra.launcher.", "hydra.job.env_set.", "hydra.job.config.override_dirname.",
-                  "hydra.job_logging.", "hydra.hydra_logging.")  # fmt: skip
+HYDRA_PREFIXES = ("hydra.launcher.", "hydra.job.env_set.", "hydra.job.config.override_dirname.")
+# hydra.job.name names the job's log file (NAME.log in its folder): a plain file name
+JOB_NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
 HYDRA_GROUPS = ("hydra/launcher", "hydra/job_logging", "hydra/hydra_logging")
 
 
@@ -261,9 +263,15 @@ def _check_hydra(name: str, parsed: Iterable[Override]) -> None:
             raise ConfigError(f"{key}: refused{hint}: ailc lays out run and sweep folders "
                               "itself; Hydra keys a run may set: hydra.run.dir, hydra.sweep.dir, "
                               "hydra/launcher, hydra.launcher.*, hydra.job.name, "
-                              "hydra.job.env_set.*, logging")  # fmt: skip
+                              "hydra.job.env_set.*, hydra/job_logging")  # fmt: skip
         if o.is_delete():
             raise ConfigError(f"{key}: deleting a Hydra key is refused ({typed(o.input_line)})")
+        if key == "hydra.job.name" and not (
+            isinstance(o.value(), str) and JOB_NAME_RE.fullmatch(o.value())
+        ):
+            raise ConfigError(f"hydra.job.name: expected a plain file name (letters, digits, _ . "
+                              f"-), got {o.get_value_element_as_str()!r}: it names the job's "
+                              "log file in its folder")  # fmt: skip
         if o.is_sweep_override():
             raise ConfigError(f"{key}: one value per run, not a sweep ({typed(o.input_line)}): "
                               "the jobs would differ in nothing the sweep's summary and "

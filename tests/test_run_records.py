@@ -29,7 +29,8 @@ LAYOUT = ["hydra.sweep.subdir=${seed}", "hydra.sweep.subdir=0", "hydra.sweep.sub
           "hydra.sweep.dir=/x,/y", "hydra.launcher.n_jobs=1,2", "hydra/sweeper=basic",
           "hydra.sweeper.skip=[0]", "hydra.runtime.output_dir=/tmp", "hydra.job.num=3",
           "+hydra.callbacks.x={}", "~hydra.job.name", "hydra.searchpath=[/tmp]",
-          "hydra.job.id=7", "++hydra.sweep.subdir=x"]  # fmt: skip
+          "hydra.job.id=7", "++hydra.sweep.subdir=x", "hydra.job.name=../outside",
+          "hydra.job.name=a/b", "hydra.job_logging.handlers.file.filename=/tmp/x.log"]  # fmt: skip
 
 
 @pytest.mark.parametrize("override", LAYOUT)
