@@ -419,8 +419,8 @@ def _folder(job: Plan, number: int) -> Path:
 
 
 def _folder_of(job: Plan, number: int) -> str:
-    """A trial's folder as ``trials.csv`` names it, for a trial interrupted before its outcome
-    was told (its folder records the interruption): "" if it never got one."""
+    """A trial's folder as ``trials.csv`` names it (also for a trial interrupted before its
+    outcome was told: its folder records the interruption); "" if it never got one."""
     folder = _folder(job, number)
     return str(folder.relative_to(job.out)) if folder.is_dir() else ""
 
@@ -530,8 +530,7 @@ def report(job: Plan, study: optuna.Study) -> bool:
     rows = [{"number": t.number, **{s.key: t.params.get(s.key, "") for s in job.space},
              "objective": t.value if t.state == TrialState.COMPLETE else "",
              "status": t.user_attrs.get("status", "interrupted"),
-             "folder": t.user_attrs.get("folder", _folder_of(job, t.number))}
-            for t in trials]  # fmt: skip
+             "folder": _folder_of(job, t.number)} for t in trials]  # fmt: skip
     write_atomic(job.out / "trials.csv", to_csv(rows))
     _figure(job, trials)
     complete = sorted((r for r in rows if r["objective"] != ""), key=lambda r: r["objective"])

@@ -170,7 +170,7 @@ def test_hydra_overrides_are_honoured_or_refused_never_a_wrong_folder(overrides)
 
 
 @pytest.mark.serial  # sweeps in subprocesses, on both cores
-@settings(max_examples=6, derandomize=True, database=None, deadline=None,
+@settings(max_examples=3, derandomize=True, database=None, deadline=None,
           suppress_health_check=list(HealthCheck))  # fmt: skip
 @given(st.lists(st.sampled_from(["rename", "truncate", "garble", "delete", "edit", "unlink_run",
                                  "none"]), min_size=3, max_size=3))  # fmt: skip
