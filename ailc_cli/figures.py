@@ -66,10 +66,16 @@ class Run:
         self.folder = Path(folder)
         self.rows = read_rows(self.folder / "summary.csv", numbers=True)
 
+    @property
+    def has_traces(self) -> bool:
+        """False for a run saved with ``save=metrics`` (its summary only)."""
+        return (self.folder / "traces.h5").exists() or run_record(self.folder).get(
+            "save") != "metrics"  # fmt: skip
+
     @cached_property
     def _index(self) -> tuple[str, list[str], set[str]]:
         path = self.folder / "traces.h5"
-        if not path.exists() and run_record(self.folder).get("save") == "metrics":
+        if not self.has_traces:
             raise BadFile(f"{self.folder}: saved with save=metrics: no traces (its metrics are "
                           "in summary.csv)")  # fmt: skip
         return read_traces(path)
@@ -258,10 +264,11 @@ def _rasterised(document: bytes, dpi: float) -> bytes:
 def default_specs(run: Run) -> list[FigureSpec]:
     """What ``ailc plot`` draws for any run: outputs and actuator at the first and last saved
     iteration, every ∫ metric against k, and ζ over the joined saved iterations where there is
-    one (of what the run saved)."""
+    one (of what the run saved: a ``save=metrics`` run, the metrics)."""
     specs = []
-    outputs = [n for n in ("x1", "xh1", "y_d") if n in run.names]
-    actuator = [n for n in ("v", "u") if n in run.names]
+    names = run.names if run.has_traces else set()
+    outputs = [n for n in ("x1", "xh1", "y_d") if n in names]
+    actuator = [n for n in ("v", "u") if n in names]
     for which in ("first", "last"):
         if outputs:
             specs.append(FigureSpec("", "signals", outputs, f"outputs ({which} iteration)", which))
@@ -269,7 +276,7 @@ def default_specs(run: Run) -> list[FigureSpec]:
             specs.append(FigureSpec("", "signals", actuator, f"v and u ({which} iteration)", which))
     for name in (c for c in run.rows[0] if c.startswith("int_")):
         specs.append(FigureSpec("", "metric", [name], f"{name} against k", log=True))
-    nussbaum = [n for n in ("zeta", "N_zeta") if n in run.names]
+    nussbaum = [n for n in ("zeta", "N_zeta") if n in names]
     if nussbaum:
         specs.append(FigureSpec("", "joined", nussbaum, "Nussbaum gain"))
     return specs

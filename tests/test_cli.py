@@ -295,12 +295,15 @@ def test_the_trace_file_records_its_save_mode_and_format(saved):
             assert a["status"] == "complete"
 
 
-def test_plot_of_a_metrics_run_is_refused_and_a_thinned_run_plots_what_it_kept(saved, ailc):
+def test_plot_draws_what_a_run_saved(saved, ailc):
+    """A ``save=metrics`` run gets its metrics' figures (one per ∫ column of its summary, and
+    no trace figure: it was refused), a thinned run those of what it kept."""
     r = ailc("plot", str(saved["metrics"]))
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "save=metrics" in lines[0] and "no traces" in lines[0]
-    assert not (saved["metrics"] / "figures").exists()
+    assert r.returncode == 0, r.stderr
+    header = (saved["metrics"] / "summary.csv").read_text().splitlines()[0].split(",")
+    drawn = sorted(p.stem for p in (saved["metrics"] / "figures").glob("*.png"))
+    assert drawn and all("_metric_int_" in stem for stem in drawn)
+    assert len(drawn) == len([c for c in header if c.startswith("int_")])
     for name in ("every10", "first_two"):
         r = ailc("plot", str(saved[name]))
         assert r.returncode == 0, r.stderr
