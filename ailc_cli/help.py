@@ -105,9 +105,9 @@ def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
 
 def experiment_help(name: str, overrides: list[str]) -> str:
     """The groups and keys of experiment ``name`` (with ``overrides``), defaults and meaning."""
-    from ailc_cli.jobs import check, quote_exp
+    from ailc_cli.jobs import check, quote_exp, with_user
 
-    (job,) = check(name, quote_exp(overrides), multirun=False)
+    (job,) = check(name, quote_exp(with_user(name, overrides)), multirun=False)
     cfg = job.with_hydra()
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
     own = OmegaConf.load(CONF_DIR / f"{name}.yaml").scheme  # a law may set another controller
@@ -118,11 +118,17 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     meaning = comments(CONF_DIR / f"{name}.yaml")
     lines = [f"usage: ailc run {name} [-m] [key=value ...]", *_header(CONF_DIR / f"{name}.yaml")]
     lines += ["", "config groups (group=option; the option used here):"]
+    # a choice of one's own (user=DIR) is no package option: the others are listed without it
+    known = {g: o for g, o in given.items() if _group_file(name, g, str(o)) is not None}
     for group, option in choices.items():
         path = _group_file(name, group, str(option))
-        options = sorted(p.stem for p in path.parent.glob("*.yaml")) if path else []
+        places = (CONF_DIR / name / group, CONF_DIR / group)
+        folder = path.parent if path else next((f for f in places if f.is_dir()), None)
+        options = sorted(p.stem for p in folder.glob("*.yaml")) if folder else []
         if group in COMPONENT_GROUPS:  # those a controller here takes
-            options = [o for o in options if _fits(group, o, path.parent, own, given)]
+            options = [o for o in options if _fits(group, o, folder, own, known)]
+        if path is None:
+            options.append(f"{option} (user=DIR)")
         lines.append(f"  {f'{group} = {option}':<28} options: {', '.join(options)}")
         if path:
             global_ = "@package _global_" in path.read_text().split("\n", 1)[0]

@@ -341,11 +341,6 @@ def run_record(folder: Path) -> dict:
     return record if isinstance(record, dict) else {}
 
 
-def read_status(path: Path) -> str:
-    with h5py.File(path, "r") as f:
-        return str(f.attrs["status"])
-
-
 def read_traces(path: Path) -> tuple[str, list[str], set[str]]:
     """(status, iteration keys, signal names) of a traces file, or :class:`BadFile` when it is
     missing, empty, truncated, not HDF5, or lacks what a run writes (its attributes, at least

@@ -282,3 +282,18 @@ def test_compare_runs_the_law_of_ones_own_beside_the_books(tmp_path):
         assert r.returncode == 0, r.stderr
         alone = _metric(run, "int_e1_sq")
         assert [float(r["int_e1_sq"]) for r in rows if r["law"] == law] == alone, law
+
+
+def test_the_help_honours_user(tmp_path):
+    """``ailc run chapter3 user=. plant=pendulum --help`` shows the module's option among the
+    package's (it said "plant: no option 'pendulum'"), and the other groups' options as
+    without it."""
+    folder = _example(tmp_path)
+    r = _ailc(folder, ["run", "chapter3", "user=.", "plant=pendulum", "--help"])
+    assert r.returncode == 0, r.stderr
+    plant = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith("plant = pendulum"))
+    assert "pendulum (user=DIR)" in plant and "chapter3" in plant
+    plain = _ailc(folder, ["run", "chapter3", "--help"]).stdout.splitlines()
+    for group in ("law", "observer", "actuator"):
+        mine = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith(f"{group} ="))
+        assert mine == next(ln for ln in plain if ln.strip().startswith(f"{group} ="))
