@@ -42,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli.extension import load, source_key
+from ailc_cli.extension import load, made, source_key
 
 
 class DeadZone(NamedTuple):
@@ -184,7 +184,7 @@ MODULE_NEEDS = ("FORM", "make", "actuate", "update", "initial")
 
 def actuator_module(name: str) -> ModuleType:
     """The module of an actuator of one's own, checked against the contract above."""
-    return load(name, MODULE_NEEDS, "ailc_cli/actuator.py")
+    return load(name, MODULE_NEEDS, "ailc_cli/actuator.py", compiled=("actuate", "update"))
 
 
 def black_box_actuator(node) -> BlackBoxActuator:
@@ -194,7 +194,7 @@ def black_box_actuator(node) -> BlackBoxActuator:
         make, actuate, update, initial, key = BOOK_ACTUATORS[str(node.name)]
         return BlackBoxActuator(make(node), actuate, update, initial, key)
     module = actuator_module(str(node.module))
-    params = module.make(node)
+    params = made(module, node)
     z = module.initial(params)  # the compiled loop indexes it unchecked: refuse a wrong one here
     if not (isinstance(z, np.ndarray) and z.dtype == np.float64 and z.ndim == 1 and z.size):
         got = f"{z.dtype} of shape {z.shape}" if isinstance(z, np.ndarray) else type(z).__name__

@@ -17,9 +17,10 @@ from types import ModuleType
 import numpy as np
 
 
-def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
-    """Module ``name`` with the attributes ``needs`` (``contract``: where they are written
-    down); ValueError names what is wrong."""
+def load(name: str, needs: tuple[str, ...], contract: str,
+         compiled: tuple[str, ...] = ()) -> ModuleType:  # fmt: skip
+    """Module ``name`` with the attributes ``needs``, of which ``compiled`` are numba-compiled
+    functions (``contract``: where they are written down); ValueError names what is wrong."""
     from ailc_cli.interrupt import is_signal
 
     try:
@@ -38,6 +39,12 @@ def load(name: str, needs: tuple[str, ...], contract: str) -> ModuleType:
     missing = [a for a in needs if not hasattr(module, a)]
     if missing:
         raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see {contract})")
+    plain = [a for a in compiled if not hasattr(getattr(module, a), "py_func")]
+    if plain:  # the closed loop calls it from compiled code: a plain function is not found there
+        where = inspect.getsourcefile(module)
+        raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
+                         f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
+                         f"{contract})")  # fmt: skip
     return module
 
 
@@ -113,3 +120,16 @@ def _constant(value) -> str:
     if isinstance(value, np.ndarray):
         return f"{value.dtype}{value.shape}{hashlib.sha256(value.tobytes()).hexdigest()}"
     return repr(value)
+
+
+def made(module: ModuleType, node, *args):
+    """``module.make(node, *args)``, a key its YAML does not set named with the file (OmegaConf
+    says only "Key 'c' is not in struct")."""
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
+    try:
+        return module.make(node, *args)
+    except (ConfigAttributeError, ConfigKeyError) as exc:
+        key = getattr(exc, "full_key", None) or getattr(exc, "key", "?")
+        raise ValueError(f"{inspect.getsourcefile(module)}: make() reads {key}, which the "
+                         "component's YAML does not set") from None  # fmt: skip

@@ -341,7 +341,7 @@ def _compose_base(name: str, chosen: list[str]) -> DictConfig:
     try:
         return compose(name, overrides=chosen, return_hydra_config=True)
     except _compose_errors() as exc:
-        message = _explain(name, exc)
+        message = _explain(name, exc, _user_of(chosen))
         if message:
             raise ConfigError(message) from None
         for o in chosen:
@@ -365,8 +365,17 @@ def first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _explain(name: str, exc: Exception) -> str | None:
-    """A Hydra error as one line that names its key, or None when it names none."""
+def _user_of(overrides: list[str]) -> Path | None:
+    """The folder of one's own that :func:`user_folder`'s search path names last, if any."""
+    for o in overrides:
+        if o.startswith("hydra.searchpath=") and "file://" in o:
+            return Path(o.rsplit("file://", 1)[1].rstrip("]'\""))
+    return None
+
+
+def _explain(name: str, exc: Exception, user: Path | None = None) -> str | None:
+    """A Hydra error as one line that names its key, or None when it names none; ``user``:
+    the folder of one's own, where an option was looked for too."""
     text = str(exc).strip()
     m = re.search(r"Could not override '([^']+)'", text)
     if m and m.group(1) in COMPONENT_GROUPS:  # a group the experiment's defaults do not list
@@ -383,6 +392,11 @@ def _explain(name: str, exc: Exception) -> str | None:
         option = path.split("/")[-1]
         options = re.findall(r"^\t(\S+)$", text, flags=re.M)
         extra = EXTRAS.get(f"{group}={option}", "")
+        if user is not None:  # where it looked in the folder of one's own, and a likely slip
+            stray = user / f"{option}.yaml"
+            extra += (f" (looked in {user / group}/ too; {stray} is not in a group folder: "
+                      f"move it to {user / group}/)" if stray.is_file() else
+                      f" (looked in {user / group}/ too)")  # fmt: skip
         return f"{group}: no option '{option}' for {name}; " \
                f"available: {', '.join(options) or 'none'}{extra}"  # fmt: skip
     m = re.search(r"An item is already at '([^']+)'", text)

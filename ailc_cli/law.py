@@ -41,7 +41,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli.extension import load, source_key
+from ailc_cli.extension import load, made, source_key
 
 FORM_3_26 = "(3.26)"
 
@@ -110,7 +110,7 @@ class WeightLaw(NamedTuple):
 
 def law_module(name: str):
     """The module of a weight law of one's own (``law_module``), checked against the contract."""
-    return load(name, ("FORM", "make", "weights"), "ailc_cli.law")
+    return load(name, ("FORM", "make", "weights"), "ailc_cli.law", compiled=("weights",))
 
 
 def weight_law(cfg) -> WeightLaw:
@@ -119,7 +119,7 @@ def weight_law(cfg) -> WeightLaw:
     if cfg.get("law_module") is None:
         return WeightLaw(NoParams(), difference_law, "difference")
     module = law_module(str(cfg.law_module))
-    return WeightLaw(module.make(cfg), module.weights, source_key(module))
+    return WeightLaw(made(module, cfg), module.weights, source_key(module))
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:

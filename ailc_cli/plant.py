@@ -36,13 +36,14 @@ from the module's name and a hash of its source file: editing the module compile
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable
 from typing import NamedTuple
 
 from numba import njit
 
-from ailc_cli.extension import load, source_key
+from ailc_cli.extension import load, made, source_key
 
 FORM_3_59 = "(3.59)"
 FORM_5_81 = "(5.81)"
@@ -184,7 +185,10 @@ def plant_module(name: str):
     its form (a form no controller needs is refused by :func:`ailc_cli.config.check_module`)."""
     module = load(name, ("FORM", "make"), "ailc_cli.plant")
     contract = "ailc_cli.manipulator" if module.FORM == FORM_6_1 else "ailc_cli.plant"
-    return load(name, FUNCTIONS.get(module.FORM, ()), contract)
+    needs = FUNCTIONS.get(module.FORM, ())
+    # the first two run inside the closed loop (taus, accel; theta, xi): compiled; (6.1)'s
+    # mass_matrix and inertia_bounds are read once, in Python
+    return load(name, needs, contract, compiled=needs[:2])
 
 
 class Linear(NamedTuple):
@@ -244,7 +248,13 @@ def _chosen(cfg, book: dict, form: str, shape: type) -> tuple:
         return shape(make(node, g_sign), *functions, key)
     module = plant_module(str(node.module))
     functions = (getattr(module, name) for name in FUNCTIONS[form])
-    return shape(module.make(node, g_sign), *functions, source_key(module))
+    params = made(module, node, g_sign)
+    if "taus" in FUNCTIONS[form]:  # checked in Python: numba says "failed to unpack float64"
+        got = module.taus.py_func(0.0, params)
+        if not (isinstance(got, tuple) and len(got) == 2):
+            raise ValueError(f"{inspect.getsourcefile(module)}: taus(t, P) must return the two "
+                             f"delays (tau1, tau2), got {got!r} (see ailc_cli.plant)")  # fmt: skip
+    return shape(params, *functions, source_key(module))
 
 
 def second_order_plant(cfg) -> SecondOrderPlant:

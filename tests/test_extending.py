@@ -297,3 +297,35 @@ def test_the_help_honours_user(tmp_path):
     for group in ("law", "observer", "actuator"):
         mine = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith(f"{group} ="))
         assert mine == next(ln for ln in plain if ln.strip().startswith(f"{group} ="))
+
+
+@pytest.mark.parametrize(("edit", "told"), [
+    (("@njit(cache=True)\ndef taus", "def taus"),
+     "pendulum.py: taus must be compiled: decorate it with @njit"),  # NameError: plant_taus
+    (("    return tau, tau\n", "    return tau\n"),
+     "pendulum.py: taus(t, P) must return the two delays (tau1, tau2), got "),  # unpack float64
+    (("float(node.damping)", "float(node.c)"),
+     "pendulum.py: make() reads plant.c, which the component's YAML does not set"),
+])  # fmt: skip
+def test_an_extension_error_names_the_file_the_function_and_the_contract(tmp_path, edit, told):
+    """What numba or OmegaConf say about a module of one's own ("name 'plant_taus' is not
+    defined", "failed to unpack float64", "Key 'c' is not in struct") names neither the file
+    nor what the contract wants: ailc's check does, before anything runs."""
+    folder = _example(tmp_path)
+    source = folder / "pendulum.py"
+    assert edit[0] in source.read_text()
+    source.write_text(source.read_text().replace(*edit, 1))
+    r = _ailc(folder, ["run", "chapter3", "user=.", "plant=pendulum", "iterations=1"])
+    assert r.returncode == 2 and told in r.stderr and str(source) in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_an_option_outside_its_group_folder_is_pointed_at(tmp_path):
+    """``DIR/vdp.yaml`` is no option of any group: the refusal says where ailc looked and where
+    the file belongs (it said only "no option 'vdp'")."""
+    folder = _example(tmp_path)
+    (folder / "vdp.yaml").write_text((folder / "plant" / "pendulum.yaml").read_text())
+    r = _ailc(folder, ["run", "chapter3", "user=.", "plant=vdp", "iterations=1"])
+    assert r.returncode == 2 and "plant: no option 'vdp'" in r.stderr
+    assert f"{folder / 'vdp.yaml'} is not in a group folder: move it to {folder / 'plant'}/" \
+        in r.stderr  # fmt: skip
