@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import gc
 import os
+import shutil
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -216,24 +217,46 @@ def _stop_ray() -> None:
         ray.shutdown()
 
 
+# the keys every experiment has (how a run is run, not the scheme's gains)
+RUN_KEYS = ("scheme", "seed", "iterations", "T", "dt", "solver", "rtol", "atol", "x0",
+            "x0_interval", "rand", "diverge_bound", "save", "save_every", "save_signals",
+            "save_iterations")  # fmt: skip
+
+
 def _list() -> int:
-    print("experiments (ailc run NAME exp=N):")
+    import textwrap
+
+    from omegaconf import DictConfig
+
+    from ailc_cli.config import COMPONENT_GROUPS
+
+    width = max(60, min(shutil.get_terminal_size().columns, 100))
+    wrap = functools.partial(textwrap.fill, width=width, subsequent_indent=" " * 19,
+                             break_long_words=False, break_on_hyphens=False)  # fmt: skip
+    print("experiments (ailc run NAME exp=N key=value; the keys' meaning: --help):")
     for name, exps in experiments().items():
         own = [f"exp = {', '.join(exps) or '(one experiment)'}"]
         for group in sorted(
             p for p in (CONF_DIR / name).glob("*") if p.is_dir() and p.name != "exp"
         ):
             own.append(f"{group.name} = {', '.join(sorted(q.stem for q in group.glob('*.yaml')))}")
-        print(f"  {name:<16} {'   '.join(own)}")
+        print(wrap(f"  {name:<16} {';  '.join(own)}"))
+        (job,) = check(name, [], multirun=False)  # composed: a law's keys too (q, gamma)
+        skip = (*RUN_KEYS, *COMPONENT_GROUPS, "experiment", "reference")
+        keys = [k for k, v in job.cfg.items() if k not in skip and not isinstance(v, DictConfig)]
+        print(wrap(f"  {'':<16} keys: {', '.join(keys)}"))
+    print(wrap(f"  {'every one':<16} keys: {', '.join(k for k in RUN_KEYS if k != 'scheme')}"))
     print("config groups (key=option):")
     for group in sorted(p for p in CONF_DIR.iterdir() if p.is_dir() and p.name != "hydra"):
         if (group.parent / f"{group.name}.yaml").exists():
             continue
         options = sorted(p.stem for p in group.glob("*.yaml"))
-        print(f"  {group.name:<16} {', '.join(options)}")
-    print("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one worker per CPU), "
-          "hydra/launcher=basic (one job after another), submitit_local, submitit_slurm, "
-          "ray (the ray extra; docs/cluster.md)")  # fmt: skip
+        print(wrap(f"  {group.name:<16} {', '.join(options)}"))
+    print(textwrap.fill("launchers (ailc run -m): hydra/launcher=ailc (default: parallel, one "
+                        "worker per CPU), hydra/launcher=basic (one job after another), "
+                        "submitit_local, submitit_slurm, ray (the ray extra; docs/cluster.md)",
+                        width=width, subsequent_indent="  ", break_long_words=False,
+                        break_on_hyphens=False))  # fmt: skip
     return 0
 
 

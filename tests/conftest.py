@@ -19,7 +19,7 @@ def ailc(tmp_path):
 
     def run(*args: str, timeout: float = 300, env: dict | None = None
             ) -> subprocess.CompletedProcess:  # fmt: skip
-        env = dict(os.environ, COLUMNS="200", **(env or {}))
+        env = {**os.environ, "COLUMNS": "200", **(env or {})}  # env may set COLUMNS
         return subprocess.run([str(AILC), *args], cwd=tmp_path, capture_output=True, text=True,
                               timeout=timeout, env=env)  # fmt: skip
 

@@ -158,10 +158,17 @@ def test_unknown_experiment_and_usage(ailc):
     assert ailc("run").returncode == 2
 
 
-def test_list_shows_experiments_and_groups(ailc):
-    r = ailc("list")
+def test_list_shows_experiments_their_keys_and_groups(ailc):
+    """``ailc list``: each experiment's options and its keys as composed (a law's too: q of
+    chapter 2, q1-q3 of chapter 3), the keys every experiment has, the groups; folded at 80
+    columns, never cut mid-name."""
+    r = ailc("list", env={"COLUMNS": "80"})
     assert r.returncode == 0
     assert "chapter2" in r.stdout and "1, 2, 3" in r.stdout and "dead_zone" in r.stdout
+    text = " ".join(r.stdout.split())
+    assert "chapter2 exp = 1, 2, 3 keys: lam, K, K1, b," in text and ", h2, q chapter3" in text
+    assert "q1, q2, q3, gamma" in text and "every one keys: seed, iterations, T, dt," in text
+    assert max(len(line) for line in r.stdout.splitlines()) <= 80
 
 
 def test_divergence_stops_with_exit_3_and_keeps_the_iterations(ailc):
@@ -346,7 +353,7 @@ def test_the_disk_estimate_counts_what_the_save_mode_keeps(tmp_path):
      [("check", False), ("run_folder", True)]),
     (["run", "-m", "chapter2", "iterations=1", "T=1", "q=1,2", "save=metrics",
       "hydra.sweep.dir=OUT"], [("check", True)]),
-    (["list"], [("_list", True)]),
+    (["list"], [("_list", True)] + [("check", True)] * 7),  # it composes the 7 experiments
 ])
 # fmt: on
 def test_the_collector_is_off_only_while_a_single_run_starts(monkeypatch, tmp_path, args,
