@@ -11,7 +11,8 @@ interrupted, changed files, another config, no record) is deleted and its job ru
 The sweep's summary goes before any job folder changes, and is written anew when the jobs
 end: a resume that is killed leaves none. A job folder locked by a live process is refused;
 one whose owner is gone is taken over. A job folder that is no job of this sweep is refused:
-the resumed sweep must be the same sweep.
+the resumed sweep must be the same sweep. A job folder that a killed resume left parked
+(``.resume-N``) is matched like any other.
 """
 
 from __future__ import annotations
@@ -64,6 +65,13 @@ def _is_sweep(sweep: Path) -> None:
                           f"{', '.join(sorted(held)[:3])}); choose the sweep's folder")  # fmt: skip
 
 
+def _number(folder: Path) -> int | None:
+    """The job number of a job folder (``N``), or of one a killed resume left parked
+    (``.resume-N``, on its way to number N); None for any other name."""
+    name = folder.name.removeprefix(".resume-")
+    return int(name) if name.isdigit() else None
+
+
 def _killed_early(folder: Path) -> bool:
     """Whether a job folder without overrides is one Hydra made and a kill cut short (only
     :data:`LEFTOVERS` and a log in it), not a folder of the user's that is named by a number."""
@@ -81,8 +89,9 @@ def plan(sweep: Path, jobs: list[list[str]], configs: list[str]) -> list[int]:
         numbers.setdefault(tuple(job), []).append(n)
     found: dict[int, Path] = {}
     stale: list[Path] = []
-    numbered = [p for p in sweep.iterdir() if p.name.isdigit() and (p.is_dir() or p.is_symlink())]
-    for folder in sorted(numbered, key=lambda p: int(p.name)):
+    numbered = [p for p in sweep.iterdir()
+                if _number(p) is not None and (p.is_dir() or p.is_symlink())]  # fmt: skip
+    for folder in sorted(numbered, key=lambda p: (_number(p), p.name.startswith("."))):
         if folder.is_symlink():
             raise FolderError(f"resume: {folder} is a symbolic link, not a job folder a "
                               "sweep wrote; move it, or start the sweep again with "
@@ -104,7 +113,7 @@ def plan(sweep: Path, jobs: list[list[str]], configs: list[str]) -> list[int]:
             if not free:  # the same job twice more than the sweep lists it
                 stale.append(folder)
             else:  # its own number if that is one of the job's, else the first free one
-                n = int(folder.name) if int(folder.name) in free else free[0]
+                n = _number(folder) if _number(folder) in free else free[0]
                 found[n] = folder
     for stem in SUMMARY:  # the folders change from here on: a summary would describe others
         with contextlib.suppress(FileNotFoundError):

@@ -20,7 +20,7 @@ from ailc_cli.config import ConfigError
 from ailc_cli.jobs import check, user_folder
 from ailc_cli.tables import BadFile
 from tests.conftest import AILC
-from tests.promises import check_run_folder
+from tests.promises import check_run_folder, check_sweep_folder
 
 # Keys that would move a job's files where the summary, status, resume and load_sweep do not
 # look (or change which jobs run): each is refused before anything runs
@@ -387,3 +387,20 @@ def test_an_output_folder_that_cannot_be_made_is_refused_before_simulating(ailc,
     r = ailc(*command, "iterations=1", "out=/proc/ailc-out")
     assert r.returncode == 2 and "out: cannot make the folder /proc/ailc-out" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and time.monotonic() - start < 30
+
+
+@pytest.mark.serial  # sweeps in a row
+def test_a_job_folder_a_killed_resume_left_parked_is_matched_again(ailc):
+    """A resume renumbers kept job folders through ``.resume-N``; killed in between, the
+    folder is still the job's: the next resume keeps it (it was left behind, and its job ran
+    again)."""
+    args = ["run", "-m", "chapter2", "q=1,2", "iterations=1", "T=0.3", "hydra.sweep.dir=S"]
+    assert ailc(*args).returncode == 0
+    sweep = ailc.cwd / "S"
+    (sweep / "1").rename(sweep / ".resume-1")  # killed while parked on its way to number 1
+    kept = (sweep / ".resume-1" / "run.json").read_bytes()
+    r = ailc(*args, "resume=true")
+    assert r.returncode == 0 and "[job " not in r.stdout, r.stdout
+    assert (sweep / "1" / "run.json").read_bytes() == kept
+    assert not (sweep / ".resume-1").exists()
+    check_sweep_folder(sweep)
