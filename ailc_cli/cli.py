@@ -260,18 +260,25 @@ def _list() -> int:
     return 0
 
 
-def _sweep_status(rest: list[str]) -> int:
-    """``ailc status SWEEP_DIR``: how many jobs are complete, running, failed, not started."""
-    from omegaconf import OmegaConf
-
-    from ailc_cli.app import sweep_status
+def _folder_name_fits(rest: list[str]) -> None:
+    """The folder argument of ``status``, ``plot`` and ``table`` is a path the file system can
+    hold (:func:`ailc_cli.folder.check_path`): else one line, not ENAMETOOLONG's traceback."""
     from ailc_cli.folder import FolderError, check_path
-    from ailc_cli.tables import size_text
 
     try:
         check_path(rest[0] if rest else "", "folder")
     except FolderError as exc:
         _fail(str(exc))
+
+
+def _sweep_status(rest: list[str]) -> int:
+    """``ailc status SWEEP_DIR``: how many jobs are complete, running, failed, not started."""
+    from omegaconf import OmegaConf
+
+    from ailc_cli.app import sweep_status
+    from ailc_cli.tables import size_text
+
+    _folder_name_fits(rest)
     if len(rest) != 1 or not (Path(rest[0]) / "multirun.yaml").is_file():
         _fail(f"ailc status needs one sweep folder (with its multirun.yaml), got {rest}")
     sweep = Path(rest[0])
@@ -293,13 +300,9 @@ STATISTICS = {"plot": ("x", "metric"), "table": ("by", "metric")}
 
 
 def _plot_or_table(command: str, rest: list[str]) -> int:
-    from ailc_cli.folder import FolderError, check_path
     from ailc_cli.tables import BadFile, read_rows, write_tables
 
-    try:
-        check_path(rest[0] if rest else "", "folder")
-    except FolderError as exc:
-        _fail(str(exc))
+    _folder_name_fits(rest)
     if not rest or not Path(rest[0]).is_dir():
         _fail(f"ailc {command} needs one existing folder, got {rest}")
     folder = Path(rest[0])

@@ -41,6 +41,12 @@ CONF_DIR = _SHIPPED if _SHIPPED.is_dir() else Path(PACKAGE_DIR).parent / "conf"
 os.environ["AILC_CONF_DIR"] = str(CONF_DIR)
 
 
+def option_folders(name: str, group: str) -> tuple[Path, Path]:
+    """Where the options of ``group`` are for experiment ``name``, in Hydra's order: the
+    experiment's own folder (``conf/NAME/GROUP``), then the shared one (``conf/GROUP``)."""
+    return CONF_DIR / name / group, CONF_DIR / group
+
+
 class ConfigError(ValueError):
     """A bad key or value; the message names the key."""
 

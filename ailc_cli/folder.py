@@ -192,6 +192,11 @@ OUTPUT_MARKS = (("run.json",), ("traces.h5",), ("multirun.yaml",), *BOOK_MARKS, 
                 *COMPARE_MARKS)  # fmt: skip
 
 
+def _mark(folder: Path, marks: tuple[tuple[str, ...], ...]) -> tuple[str, ...] | None:
+    """The first of ``marks`` whose files are all in ``folder``, or None."""
+    return next((m for m in marks if all((folder / f).exists() for f in m)), None)
+
+
 def inside_another(folder: Path, key: str) -> None:
     """Refuse ``folder`` inside a folder that a live process holds, or that is another
     writer's output (:data:`OUTPUT_MARKS`): every writer owns its folder, and no output goes
@@ -206,7 +211,7 @@ def inside_another(folder: Path, key: str) -> None:
             if lock_alive(parent / LOCK):
                 raise FolderError(f"{key}: {folder} is inside {parent}, which a running "
                                   f"process holds ({_owner_text(parent / LOCK)})")  # fmt: skip
-            mark = next((m for m in OUTPUT_MARKS if all((parent / f).exists() for f in m)), None)
+            mark = _mark(parent, OUTPUT_MARKS)
             if mark:
                 raise FolderError(f"{key}: {folder} is inside {parent}, the output of another "
                                   f"run ({mark[0]}); choose a folder outside it")  # fmt: skip
@@ -234,8 +239,7 @@ def own_output(out: Path, mine: tuple[tuple[str, ...], ...], key: str = "out") -
     check_path(out, key)
     if out.exists() and not out.is_dir():
         raise FolderError(f"{key}: {out} is a file, not a folder")
-    other = next((m for m in OUTPUT_MARKS if m not in mine and out.is_dir()
-                  and all((out / f).exists() for f in m)), None)  # fmt: skip
+    other = _mark(out, tuple(m for m in OUTPUT_MARKS if m not in mine))
     if other:
         raise FolderError(f"{key}: {out} is the output of another run ({other[0]}); choose a "
                           "folder of its own")  # fmt: skip

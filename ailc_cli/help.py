@@ -10,7 +10,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from ailc_cli.config import COMPONENT_GROUPS, CONF_DIR, ConfigError, experiments
+from ailc_cli.config import COMPONENT_GROUPS, CONF_DIR, ConfigError, experiments, option_folders
 
 RUN_USAGE = """usage: ailc run NAME [-m] [key=value ...]
        ailc run NAME [group=option ...] --help   the keys of NAME, their defaults and meaning
@@ -72,7 +72,7 @@ def _header(path: Path) -> list[str]:
 
 
 def _group_file(name: str, group: str, option: str) -> Path | None:
-    for folder in (CONF_DIR / name / group, CONF_DIR / group):
+    for folder in option_folders(name, group):
         if (folder / f"{option}.yaml").exists():
             return folder / f"{option}.yaml"
     return None
@@ -122,7 +122,7 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     known = {g: o for g, o in given.items() if _group_file(name, g, str(o)) is not None}
     for group, option in choices.items():
         path = _group_file(name, group, str(option))
-        places = (CONF_DIR / name / group, CONF_DIR / group)
+        places = option_folders(name, group)
         folder = path.parent if path else next((f for f in places if f.is_dir()), None)
         options = sorted(p.stem for p in folder.glob("*.yaml")) if folder else []
         if group in COMPONENT_GROUPS:  # those a controller here takes

@@ -23,6 +23,7 @@ from ailc_cli.config import (
     CONF_DIR,
     ConfigError,
     check_components,
+    option_folders,
     validate,
 )
 
@@ -60,7 +61,6 @@ def user_folder(name: str, folder: str) -> str:
     ``hydra.searchpath=[...]`` would replace that list, which holds the experiment's ``exp``
     and ``variant`` groups). Its modules (``module: my_plant``) are found through
     ``sys.path`` and, for the jobs a launcher starts, ``PYTHONPATH``."""
-    import yaml
 
     path = Path(folder).expanduser().resolve()
     if not folder or not path.is_dir():
@@ -68,12 +68,9 @@ def user_folder(name: str, folder: str) -> str:
     if set(str(path)) & set("$\\'\",[]"):
         raise ConfigError(f"user: a folder whose path holds $ \\ ' \" , [ ] is not supported, "
                           f"got {str(path)!r}")  # fmt: skip
-    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
-    entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
-               for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
     for mine in sorted(path.glob("*/*.yaml")):  # the package's options come first in the path
         group = mine.parent.name
-        for conf in (CONF_DIR / group, CONF_DIR / name / group):
+        for conf in option_folders(name, group):
             if (conf / mine.name).is_file():
                 raise ConfigError(f"user: {mine} has the name of the package's option "
                                   f"{group}={mine.stem} ({conf / mine.name}), which Hydra "
@@ -83,7 +80,18 @@ def user_folder(name: str, folder: str) -> str:
     known = os.environ.get("PYTHONPATH", "")
     if str(path) not in known.split(os.pathsep):
         os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(path), known]))
-    return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in [*entries, f"file://{path}"]) + "]"
+    entries = [*_own_searchpath(name), f"file://{path}"]
+    return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in entries) + "]"
+
+
+def _own_searchpath(name: str) -> list[str]:
+    """The entries of experiment ``name``'s own ``hydra.searchpath``, resolved (its ``exp`` and
+    ``variant`` groups)."""
+    import yaml
+
+    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
+    return [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
+            for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
 
 
 def with_user(name: str, overrides: list[str]) -> list[str]:
@@ -281,14 +289,10 @@ def _check_hydra(name: str, parsed: Iterable[Override]) -> None:
 def _appends_one(name: str, o: Override) -> bool:
     """Whether ``hydra.searchpath=[...]`` is the experiment's own search path plus one folder,
     as :func:`user_folder` writes it."""
-    import yaml
-
     value = o.value()
     if not isinstance(value, list):
         return False
-    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
-    entries = [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
-               for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+    entries = _own_searchpath(name)
     return len(value) == len(entries) + 1 and [str(v) for v in value[:-1]] == entries
 
 

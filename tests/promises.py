@@ -83,3 +83,23 @@ def check_sweep_folder(sweep: Path) -> None:
         for row in rows:
             status = job(sweep / row["job"])[0]
             assert status in READ and row["status"] == status, (sweep, row["job"], status)
+
+
+def _garble(path: Path) -> None:
+    path.write_bytes(bytes(path.stat().st_size))  # the same size, other bytes
+
+
+# What happens to a finished job's files after its run (copies, hands, disks), by name: each
+# leaves a folder that status and resume must not take for complete
+TAMPERS = {
+    "rename": lambda f: (f / "traces.h5").rename(f / "traces.h5.part"),
+    "truncate": lambda f: (f / "traces.h5").write_bytes((f / "traces.h5").read_bytes()[:4096]),
+    "garble": lambda f: _garble(f / "traces.h5"),
+    "delete": lambda f: (f / "traces.h5").unlink(),
+    "edit_config": lambda f: (f / "config.yaml").write_text(
+        (f / "config.yaml").read_text() + "# edited\n"
+    ),  # fmt: skip
+    "edit_summary": lambda f: (f / "summary.csv").write_text("k,int_s2\n1,0\n"),
+    "delete_summary": lambda f: (f / "summary.csv").unlink(),
+    "delete_run_json": lambda f: (f / "run.json").unlink(),
+}

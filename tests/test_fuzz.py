@@ -172,8 +172,8 @@ def test_hydra_overrides_are_honoured_or_refused_never_a_wrong_folder(overrides)
 @pytest.mark.serial  # sweeps in subprocesses, on both cores
 @settings(max_examples=3, derandomize=True, database=None, deadline=None,
           suppress_health_check=list(HealthCheck))  # fmt: skip
-@given(st.lists(st.sampled_from(["rename", "truncate", "garble", "delete", "edit", "unlink_run",
-                                 "none"]), min_size=3, max_size=3))  # fmt: skip
+@given(st.lists(st.sampled_from(["rename", "truncate", "garble", "delete", "edit_summary",
+                                 "delete_run_json", "none"]), min_size=3, max_size=3))  # fmt: skip
 def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
     """A 3-job sweep whose job folders are tampered with at random: ``ailc status`` counts the
     tampered as not complete, ``resume=true`` completes every job, and the sweep folder keeps
@@ -183,7 +183,7 @@ def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
     import tempfile
 
     from tests.conftest import AILC
-    from tests.promises import check_sweep_folder
+    from tests.promises import TAMPERS, check_sweep_folder
 
     args = ["run", "-m", "chapter2", "seed=0,1,2", "iterations=1", "T=0.3", "hydra.sweep.dir=S"]
     env = dict(os.environ, COLUMNS="200")
@@ -193,20 +193,8 @@ def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
         assert run(*args).returncode == 0
         sweep = Path(tmp) / "S"
         for n, how in enumerate(tampers):
-            f = sweep / str(n)
-            traces = f / "traces.h5"
-            if how == "rename":
-                traces.rename(f / "traces.h5.part")
-            elif how == "truncate":
-                traces.write_bytes(traces.read_bytes()[:1000])
-            elif how == "garble":
-                traces.write_bytes(bytes(traces.stat().st_size))
-            elif how == "delete":
-                traces.unlink()
-            elif how == "edit":
-                (f / "summary.csv").write_text("k,int_s2\n1,0\n")
-            elif how == "unlink_run":
-                (f / "run.json").unlink()
+            if how != "none":
+                TAMPERS[how](sweep / str(n))
         intact = tampers.count("none")
         r = run("status", "S")
         assert f"3 jobs: 0 running, {intact} complete" in r.stdout, (tampers, r.stdout)

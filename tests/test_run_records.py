@@ -20,7 +20,7 @@ from ailc_cli.config import ConfigError
 from ailc_cli.jobs import check, user_folder
 from ailc_cli.tables import BadFile
 from tests.conftest import AILC
-from tests.promises import check_run_folder, check_sweep_folder
+from tests.promises import TAMPERS, check_run_folder, check_sweep_folder
 
 # Keys that would move a job's files where the summary, status, resume and load_sweep do not
 # look (or change which jobs run): each is refused before anything runs
@@ -69,18 +69,9 @@ def test_a_refused_hydra_key_writes_nothing(ailc):
     assert not (ailc.cwd / "S").exists() and not (ailc.cwd / "multirun").exists()
 
 
-def _garble(path):
-    path.write_bytes(bytes(path.stat().st_size))  # the same size, other bytes
-
-
-TAMPERED = {  # what happens to a finished job's files after its run (copies, hands, disks)
-    0: lambda f: (f / "traces.h5").rename(f / "traces.h5.part"),
-    1: lambda f: (f / "traces.h5").write_bytes((f / "traces.h5").read_bytes()[:4096]),
-    2: lambda f: _garble(f / "traces.h5"),
-    3: lambda f: (f / "traces.h5").unlink(),
-    4: lambda f: (f / "config.yaml").write_text((f / "config.yaml").read_text() + "# edited\n"),
-    5: lambda f: (f / "summary.csv").unlink(),
-}
+# the tampered jobs (each read as changed), by job number
+CHANGED = ("rename", "truncate", "garble", "delete", "edit_config", "delete_summary")
+TAMPERED = dict(enumerate(TAMPERS[name] for name in CHANGED))
 
 
 @pytest.mark.serial  # three sweeps in a row, each on both cores
