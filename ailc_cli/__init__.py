@@ -5,7 +5,7 @@ package's compiled modules' sources (inside ``NUMBA_CACHE_DIR`` when the environ
 numba does not notice when a function that a cached function calls changes in another file,
 so a cache per source version is the only safe one.
 Inside it the package's functions are found by their place in the package
-(:mod:`ailc_cli.jitcache`), so every checkout of the same sources shares them.
+(:mod:`ailc_cli.engine.jitcache`), so every checkout of the same sources shares them.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def _source_hash(package: Path = PACKAGE_DIR) -> str:
     for path in sorted(package.rglob("*.py")):
         text = path.read_bytes()
         if b"from numba import" in text:  # only the compiled modules matter to the cache
-            digest.update(path.name.encode())
+            digest.update(path.relative_to(package).as_posix().encode())
             digest.update(text)
     return digest.hexdigest()[:16]
 
@@ -46,18 +46,19 @@ def _keyed_cache(environ: dict) -> str:
 
 os.environ["NUMBA_CACHE_DIR"] = _keyed_cache(os.environ)
 # The package's own functions are cached by their file's place in the package, not its
-# absolute path (ailc_cli/jitcache.py); any other file as numba caches it.
+# absolute path (ailc_cli/engine/jitcache.py); any other file as numba caches it.
 os.environ.setdefault("NUMBA_CACHE_LOCATOR_CLASSES", ",".join([
-    "ailc_cli.jitcache.PackageCacheLocator", "UserProvidedCacheLocator", "InTreeCacheLocator",
-    "UserWideCacheLocator", "IPythonCacheLocator", "ZipCacheLocator",
+    "ailc_cli.engine.jitcache.PackageCacheLocator", "UserProvidedCacheLocator",
+    "InTreeCacheLocator",    "UserWideCacheLocator", "IPythonCacheLocator", "ZipCacheLocator",
 ]))  # fmt: skip
 
 
 def __getattr__(name: str):
-    """``ailc_cli.load_run`` and ``ailc_cli.load_sweep`` (:mod:`ailc_cli.analysis`), imported
+    """``ailc_cli.load_run`` and ``ailc_cli.load_sweep`` (:mod:`ailc_cli.records.analysis`),
+    imported
     on first use: pandas is not imported by ``import ailc_cli``."""
     if name in ("load_run", "load_sweep"):
-        from ailc_cli import analysis
+        from ailc_cli.records import analysis
 
         return getattr(analysis, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -6,7 +6,8 @@
 
 For every case (one row group per chapter experiment, ``CASES``) and step size it
 
-1. runs the experiment through ``ailc_cli.experiment.iterate`` (the path ``ailc run`` takes),
+1. runs the experiment through ``ailc_cli.running.experiment.iterate`` (the path ``ailc run``
+takes),
 2. runs the case's *monolithic* loop — one @njit function in ``benchmarks/`` that hard-codes the
    same experiment with the same arithmetic, no call through the engine — over the same
    iterations (same x0), each learning from its own previous iteration, and fails loudly unless
@@ -120,8 +121,8 @@ class MismatchError(RuntimeError):
 def engine_iterations(cfg, loop):
     """The experiment's iterations through ``iterate`` (the path of ``ailc run``), with the
     per-iteration noise drawn again from the same seeded stream for the timed reruns."""
-    from ailc_cli.engine import grid
-    from ailc_cli.experiment import draw_noise, iterate
+    from ailc_cli.engine.loop import grid
+    from ailc_cli.running.experiment import draw_noise, iterate
 
     _, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)  # as iterate() spawns them
     noise_rng = np.random.default_rng(noise_seq)
@@ -146,7 +147,7 @@ def measure(case: Case, dt: float, reps: int) -> dict:
 def measure_trbdf2(case: Case, reps: int, rk4_s: float) -> dict:
     """The same case under ``solver=trbdf2`` at its default tolerances, through the engine
     alone: the median per-iteration time, its ratio to rk4's, and its steps per iteration."""
-    from ailc_cli.experiment import build_loop, compose
+    from ailc_cli.running.experiment import build_loop, compose
 
     cfg = compose(case.config, [*case.overrides, f"dt={TRBDF2_DT!r}", "solver=trbdf2"])
     loop = build_loop(cfg)
@@ -160,7 +161,7 @@ def measure_trbdf2(case: Case, reps: int, rk4_s: float) -> dict:
 
 
 def _measure_rk4(case: Case, dt: float, reps: int) -> dict:
-    from ailc_cli.experiment import build_loop, compose
+    from ailc_cli.running.experiment import build_loop, compose
 
     cfg = compose(case.config, [*case.overrides, f"dt={dt!r}", "solver=rk4"])
     loop = build_loop(cfg)
@@ -231,8 +232,8 @@ def _measure_rk4(case: Case, dt: float, reps: int) -> dict:
 def rerun(case: Case, cfg, loop, it, noise, previous) -> tuple[float, float]:
     """Iteration ``it`` again through the engine: (wall time of its simulation, thread CPU time
     of the call). The rerun must reproduce ``it`` exactly."""
-    from ailc_cli.engine import run_iteration
-    from ailc_cli.experiment import solver_of
+    from ailc_cli.engine.loop import run_iteration
+    from ailc_cli.running.experiment import solver_of
 
     cpu = time.thread_time()
     again = run_iteration(loop, it.k, it.x0, noise, previous, cfg.T, cfg.dt, cfg.diverge_bound,
@@ -260,7 +261,11 @@ def cli_start(case: Case) -> dict:
     """Wall time of ``ailc run <case.cli>`` in a fresh process: cold (empty NUMBA_CACHE_DIR,
     everything compiles), then warm (the same cache)."""
     # what the `ailc` console script runs, with this checkout's package first on the path
-    ailc = [sys.executable, "-c", "import sys; from ailc_cli.cli import main; sys.exit(main())"]
+    ailc = [
+        sys.executable,
+        "-c",
+        "import sys; from ailc_cli.cli.commands import main; sys.exit(main())",
+    ]
     out = {"case": case.label, "command": "ailc run " + " ".join(case.cli)}
     with tempfile.TemporaryDirectory(prefix="ailc-bench-") as tmp:
         path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))

@@ -5,7 +5,8 @@
     .venv/bin/python benchmarks/convergence.py --ensemble 0    # the dt sweep alone (~10 s)
 
 For every dt (halved from 2e-3 to 6.25e-5) it runs the experiment through the same API as
-``ailc run`` (``ailc_cli.experiment.simulate``, RK4, the project's defaults apart from ``dt``,
+``ailc run`` (``ailc_cli.running.experiment.simulate``, RK4, the project's defaults apart from
+``dt``,
 ``x0`` and ``iterations``) and prints per-iteration metrics, their relative difference against
 the finest step and an observed order p = log2(|q_h − q_h/2| / |q_h/2 − q_h/4|).
 
@@ -61,7 +62,7 @@ KEYS = [q[0] for q in QUANTITIES]
 
 def run(dt: float, x0=X0, iterations: int = ITERATIONS) -> dict:
     """The quantities of one run, plus the plant state traces of k = 1 and the last k."""
-    from ailc_cli.experiment import simulate
+    from ailc_cli.running.experiment import simulate
 
     overrides = [f"dt={dt!r}", f"x0=[{x0[0]!r},{x0[1]!r}]", f"iterations={iterations}"]
     start = time.perf_counter()

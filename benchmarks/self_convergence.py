@@ -5,7 +5,7 @@ default tolerances against rtol and atol 100× tighter (same dt), and what each 
     .venv/bin/python benchmarks/self_convergence.py --only ch2_exp1   # the ids of the catalogue
     .venv/bin/python benchmarks/self_convergence.py --iterations 3    # fewer iterations
 
-For each experiment of the catalogue (``ailc_cli.catalogue.experiments``, chapters 2-6, both
+For each experiment of the catalogue (``ailc_cli.studies.catalogue.experiments``, chapters 2-6, both
 variants where there are two) it runs the book's overrides with ``solver=trbdf2`` at the
 defaults and at its ``rtol``/100, ``atol``/100, and prints per experiment the worst relative
 difference of each metric over the iterations (fractions as absolute differences), whether
@@ -51,8 +51,8 @@ def worst(a: list[dict], b: list[dict]) -> tuple[str, float, bool]:
 
 
 def main() -> int:
-    from ailc_cli.catalogue import experiments
-    from ailc_cli.experiment import compose, simulate
+    from ailc_cli.running.experiment import compose, simulate
+    from ailc_cli.studies.catalogue import experiments
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", nargs="*", default=None, help="experiment ids")

@@ -1,11 +1,12 @@
-"""Where a sweep's time goes per job: ailc's own task function (``ailc_cli.app.run_job``:
+"""Where a sweep's time goes per job: ailc's own task function (``ailc_cli.running.app.run_job``:
 build the loop, simulate, write the job's folder) against the sweep's wall time, for issue 24
 (the sweep overhead).
 
     .venv/bin/python benchmarks/sweep_phases.py run -m chapter2 'seed=range(64)' iterations=2 \\
         T=2 save=metrics hydra.sweep.dir=/tmp/phases
 
-The arguments are ``ailc``'s. The timer is installed before ``ailc_cli.cli.main`` runs, so the
+The arguments are ``ailc``'s. The timer is installed before ``ailc_cli.cli.commands.main`` runs, so
+the
 workers the ailc launcher forks inherit it; each writes its jobs' times to a file of its own
 in a temporary folder, summed at the end with the sweep's wall time.
 """
@@ -21,8 +22,8 @@ from pathlib import Path
 
 
 def main() -> None:
-    import ailc_cli.app as app
-    from ailc_cli.cli import main as ailc
+    import ailc_cli.running.app as app
+    from ailc_cli.cli.commands import main as ailc
 
     folder = Path(tempfile.mkdtemp(prefix="ailc-phases-"))
     task = app.run_job

@@ -31,7 +31,7 @@ TOLERANCES = (1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 
 
 def run(name: str, extra: list[str]):
-    from ailc_cli.experiment import simulate
+    from ailc_cli.running.experiment import simulate
 
     simulate(name, [*CASES[name], *COMMON, *extra, "iterations=1", "T=0.01"])  # compiled
     _, its, rows = simulate(name, [*CASES[name], *COMMON, *extra])

@@ -10,9 +10,9 @@ from pathlib import Path
 import h5py
 import yaml
 
-from ailc_cli.app import job
-from ailc_cli.folder import foreign, lock_alive
-from ailc_cli.manifest import damage
+from ailc_cli.records.manifest import damage
+from ailc_cli.running.app import job
+from ailc_cli.running.folder import foreign, lock_alive
 
 STATUSES = {"running", "complete", "diverged", "interrupted", "failed", "not run"}  # written
 READ = STATUSES | {"changed"}  # what a folder can be read as

@@ -79,7 +79,7 @@ def test_load_sweep_has_numeric_keys_statuses_and_metrics(sweep, tmp_path):
     assert all((sweep / str(n)).samefile(table.loc[n, "folder"]) for n in table.index)
 
     # a job that diverged and one that never ran: their statuses, no metrics for the latter
-    from ailc_cli.app import sweep_summary
+    from ailc_cli.running.app import sweep_summary
 
     copy = tmp_path / "sweep"
     shutil.copytree(sweep, copy)
@@ -122,7 +122,7 @@ def test_table_by_q_equals_the_statistics_of_the_job_summaries(sweep):
 
 
 def test_aggregate_counts_only_complete_jobs(sweep):
-    from ailc_cli.analysis import aggregate, load_sweep
+    from ailc_cli.records.analysis import aggregate, load_sweep
 
     table = load_sweep(sweep)
     table.loc[1, "status"] = "diverged"  # job 1 is q = 1, seed = 1
@@ -154,7 +154,7 @@ def test_load_run_metrics_config_and_traces(sweep):
 
 def test_load_run_of_a_corrupt_folder_says_which_file(sweep, tmp_path):
     from ailc_cli import load_run
-    from ailc_cli.tables import BadFile
+    from ailc_cli.records.tables import BadFile
 
     copy = tmp_path / "run"
     shutil.copytree(sweep / "0", copy)
@@ -187,7 +187,7 @@ def test_plot_writes_the_metric_against_the_key(sweep):
     [((0.5, 0.8, 1.0), False), ((1e-4, 1e-3, 5e-2), True), ((-1.0, 0.5, 1e3), False)],
 )
 def test_the_band_figure_goes_logarithmic_past_two_decades(spread, log):
-    from ailc_cli.figures import band_figure, plt
+    from ailc_cli.records.figures import band_figure, plt
 
     x = [1e-3, 1.0, 10.0] if log else [1, 2, 3]
     values = np.array(spread)
@@ -244,7 +244,7 @@ def test_a_run_folder_or_a_corrupt_summary_is_refused(sweep, tmp_path):
 
 
 def test_import_ailc_and_the_run_path_do_not_import_pandas():
-    code = ("import sys, ailc_cli, ailc_cli.cli, ailc_cli.app; "
+    code = ("import sys, ailc_cli, ailc_cli.cli.commands, ailc_cli.running.app; "
             "assert 'pandas' not in sys.modules, 'pandas imported'; "
             "assert callable(ailc_cli.load_run) and 'pandas' in sys.modules")  # fmt: skip
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -253,7 +253,7 @@ def test_import_ailc_and_the_run_path_do_not_import_pandas():
 
 def test_load_run_reads_what_a_thinned_or_a_metrics_run_saved(tmp_path):
     from ailc_cli import load_run
-    from ailc_cli.analysis import UnknownName
+    from ailc_cli.records.analysis import UnknownName
 
     base = ["run", "chapter2", "iterations=3", "dt=2e-3", "T=2"]
     thin = ["save_signals=[s,e1]", "save_every=10", "save_iterations=[1,-1]"]

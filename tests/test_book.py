@@ -13,11 +13,11 @@ import h5py
 import pytest
 import yaml
 
-from ailc_cli import book
-from ailc_cli.catalogue import claims, experiments
-from ailc_cli.claims import claims_markdown, parse_claims
-from ailc_cli.config import CONF_DIR
-from ailc_cli.tables import read_csv
+from ailc_cli.config.checks import CONF_DIR
+from ailc_cli.records.tables import read_csv
+from ailc_cli.studies import book
+from ailc_cli.studies.catalogue import claims, experiments
+from ailc_cli.studies.claims import claims_markdown, parse_claims
 
 REDUCED = ["iterations=2", "dt=2e-3"]
 

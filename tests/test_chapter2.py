@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ailc_cli.boundary_layer import m_of_b
-from ailc_cli.experiment import simulate
+from ailc_cli.components.boundary_layer import m_of_b
+from ailc_cli.running.experiment import simulate
 
 FIXED = ["x0=[0.2,1.3]"]
 

@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli import rbf
-from ailc_cli.boundary_layer import sat
-from ailc_cli.experiment import simulate
+from ailc_cli.components import rbf
+from ailc_cli.components.boundary_layer import sat
+from ailc_cli.running.experiment import simulate
 from ailc_cli.schemes import chapter3
 
 

@@ -12,11 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli import rbf
-from ailc_cli.actuator import backlash_advance
-from ailc_cli.boundary_layer import sat
-from ailc_cli.experiment import simulate
-from ailc_cli.nussbaum import ZETA2_COS, nussbaum
+from ailc_cli.components import rbf
+from ailc_cli.components.actuator import backlash_advance
+from ailc_cli.components.boundary_layer import sat
+from ailc_cli.components.nussbaum import ZETA2_COS, nussbaum
+from ailc_cli.running.experiment import simulate
 
 
 def _int_s2(rows) -> np.ndarray:

@@ -11,16 +11,16 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli import reference
-from ailc_cli.actuator import (
+from ailc_cli.components.actuator import (
     saturation,
     saturation_residual,
     saturation_residual_bound,
     saturation_smooth,
 )
-from ailc_cli.engine import COMPLETE
-from ailc_cli.experiment import build_loop, compose, simulate
-from ailc_cli.plant import output_plant
+from ailc_cli.components.plant import output_plant
+from ailc_cli.engine import reference
+from ailc_cli.engine.loop import COMPLETE
+from ailc_cli.running.experiment import build_loop, compose, simulate
 from ailc_cli.schemes import chapter5
 
 FIXED = ["x0=[0.2,1.0]", "rand=0"]

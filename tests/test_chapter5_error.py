@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from ailc_cli import reference
-from ailc_cli.engine import COMPLETE
-from ailc_cli.experiment import build_loop, compose, simulate
-from ailc_cli.plant import output_plant
-from ailc_cli.rbf import phi as rbf_phi
+from ailc_cli.components.plant import output_plant
+from ailc_cli.components.rbf import phi as rbf_phi
+from ailc_cli.engine import reference
+from ailc_cli.engine.loop import COMPLETE
+from ailc_cli.running.experiment import build_loop, compose, simulate
 from ailc_cli.schemes import chapter5_error as ch
 
 FIXED = ["x0=[0.2,1.0]", "rand=0"]
@@ -199,7 +199,7 @@ def test_the_q_filter_is_a_step_between_iterations_that_never_edits_what_was_rec
     records) keeps the Ŵ_h that it simulated."""
     import re
 
-    from ailc_cli.experiment import iterate
+    from ailc_cli.running.experiment import iterate
 
     cfg = compose("chapter5_error", ["variant=corrected", "iterations=3", "dt=2e-3"])
     loop = build_loop(cfg)

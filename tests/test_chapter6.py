@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ailc_cli import manipulator as mp
-from ailc_cli import reference
-from ailc_cli.engine import COMPLETE
-from ailc_cli.experiment import build_loop, compose, iterate, simulate
+from ailc_cli.components import manipulator as mp
+from ailc_cli.engine import reference
+from ailc_cli.engine.loop import COMPLETE
+from ailc_cli.running.experiment import build_loop, compose, iterate, simulate
 from ailc_cli.schemes import chapter6
 
 FIXED = ["rand=0"]
@@ -313,7 +313,7 @@ def test_lmi_observer_gain_runs_and_learns_with_the_driver_rescaled():
 
 
 def lmi_p_ratio(loop) -> float:
-    from ailc_cli.lmi import BOOK_P6
+    from ailc_cli.components.lmi import BOOK_P6
 
     return BOOK_P6[2, 2] / np.asarray(loop.info["P"])[2, 2]
 

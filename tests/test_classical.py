@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from ailc_cli import compare
-from ailc_cli.experiment import simulate
+from ailc_cli.running.experiment import simulate
+from ailc_cli.studies import compare
 from tests.conftest import run_folders
 
 # The linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u with λ = a1: under D-type ILC on the filtered
@@ -104,8 +104,8 @@ def test_a_laws_memory_is_carried_by_the_step_between_iterations_not_by_the_loop
     """A high-order law (n = 2) learns from its last two iterations. Its memory travels with
     the iterations (``between``): starting the loop again in between (as a warm-up does)
     changes nothing, where a memory kept inside the loop was reset by it."""
-    from ailc_cli.engine import warm_up
-    from ailc_cli.experiment import build_loop, compose, iterate, solver_of
+    from ailc_cli.engine.loop import warm_up
+    from ailc_cli.running.experiment import build_loop, compose, iterate, solver_of
 
     cfg = compose("chapter2", ["law=high_order", "iterations=4", "dt=2e-3"])
     plain = [it.S.copy() for it, _ in iterate(cfg, build_loop(cfg))]

@@ -326,10 +326,10 @@ def test_an_unknown_save_signal_is_refused_with_the_valid_names(ailc):
 
 
 def test_the_disk_estimate_counts_what_the_save_mode_keeps(tmp_path):
-    from ailc_cli.config import ConfigError
-    from ailc_cli.experiment import build_loop, check_room, compose, footprint
-    from ailc_cli.jobs import check
-    from ailc_cli.traces import save_plan
+    from ailc_cli.config.jobs import check
+    from ailc_cli.errors import ConfigError
+    from ailc_cli.records.traces import save_plan
+    from ailc_cli.running.experiment import build_loop, check_room, compose, footprint
 
     full = compose("chapter2", QUICK)
     loop = build_loop(full)
@@ -363,7 +363,9 @@ def test_the_collector_is_off_only_while_a_single_run_starts(monkeypatch, tmp_pa
     jobs (their leftovers are collected); any other command before it works."""
     import gc
 
-    from ailc_cli import __main__, app, cli
+    from ailc_cli import __main__
+    from ailc_cli.cli import commands as cli
+    from ailc_cli.running import app
 
     seen = []
     for module, name in ((cli, "check"), (app, "run_folder"), (cli, "_list")):

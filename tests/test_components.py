@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli import reference as ref
-from ailc_cli.actuator import DeadZone, dead_zone
-from ailc_cli.boundary_layer import eta, m_of_b, s_error, sat, sgn, tanh2_over_s
-from ailc_cli.engine import ClosedLoop
+from ailc_cli.components.actuator import DeadZone, dead_zone
+from ailc_cli.components.boundary_layer import eta, m_of_b, s_error, sat, sgn, tanh2_over_s
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import ClosedLoop
 
 DZ = DeadZone(m0=1.0, m_amp=0.2, m_omega=1.0, b_r=0.25, b_l=-0.25)
 
@@ -146,7 +146,7 @@ def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme
     import inspect
     import re
 
-    from ailc_cli.engine import columns
+    from ailc_cli.engine.loop import columns
 
     module = importlib.import_module(f"ailc_cli.schemes.{scheme}")
     assert tuple(module.SIG) == tuple(range(len(module.SIGNALS)))
@@ -158,7 +158,7 @@ def test_each_loop_writes_its_signals_by_name_never_by_a_counted_position(scheme
 
 def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
     """numba files a cached function under its source's absolute folder; ailc's locator
-    (ailc_cli/jitcache.py) under its place in the package, so a fresh clone (or a cluster's
+    (ailc_cli/engine/jitcache.py) under its place in the package, so a fresh clone (or a cluster's
     install) reads what another checkout of the same sources compiled."""
     import os
     import shutil
@@ -170,7 +170,8 @@ def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
     env = {k: v for k, v in os.environ.items()
            if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}  # fmt: skip
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    code = ("import ailc_cli; from ailc_cli.boundary_layer import sat; sat(0.5); s = sat.stats; "
+    code = ("import ailc_cli; from ailc_cli.components.boundary_layer import sat; sat(0.5); "
+            "s = sat.stats; "
             "print(ailc_cli.__file__, s.cache_path, sum(s.cache_hits.values()), "
             "sum(s.cache_misses.values()))")  # fmt: skip
     seen = []

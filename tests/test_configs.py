@@ -10,9 +10,10 @@ import os
 
 import pytest
 
-from ailc_cli.config import CONF_DIR, ConfigError, accepts, experiments
-from ailc_cli.experiment import check_room
-from ailc_cli.jobs import check, quote_exp
+from ailc_cli.config.checks import CONF_DIR, accepts, experiments
+from ailc_cli.config.jobs import check, quote_exp
+from ailc_cli.errors import ConfigError
+from ailc_cli.running.experiment import check_room
 
 GROUPS = ("plant", "actuator", "observer", "law")
 
@@ -70,7 +71,7 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
             "chapter2",
             ["law=p_type", "actuator.name=saturation"],
             "law=p_type: its controller (classical) needs a dead zone (2.3), a backlash-like "
-            "hysteresis (4.3), none or a module of one's own (ailc_cli.actuator), not "
+            "hysteresis (4.3), none or a module of one's own (ailc_cli.components.actuator), not "
             "actuator.name=saturation",
         ),
     ],
@@ -87,7 +88,7 @@ def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, mes
 def test_the_help_lists_the_component_options_that_pass_the_checks(name) -> None:
     """``ailc run NAME --help`` lists, for plant, actuator and law, just the options that the
     checks accept (with the other choices at their defaults)."""
-    from ailc_cli.help import experiment_help
+    from ailc_cli.cli.help import experiment_help
 
     for line in experiment_help(name, []).splitlines():
         group = line.split("=")[0].strip()

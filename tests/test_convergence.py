@@ -20,9 +20,9 @@ import pytest
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from ailc_cli.engine import RK4, ClosedLoop, Solver, bind, delayed, run_iteration
-from ailc_cli.experiment import simulate
-from ailc_cli.reference import make_reference
+from ailc_cli.engine.loop import RK4, ClosedLoop, Solver, bind, delayed, run_iteration
+from ailc_cli.engine.reference import make_reference
+from ailc_cli.running.experiment import simulate
 
 X0 = "x0=[0.2,1.3]"
 T_WINDOW = 3.5  # before the first crossing with η ≪ |s|: η(3.5) = 8e-5; runs part at t ≥ 3.8

@@ -44,11 +44,13 @@ def _digest(path: Path) -> str:
 
 
 def _key(folder: Path, module: str) -> str:
-    """The key of ``module`` of ``folder`` (:func:`ailc_cli.extension.source_key`) as a fresh
+    """The key of ``module`` of ``folder`` (:func:`ailc_cli.components.extension.source_key`) as a
+    fresh
     process imports it: what a run's record must name."""
     code = (
-        "import importlib, sys; sys.path.insert(0, sys.argv[1]); from ailc_cli.extension "
-        "import source_key; print(source_key(importlib.import_module(sys.argv[2])))"
+        "import importlib, sys; sys.path.insert(0, sys.argv[1]); "
+        "from ailc_cli.components.extension import source_key; "
+        "print(source_key(importlib.import_module(sys.argv[2])))"
     )
     return subprocess.run([sys.executable, "-c", code, str(folder), module], check=True,
                           capture_output=True, text=True).stdout.strip()  # fmt: skip
@@ -125,12 +127,12 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     """A long process (a sweep, a study) names the loop it compiles from a module by the source
     it imported, not by the file as edited since: a later process, importing the edited file,
     gets another key and compiles again, instead of loading the older code under the new key."""
-    from ailc_cli.extension import load, source_key
+    from ailc_cli.components.extension import load, source_key
 
     source = tmp_path / "edited_plant.py"
     source.write_text("FORM = '(3.59)'\nGAIN = 1.0\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    module = load("edited_plant", ("FORM",), "ailc_cli.plant")
+    module = load("edited_plant", ("FORM",), "ailc_cli.components.plant")
     before = _digest(source)
     key = source_key(module)
     source.write_text("FORM = '(3.59)'\nGAIN = 3.0\n")
@@ -242,7 +244,7 @@ def test_tune_and_the_api_take_the_folder_as_ailc_run_does(tmp_path, monkeypatch
     ``experiment.compose`` takes ``user=DIR`` too (the Python API)."""
     import yaml
 
-    from ailc_cli.experiment import compose
+    from ailc_cli.running.experiment import compose
 
     folder = _example(tmp_path)
     study = tmp_path / "study"

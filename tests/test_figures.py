@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from ailc_cli import figures
-from ailc_cli.figures import FigureSpec, draw, save
+from ailc_cli.records import figures
+from ailc_cli.records.figures import FigureSpec, draw, save
 
 
 class FakeRun:

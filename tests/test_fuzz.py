@@ -4,7 +4,8 @@ lists of the wrong length, unknown, added and deleted keys) either run (exit 0),
 (exit 3) or are refused (exit 2, one line, nothing written): never a traceback, never a failed
 run, and every folder left behind keeps the run folder's promises (tests/promises.py).
 
-Runs in-process through ``ailc_cli.cli.main``; derandomized with a fixed number of examples.
+Runs in-process through ``ailc_cli.cli.commands.main``; derandomized with a fixed number of
+examples.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from omegaconf import DictConfig, ListConfig
 
-from ailc_cli.cli import main
-from ailc_cli.config import experiments
-from ailc_cli.experiment import compose
+from ailc_cli.cli.commands import main
+from ailc_cli.config.checks import experiments
+from ailc_cli.running.experiment import compose
 from tests.promises import check_run_folder
 
 EXAMPLES = 20  # per experiment

@@ -116,8 +116,8 @@ def test_a_job_is_the_hydra_composition_applied_once(monkeypatch):
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from ailc_cli.config import CONF_DIR
-    from ailc_cli.jobs import check
+    from ailc_cli.config.checks import CONF_DIR
+    from ailc_cli.config.jobs import check
 
     monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))
     job = ["variant=corrected", "exp='2'", "q1=3", "observer.Q=[1,2]", "nn.xi={width: 3}"]

@@ -36,7 +36,7 @@ def test_the_wheel_carries_the_configs_and_runs_chapter2_outside_the_repository(
     # the dependencies come from this environment's site-packages, after the wheel
     env = {"PYTHONPATH": f"{site}:{sysconfig.get_paths()['purelib']}", "HOME": str(tmp_path),
            "PATH": "/usr/bin:/bin"}  # fmt: skip
-    where = subprocess.run([sys.executable, "-S", "-c", "import ailc_cli.config as c; "
+    where = subprocess.run([sys.executable, "-S", "-c", "import ailc_cli.config.checks as c; "
                             "print(c.CONF_DIR)"], cwd=tmp_path, env=env, capture_output=True,
                            text=True, timeout=120)  # fmt: skip
     assert where.stdout.strip() == str(site / "ailc_cli" / "conf"), where.stderr

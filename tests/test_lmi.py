@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ailc_cli import lmi
+from ailc_cli.components import lmi
 
 
 def test_printed_chapter5_gain_and_P_are_hurwitz_and_lyapunov():

@@ -10,7 +10,8 @@ import pytest
 from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # The two-link arm of §6.5 written again as a module of one's own, from (6.1) and §6.5's M, C,
-# G, H, d: the same arithmetic as ailc_cli.manipulator, so the two routes agree bit for bit. It
+# G, H, d: the same arithmetic as ailc_cli.components.manipulator, so the two routes agree bit for
+# bit. It
 # has no f_true and g_true: the controller's true-model branch is not compiled without them.
 ARM = """
 import math
@@ -140,19 +141,20 @@ def _traces(run) -> dict[str, bytes]:
          "plant.module=arm_61: the module offers a plant of the form (3.59); chapter6's "
          "controller needs (6.1)"),
         (["chapter6", "plant=mine"], ("def inertia_bounds(", "def bounds("),
-         "plant.module=arm_61: module 'arm_61' lacks inertia_bounds (see ailc_cli.manipulator)"),
+         "plant.module=arm_61: module 'arm_61' lacks inertia_bounds "
+         "(see ailc_cli.components.manipulator)"),
         (["chapter3", "plant=mine"], ("", ""),
          "plant.module=arm_61: the module offers a plant of the form (6.1); chapter3's "
          "controller needs (3.59)"),
         (["chapter6", "plant=chapter2"], ("", ""),
          "plant=chapter2: chapter6's controller needs a manipulator of the form (6.1) "
-         "(plant=manipulator, or a module of one's own: ailc_cli.manipulator)"),
+         "(plant=manipulator, or a module of one's own: ailc_cli.components.manipulator)"),
         (["chapter5", "plant=manipulator"], ("", ""),
          "plant=manipulator: chapter5's controller needs a plant of the form (5.81) "
-         "(plant=chapter5, or a module of one's own: ailc_cli.plant)"),
+         "(plant=chapter5, or a module of one's own: ailc_cli.components.plant)"),
         (["chapter6", "plant=chapter2", "observer.gain=lmi"], ("", ""),
          "plant=chapter2: chapter6's controller needs a manipulator of the form (6.1) "
-         "(plant=manipulator, or a module of one's own: ailc_cli.manipulator)"),
+         "(plant=manipulator, or a module of one's own: ailc_cli.components.manipulator)"),
         (["chapter5", "observer=manipulator", "observer.gain=lmi"], ("", ""),
          "observer=manipulator: chapter5's controller needs the state observer (5.12) "
          "(observer=state), whose K0 and P it uses"),

@@ -10,7 +10,7 @@ import pytest
 from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # Plant (5.81) written again as a module of one's own, from the book's equation: the same
-# arithmetic as ailc_cli.plant.chapter5_accel, so the two routes must agree bit for bit.
+# arithmetic as ailc_cli.components.plant.chapter5_accel, so the two routes must agree bit for bit.
 OUTPUT_PLANT = """
 import math
 from typing import NamedTuple

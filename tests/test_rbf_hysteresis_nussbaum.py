@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
-from ailc_cli import law, rbf
-from ailc_cli.actuator import (
+from ailc_cli.components import law, rbf
+from ailc_cli.components.actuator import (
     BOOK_ACTUATORS,
     Backlash,
     DeadZone,
@@ -23,7 +23,7 @@ from ailc_cli.actuator import (
     identity,
     no_memory,
 )
-from ailc_cli.nussbaum import EXP_ZETA2_COS, ZETA2_COS, ZETA2_SIN, nussbaum
+from ailc_cli.components.nussbaum import EXP_ZETA2_COS, ZETA2_COS, ZETA2_SIN, nussbaum
 
 BOOK = Backlash(alpha=1.0, c=1.1635, B1=0.345, u0=0.0)  # §4.5.1 / Fig. 4.1
 A = (BOOK.c - BOOK.B1) / BOOK.alpha  # the limit of |u − c v| in (4.6)

@@ -10,7 +10,7 @@ import subprocess
 import pytest
 import yaml
 
-from ailc_cli.folder import take
+from ailc_cli.running.folder import take
 from tests.promises import check_run_folder
 
 pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)

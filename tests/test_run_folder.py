@@ -240,8 +240,8 @@ def test_a_disk_that_fills_during_the_run_stops_it_with_exit_1(ailc, fault):
 def test_a_part_file_never_says_complete(tmp_path, monkeypatch):
     """A kill just before the rename of traces.h5.part leaves a .part that says running; a
     kill between the rename and the status, a traces.h5 that says running."""
-    from ailc_cli import traces
-    from ailc_cli.experiment import build_loop, compose, iterate
+    from ailc_cli.records import traces
+    from ailc_cli.running.experiment import build_loop, compose, iterate
 
     cfg = compose("chapter2", QUICK)
     loop = build_loop(cfg)
@@ -357,10 +357,10 @@ def test_a_closed_output_pipe_changes_nothing(ailc):
 
 def test_lock_module_refuses_a_live_owner_in_process(tmp_path):
     """Two claims of one folder by two live processes: the second is refused."""
-    code = ("import sys; from ailc_cli.folder import claim, FolderError\n"
+    code = ("import sys; from ailc_cli.running.folder import claim, FolderError\n"
             "try:\n    claim(sys.argv[1], 'hydra.run.dir', False)\n"
             "except FolderError as e:\n    print(e); sys.exit(2)\n")  # fmt: skip
-    from ailc_cli.folder import claim
+    from ailc_cli.running.folder import claim
 
     lock = claim(str(tmp_path / "f"), "hydra.run.dir", False)
     r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f")], capture_output=True,
@@ -375,7 +375,7 @@ def test_of_five_simultaneous_claims_exactly_one_wins(tmp_path):
     over a lock file left by a dead process): one wins each (flock, not a pid file). The
     winner holds its folder 3 s past the instant, so a process that starts late still meets
     a held folder."""
-    code = ("import sys, time; from ailc_cli.folder import claim, FolderError\n"
+    code = ("import sys, time; from ailc_cli.running.folder import claim, FolderError\n"
             "at = float(sys.argv[2])\n"
             "time.sleep(max(0.0, at - time.time()))\n"
             "try:\n    lock = claim(sys.argv[1], 'hydra.run.dir', False)\n"

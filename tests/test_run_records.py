@@ -15,10 +15,10 @@ import time
 import pytest
 
 import ailc_cli
-from ailc_cli.analysis import load_sweep
-from ailc_cli.config import ConfigError
-from ailc_cli.jobs import check, user_folder
-from ailc_cli.tables import BadFile
+from ailc_cli.config.jobs import check, user_folder
+from ailc_cli.errors import ConfigError
+from ailc_cli.records.analysis import load_sweep
+from ailc_cli.records.tables import BadFile
 from tests.conftest import AILC
 from tests.promises import TAMPERS, check_run_folder, check_sweep_folder
 
@@ -172,8 +172,9 @@ def test_resume_refuses_what_is_not_this_sweep_and_keeps_duplicate_jobs(ailc):
 
 def _key_in_a_fresh_process(folder, env=None) -> str:
     code = (
-        "import sys; sys.path.insert(0, sys.argv[1]); from ailc_cli.extension import load, "
-        "source_key; print(source_key(load('mine', ('FORM',), 'ailc_cli.plant')))"
+        "import sys; sys.path.insert(0, sys.argv[1]); "
+        "from ailc_cli.components.extension import load, source_key; "
+        "print(source_key(load('mine', ('FORM',), 'ailc_cli.components.plant')))"
     )
     return subprocess.run([sys.executable, "-c", code, str(folder)], capture_output=True,
                           text=True, check=True, env={**os.environ, **(env or {})}
@@ -208,7 +209,7 @@ def test_the_commit_recorded_is_ailcs_own(tmp_path, ailc):
     subprocess.run([*git, "-C", str(other), "commit", "-qm", "their project"], check=True)
     code = (
         "import sys, ailc_cli; assert ailc_cli.__file__.startswith(sys.argv[1]); "
-        "from ailc_cli.traces import git_commit; print(git_commit())"
+        "from ailc_cli.records.traces import git_commit; print(git_commit())"
     )  # the copy, not ours
     out = subprocess.run(
         [sys.executable, "-c", code, str(copy)],
@@ -252,7 +253,7 @@ def test_every_writer_owns_its_folder_and_writes_inside_no_others(ailc):
     symbolic link that resolves there), a comparison or a study into a run's folder, a book
     into a folder a live process holds, are refused before anything is simulated (exit 2, one
     line), and the run's folder is left as it was."""
-    from ailc_cli.folder import take
+    from ailc_cli.running.folder import take
 
     run = ailc.cwd / "R"
     assert ailc("run", "chapter2", "iterations=1", "T=0.2", "hydra.run.dir=R").returncode == 0

@@ -9,7 +9,8 @@ import pytest
 from tests.test_extending import _ailc, _key, _metric, own_folder
 
 # Plant (1.14) written again as a module of one's own, from the book's equation: the same
-# arithmetic as ailc_cli.plant.scalar_theta and scalar_xi, so the two routes agree bit for bit.
+# arithmetic as ailc_cli.components.plant.scalar_theta and scalar_xi, so the two routes agree bit
+# for bit.
 SCALAR_PLANT = """
 import math
 from typing import NamedTuple
@@ -69,7 +70,7 @@ def test_the_scalar_laws_take_a_plant_of_the_form_1_14_of_ones_own(tmp_path, law
          "plant.module=plant_114: the module offers a plant of the form (2.56); scalar's "
          "controller needs (1.14)"),
         (["scalar", "plant=mine"], ("def xi(", "def regressor("),
-         "plant.module=plant_114: module 'plant_114' lacks xi (see ailc_cli.plant)"),
+         "plant.module=plant_114: module 'plant_114' lacks xi (see ailc_cli.components.plant)"),
     ],
 )  # fmt: skip
 def test_a_scalar_plant_of_another_form_or_incomplete_is_refused(tmp_path, args, edit, message):

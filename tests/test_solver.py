@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ailc_cli.config import ConfigError
-from ailc_cli.engine import COMPLETE
-from ailc_cli.experiment import compose, simulate
+from ailc_cli.engine.loop import COMPLETE
+from ailc_cli.errors import ConfigError
+from ailc_cli.running.experiment import compose, simulate
 
 REFERENCE = Path(__file__).parent / "data" / "chapter2_exp1_k1_reference.npz"
 FLOORED = Path(__file__).parent / "data" / "chapter2_exp1_k1_reference_floor1e-7.npz"
@@ -156,7 +156,7 @@ def test_a_rk4_divergence_says_whether_the_step_or_the_loop(ailc):
 
 
 def test_a_metric_that_grows_a_thousandfold_is_said():
-    from ailc_cli.app import growth
+    from ailc_cli.running.app import growth
 
     assert growth([{"k": 1, "int_s2": 1.0}, {"k": 2, "int_s2": 1.5e3}]) == (
         "int_s2 grew 1.5e+03× from k = 1 to k = 2"
@@ -214,7 +214,7 @@ def test_the_newton_matrix_factors_solve_what_numpy_solves(m):
     """TR-BDF2 factors I − γh Pᵀ B once per Jacobian and step (engine._lu) and solves with the
     factors at every Newton iteration (engine._lu_solve): row swaps and multipliers must agree,
     which only matrices with several pivots test."""
-    from ailc_cli.engine import _lu, _lu_solve
+    from ailc_cli.engine.loop import _lu, _lu_solve
 
     rng = np.random.default_rng(m)
     for _ in range(20):

@@ -16,9 +16,9 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.types import RunMode
 from omegaconf import OmegaConf
 
-from ailc_cli import app
-from ailc_cli.config import CONF_DIR
-from ailc_cli.jobs import JOB_NAME, check, run_config, sweep_jobs, task_overrides
+from ailc_cli.config.checks import CONF_DIR
+from ailc_cli.config.jobs import JOB_NAME, check, run_config, sweep_jobs, task_overrides
+from ailc_cli.running import app
 from hydra_plugins.ailc_launcher import ailc_launcher
 from tests.conftest import AILC
 
@@ -79,7 +79,7 @@ def test_a_single_run_composes_its_config_once(tmp_path, monkeypatch) -> None:
     composes once more to read the mode and once to run), and its folder holds Hydra's files."""
     from hydra._internal.hydra import Hydra
 
-    from ailc_cli.cli import main
+    from ailc_cli.cli.commands import main
 
     calls = []
     compose = Hydra.compose_config

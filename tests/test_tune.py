@@ -10,8 +10,9 @@ import optuna
 import pytest
 import yaml
 
-from ailc_cli import cli, jobs
-from ailc_cli.tune import search_of
+from ailc_cli.cli import commands as cli
+from ailc_cli.config import jobs
+from ailc_cli.studies.tune import search_of
 from tests.conftest import run_folders
 
 QUICK = ["iterations=2", "dt=2e-3"]
@@ -125,7 +126,7 @@ def test_diverged_trials_fail_and_the_command_exits_1(ailc):
 
 
 def test_ailc_run_does_not_import_optuna():
-    code = "import sys, ailc_cli.cli, ailc_cli.app; print('optuna' in sys.modules)"
+    code = "import sys, ailc_cli.cli.commands, ailc_cli.running.app; print('optuna' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True).stdout.strip() == "False"  # fmt: skip
 

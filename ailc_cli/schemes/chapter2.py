@@ -2,7 +2,8 @@
 
 Controller (2.23), learning law (2.24), and the σ-modification adaptive baseline of §2.5.2,
 closed around plant (2.56) behind the dead zone (2.3). The plant is any plant of the form (3.59)
-(:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the linear test
+(:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
+linear test
 plant (plant=linear), or a module of one's own; the loop is compiled once per plant's functions.
 The gains h1, h2, b of (2.22) are the bounds of Assumption 2.2 for (2.56): on another plant
 they are the user's to set.
@@ -14,11 +15,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.actuator import DeadZone, dead_zone
-from ailc_cli.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
-from ailc_cli.engine import (
+from ailc_cli.components import observer
+from ailc_cli.components.actuator import DeadZone, dead_zone
+from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
+from ailc_cli.components.law import difference, sigma_modification_rate
+from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
@@ -27,8 +30,6 @@ from ailc_cli.engine import (
     loop_of,
     no_update,
 )
-from ailc_cli.law import difference, sigma_modification_rate
-from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 AILC, ADAPTIVE = 0, 1
 
@@ -73,14 +74,14 @@ PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter2Plant, NNPlant, a module's)
+    plant: tuple  # the plant's parameters (components.plant: Chapter2Plant, NNPlant, a module's)
     actuator: DeadZone
     gains: Gains
     dt: float
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``."""
     g = p.gains
     x1, x2 = y[0], y[1]

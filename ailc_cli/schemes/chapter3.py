@@ -3,9 +3,10 @@
 Controller (3.25) with the difference laws (3.26)-(3.27) for the time-varying NN weights and
 the mixed law (3.28) for the robust gain β̂, and the adaptive-NN baseline of §3.5.2 (exp 4),
 closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator
-(:func:`ailc_cli.actuator.black_box_actuator`: ``actuator=backlash`` puts chapter 4's
+(:func:`ailc_cli.components.actuator.black_box_actuator`: ``actuator=backlash`` puts chapter 4's
 hysteresis in front, or a module of one's own). The plant is any plant of the form (3.59)
-(:func:`ailc_cli.plant.second_order_plant`): the book's, or a module of one's own; the loop is
+(:func:`ailc_cli.components.plant.second_order_plant`): the book's, or a module of one's own; the
+loop is
 compiled once per plant, weight law and actuator.
 """
 
@@ -17,14 +18,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
-from ailc_cli.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
-from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
-from ailc_cli.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
+from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
+from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 
 AILC, ADAPTIVE = 0, 1
 
@@ -38,7 +39,7 @@ ACCEPTS = {
     "actuator": (
         ("dead_zone", "backlash"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
-        "(ailc_cli.actuator)",
+        "(ailc_cli.components.actuator)",
     ),
     "law": (
         ("aillc_ch3", "adaptive_ch3"),
@@ -82,9 +83,11 @@ ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offe
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, or a module's own)
-    law: tuple  # the weight law's parameters (ailc_cli.law)
-    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
+    plant: tuple  # the plant's parameters (ailc_cli.components.plant: NNPlant, or a module's own)
+    law: tuple  # the weight law's parameters (ailc_cli.components.law)
+    actuator: (
+        tuple  # the actuator's parameters (ailc_cli.components.actuator: DeadZone, Backlash, ...)
+    )
     gains: Gains
     xi: RBF  # Φ_Ξ (3.20)
     psi: RBF  # Φ_Ψ (3.21)
@@ -113,7 +116,7 @@ def _norm(sig, col, l) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains

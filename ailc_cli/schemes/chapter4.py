@@ -3,10 +3,12 @@
 Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1 s + Ŵᵀφ(Z) + sat(e_s/η) ε̂
 — with the difference law (4.31) for the time-varying NN weight and the mixed law (4.32) for ε̂,
 and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
-backlash-like hysteresis (4.3) (or any actuator: :func:`ailc_cli.actuator.black_box_actuator`,
+backlash-like hysteresis (4.3) (or any actuator:
+:func:`ailc_cli.components.actuator.black_box_actuator`,
 the dead zone (2.3) or a module of one's own). ``g_sign``
 multiplies the plant's control gain; the controller never sees it. The plant is any plant of the
-form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
+form (3.59) (:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59),
+(4.59), the
 linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
 plant and actuator.
 """
@@ -18,15 +20,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
-from ailc_cli.law import difference_weights, mixed_rate, sigma_modification_rate
-from ailc_cli.nussbaum import kind_of, nussbaum
-from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
-from ailc_cli.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
+from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.law import difference_weights, mixed_rate, sigma_modification_rate
+from ailc_cli.components.nussbaum import kind_of, nussbaum
+from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
 from ailc_cli.schemes.chapter3 import epsilon_of
 
 AILC, ADAPTIVE = 0, 1
@@ -40,7 +42,7 @@ ACCEPTS = {
     "actuator": (
         ("dead_zone", "backlash"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
-        "(ailc_cli.actuator)",
+        "(ailc_cli.components.actuator)",
     ),
     "law": (
         ("aillc_ch4", "adaptive_ch4"),
@@ -71,7 +73,7 @@ class Gains(NamedTuple):
     Gamma: float
     sigma_W: float
     sign: float  # +1: Ŵ' = Γ[φ s − σ_W Ŵ] (derived); −1: Ŵ' = −Γ[φ s + σ_W Ŵ] (printed)
-    nussbaum: int  # which N(ζ) (ailc_cli.nussbaum)
+    nussbaum: int  # which N(ζ) (ailc_cli.components.nussbaum)
     col_w: int  # first signal column of Ŵ
     y_w: int  # first state of Ŵ (adaptive baseline only)
 
@@ -81,8 +83,8 @@ ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offe
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: NNPlant, Chapter2Plant, a module's)
-    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
+    plant: tuple  # the plant's parameters (components.plant: NNPlant, Chapter2Plant, a module's)
+    actuator: tuple  # the actuator's parameters (components.actuator: DeadZone, Backlash, ...)
     gains: Gains
     net: RBF  # φ(Z) (4.28)
     cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
@@ -90,7 +92,7 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains

@@ -29,11 +29,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.actuator import saturation
-from ailc_cli.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.engine import (
+from ailc_cli.components import observer
+from ailc_cli.components.actuator import saturation
+from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
+from ailc_cli.components.law import mixed_rate, sigma_modification_rate
+from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
@@ -43,9 +46,6 @@ from ailc_cli.engine import (
     no_update,
     specialise,
 )
-from ailc_cli.law import mixed_rate, sigma_modification_rate
-from ailc_cli.plant import ANY_5_81, FORM_5_81, output_plant
-from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 AILC, ADAPTIVE = 0, 1
 DRIVER_BOOK, DRIVER_EXACT = 0, 1
@@ -103,7 +103,7 @@ class Gains(NamedTuple):
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
+    plant: tuple  # the plant's parameters (components.plant: Chapter5Plant, or a module's own)
     gains: Gains
     phi: RBF  # φ(X̂) (5.20), (5.23)
     xi: RBF  # φ_Ξ(y) (5.34)
@@ -118,7 +118,7 @@ def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, 
     """Observer, controller and learning laws from the *measured* output only (compiled per
     plant by :func:`rhs_for`, as every function that takes the loop's params).
 
-    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``y_out`` is y = x1; ``W``, ``W2`` the
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``y_out`` is y = x1; ``W``, ``W2`` the
     current weights; ``prev_Y`` the previous iteration's states (for Ŵ_{k−1}(t)). Writes the
     weight derivatives into ``dW``, ``dW2``; returns (v, ẋ̂1, ẋ̂2, ẇ_f) and fills ``out`` with
     [y_d, y_d1, y_d2, e1, e2, e_s, η, s, z1, ẑ2, ξ, Ψ, Ŵ2ᵀφ2].
@@ -226,7 +226,7 @@ def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
 @functools.cache
 def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     """The §5.3 loop around that plant; every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.engine.loop_of`)."""
+    compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_{key}")
     return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel), update)
 

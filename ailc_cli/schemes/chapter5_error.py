@@ -46,9 +46,12 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.engine import (
+from ailc_cli.components import observer
+from ailc_cli.components.law import difference_weights, mixed_rate, q_filter
+from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
@@ -58,9 +61,6 @@ from ailc_cli.engine import (
     no_update,
     specialise,
 )
-from ailc_cli.law import difference_weights, mixed_rate, q_filter
-from ailc_cli.plant import ANY_5_81, FORM_5_81, output_plant
-from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 R_PRINTED, R_NEEDED = 0, 1
 
@@ -106,7 +106,7 @@ class Gains(NamedTuple):
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: Chapter5Plant, or a module's own)
+    plant: tuple  # the plant's parameters (components.plant: Chapter5Plant, or a module's own)
     gains: Gains
     phi_f: RBF  # φ_f(X̂) (5.84)
     phi_h: RBF  # φ_h(y_τ) (5.85)
@@ -123,7 +123,8 @@ def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h
     from the *measured* output only (compiled per plant by :func:`rhs_for`, as every
     function that takes the loop's params).
 
-    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``y_out`` = y, ``y_tau1``/``y_tau2`` its
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``y_out`` = y, ``y_tau1``/``y_tau2``
+    its
     delayed values; the rest are the controller's own states. Writes the derivatives of ξ_f,
     ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t) into ``out[_N_SIG:]``; returns (u,
     ẑ1', ẑ2', w', r_f', β̂').
@@ -219,7 +220,7 @@ def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
 @functools.cache
 def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
     """The §5.4 loop around that plant; every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.engine.loop_of`)."""
+    compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_error_{key}")
     return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel), update)
 

@@ -3,7 +3,7 @@
 State observer (6.8)/(6.29), NN estimates in GL-matrix form (6.11)-(6.13), vector boundary-layer
 errors (6.24)-(6.26), controller (6.36)-(6.40) with the regularised inverse and the robust term,
 and the mixed learning laws (6.42)-(6.44), closed around the manipulator (6.1)
-(:mod:`ailc_cli.manipulator`).
+(:mod:`ailc_cli.components.manipulator`).
 
 Only the joint positions q reach the observer, the controller and the laws: :func:`controller`
 takes q, the observer state x̂, the driver-filter state and the weights, never q̇. The true
@@ -48,11 +48,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ailc_cli import manipulator as mp
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.boundary_layer import eta, eta_floor, s_error
-from ailc_cli.engine import (
+from ailc_cli.components import manipulator as mp
+from ailc_cli.components import observer
+from ailc_cli.components.boundary_layer import eta, eta_floor, s_error
+from ailc_cli.components.law import mixed_rate
+from ailc_cli.components.plant import FORM_6_1
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
@@ -62,9 +65,6 @@ from ailc_cli.engine import (
     no_update,
     specialise,
 )
-from ailc_cli.law import mixed_rate
-from ailc_cli.plant import FORM_6_1
-from ailc_cli.rbf import RBF, evaluate_inputs, from_config
 
 DRIVER_BOOK, DRIVER_EXACT = 0, 1
 INV_TRANSPOSE, INV_PRINTED = 0, 1
@@ -140,7 +140,7 @@ def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg,
     """Observer, controller and laws from the measured q = ``q`` (2,) only (compiled per
     manipulator and per ``TRUE_MODEL``: :func:`integrate_for`).
 
-    ``Yd`` the reference at t (:mod:`ailc_cli.engine`), ``xh`` = x̂ (4,), ``wf`` the driver
+    ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``xh`` = x̂ (4,), ``wf`` the driver
     filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
     first-iteration flag]; ``prev_Y`` the previous iteration's states. Writes the derivatives
     of x̂, w_f and the weights, returns (u1, u2) and fills ``out`` up to ``det_G``.
@@ -320,7 +320,7 @@ def rhs_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
 def integrate_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
                   g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
     """The §6.5 loop around that manipulator (:func:`rhs_for`); every function that takes the
-    loop's params is compiled per manipulator (see :func:`ailc_cli.engine.loop_of`)."""
+    loop's params is compiled per manipulator (see :func:`ailc_cli.engine.loop.loop_of`)."""
     rhs = rhs_for(key, taus, accel, f_true, g_true, true_model)
     key = _variant(key, true_model)
     return bind(

@@ -30,12 +30,13 @@ signal is differentiated numerically. ``error: output`` learns on e = y_d − x1
 ``error: filtered`` on e = λ(y_d − x1) + (ẏ_d − x2), which needs the measured state x2 and has
 relative degree one, so the D-type contraction condition |1 − kd g| < 1 applies to it.
 
-The plant is any plant of the form (3.59) (:func:`ailc_cli.plant.second_order_plant`): the
+The plant is any plant of the form (3.59) (:func:`ailc_cli.components.plant.second_order_plant`):
+the
 book's of chapters 2-4, the linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (``plant=linear``: no
 delay, no disturbance; the predicted contraction rate is exact on it), or a module of one's own;
 the loop is compiled once per plant and actuator. The actuator is one of chapters 2-4
 (``actuator=dead_zone``, ``backlash``, ``none``) or a module of one's own
-(:func:`ailc_cli.actuator.black_box_actuator`).
+(:func:`ailc_cli.components.actuator.black_box_actuator`).
 """
 
 from __future__ import annotations
@@ -45,10 +46,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.engine import (
+from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
+from ailc_cli.components.law import q_filter
+from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
@@ -57,8 +60,6 @@ from ailc_cli.engine import (
     grid,
     loop_of,
 )
-from ailc_cli.law import q_filter
-from ailc_cli.plant import ANY_3_59, FORM_3_59, second_order_plant
 
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 
@@ -75,7 +76,7 @@ ACCEPTS = {
     "actuator": (
         ("dead_zone", "backlash", "none"),
         "a dead zone (2.3), a backlash-like hysteresis (4.3), none or a module of one's own "
-        "(ailc_cli.actuator)",
+        "(ailc_cli.components.actuator)",
     ),
     "law": (
         LAWS,
@@ -107,15 +108,17 @@ ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offe
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant)
-    actuator: tuple  # the actuator's parameters (ailc_cli.actuator: DeadZone, Backlash, ...)
+    plant: tuple  # the plant's parameters (ailc_cli.components.plant)
+    actuator: (
+        tuple  # the actuator's parameters (ailc_cli.components.actuator: DeadZone, Backlash, ...)
+    )
     gains: Gains
     ff: np.ndarray  # (N+1, 1): the learned feedforward of this iteration, set by initial()
     dt: float
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop_of`, with the plant's ``taus``
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains

@@ -1,6 +1,7 @@
 """Chapter 1: the adaptive-learning examples of §1.2.2 on the scalar plant (1.14).
 
-Plant (1.14): ẋ_k = θ(t) ξ(x_k) + u_k, any plant of that form (:func:`ailc_cli.plant.scalar_plant`):
+Plant (1.14): ẋ_k = θ(t) ξ(x_k) + u_k, any plant of that form
+(:func:`ailc_cli.components.plant.scalar_plant`):
 the book's, θ(t) = θ0 + θ1 sin(ω_θ t) and ξ(x) = x² or x sin x (the book names both ξ examples;
 θ, x_r, T and x0 are not given: conf/plant/scalar.yaml, conf/scalar.yaml), or a module of one's
 own; the loop is compiled once per plant's functions.
@@ -22,11 +23,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ailc_cli import observer
-from ailc_cli import reference as ref
-from ailc_cli.engine import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
-from ailc_cli.law import difference, mixed_rate
-from ailc_cli.plant import ANY_1_14, FORM_1_14, scalar_plant
+from ailc_cli.components import observer
+from ailc_cli.components.law import difference, mixed_rate
+from ailc_cli.components.plant import ANY_1_14, FORM_1_14, scalar_plant
+from ailc_cli.engine import reference as ref
+from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
 
 FRENCH, QU, CHIEN = 0, 1, 2
 LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
@@ -48,7 +49,7 @@ PLANT_FORM = FORM_1_14  # what a plant module of one's own must offer (its FORM)
 
 
 class Params(NamedTuple):
-    plant: tuple  # the plant's parameters (ailc_cli.plant: Scalar, or a module's own)
+    plant: tuple  # the plant's parameters (ailc_cli.components.plant: Scalar, or a module's own)
     K: float
     q: float
     gamma: float
@@ -57,7 +58,7 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`ailc_cli.engine.loop_of`, with the plant's ``theta`` and
+    """Compiled per plant by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``theta`` and
     ``xi`` for ``plant_theta`` and ``plant_xi``."""
     x, th_ode = y[0], y[1]
     xr, xr1 = Yd[0, 0], Yd[0, 1]  # x_r, ẋ_r at t

@@ -1,9 +1,9 @@
-# Chapter 5, §5.3.4: the book's experiments as `ailc book` runs them (ailc_cli/catalogue.py).
+# Chapter 5, §5.3.4: the book's experiments as `ailc book` runs them (ailc_cli/studies/catalogue.py).
 # experiments: id, the overrides of conf/chapter5.yaml, the title and the metric of its tables, and
 #   the figures its captions name (kind: signals at iteration k = first | last, metric against k,
 #   joined: a signal over the iterations laid end to end); {variant} stands for each of `variants`.
 # claims: the section's claims in the book's words, the figure they refer to, and the test that
-#   checks them on the runs (ailc_cli/claims.py: falls, worse, lower, settles).
+#   checks them on the runs (ailc_cli/studies/claims.py: falls, worse, lower, settles).
 chapter: "5.3"
 experiments:
   - id: ch5_exp1_{variant}

@@ -1,5 +1,6 @@
 """A damped pendulum with a time-varying delay in its state feedback: a plant of the form
-(3.59) for ``ailc run chapter3 user=. plant=pendulum`` (the contract: ``ailc_cli.plant``).
+(3.59) for ``ailc run chapter3 user=. plant=pendulum`` (the contract:
+``ailc_cli.components.plant``).
 
     ẋ1 = x2,
     ẋ2 = −(g/l) sin x1 − c x2 + a sin x1(t − τ(t)) + b u + d · rand · sin t,

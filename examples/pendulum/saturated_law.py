@@ -1,5 +1,5 @@
 """A saturated difference law for chapter 3's NN weights, not in the book (the contract:
-``ailc_cli.law``). Each weight learns as in (3.26)/(3.27) and is then clipped to [−w̄, w̄]:
+``ailc_cli.components.law``). Each weight learns as in (3.26)/(3.27) and is then clipped to [−w̄, w̄]:
 
     Ŵ_k(t) = sat_w̄(Ŵ_{k−1}(t) + q · drive(t) · φ(t)),   Ŵ_0 = 0,
 
@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 from numba import njit
 
-from ailc_cli.engine import at_time
+from ailc_cli.engine.loop import at_time
 
 FORM = "(3.26)"  # a law of Ŵ_k(t) from Ŵ_{k−1}(t), the drive and φ
 

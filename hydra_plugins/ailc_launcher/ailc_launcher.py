@@ -55,7 +55,7 @@ from rich.progress import (
 )
 
 from ailc_cli.interrupt import handled, raise_pending, record_once
-from ailc_cli.tables import PipeConsole
+from ailc_cli.records.tables import PipeConsole
 
 log = logging.getLogger(__name__)
 

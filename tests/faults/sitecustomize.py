@@ -52,7 +52,7 @@ def _h5_fault(after: str, code: str) -> None:
 
 
 def _crash_fault(key: str, value: str) -> None:
-    import ailc_cli.app as app
+    import ailc_cli.running.app as app
 
     real = app.build_loop
 

@@ -1,0 +1,1 @@
+"""The ``ailc`` command: its subcommands (:mod:`.commands`) and ``--help`` (:mod:`.help`)."""

@@ -1,0 +1,98 @@
+"""Observers: what the output-feedback controllers see of the state, and their gains.
+
+**The contract of an observer.** An observer is a config group (``conf/observer/<name>.yaml``,
+chosen with ``observer=<name>``, its keys set with ``observer.<key>=...``) whose node carries
+``name`` and the observer's data; this module turns that node into the gains the controller's
+loop uses (the book's printed ones, or the observer's LMI solved and verified). The kinds:
+
+- ``none``: the controller measures the state it feeds back (chapters 1-4, no gains);
+- ``state``, (5.12) of §5.3: X̂' = A X̂ + K0 y + B(Ψ + v), A = A0 − K0 C, on one delayed
+  output; K0 and the P that the driver of (5.36) uses, from the LMI (5.11):
+  :func:`state_gains`;
+- ``error``, (5.87) of §5.4: ẑ' = A_c ẑ + K_o(z1 − ẑ1), A_c = A − B K_cᵀ, of the tracking error
+  z1 = y − y_d (K_c is its controller's (5.95)): :func:`error_gains`;
+- ``manipulator``, (6.8)/(6.29) of §6.3: x̂1' = K1 z1 + x̂2, x̂2' = K2 z1 + f̂ + Ĝu − u_r, per
+  joint; K0 = [K1; K2] and the P of the drivers (6.42)-(6.43), from the LMI (6.10):
+  :func:`manipulator_gains`.
+
+Each observer's input channel B(...) carries its controller's own estimates (Ψ + v of (5.35),
+−K_cᵀẑ of (5.95), f̂ + Ĝu − u_r of (6.36)), and the P of its LMI enters its controller's learning
+laws, so the equation is written in that controller's loop and each controller takes only the
+observer it is written with (its ``ACCEPTS["observer"]``: any other is refused before a run);
+the state-feedback controllers take ``none``. An infeasible LMI is refused as a config error
+(``observer.gain: lmi: ...``), checked before any simulation by
+:func:`ailc_cli.config.checks.check_observer`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# ``ACCEPTS["observer"]`` of each controller: the one observer it is written with.
+NONE = (("none",), "no observer (observer=none): it measures the state it feeds back")
+STATE = (("state",), "the state observer (5.12) (observer=state), whose K0 and P it uses")
+ERROR = (("error",), "the error observer (5.87) (observer=error), whose ẑ it feeds back")
+MANIPULATOR = (("manipulator",), "the observer (6.8)/(6.29) (observer=manipulator), per joint")
+
+
+def _refuse(exc: Exception):
+    from ailc_cli.errors import ConfigError
+
+    return ConfigError(f"observer.gain=lmi: {exc}")
+
+
+def _q_diagonal(ob) -> np.ndarray:
+    """Q of the LMI from ``observer.Q`` (its length, one entry per observer state, is checked
+    with the config: ``config.FIXED_LENGTH``)."""
+    return np.diag([float(q) for q in ob.Q])
+
+
+def state_gains(cfg) -> tuple[np.ndarray, np.ndarray, dict]:
+    """K0 (2,) and P (2×2) of the state observer (5.12): the book's printed values, or the LMI
+    (5.11) solved for ``observer.Q`` (verified; an infeasible request raises ConfigError),
+    and what to record of them."""
+    from ailc_cli.components import lmi
+
+    ob = cfg.observer
+    if ob.gain == "book":
+        return lmi.BOOK_K0_5.ravel(), lmi.BOOK_P5, {"observer_gain": "book"}
+    Q = _q_diagonal(ob)
+    try:
+        res = lmi.solve(Q, chapter=5, lam=None if ob.lam is None else float(ob.lam),
+                        delta=float(cfg.delta))  # fmt: skip
+    except lmi.LMIInfeasible as exc:
+        raise _refuse(exc) from None
+    info = {
+        "observer_gain": "lmi", "lmi_K0": res.K0.ravel().tolist(), "lmi_P": res.P.tolist(),
+        "lmi_lambda": res.lam, "lmi_eig_A": [str(x) for x in res.eig_A],
+        "lmi_eig_ATP_PA": res.eig_lyap.tolist(),
+    }  # fmt: skip
+    return res.K0.ravel(), res.P, info
+
+
+def error_gains(cfg) -> tuple[float, float]:
+    """K_o = (k_o1, k_o2) of the error observer (5.87), n = 2."""
+    K_o = cfg.observer.K_o
+    return float(K_o[0]), float(K_o[1])
+
+
+def manipulator_gains(cfg, m1_bound: float) -> tuple[np.ndarray, np.ndarray, dict]:
+    """K0 (4×2) and P (4×4) of the observer (6.8): the printed values of §6.5, or the LMI
+    (6.10) solved for ``observer.Q`` with m1 (default ``m1_bound``: the manipulator's bound
+    (6.2)) and D2, and what to record of them."""
+    from ailc_cli.components import lmi
+
+    ob = cfg.observer
+    if ob.gain == "book":
+        return lmi.BOOK_K0_6, lmi.BOOK_P6, {"observer_gain": "book"}
+    Q = _q_diagonal(ob)
+    m1 = float(ob.m1) if ob.m1 is not None else m1_bound
+    try:
+        res = lmi.solve(Q, chapter=6, lam=None if ob.lam is None else float(ob.lam),
+                        delta=float(cfg.delta), m1=m1, D2=float(ob.D2))  # fmt: skip
+    except lmi.LMIInfeasible as exc:
+        raise _refuse(exc) from None
+    info = {"observer_gain": "lmi", "lmi_K0": res.K0.tolist(), "lmi_P": res.P.tolist(),
+            "lmi_lambda": res.lam, "lmi_m1": m1,
+            "lmi_eig_A": [str(x) for x in res.eig_A]}  # fmt: skip
+    return res.K0, res.P, info

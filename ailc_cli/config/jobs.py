@@ -1,0 +1,433 @@
+"""The jobs of a run, composed and checked before anything runs.
+
+:func:`check` turns an experiment's name and its overrides (a sweep's included) into the list
+of its jobs, each composed by Hydra and validated (:func:`ailc_cli.config.checks.validate`, the
+components its controller accepts): the first bad key, value or combination raises a
+:class:`ConfigError` that names it, in one line. ``ailc run``, the book, ``ailc tune``, the
+help and the Python API (:func:`ailc_cli.running.experiment.compose`) all check through it.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import os
+import re
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
+
+from ailc_cli.config.checks import (
+    COMPONENT_GROUPS,
+    CONF_DIR,
+    ConfigError,
+    check_components,
+    option_folders,
+    validate,
+)
+
+if TYPE_CHECKING:
+    from hydra.core.override_parser.types import Override
+    from omegaconf import DictConfig
+
+# Hydra's name of the task of ``hydra.main`` in cli.py (its file's name): the log is cli.log
+JOB_NAME = "cli"
+# choices that an optional extra of the package provides: what to say when it is not installed
+EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: "
+                                "pip install -e '.[ray]'; docs/cluster.md)"}  # fmt: skip
+
+
+def quote_exp(overrides: list[str]) -> list[str]:
+    """``exp=2`` selects config group ``exp`` option ``2``; Hydra needs a string there."""
+    out = []
+    for o in overrides:
+        m = re.fullmatch(r"exp=([0-9][0-9,]*)", o)
+        out.append("exp=" + ",".join(f"'{v}'" for v in m.group(1).split(",")) if m else o)
+    return out
+
+
+def _groups(name: str) -> set[str]:
+    """The config groups of experiment ``name``: conf's folders and its own (exp, variant)."""
+    own = CONF_DIR / name
+    found = {p.name for p in CONF_DIR.iterdir() if p.is_dir() and p.name != name}
+    return found | ({p.name for p in own.iterdir() if p.is_dir()} if own.is_dir() else set())
+
+
+def user_folder(name: str, folder: str) -> str:
+    """``user=DIR``: a folder of one's own components joins the run. Its YAML (``DIR/plant/
+    my_plant.yaml``: option ``plant=my_plant``) is found after the experiment's own: the
+    override returned appends DIR to the experiment's ``hydra.searchpath`` (a plain
+    ``hydra.searchpath=[...]`` would replace that list, which holds the experiment's ``exp``
+    and ``variant`` groups). Its modules (``module: my_plant``) are found through
+    ``sys.path`` and, for the jobs a launcher starts, ``PYTHONPATH``."""
+
+    path = Path(folder).expanduser().resolve()
+    if not folder or not path.is_dir():
+        raise ConfigError(f"user: expected a folder of one's own components, got {folder!r}")
+    if set(str(path)) & set("$\\'\",[]"):
+        raise ConfigError(f"user: a folder whose path holds $ \\ ' \" , [ ] is not supported, "
+                          f"got {str(path)!r}")  # fmt: skip
+    for mine in sorted(path.glob("*/*.yaml")):  # the package's options come first in the path
+        group = mine.parent.name
+        for conf in option_folders(name, group):
+            if (conf / mine.name).is_file():
+                raise ConfigError(f"user: {mine} has the name of the package's option "
+                                  f"{group}={mine.stem} ({conf / mine.name}), which Hydra "
+                                  "would choose instead: give it a name of its own")  # fmt: skip
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+    known = os.environ.get("PYTHONPATH", "")
+    if str(path) not in known.split(os.pathsep):
+        os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(path), known]))
+    entries = [*_own_searchpath(name), f"file://{path}"]
+    return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in entries) + "]"
+
+
+def _own_searchpath(name: str) -> list[str]:
+    """The entries of experiment ``name``'s own ``hydra.searchpath``, resolved (its ``exp`` and
+    ``variant`` groups)."""
+    import yaml
+
+    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
+    return [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
+            for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+
+
+def with_user(name: str, overrides: list[str]) -> list[str]:
+    """``overrides`` with a ``user=DIR`` among them replaced by :func:`user_folder`'s override:
+    how ``ailc tune`` and :func:`ailc_cli.running.experiment.compose` take ``user=DIR`` as ``ailc
+    run``
+    does (which takes it out with its other flags)."""
+    given = [o.split("=", 1)[1] for o in overrides if o.startswith("user=")]
+    if len(given) > 1:
+        raise ConfigError(f"user: given twice ({', '.join(given)}): one folder of one's own "
+                          "components per run")  # fmt: skip
+    return [user_folder(name, o.split("=", 1)[1]) if o.startswith("user=") else o
+            for o in overrides]  # fmt: skip
+
+
+def typed(text: str) -> str:
+    """An override as typed, shortened if it is very long."""
+    return text if len(text) <= 80 else f"{text[:60]}… ({len(text)} characters)"
+
+
+def _parse_reason(exc: Exception, text: str) -> str:
+    """The short reason of a parser error: its message without Hydra's boilerplate."""
+    raw = str(exc).splitlines()
+    head = "LexerNoViableAltException: "
+    if len(raw) > 1 and raw[0].startswith(head) and "^" in raw[1]:
+        at = raw[1].index("^") - len(head)
+        if 0 <= at < len(text):
+            return f"unexpected character {text[at]!r} at position {at + 1}"
+    lines = [ln.strip() for ln in raw if ln.strip()]
+    lines = [ln for ln in lines if not ln.startswith(("See https", "Error parsing override"))]
+    reason = (lines[0] if lines else type(exc).__name__).split("; use ")[0]
+    return reason if len(reason) <= 120 else reason[:117] + "..."
+
+
+def parse(overrides: list[str]) -> list[Override]:
+    """Each override parsed alone (so that a bad one is named as typed); ``~key`` outside
+    ``hydra`` is refused: every key of an experiment's config is used."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parser = OverridesParser.create()
+    parsed = []
+    for text in overrides:
+        try:
+            (o,) = parser.parse_overrides([text])
+        except (OverrideParseException, ValueError) as exc:  # ValueError: a 5000-digit int
+            raise ConfigError(f"{typed(text)}: cannot parse this override "
+                              f"({_parse_reason(exc, text)})") from None  # fmt: skip
+        key = o.key_or_group
+        if not key:
+            raise ConfigError(f"{typed(text)}: cannot parse this override (no key before '=')")
+        if o.is_delete() and not is_hydra(key):
+            raise ConfigError(f"{key}: deleting a key is refused ({typed(text)}); every key "
+                              "of the experiment is used: set a value instead")  # fmt: skip
+        parsed.append(o)
+    return parsed
+
+
+def is_hydra(text: str) -> bool:
+    """A key or override of Hydra's own config (``hydra.run.dir=...``, ``hydra/launcher``)."""
+    key = text.lstrip("+~").split("=", 1)[0]
+    return key == "hydra" or key.startswith(("hydra.", "hydra/"))
+
+
+def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
+    """The override lists of the jobs of a run, as Hydra's basic sweeper expands a sweep (one
+    entry per key: a key given twice keeps its first place and its last value)."""
+    by_key: dict[str, list[str]] = {}
+    for o in parse(overrides):
+        key = o.get_key_element()
+        if o.is_sweep_override():
+            if not multirun:
+                raise ConfigError(f"{o.key_or_group}: a sweep ({o.input_line}) needs -m")
+            values = list(o.sweep_string_iterator())
+        else:
+            values = [o.get_value_element_as_str()]
+        by_key[key] = [f"{key}={v}" for v in values]
+    return [list(job) for job in itertools.product(*by_key.values())]
+
+
+def _is_choice(o: Override, groups: set[str]) -> bool:
+    """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
+    return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
+
+
+class Job(NamedTuple):
+    """A job of a run, composed and checked."""
+
+    overrides: list[str]  # as typed, Hydra's own included
+    cfg: DictConfig  # its config, without Hydra's node: what it runs and writes as config.yaml
+    base: DictConfig  # the experiment composed with its group choices (shared), Hydra's node in
+
+    def with_hydra(self) -> DictConfig:
+        """``cfg`` with Hydra's node (which may interpolate its values: ``hydra.run.dir``)."""
+        from omegaconf import open_dict
+
+        cfg = copy.deepcopy(self.cfg)
+        with open_dict(cfg):
+            cfg.hydra = self.base.hydra
+        return cfg
+
+
+def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
+    """Compose and validate every job of the run; raise ConfigError on the first bad one.
+
+    The experiment is composed by Hydra once per distinct group choice (``law=...``,
+    ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
+    overrides are then applied to a copy of its task part by Hydra's own override step, as
+    Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
+    every job of a group choice)."""
+    from hydra import initialize_config_dir
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from omegaconf import open_dict
+
+    groups = _groups(name)
+    try:
+        _check_hydra(name, parse(overrides))
+        jobs = _combinations(overrides, multirun)
+        if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
+            jobs = [list(overrides)]
+        texts = sorted({o for job in jobs for o in job})
+        parsed = dict(zip(texts, parse(texts), strict=True))
+        _check_mode(parsed.values(), multirun)
+        bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
+        checked = []
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3",
+                                   job_name=JOB_NAME):  # fmt: skip
+            for job in jobs:
+                chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
+                if chosen not in bases:
+                    base = _compose_base(name, list(chosen))
+                    task = copy.deepcopy(base)
+                    with open_dict(task):
+                        del task["hydra"]
+                    bases[chosen] = base, task
+                base, task = bases[chosen]
+                cfg = copy.deepcopy(task)
+                values = [parsed[o] for o in job if o not in chosen]
+                ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+                validate(cfg, task)
+                check_components(cfg, base.hydra.runtime.choices)
+                checked.append(Job(job, cfg, base))
+        return checked
+    except ConfigError:
+        raise
+    except _compose_errors() as exc:
+        raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+# The keys of Hydra's config a user may set: what names the run's or sweep's folder, the
+# launcher and its options, the choice of logging, the job's name and environment. Every
+# other ``hydra.`` key (``hydra.sweep.subdir``, ``hydra.output_subdir``, ``hydra.sweeper.*``,
+# ``hydra.runtime.*``, a log handler's file, ...) changes where a job's files go, or which jobs
+# run, behind the back of the summary, status, resume and ``load_sweep``, which read the
+# layout ailc gives a sweep: refused.
+HYDRA_KEYS = ("hydra.run.dir", "hydra.sweep.dir", "hydra.mode", "hydra.verbose",
+              "hydra.job.name", "hydra.job.chdir")  # fmt: skip
+HYDRA_PREFIXES = ("hydra.launcher.", "hydra.job.env_set.", "hydra.job.config.override_dirname.")
+# hydra.job.name names the job's log file (NAME.log in its folder): a plain file name
+JOB_NAME_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+HYDRA_GROUPS = ("hydra/launcher", "hydra/job_logging", "hydra/hydra_logging")
+
+
+def _check_hydra(name: str, parsed: Iterable[Override]) -> None:
+    """Each override of Hydra's config is one a user may set (:data:`HYDRA_KEYS`), with one
+    value (a sweep over a Hydra key would make jobs that differ in nothing the summary sees),
+    never deleted; ``hydra.searchpath`` only as ``user=DIR`` makes it: the experiment's own
+    entries, then one folder."""
+    for o in parsed:
+        key = o.key_or_group
+        if not is_hydra(key):
+            continue
+        if key == "hydra.searchpath" and not o.is_delete() and _appends_one(name, o):
+            continue
+        allowed = key in HYDRA_KEYS or key.startswith(HYDRA_PREFIXES) or key in HYDRA_GROUPS
+        if not allowed:
+            hint = " (a folder of one's own configs: user=DIR)" if key == "hydra.searchpath" else ""
+            raise ConfigError(f"{key}: refused{hint}: ailc lays out run and sweep folders "
+                              "itself; Hydra keys a run may set: hydra.run.dir, hydra.sweep.dir, "
+                              "hydra/launcher, hydra.launcher.*, hydra.job.name, "
+                              "hydra.job.env_set.*, hydra/job_logging")  # fmt: skip
+        if o.is_delete():
+            raise ConfigError(f"{key}: deleting a Hydra key is refused ({typed(o.input_line)})")
+        if key == "hydra.job.name" and not (
+            isinstance(o.value(), str) and JOB_NAME_RE.fullmatch(o.value())
+        ):
+            raise ConfigError(f"hydra.job.name: expected a plain file name (letters, digits, _ . "
+                              f"-), got {o.get_value_element_as_str()!r}: it names the job's "
+                              "log file in its folder")  # fmt: skip
+        if o.is_sweep_override():
+            raise ConfigError(f"{key}: one value per run, not a sweep ({typed(o.input_line)}): "
+                              "the jobs would differ in nothing the sweep's summary and "
+                              "resume tell apart")  # fmt: skip
+
+
+def _appends_one(name: str, o: Override) -> bool:
+    """Whether ``hydra.searchpath=[...]`` is the experiment's own search path plus one folder,
+    as :func:`user_folder` writes it."""
+    value = o.value()
+    if not isinstance(value, list):
+        return False
+    entries = _own_searchpath(name)
+    return len(value) == len(entries) + 1 and [str(v) for v in value[:-1]] == entries
+
+
+def _check_mode(parsed: Iterable[Override], multirun: bool) -> None:
+    """``hydra.mode``, if given, must be the one ``-m`` chooses: a sweep is ``MULTIRUN`` (``-m``),
+    anything else a single run into its own folder."""
+    for o in parsed:
+        if o.key_or_group == "hydra.mode" and str(o.value()).upper() != (
+            "MULTIRUN" if multirun else "RUN"
+        ):
+            given = "with" if multirun else "without"
+            raise ConfigError(f"hydra.mode: {o.value()} {given} -m: a sweep is asked with -m "
+                              "(MULTIRUN), a single run without (RUN)")  # fmt: skip
+
+
+def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
+    """The config of a single run into ``folder`` as Hydra's ``run`` composes it for
+    ``overrides`` (the final list: ``hydra.run.dir=folder`` included), made from the job's own
+    composition instead of two more (``hydra.main`` composes once to read the mode and once to
+    run): its Hydra node records the overrides, ``override_dirname`` and the mode as Hydra's
+    composition records them (``ConfigLoaderImpl._load_configuration_impl``); the job's name
+    (``JOB_NAME`` unless ``hydra.job.name`` is given) is the check's, which composes as
+    ``hydra.main`` in cli.py names its task."""
+    from hydra._internal.config_loader_impl import get_overrides_dirname
+    from hydra.types import RunMode
+    from omegaconf import open_dict
+
+    cfg = job.with_hydra()
+    if cfg.hydra.mode is None:  # as Hydra's _run_app records it
+        overrides = [*overrides, "hydra.mode=RUN"]
+    parsed = parse(overrides)
+    task = [o for o in parsed if not o.is_hydra_override()]
+    dirname = cfg.hydra.job.config.override_dirname
+    with open_dict(cfg):
+        cfg.hydra.run.dir = folder  # the job's other Hydra overrides are composed in
+        cfg.hydra.overrides.hydra = [o.input_line for o in parsed if o.is_hydra_override()]
+        cfg.hydra.overrides.task = [o.input_line for o in task]
+        cfg.hydra.job.override_dirname = get_overrides_dirname(
+            overrides=task, kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
+            exclude_keys=dirname.exclude_keys)  # fmt: skip
+        cfg.hydra.mode = RunMode.RUN
+    return cfg
+
+
+def _compose_base(name: str, chosen: list[str]) -> DictConfig:
+    """``name`` composed with its group choices; an error that names no key is pinned on the
+    first choice that fails alone."""
+    from hydra import compose
+
+    try:
+        return compose(name, overrides=chosen, return_hydra_config=True)
+    except _compose_errors() as exc:
+        message = _explain(name, exc, _user_of(chosen))
+        if message:
+            raise ConfigError(message) from None
+        for o in chosen:
+            try:
+                compose(name, overrides=[o])
+            except _compose_errors():  # this one is the culprit
+                raise ConfigError(f"{typed(o)}: {first_line(exc)}") from None
+        raise ConfigError(f"{' '.join(chosen)}: {first_line(exc)}") from None
+
+
+def _compose_errors() -> tuple[type[Exception], ...]:
+    """What Hydra and OmegaConf raise for a config they cannot compose."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    return HydraException, OmegaConfBaseException, ValueError
+
+
+def first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _user_of(overrides: list[str]) -> Path | None:
+    """The folder of one's own that :func:`user_folder`'s search path names last, if any."""
+    for o in overrides:
+        if o.startswith("hydra.searchpath=") and "file://" in o:
+            return Path(o.rsplit("file://", 1)[1].rstrip("]'\""))
+    return None
+
+
+def _explain(name: str, exc: Exception, user: Path | None = None) -> str | None:
+    """A Hydra error as one line that names its key, or None when it names none; ``user``:
+    the folder of one's own, where an option was looked for too."""
+    text = str(exc).strip()
+    m = re.search(r"Could not override '([^']+)'", text)
+    if m and m.group(1) in COMPONENT_GROUPS:  # a group the experiment's defaults do not list
+        return (
+            f"{m.group(1)}: {name} has no {m.group(1)} to choose: its own is written in "
+            f"its config (its keys: `ailc run {name} --help`)"
+        )
+    if m:
+        return f"{m.group(1)}: unknown key for {name} (see `ailc run {name} --help`)"
+    m = re.search(r"Could not find '([^']+)'", text)
+    if m:
+        path = m.group(1)
+        group = path.rsplit("/", 1)[0] if path.startswith("hydra/") else path.split("/")[0]
+        option = path.split("/")[-1]
+        options = re.findall(r"^\t(\S+)$", text, flags=re.M)
+        extra = EXTRAS.get(f"{group}={option}", "")
+        if user is not None:  # where it looked in the folder of one's own, and a likely slip
+            stray = user / f"{option}.yaml"
+            extra += (f" (looked in {user / group}/ too; {stray} is not in a group folder: "
+                      f"move it to {user / group}/)" if stray.is_file() else
+                      f" (looked in {user / group}/ too)")  # fmt: skip
+        return f"{group}: no option '{option}' for {name}; " \
+               f"available: {', '.join(options) or 'none'}{extra}"  # fmt: skip
+    m = re.search(r"An item is already at '([^']+)'", text)
+    if m:
+        return f"{m.group(1)}: already a key of {name}: set it without the +"
+    m = re.match(r"Error merging override (.+)", text)
+    if m:
+        cause = f" ({first_line(exc.__cause__)})" if exc.__cause__ else ""
+        return f"{typed(m.group(1))}: cannot apply this override{cause}"
+    key = getattr(exc, "full_key", None)  # OmegaConf's errors know their key
+    return f"{key}: {first_line(exc)}" if key else None
+
+
+def resolved(cfg: DictConfig) -> str:
+    """The resolved YAML that a job of ``cfg`` (a :class:`Job`'s) writes as its config.yaml."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_yaml(cfg, resolve=True)
+
+
+def task_overrides(overrides: list[str]) -> list[str]:
+    """The overrides of the task, without Hydra's own."""
+    return [o for o in overrides if not is_hydra(o)]
+
+
+def sweep_jobs(overrides: list[str]) -> list[list[str]]:
+    """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
+    sweeper (``hydra`` overrides left out)."""
+    return [task_overrides(job) for job in _combinations(overrides, multirun=True)]

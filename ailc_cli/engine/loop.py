@@ -1,0 +1,769 @@
+"""The simulation engine: one iteration of a closed loop on [0, T], and the iteration axis.
+
+A closed loop (a *model*) is two compiled functions with fixed signatures:
+
+``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig)``
+    writes the time derivative of the continuous state ``y`` into ``dy`` and every algebraic
+    signal (controller output, actuator output, errors, difference-type estimates, ...) into
+    ``sig``. ``Y`` is this iteration's state trajectory so far (rows ``0..n`` are valid): the
+    history that delayed states are read from with :func:`delayed`. ``prev_Y`` and ``prev_S``
+    are the previous iteration's state and signal traces on the same grid, read with
+    :func:`at_time`: what difference- and mixed-type learning laws need. ``noise`` is the row
+    of seeded random numbers held over the current step. ``Yd[c, r]`` is y_d^{(r)}(t) of
+    output ``c``, r = 0, 1, 2 (:func:`ailc_cli.engine.reference.tabulate`). ``z`` is a small
+    discrete
+    state (actuator memory such as backlash-like hysteresis), constant inside a step.
+``update(z, sig, p)``
+    advances ``z`` from the signals at a grid point; called once per step, after the signals at
+    ``t_n`` have been computed.
+
+``y``, ``noise``, ``Yd``, ``dy`` and ``sig`` are the loop's own work arrays, never views of
+its traces: the loop copies into and out of them. A view made per stage costs two atomic
+reference-count updates of its parent; measured, the views of the stage contract and the
+reference's three sines per stage were together a fifth of chapter 2's iteration time.
+
+:func:`bind` gives a model its loops (:class:`Loop`): the fixed-step RK4 loop
+:func:`_integrate` (``solver=rk4``) and the error-controlled TR-BDF2 loop :func:`_trbdf2`
+(``solver=trbdf2``), each written once; binding gives every model its own compiled copy of
+each, with the model's ``rhs`` inlined into it, that numba can cache on disk, because the copy
+is an ordinary module-level function to numba (in the cache folder of this version of the
+package's sources: :mod:`ailc_cli`). Under TR-BDF2 ``Y`` is the history of
+:func:`delayed_dense` (grid states, their derivatives and the step being taken), which the
+``rhs`` passes to ``delayed`` unread; the reference is evaluated at each stage time.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+import types
+from collections import namedtuple
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ailc_cli.engine.reference import Reference, tabulate
+
+COMPLETE = 0
+DIVERGED = 1
+FAILED = 2  # TR-BDF2's step size fell below H_MIN: the solver, not the loop, gave up
+
+TRBDF2 = "trbdf2"  # the solver keys' values
+RK4 = "rk4"
+H_MIN = 1e-9  # × dt: the smallest TR-BDF2 step before the iteration is FAILED
+# The forward-difference increment of the Jacobian's fast columns, relative to max(|x|, 1): far
+# below the distance from the layer's edge at which the loop slides (s ~ 1e-11 at k >= 2 in
+# chapter 2, where the gain jumps at the edge), above round-off (2^-42 is 1024 ulps of 1). At
+# 2^-36 the difference straddled the edge and Newton failed: 345 000 times in chapter 2's
+# tenth iteration, 1.4 s instead of 0.025 s (docs/decisions.md).
+FD_STEP = 2.0**-42
+# Jacobians TR-BDF2 takes anew at a stage's iterate before it cuts the step: more (4) let
+# chapter 2's slide along the layer's edge at k >= 2 fail on the error test instead (measured)
+NEWTON_REFRESHES = 1
+JAC_KEPT_ITERATIONS = 3  # TR-BDF2 keeps its Jacobian while each stage converged in this many
+
+
+class Solver(NamedTuple):
+    """How an iteration is integrated: ``name`` :data:`RK4` or :data:`TRBDF2`; ``rtol`` and
+    ``atol`` TR-BDF2's local error tolerances (unused by fixed-step RK4)."""
+
+    name: str
+    rtol: float = 0.0
+    atol: float = 0.0
+
+
+def columns(names: Sequence[str]) -> tuple:
+    """Each name's column in ``names`` as an attribute (``SIG.v == names.index("v")``): a loop
+    writes its states and signals by name, never by a counted position, so a name inserted in
+    the list moves every column with it. A namedtuple of ints: numba compiles it in as
+    constants."""
+    return namedtuple("Columns", names)(*range(len(names)))
+
+
+@njit(cache=True, inline="always")  # array arguments: inlined, no reference counting
+def delayed(Y: np.ndarray, n: int, dt: float, t: float, y: np.ndarray, td: float, j: int) -> float:
+    """State component ``j`` at the delayed time ``td = t - tau(t)``.
+
+    Before t = 0 the initial function is the constant x(0) (spec decision). Inside the step
+    being taken (``td`` past the last stored grid point ``n``) the value is interpolated between
+    ``Y[n]`` and the current stage value ``y``; no unwritten grid slot is ever read.
+    """
+    if td <= 0.0:
+        return Y[0, j]
+    tn = n * dt
+    if td >= tn:
+        if t <= tn:
+            return Y[n, j]
+        w = (td - tn) / (t - tn)
+        return (1.0 - w) * Y[n, j] + w * y[j]
+    pos = td / dt
+    i = int(pos)
+    if i >= n:
+        i = n - 1
+    w = pos - i
+    return (1.0 - w) * Y[i, j] + w * Y[i + 1, j]
+
+
+@njit(cache=True, inline="always")  # as delayed
+def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
+    """Column ``j`` of a grid trace (the previous iteration's) at time ``t``, interpolated."""
+    last = trace.shape[0] - 1
+    pos = t / dt
+    i = int(pos)
+    if i >= last:
+        return trace[last, j]
+    w = pos - i
+    return (1.0 - w) * trace[i, j] + w * trace[i + 1, j]
+
+
+@njit(cache=True, inline="always")
+def _healthy(v: np.ndarray, bound: float) -> bool:
+    for x in v:
+        if not (math.fabs(x) <= bound):  # False for nan as well
+            return False
+    return True
+
+
+def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S):  # pragma: no cover
+    """Classical fixed-step RK4 over one iteration; fills ``Y`` and ``S`` on the grid.
+
+    ``R`` is the reference on the stage times (:func:`ailc_cli.engine.reference.tabulate`). Returns
+    ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first grid
+    index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows before
+    ``n`` are valid. The four stages of a step (and the signals at t = T) are one call site of
+    ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined once (compiled
+    once), not five times.
+    """
+    ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
+    n_out, n_order = R.shape[1], R.shape[2]
+    z = z0.copy()
+    k = np.empty((4, ny))  # the stages' derivatives
+    ys, dy = np.empty(ny), np.empty(ny)  # the stage's state and its derivative
+    sig = np.empty(n_sig)
+    w = np.empty(n_noise)
+    Yd = np.empty((n_out, n_order))
+    for i in range(ny):  # element by element: a slice assignment compiles numba's shape-error text
+        Y[0, i] = y0[i]
+    h = 0.5 * dt
+    for n in range(n_steps + 1):
+        t = n * dt
+        for i in range(n_noise):
+            w[i] = noise[n, i]
+        for stage in range(4):
+            if stage == 0:  # at the grid point: its signals are the row S[n]
+                ts, row = t, 3 * n
+                for i in range(ny):
+                    ys[i] = Y[n, i]
+            else:  # y + h k1 at t + h, y + h k2 at t + h, y + dt k3 at t + dt
+                step = dt if stage == 3 else h
+                ts, row = t + step, 3 * n + (2 if stage == 3 else 1)
+                for i in range(ny):
+                    ys[i] = Y[n, i] + step * k[stage - 1, i]
+            for c in range(n_out):
+                for r in range(n_order):
+                    Yd[c, r] = R[row, c, r]
+            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+            for i in range(ny):
+                k[stage, i] = dy[i]
+            if stage == 0:
+                for j in range(n_sig):
+                    S[n, j] = sig[j]
+                if not _healthy(sig, bound):
+                    return DIVERGED, n
+                if n == n_steps:  # the signals at t = T: no step after them
+                    return COMPLETE, n_steps
+                update(z, sig, p)  # noqa: F821
+        for i in range(ny):
+            ys[i] = Y[n, i] + dt / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+            Y[n + 1, i] = ys[i]
+        if not _healthy(ys, bound):
+            return DIVERGED, n + 1
+    return COMPLETE, n_steps
+
+
+@njit(cache=True, inline="always")
+def _hermite(ya: float, fa: float, yb: float, fb: float, h: float, theta: float) -> float:
+    """The cubic Hermite interpolant on a step of length ``h`` at ``theta`` ∈ [0, 1]."""
+    u = 1.0 - theta
+    return (u * u * ((1.0 + 2.0 * theta) * ya + theta * h * fa)
+            + theta * theta * ((3.0 - 2.0 * theta) * yb - u * h * fb))  # fmt: skip
+
+
+@njit(cache=True, inline="always")  # as delayed
+def delayed_dense(H, n: int, dt: float, t: float, y: np.ndarray, td: float, j: int) -> float:
+    """:func:`delayed` for TR-BDF2: state ``j`` at ``td`` from its history
+    ``H = (Y, D, E, A, ta)``. On a grid step [t_i, t_i+1] that has ended, the cubic Hermite
+    interpolant of Y[i], Y[i+1] and the derivatives there (``D[i]`` the one that starts the
+    step, ``E[i]`` the one that ends it): fourth order, as the solution is smooth inside a grid
+    step. Inside the step being taken, the Hermite interpolant from t_n to the last accepted
+    substep (``ta[0]``, state ``A[0]``, derivative ``A[1]``), then the straight line from there
+    to the current stage value ``y`` at ``t`` (only where τ(t) is shorter than the substep)."""
+    Y, D, E, A, ta = H
+    if td <= 0.0:
+        return Y[0, j]
+    tn = n * dt
+    if td < tn:
+        pos = td / dt
+        i = int(pos)
+        if i >= n:
+            i = n - 1
+        return _hermite(Y[i, j], D[i, j], Y[i + 1, j], E[i, j], dt, pos - i)
+    t_a = ta[0]
+    if td <= t_a:
+        span = t_a - tn
+        if span <= 0.0:
+            return A[0, j]
+        return _hermite(Y[n, j], D[n, j], A[0, j], A[1, j], span, (td - tn) / span)
+    if t <= t_a:
+        return A[0, j]
+    w = (td - t_a) / (t - t_a)
+    return (1.0 - w) * A[0, j] + w * y[j]
+
+
+@njit(cache=True, inline="always")
+def _fill_reference(ref, t: float, Yd: np.ndarray) -> None:
+    """``Yd`` at time t (:func:`ailc_cli.engine.reference.derivative`, r = 0, 1, 2), one sine and
+    one cosine per term: a sin θ, aω cos θ, −aω² sin θ with θ = ωt + φ."""
+    for c in range(Yd.shape[0]):
+        Yd[c, 0], Yd[c, 1], Yd[c, 2] = 0.0, 0.0, 0.0
+    for i in range(len(ref.amplitude)):
+        c, a, w = ref.channel[i], ref.amplitude[i], ref.omega[i]
+        th = w * t + ref.phase[i]
+        sn, cs = math.sin(th), math.cos(th)
+        Yd[c, 0] += a * sn
+        Yd[c, 1] += a * w * cs
+        Yd[c, 2] -= a * w * w * sn
+
+
+@njit(cache=True, inline="always")
+def _lu(M: np.ndarray, piv: np.ndarray) -> None:
+    """M ← its LU factors with partial pivoting (row swaps in ``piv``), in place."""
+    m = M.shape[0]
+    for c in range(m):
+        p = c
+        for r in range(c + 1, m):
+            if math.fabs(M[r, c]) > math.fabs(M[p, c]):
+                p = r
+        piv[c] = p
+        if p != c:
+            for k in range(m):
+                M[c, k], M[p, k] = M[p, k], M[c, k]
+        for r in range(c + 1, m):
+            f = M[r, c] / M[c, c]
+            M[r, c] = f
+            for k in range(c + 1, m):
+                M[r, k] -= f * M[c, k]
+
+
+@njit(cache=True, inline="always")
+def _lu_solve(M: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
+    """b ← A⁻¹ b from A's factors by :func:`_lu`."""
+    m = b.shape[0]
+    for c in range(m):  # the row swaps first: the multipliers below were swapped with them
+        p = piv[c]
+        if p != c:
+            b[c], b[p] = b[p], b[c]
+    for c in range(m):
+        for r in range(c + 1, m):
+            b[r] -= M[r, c] * b[c]
+    for c in range(m - 1, -1, -1):
+        total = b[c]
+        for k in range(c + 1, m):
+            total -= M[c, k] * b[k]
+        b[c] = total / M[c, c]
+
+
+@njit(cache=True, inline="always")
+def _scaled_rms(v: np.ndarray, y: np.ndarray, rtol: float, atol: float) -> float:
+    """‖v‖ in units of the tolerance: the root mean square of v_i / (atol + rtol |y_i|)."""
+    total = 0.0
+    for i in range(v.shape[0]):
+        e = v[i] / (atol + rtol * math.fabs(y[i]))
+        total += e * e
+    return math.sqrt(total / v.shape[0])
+
+
+@njit(cache=True, inline="always")
+def _tally(stats: np.ndarray, accepted: int, rejected: int, calls: int, h_min: float) -> None:
+    """What an iteration of :func:`_trbdf2` took, as it ends (``stats[4]``, Newton's
+    failures, is counted as they happen)."""
+    stats[0], stats[1], stats[2], stats[3] = accepted, rejected, calls, h_min
+
+
+def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, Y, S, fast, rtol,
+            atol, stats):  # pragma: no cover  # fmt: skip
+    """One iteration by TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996: MATLAB's ode23tb,
+    DifferentialEquations.jl's TRBDF2), an L-stable, stiffly accurate singly diagonally
+    implicit Runge-Kutta method of order 2 with an error estimate of order 3, error-controlled,
+    on substeps that end on every grid point. Fills ``Y`` and ``S`` on the grid as
+    :func:`_integrate` does and returns ``(status, n)`` as it does, or ``(FAILED, n)`` when the
+    step size falls below ``H_MIN·dt`` in grid step n − 1.
+
+    A substep of length h from (t0, y0, f0): the trapezoidal rule to t0 + γh, then BDF2 to
+    t0 + h (γ = 2 − √2, d = γ/2, w = √2/4):
+    z = y0 + d h (f0 + f(t0 + γh, z));  y1 = y0 + h (w f0 + w f(z) + d f(t0 + h, y1)).
+    Each stage is solved by simplified Newton iterations with W = I − d h A, where A holds
+    the Jacobian's *fast* columns (the states ``fast``, by forward differences at the substep's
+    start; the rest zero), inverted through an m × m system (Woodbury, m = len(fast)); a stage
+    that does not converge takes A anew at its last iterate, then the step is cut to a quarter. The
+    stiff mode of the boundary layer (a restoring force that grows like s³/η⁴ across a width of
+    0.05 η) needs the stages solved, not linearised once: a Rosenbrock-W method stepped into
+    the layer and chattered (docs/decisions.md). The error estimate (Hosea-Shampine's, filtered
+    by W⁻¹ for stiff components) is held to ``rtol`` and ``atol`` per state. The right-hand side
+    is smooth inside a grid step only (noise held over the step, the previous iteration's
+    traces read linearly, actuator memory rolled per grid point), hence no step crosses a grid
+    point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step,
+    stages whose Newton iterations failed].
+    """
+    ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
+    m = fast.shape[0]
+    gam = 2.0 - math.sqrt(2.0)
+    d = 0.5 * gam
+    wq = 0.25 * math.sqrt(2.0)
+    kc = (3.0 * gam * gam - 4.0 * gam + 2.0) / (6.0 * (2.0 - gam))  # the estimate's constant
+    # Newton stops at this estimated error in units of the local tolerance (Radau5's rule): a
+    # looser stop (3e-4 at rtol 1e-9) let chapter 2's slide along the layer diverge
+    kappa = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))
+    z = z0.copy()
+    D = np.empty((n_steps + 1, ny))  # f at t_n, starting grid step n
+    E = np.empty((n_steps + 1, ny))  # f at t_n+1, ending grid step n
+    A = np.empty((2, ny))  # the last accepted substep's state and derivative
+    ta = np.zeros(1)
+    H = (Y, D, E, A, ta)
+    ys, dy = np.empty(ny), np.empty(ny)
+    F = np.empty((3, ny))  # f0, f(z), f(y1) of the substep
+    X = np.empty((2, ny))  # the stages' values z and y1
+    cst, delta, est = np.empty(ny), np.empty(ny), np.empty(ny)
+    B = np.empty((ny, m))  # the fast block's columns of the Jacobian
+    M = np.empty((m, m))  # the factors of I − d h Pᵀ B, for gh_factored
+    piv = np.empty(m, dtype=np.int64)
+    gh_factored = -1.0  # none yet
+    c = np.empty(m)
+    sig = np.empty(n_sig)
+    w = np.empty(n_noise)
+    Yd = np.empty((outputs, 3))  # the reference at each stage time
+    n_acc, n_rej, n_f = 0, 0, 0
+    h_small = dt
+    eta_k = 1.0  # θ/(1 − θ) of the last Newton solve: how far one iteration is from converged
+    keep_jac = False  # whether B is kept from the last step
+    Pr = np.empty((2, ny))  # the state and derivative at the last accepted step's start, at tp
+    tp = 0.0
+    for i in range(ny):
+        Y[0, i] = y0[i]
+    h = dt
+    for n in range(n_steps + 1):
+        t = n * dt
+        for i in range(n_noise):
+            w[i] = noise[n, i]
+        ta[0] = t
+        for i in range(ny):
+            ys[i] = Y[n, i]
+            A[0, i] = ys[i]
+        _fill_reference(ref, t, Yd)
+        rhs(t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+        n_f += 1
+        for j in range(n_sig):
+            S[n, j] = sig[j]
+        for i in range(ny):
+            D[n, i] = dy[i]
+            A[1, i] = dy[i]
+        if not _healthy(sig, bound):
+            _tally(stats, n_acc, n_rej, n_f, h_small)
+            return DIVERGED, n
+        if n == n_steps:
+            break
+        update(z, sig, p)  # noqa: F821
+        t_end = (n + 1) * dt
+        while ta[0] < t_end:
+            t0 = ta[0]
+            if h >= t_end - t0 or t_end - t0 - h < 1e-6 * dt:  # end on the grid point
+                hs, t1 = t_end - t0, t_end
+            else:
+                hs, t1 = h, t0 + h
+            for i in range(ny):
+                F[0, i] = A[1, i]
+                ys[i] = A[0, i]
+            # where the Jacobian is taken: the start (unless the last step's is kept), an iterate
+            jac_t, jac_from = t0, (-1 if keep_jac else 0)
+            ok, most, err = True, 0, math.inf  # err: none yet (a stage may not converge)
+            for stage in range(2):
+                ts = t0 + gam * hs if stage == 0 else t1
+                # the first guess: the cubic through the last two accepted points, extrapolated
+                # (where the last step is not much shorter than the way ahead), else explicit
+                span = t0 - tp
+                extrapolate = span > 0.0 and ts - t0 <= 2.0 * span
+                for i in range(ny):  # the stage's constant part and a first guess
+                    if stage == 0:
+                        cst[i] = A[0, i] + d * hs * F[0, i]
+                    else:
+                        cst[i] = A[0, i] + hs * wq * (F[0, i] + F[1, i])
+                    if extrapolate:
+                        X[stage, i] = _hermite(Pr[0, i], Pr[1, i], A[0, i], A[1, i], span,
+                                               (ts - tp) / span)  # fmt: skip
+                    elif stage == 0:
+                        X[0, i] = A[0, i] + gam * hs * F[0, i]
+                    else:
+                        X[1, i] = cst[i] + d * hs * F[1, i]
+                refreshed = 0  # Jacobians taken anew at an iterate in this stage
+                at_ts = False  # whether Yd holds the reference at ts
+                iters, prev_norm = 0, 0.0
+                while True:
+                    if jac_from >= 0:  # forward differences of the fast columns
+                        _fill_reference(ref, jac_t, Yd)
+                        for i in range(ny):  # the base point and f there (est: work array)
+                            cst_y = A[0, i] if jac_from == 0 else X[stage, i]
+                            ys[i] = cst_y
+                            est[i] = F[0, i]
+                        if jac_from == 1:
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                                sig)  # fmt: skip
+                            n_f += 1
+                            for i in range(ny):
+                                est[i] = dy[i]
+                        for q in range(m):
+                            col = fast[q]
+                            base = ys[col]
+                            ys[col] = base + FD_STEP * max(math.fabs(base), 1.0)
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                                sig)  # fmt: skip
+                            step = ys[col] - base  # the increment as represented
+                            ys[col] = base
+                            for i in range(ny):
+                                B[i, q] = (dy[i] - est[i]) / step
+                        n_f += m
+                        jac_from = -1
+                        gh_factored = -1.0
+                        at_ts = False
+                    for i in range(ny):
+                        ys[i] = X[stage, i]
+                    if not at_ts:  # the reference at the stage time, once per stage
+                        _fill_reference(ref, ts, Yd)
+                        at_ts = True
+                    rhs(ts, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+                    n_f += 1
+                    for i in range(ny):
+                        delta[i] = cst[i] + d * hs * dy[i] - X[stage, i]
+                    if gh_factored != d * hs:
+                        gh_factored = d * hs
+                        _w_factor(B, fast, gh_factored, M, piv)
+                    _w_solve(B, fast, gh_factored, M, piv, c, delta)
+                    for i in range(ny):
+                        X[stage, i] += delta[i]
+                    norm = _scaled_rms(delta, X[stage], rtol, atol)
+                    iters += 1
+                    if not (norm < 1e300):
+                        theta = 2.0
+                    elif iters == 1:
+                        theta = 0.0
+                    else:
+                        theta = norm / prev_norm
+                    if theta < 0.99 and (
+                        norm == 0.0
+                        or ((eta_k if iters == 1 else theta / (1.0 - theta)) * norm <= kappa)
+                    ):
+                        if iters > 1:
+                            eta_k = max(theta / (1.0 - theta), 1e-3)
+                        break  # converged
+                    prev_norm = norm
+                    if theta >= 0.99 or iters >= 8:  # diverging or too slow
+                        if refreshed == NEWTON_REFRESHES:
+                            ok = False
+                            stats[4] += 1
+                            break
+                        refreshed += 1  # the Jacobian anew, at the last finite iterate
+                        if not (norm < 1e300):
+                            for i in range(ny):
+                                X[stage, i] -= delta[i]
+                        jac_t, jac_from = ts, 1
+                        iters, eta_k = 0, 1.0
+                if not ok:
+                    break
+                most = max(most, iters + 8 * refreshed)
+                for i in range(ny):  # f at the stage from its equation (exact once converged)
+                    F[stage + 1, i] = (X[stage, i] - cst[i]) / (d * hs)
+            if ok:
+                for i in range(ny):  # Hosea-Shampine's estimate, filtered for stiff components
+                    est[i] = kc * hs * (F[0, i] / gam - F[1, i] / (gam * (1.0 - gam))
+                                        + F[2, i] / (1.0 - gam))  # fmt: skip
+                _w_solve(B, fast, gh_factored, M, piv, c, est)
+                err = _scaled_rms(est, X[1], rtol, atol)
+                ok = err <= 1.0
+            # the next step keeps this Jacobian while its stages converge in a few iterations
+            keep_jac = most <= JAC_KEPT_ITERATIONS
+            if not ok:  # rejected (a stage that did not converge, or the error)
+                n_rej += 1
+                h = hs * (0.25 if not (err < 1e12) or err <= 1.0 else
+                          max(0.2, 0.9 * err ** (-1.0 / 3.0)))  # fmt: skip
+                if h < H_MIN * dt:
+                    _tally(stats, n_acc, n_rej, n_f, h)
+                    return FAILED, n + 1
+                continue
+            n_acc += 1
+            if hs < h_small:
+                h_small = hs
+            ta[0], tp = t1, t0
+            for i in range(ny):
+                Pr[0, i], Pr[1, i] = A[0, i], A[1, i]
+                A[0, i] = X[1, i]
+                A[1, i] = F[2, i]
+            if not _healthy(X[1], bound):
+                for i in range(ny):  # the row that crossed the bound, as rk4 leaves it
+                    Y[n + 1, i] = X[1, i]
+                _tally(stats, n_acc, n_rej, n_f, h_small)
+                return DIVERGED, n + 1
+            grow = 5.0 if err < 1e-12 else min(5.0, 0.9 * err ** (-1.0 / 3.0))
+            h = min(max(hs * max(grow, 0.2), h if hs < h else 0.0), dt)  # a step cut short by
+            # the grid point does not shorten the next one
+        for i in range(ny):
+            Y[n + 1, i] = A[0, i]
+            E[n, i] = A[1, i]
+    _tally(stats, n_acc, n_rej, n_f, h_small)
+    return COMPLETE, n_steps
+
+
+@njit(cache=True, inline="always")
+def _w_factor(B, fast, gh, M, piv) -> None:
+    """M, piv ← the LU factors of I − gh Pᵀ B (B: the fast columns, P selects them): the
+    m × m matrix of :func:`_w_solve`, factored once per Jacobian and step size."""
+    m = fast.shape[0]
+    for r in range(m):
+        for q in range(m):
+            M[r, q] = (1.0 if r == q else 0.0) - gh * B[fast[r], q]
+    _lu(M, piv)
+
+
+@njit(cache=True, inline="always")
+def _w_solve(B, fast, gh, M, piv, c, b) -> None:
+    """b ← W⁻¹ b for W = I − gh B Pᵀ, by Woodbury: W⁻¹ b = b + gh B (I − gh Pᵀ B)⁻¹ Pᵀ b,
+    with (I − gh Pᵀ B) factored by :func:`_w_factor`."""
+    m = fast.shape[0]
+    for r in range(m):
+        c[r] = b[fast[r]]
+    _lu_solve(M, piv, c)
+    for i in range(b.shape[0]):
+        total = 0.0
+        for q in range(m):
+            total += B[i, q] * c[q]
+        b[i] += gh * total
+
+
+@njit(cache=True)
+def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
+    """The ``update`` of a model without discrete state."""
+
+
+def specialise(func: Callable, name: str, **names: Callable) -> Callable:
+    """``func`` (a plain Python function) compiled with ``names`` in place of the globals of
+    those names, as a function of its own: ``name`` must be unique per choice of ``names``,
+    for it names the copy's entry in numba's on-disk cache."""
+    scope = dict(func.__globals__, **names)
+    copy = types.FunctionType(func.__code__, scope, name)
+    copy.__qualname__ = name
+    copy.__doc__ = func.__doc__
+    return njit(cache=True)(copy)
+
+
+class Loop:
+    """A model's compiled loops, one per solver, each compiled (or loaded from numba's cache)
+    the first time it is asked for: :attr:`rk4` (:func:`_integrate`) and :attr:`trbdf2`
+    (:func:`_trbdf2`), with the model's ``rhs`` inlined at each call site (numba
+    ``inline="always"``: no call per stage, and no reference counting of the arrays it is
+    passed; measured 1.04-2.1× faster per iteration than a call). TR-BDF2's copy of
+    ``rhs`` reads delayed states with :func:`delayed_dense`, from the history it is handed in
+    place of ``Y``. ``name`` must be unique per (rhs, update) pair: the loops are cached under
+    it."""
+
+    def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
+        self.name, self._rhs, self._update = name, rhs.py_func, update
+
+    @functools.cached_property
+    def rk4(self) -> Callable:
+        stage = njit(inline="always")(self._rhs)
+        return specialise(_integrate, self.name, rhs=stage, update=self._update)
+
+    @functools.cached_property
+    def trbdf2(self) -> Callable:
+        f = self._rhs
+        copy = types.FunctionType(f.__code__, dict(f.__globals__, delayed=delayed_dense),
+                                  f"{f.__name__}_dense")  # fmt: skip
+        stage = njit(inline="always")(copy)
+        return specialise(_trbdf2, f"{self.name}_trbdf2", rhs=stage,
+                          update=self._update)  # fmt: skip
+
+
+def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
+    """The loops of one model (:class:`Loop`)."""
+    return Loop(name, rhs, update)
+
+
+@functools.cache
+def loop_of(name: str, key: str, rhs: Callable, update: Callable, **names: Callable) -> Callable:
+    """The RK4 loop of controller ``name`` around the components whose compiled functions are
+    ``names`` (``key``: unique per their sources): its ``rhs`` and ``update``, plain Python
+    functions that call the components by those global names, compiled with them as
+    ``rhs_<name>_<key>`` and ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>``
+    (once per process: a second build of the same combination gets the same loop). Every
+    compiled function that takes the loop's params is compiled per combination: numba's cache
+    index of a function lists the types it was compiled for, and a module's parameter type in a
+    shared index would have to be imported to read the index in any run."""
+    return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
+                specialise(update, f"update_{name}_{key}", **names))  # fmt: skip
+
+
+def passes(ended: Iteration, learned: Iteration | None) -> Iteration:
+    """The step between iterations of most loops: the next one learns from the one that ended."""
+    return ended
+
+
+@dataclass
+class ClosedLoop:
+    """A compiled closed loop and how to start each of its iterations.
+
+    ``states`` names the columns of the state trace ``Y`` (the plant's states first),
+    ``signals`` those of the signal trace ``S``. ``initial(x0, previous)`` returns ``(y0, z0)``
+    for an iteration from the plant's initial state and the iteration it learns from (``None``
+    for k = 1): this is where end values are carried over, e.g. β̂_k(0) = β̂_{k−1}(T).
+    ``between(ended, learned)`` is the step between two iterations: from the iteration that
+    ended and the one it learned from, the iteration the next one learns from (its previous
+    traces and ``initial``'s ``previous``). It returns a new :class:`Iteration` and never edits
+    ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
+    traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
+    ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``.
+    ``fast`` names the states whose columns of the Jacobian TR-BDF2 computes: those the
+    boundary layer's error is formed from (the stiff mode, docs/decisions.md); the plant's
+    states unless a loop says otherwise.
+    """
+
+    name: str
+    states: list[str]
+    signals: list[str]
+    params: tuple
+    integrate: Loop
+    initial: Callable[[np.ndarray, Iteration | None], tuple[np.ndarray, np.ndarray]]
+    n_plant: int
+    reference: Reference
+    outputs: int = 1
+    n_noise: int = 0
+    fast: tuple[str, ...] = ()  # TR-BDF2's Jacobian columns; () = the plant's states
+    info: dict = field(default_factory=dict)
+    between: Callable[[Iteration, Iteration | None], Iteration] = passes
+    _tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def reference_table(self, dt: float, n_steps: int) -> np.ndarray:
+        """The reference on the grid's stage times (:func:`ailc_cli.engine.reference.tabulate`),
+        computed once per grid and reference: every iteration of a run reads the same table."""
+        last = max(self.reference.channel, default=0)
+        if last >= self.outputs:  # an rhs reads Yd[c] unchecked
+            raise ValueError(f"{self.name}: the reference names output {last}, the plant has "
+                             f"{self.outputs}")  # fmt: skip
+        key = (dt, n_steps, self.reference, self.outputs)
+        if key not in self._tables:
+            self._tables[key] = tabulate(self.reference, dt, n_steps, self.outputs)
+        return self._tables[key]
+
+
+@dataclass
+class Iteration:
+    """One iteration's traces on the grid t = 0, dt, ..., T; rows ``n_valid`` on are unset."""
+
+    k: int
+    t: np.ndarray
+    Y: np.ndarray
+    S: np.ndarray
+    x0: np.ndarray
+    status: int
+    n_valid: int
+    wall_s: float
+    learned: dict = field(default_factory=dict)  # what a loop's ``between`` carries forward
+    solver_stats: dict = field(default_factory=dict)  # TR-BDF2's steps, rejections, ...
+
+    def signal(self, loop: ClosedLoop, name: str) -> np.ndarray:
+        return self.S[: self.n_valid, loop.signals.index(name)]
+
+    def state(self, loop: ClosedLoop, name: str) -> np.ndarray:
+        return self.Y[: self.n_valid, loop.states.index(name)]
+
+
+def steps(T: float, dt: float) -> int:
+    """N = round(T/dt), the number of steps of an iteration."""
+    return int(round(T / dt))
+
+
+def grid(T: float, dt: float) -> tuple[np.ndarray, int]:
+    """The time grid of an iteration: N = round(T/dt) steps of exactly dt."""
+    n_steps = steps(T, dt)
+    return np.arange(n_steps + 1) * dt, n_steps
+
+
+def fast_columns(loop: ClosedLoop) -> np.ndarray:
+    """The state columns of TR-BDF2's Jacobian block (:attr:`ClosedLoop.fast`)."""
+    names = loop.fast or tuple(loop.states[: loop.n_plant])
+    return np.array([loop.states.index(name) for name in names], dtype=np.int64)
+
+
+def _reference(loop: ClosedLoop, solver: Solver, dt: float, n_steps: int):
+    """What the solver's loop reads y_d from: RK4 the table on its stage times, TR-BDF2 the
+    reference itself (it evaluates it at any t)."""
+    return loop.reference_table(dt, n_steps) if solver.name == RK4 else loop.reference
+
+
+def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
+          stats) -> tuple[int, int]:  # fmt: skip
+    if solver.name == RK4:
+        return loop.integrate.rk4(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps,
+                                  bound, Y, S)  # fmt: skip
+    return loop.integrate.trbdf2(
+        y0, z0, loop.params, prev_Y, prev_S, noise, ref, loop.outputs, dt, n_steps, bound, Y, S,
+        fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
+
+
+def warm_up(loop: ClosedLoop, solver: Solver) -> None:
+    """Compile (or load from the cache) ``solver``'s loop of ``loop`` with one step, outside
+    any timing."""
+    y0, z0 = loop.initial(np.zeros(loop.n_plant), None)
+    Y = np.zeros((2, y0.size))
+    S = np.zeros((2, len(loop.signals)))
+    noise = np.zeros((2, max(loop.n_noise, 1)))
+    ref = _reference(loop, solver, 1e-3, 1)
+    _call(loop, solver, y0, z0, Y.copy(), S.copy(), noise, ref, 1e-3, 1, 1e300, Y, S, np.zeros(5))
+
+
+def run_iteration(
+    loop: ClosedLoop,
+    k: int,
+    x0: np.ndarray,
+    noise: np.ndarray,
+    previous: Iteration | None,
+    T: float,
+    dt: float,
+    bound: float,
+    solver: Solver,
+) -> Iteration:
+    """Simulate iteration ``k`` from plant state ``x0``, learning from ``previous`` (what the
+    loop's ``between`` step returned after the iteration before; None for k = 1), by
+    ``solver``. TR-BDF2's counts go to :attr:`Iteration.solver_stats`."""
+    t, n_steps = grid(T, dt)
+    y0, z0 = loop.initial(np.asarray(x0, dtype=np.float64), previous)
+    Y = np.zeros((n_steps + 1, y0.size))
+    S = np.zeros((n_steps + 1, len(loop.signals)))
+    if previous is None:  # every estimate of iteration 0 is zero, e.g. β̂_0 ≡ 0 (2.24)
+        prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
+    else:
+        prev_Y, prev_S = previous.Y, previous.S
+    ref = _reference(loop, solver, dt, n_steps)
+    stats = np.zeros(5)
+    start = time.perf_counter()
+    status, n = _call(loop, solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
+                      stats)  # fmt: skip
+    wall = time.perf_counter() - start
+    n_valid = n_steps + 1 if status == COMPLETE else n
+    it = Iteration(k, t, Y, S, np.asarray(x0, dtype=np.float64), int(status), n_valid, wall)
+    if solver.name != RK4:
+        it.solver_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
+                           "rhs_calls": int(stats[2]), "h_min": float(stats[3]),
+                           "newton_failed": int(stats[4])}  # fmt: skip
+    return it

@@ -1,0 +1,1 @@
+"""The book's AILC schemes, one module per chapter, and the classical laws."""
