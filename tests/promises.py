@@ -1,5 +1,5 @@
-"""What a run folder promises (README, "What a run folder promises"), as one check that the
-tests of faults, signals and hostile input apply to every folder they leave behind."""
+"""What a run folder promises (docs/run-folder.md, "What a run folder promises"), as one check
+that the tests of faults, signals and hostile input apply to every folder they leave behind."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """A run folder is never wrong, round two: Hydra's output-layout keys, resume and status after
-tampering (issue 22). Each test names the promise it holds (README, "What a run folder
-promises")."""
+tampering (issue 22). Each test names the promise it holds (docs/run-folder.md, "What a
+run folder promises")."""
 
 from __future__ import annotations
 
