@@ -128,7 +128,7 @@ def test_solver_keys_are_checked(override, key):
 
 def test_a_rk4_divergence_says_whether_the_step_or_the_loop(ailc):
     """Under rk4 a diverged run is rerun in memory at dt/4 up to the iteration that diverged:
-    ``q=4 seed=19`` (the sweep of docs/analysis.md) completes there, so the step was too coarse; with
+    ``q=4 seed=19`` (docs/analysis.md's sweep) completes there, so the step was too coarse; with
     ``diverge_bound=1`` the loop crosses the bound at any dt. run.json, the summary line and
     the sweep summary say which, and name the signal."""
     res = ailc("run", "-m", "chapter2", "q=4", "seed=19", "iterations=1,2", "diverge_bound=1e8,1",
