@@ -15,8 +15,9 @@ $(VENV)/.installed: pyproject.toml
 run: setup            ## chapter 2 experiment 1 (Fig. 2.4-2.8), prints its summary table
 	$(BIN)/ailc run chapter2
 
-test: setup           ## lint, then the whole test suite: on both cores, then the serial tests alone
+test: setup           ## lint and the layers, then the whole test suite: on both cores, then the serial tests alone
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 	$(BIN)/pytest -q -n 2 --dist loadfile -m "not serial"
 	$(BIN)/pytest -q -m serial
 

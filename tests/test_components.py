@@ -188,7 +188,7 @@ def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
     (path_a, hits_a, misses_a), (path_b, hits_b, misses_b) = seen
     key = ailc_cli._source_hash()
     assert path_a == path_b == str(tmp_path / "cache" / "ailc" / "numba" / f"ailc-{key}" /
-                                   "ailc_cli")  # fmt: skip
+                                   "ailc_cli_components")  # fmt: skip
     assert (hits_a, misses_a) == (0, 1) and (hits_b, misses_b) == (1, 0)  # b compiled nothing
 
 
@@ -224,6 +224,6 @@ def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tm
     out = subprocess.run([sys.executable, "-c", code], env={**env, "NUMBA_CACHE_DIR": str(mine)},
                          capture_output=True, text=True, check=True).stdout.split()  # fmt: skip
     assert out == [str(mine / f"ailc-{key}")] * 2
-    helper = copy / "boundary_layer.py"
+    helper = copy / "components" / "boundary_layer.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
     assert ailc_cli._source_hash(copy) != key

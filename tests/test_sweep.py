@@ -16,6 +16,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.types import RunMode
 from omegaconf import OmegaConf
 
+from ailc_cli.config import jobs as jobs_module
 from ailc_cli.config.checks import CONF_DIR
 from ailc_cli.config.jobs import JOB_NAME, check, run_config, sweep_jobs, task_overrides
 from ailc_cli.running import app
@@ -42,15 +43,15 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
         try:
             for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
                 assert task_overrides(typed) == job
-                ailc_launcher.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
+                jobs_module.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
                 handed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
-                ailc_launcher.hand_over({})
+                jobs_module.hand_over({})
                 composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
                 assert handed is cfg and composed is not cfg  # the two paths were taken
                 assert OmegaConf.to_container(handed) == OmegaConf.to_container(composed)
                 assert handed.hydra.overrides.task == job
         finally:
-            ailc_launcher.hand_over({})
+            jobs_module.hand_over({})
 
 
 @pytest.mark.parametrize(("extra", "name"), [([], JOB_NAME), (["hydra.job.name=mine"], "mine")])

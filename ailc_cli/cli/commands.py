@@ -192,8 +192,8 @@ def _sweep_main(name: str, overrides: list[str], loops: list, checked: list) -> 
     launcher as checked, their closed loops compiled before the workers fork."""
     import hydra
 
+    from ailc_cli.config.jobs import hand_over
     from ailc_cli.running import app
-    from hydra_plugins.ailc_launcher.ailc_launcher import hand_over
 
     @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
     def hydra_main(cfg) -> None:

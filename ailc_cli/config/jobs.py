@@ -431,3 +431,21 @@ def sweep_jobs(overrides: list[str]) -> list[list[str]]:
     """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
     sweeper (``hydra`` overrides left out)."""
     return [task_overrides(job) for job in _combinations(overrides, multirun=True)]
+
+
+# The jobs of a sweep as ``ailc run -m`` composed and checked them, by the job's overrides.
+_COMPOSED: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
+
+
+def hand_over(jobs: dict[tuple[str, ...], tuple[DictConfig, DictConfig]]) -> None:
+    """Give a launcher a sweep's jobs already composed: by the job's overrides as the sweeper
+    words them, its config without Hydra's node and its group choices (Hydra's
+    ``hydra.runtime.choices``). The worker of such a job runs this config instead of composing
+    it again (``hydra/launcher=ailc``: :func:`handed_over`)."""
+    _COMPOSED.clear()
+    _COMPOSED.update(jobs)
+
+
+def handed_over(overrides: Iterable[str]) -> tuple[DictConfig, DictConfig] | None:
+    """The config and group choices handed over for the job of ``overrides``, if any."""
+    return _COMPOSED.get(tuple(overrides))

@@ -13,7 +13,8 @@ from pathlib import Path
 from numba.core import config
 from numba.core.caching import UserProvidedCacheLocator
 
-from ailc_cli import PACKAGE_DIR
+PACKAGE_DIR = Path(__file__).resolve().parents[1]  # ailc_cli/ (not imported: the engine
+# imports nothing above it, and the package's __init__ reaches every layer)
 
 
 class PackageCacheLocator(UserProvidedCacheLocator):

@@ -14,8 +14,6 @@ import os
 import re
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from multiprocessing import get_context
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -23,9 +21,12 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ailc_cli.config.checks import CONF_DIR
+from ailc_cli.errors import ConfigError
+from ailc_cli.interrupt import record_once
 from ailc_cli.records.figures import FigureSpec, Run, draw, save
 from ailc_cli.records.tables import to_markdown, write_atomic, write_tables
 from ailc_cli.records.traces import git_commit, versions
+from ailc_cli.running.pool import Lost, Pool
 from ailc_cli.studies.catalogue import Experiment, experiments
 from ailc_cli.studies.claims import claims_markdown, evaluate_claims, first_and_last
 
@@ -59,9 +60,9 @@ def _run_one(exp_id: str, cfg: DictConfig, overrides: list[str], out: str) -> di
             "figures_s": time.perf_counter() - start - wall}  # fmt: skip
 
 
-def _pair_one(exp_id: str, out: str) -> tuple[str, list[str]]:
+def _pair_one(exp_id: str, out: str) -> list[str]:
     """Worker: the comparison figures of ``_book`` experiment ``exp_id`` and its partner."""
-    return exp_id, comparison_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
+    return comparison_figures(next(e for e in experiments() if e.id == exp_id), Path(out))
 
 
 def run_book(
@@ -69,7 +70,7 @@ def run_book(
     out: Path,
     extra: list[str],
     cfgs: dict[str, DictConfig],
-    pool: ProcessPoolExecutor,
+    pool: Pool,
 ) -> list[dict]:
     """Run the selected experiments (``cfgs``: their configs by id) in ``pool`` into
     ``out/runs``, and in the same pool each book-vs-corrected comparison once both of its
@@ -87,7 +88,6 @@ def run_book(
         disable=not console.is_terminal,
     ) as bar:
         task = bar.add_task("book", total=len(selected), last="")
-        runs, pairs = set(), set()
         for e in _order(selected, cfgs):
             if not (CONF_DIR / f"{e.config}.yaml").exists():
                 results[e.id] = {
@@ -101,27 +101,31 @@ def run_book(
                 bar.update(task, advance=1)
                 continue
             overrides = run_overrides(e, extra)
-            runs.add(pool.submit(_run_one, e.id, cfgs[e.id], overrides, str(out)))
-        while runs or pairs:
-            done, _ = wait(runs | pairs, return_when=FIRST_COMPLETED)
-            for future in done:
-                if future in pairs:
-                    pairs.discard(future)
-                    exp_id, files = future.result()
-                    results[exp_id]["files"] += files
-                    continue
-                runs.discard(future)
-                r = future.result()
-                results[r["id"]] = r
-                bar.update(task, advance=1, last=f"{r['id']}: {r['status']}")
-                if not console.is_terminal:
-                    print(
-                        f"[book] {r['id']}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
-                        flush=True,
+            pool.submit(("run", e.id), _run_one, e.id, cfgs[e.id], overrides, str(out))
+
+        def done(key: tuple[str, str], value) -> None:
+            kind, exp_id = key
+            if kind == "pair":  # the comparison figures of exp_id and its partner
+                if isinstance(value, Lost):
+                    results[exp_id].update(
+                        status="failed", reason=f"comparison figures: its worker {value.why}"
                     )
-                book_id = _pair_ready(r["id"], results)
-                if book_id:
-                    pairs.add(pool.submit(_pair_one, book_id, str(out)))
+                else:
+                    results[exp_id]["files"] += value
+                return
+            r = value if not isinstance(value, Lost) else {
+                "id": exp_id, "status": "failed", "reason": f"its worker {value.why}",
+                "wall_s": 0.0, "files": [], "figures_s": 0.0}  # fmt: skip
+            results[exp_id] = r
+            bar.update(task, advance=1, last=f"{exp_id}: {r['status']}")
+            if not console.is_terminal:
+                print(f"[book] {exp_id}: {r['status']} {r['reason']} ({r['wall_s']:.1f} s)",
+                      flush=True)  # fmt: skip
+            book_id = _pair_ready(exp_id, results)
+            if book_id:
+                pool.submit(("pair", book_id), _pair_one, book_id, str(out))
+
+        pool.run(done)
     return [results[e.id] for e in selected]
 
 
@@ -314,7 +318,6 @@ def index(out: Path, results: list[dict], claim_rows: list[dict], files: dict, s
 
 def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]:
     """(chapters, out, jobs, overrides) of ``ailc book`` arguments; ConfigError names a bad one."""
-    from ailc_cli.errors import ConfigError
 
     chapters, out, jobs, extra = None, Path("outputs/book"), 2, []
     known = sorted({_chapter_of(e) for e in experiments()}, key=int)
@@ -343,7 +346,6 @@ def parse_args(args: list[str]) -> tuple[list[str] | None, Path, int, list[str]]
 
 def _out_folder(value: str) -> Path:
     """``out=DIR``: a folder that exists, or can be made inside the nearest existing folder."""
-    from ailc_cli.errors import ConfigError
     from ailc_cli.running.folder import FolderError, check_path
 
     if not value.strip():
@@ -369,7 +371,6 @@ def _check_one(exp_id: str, extra: list[str]) -> DictConfig:
     """Experiment ``exp_id`` with the book's overrides and ``extra``, composed and checked as
     ``ailc run`` composes and checks it (without Hydra's node); ConfigError names it."""
     from ailc_cli.config.jobs import check, quote_exp
-    from ailc_cli.errors import ConfigError
 
     e = next(e for e in experiments() if e.id == exp_id)
     try:
@@ -380,7 +381,7 @@ def _check_one(exp_id: str, extra: list[str]) -> DictConfig:
 
 
 def check_overrides(
-    chapters: list[str] | None, extra: list[str], pool: ProcessPoolExecutor | None = None
+    chapters: list[str] | None, extra: list[str], pool: Pool | None = None
 ) -> dict[str, DictConfig]:
     """Every selected experiment with the book's overrides passes ``ailc run``'s checks;
     returns each one's config by id, composed as a run composes it (without Hydra's node).
@@ -389,8 +390,15 @@ def check_overrides(
     ids = [e.id for e in _selected(chapters)]
     if pool is None:
         return {i: _check_one(i, extra) for i in ids}
-    futures = {i: pool.submit(_check_one, i, extra) for i in ids}
-    return {i: f.result() for i, f in futures.items()}
+    for i in ids:
+        pool.submit(i, _check_one, i, extra)
+    checked: dict[str, object] = {}
+    pool.run(checked.__setitem__)
+    for i in ids:  # the first failing experiment in the book's order, as without a pool
+        if isinstance(checked[i], Lost):
+            lost = checked[i]
+            raise lost.error or ConfigError(f"{i}: its worker {lost.why}")
+    return checked
 
 
 def _prepare() -> None:
@@ -401,7 +409,7 @@ def _prepare() -> None:
     (the book 19.3 → 18.3 s, medians of three alternated runs)."""
     from numba.core.registry import cpu_target
 
-    import ailc_cli.cli.commands  # noqa: F401
+    import ailc_cli.config.jobs  # noqa: F401
     import ailc_cli.running.app  # noqa: F401
 
     cpu_target.target_context.refresh()  # what numba loads before its first compiled call
@@ -410,36 +418,19 @@ def _prepare() -> None:
     git_commit()
 
 
-def _worker_started(parent: int) -> None:
-    """A forked worker: the signal handlers of a new process (SIGTERM ends it, SIGINT raises
-    KeyboardInterrupt), as the spawned workers had, not the book process's; end when the book's
-    process dies; an interrupt pending there when it forked is not this worker's."""
-    import signal
-
-    from ailc_cli.interrupt import handled
-    from hydra_plugins.ailc_launcher.ailc_launcher import end_with_parent
-
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    end_with_parent(parent)
-    handled()
-
-
-def _pool(jobs: int, n: int) -> ProcessPoolExecutor:
-    """``min(jobs, n)`` worker processes (at least 1), forked from this process once it has
-    prepared them (:func:`_prepare`): no worker imports the modules or loads numba's
-    registries again. The workers are forked at the first submit, before any thread of this
-    process (the progress bar's, the pool's own) starts."""
+def _pool(jobs: int, n: int) -> Pool:
+    """``min(jobs, n)`` workers at once (at least 1) of the worker pool, forked from this
+    process once it has prepared them (:func:`_prepare`): no worker imports the modules or
+    loads numba's registries again. An interrupt reaches each running experiment as SIGTERM,
+    which its run folder records (as a sweep's jobs do)."""
     _prepare()
-    return ProcessPoolExecutor(max_workers=max(1, min(jobs, n)), mp_context=get_context("fork"),
-                               initializer=_worker_started, initargs=(os.getpid(),))  # fmt: skip
+    return Pool(min(jobs, n), started=record_once)
 
 
 def main(args: list[str]) -> int:
     """``ailc book [chapters=[3,4]] [out=DIR] [jobs=N] [key=value ...]`` (other keys are
     overrides given to every experiment, e.g. ``iterations=2 dt=2e-3`` for a reduced book).
     Every argument is checked before anything runs or is written."""
-    from ailc_cli.errors import ConfigError
 
     try:
         chapters, out, jobs, extra = parse_args(args)
@@ -448,22 +439,21 @@ def main(args: list[str]) -> int:
         return 2
     from ailc_cli.running.folder import BOOK_MARKS, FolderError, own_output
 
-    with _pool(jobs, len(_selected(chapters))) as pool:
-        try:
-            cfgs = check_overrides(chapters, extra, pool)
-            lock = own_output(out, BOOK_MARKS)  # one book per folder, never inside another's
-        except (ConfigError, FolderError) as exc:
-            pool.shutdown(cancel_futures=True)
-            print(f"ailc: error: {exc}", file=sys.stderr)
-            return 2
-        try:
-            return _book(chapters, out, extra, cfgs, pool)
-        finally:
-            lock.release()
+    pool = _pool(jobs, len(_selected(chapters)))
+    try:
+        cfgs = check_overrides(chapters, extra, pool)
+        lock = own_output(out, BOOK_MARKS)  # one book per folder, never inside another's
+    except (ConfigError, FolderError) as exc:
+        print(f"ailc: error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        return _book(chapters, out, extra, cfgs, pool)
+    finally:
+        lock.release()
 
 
 def _book(chapters: list[str] | None, out: Path, extra: list[str], cfgs: dict,
-          pool: ProcessPoolExecutor) -> int:  # fmt: skip
+          pool: Pool) -> int:  # fmt: skip
     """The book into ``out``, which :func:`main` owns, its configs checked."""
     start = time.perf_counter()
     results = run_book(chapters, out, extra, cfgs, pool)

@@ -6,13 +6,12 @@ Searches the keys given as ``KEY=interval(a,b)`` (floats in [a, b]), ``KEY=range
 TPE sampler, minimising METRIC (a column of ``summary.csv``) of the last iteration.
 
 Before anything runs, every other override is checked as ``ailc run`` checks it, with every
-search key at each end of its range (every corner, :func:`ailc_cli.config.jobs.check`), the disk
-room
-of the trials and METRIC against the columns the scheme writes. Each trial is one run folder
-``DIR/trials/NNNN`` (written by :func:`ailc_cli.running.app.run_folder`, so ``ailc run`` reproduces
-it)
-run in a forked worker, as many at once as this process has CPUs: a batch is asked from the
-study, run, and told. A diverged or failed trial (a killed worker included) is an Optuna
+search key at each end of its range (every corner, :func:`ailc_cli.config.jobs.check`), the
+disk room of the trials and METRIC against the columns the scheme writes. Each trial is one
+run folder ``DIR/trials/NNNN`` (written by :func:`ailc_cli.running.app.run_folder`, so
+``ailc run`` reproduces it) run in a forked worker of the pool (:mod:`ailc_cli.running.pool`),
+as many at once as this process has CPUs: a batch is asked from the study, run, and told. A
+diverged or failed trial (a killed worker included) is an Optuna
 ``FAIL``. The study is ``DIR/study.db``: a rerun with a larger ``trials=N`` (the total)
 continues it; one with another experiment, other overrides, search space or objective is
 refused. ``DIR`` gets ``trials.csv``, ``best.yaml`` and ``objective.png``/``.pdf``.
@@ -381,39 +380,23 @@ def _run(job: Plan, study: optuna.Study) -> None:
 
 
 def _batch(job: Plan, study: optuna.Study, batch: list[optuna.Trial]) -> None:
-    """Run one forked worker per trial; tell each trial's outcome, an interrupt's included."""
-    import multiprocessing
+    """Run the batch's trials at once in the worker pool; tell each trial's outcome as it ends
+    (an interrupted trial's included: the pool waits for it to record the interrupt)."""
+    from ailc_cli.running.pool import Lost, Pool
 
-    ctx = multiprocessing.get_context("fork")
-    running: dict = {}  # process -> (trial, overrides, connection)
-    outcomes: dict[int, tuple[str, float, str]] = {}
-    told: set[int] = set()
+    pool = Pool(len(batch))
+    trials = {trial.number: trial for trial in batch}
+    for trial in batch:
+        values = [f"{s.key}={_text(trial.params[s.key], s)}" for s in job.space]
+        pool.submit(trial.number, _trial, job.name, [*job.fixed, *values],
+                    _folder(job, trial.number), job.objective)  # fmt: skip
 
-    def tell_finished() -> None:
-        for trial in batch:
-            if trial.number in outcomes and trial.number not in told:
-                told.add(trial.number)
-                _tell(job, study, trial, outcomes[trial.number])
+    def done(number: int, outcome) -> None:
+        if isinstance(outcome, Lost):
+            outcome = ("failed", math.nan, f"failed: its worker {outcome.why}")
+        _tell(job, study, trials[number], outcome)
 
-    try:
-        for trial in batch:
-            values = [f"{s.key}={_text(trial.params[s.key], s)}" for s in job.space]
-            overrides = [*job.fixed, *values]
-            receive, send = ctx.Pipe(duplex=False)
-            args = (send, os.getpid(), job.name, overrides, _folder(job, trial.number),
-                    job.objective)  # fmt: skip
-            process = ctx.Process(target=_worker, args=args)
-            process.start()
-            send.close()
-            running[process] = trial, overrides, receive
-        while running:
-            _collect(running, outcomes, timeout=None)
-            tell_finished()
-    except KeyboardInterrupt:
-        _stop(running, outcomes)
-        raise
-    finally:
-        tell_finished()
+    pool.run(done)
 
 
 def _folder(job: Plan, number: int) -> Path:
@@ -427,20 +410,15 @@ def _folder_of(job: Plan, number: int) -> str:
     return str(folder.relative_to(job.out)) if folder.is_dir() else ""
 
 
-def _worker(conn, parent: int, name: str, overrides: list[str], folder: Path, objective: str
-            ) -> None:  # fmt: skip
-    """A trial in a forked process: sends (status, objective value, reason) back."""
-    from hydra_plugins.ailc_launcher.ailc_launcher import end_with_parent
-
-    end_with_parent(parent)
+def _trial(name: str, overrides: list[str], folder: Path, objective: str
+           ) -> tuple[str, float, str]:  # fmt: skip
+    """A trial in a worker of the pool: (status, objective value, reason), never raising."""
     try:
-        outcome = run_trial(name, overrides, folder, objective)
+        return run_trial(name, overrides, folder, objective)
     except KeyboardInterrupt:  # the run folder recorded it
-        outcome = ("interrupted", math.nan, "interrupted")
+        return "interrupted", math.nan, "interrupted"
     except Exception as exc:  # noqa: BLE001 - told as the trial's failure, in one line
-        outcome = ("failed", math.nan, f"failed: {type(exc).__name__}: {exc}".splitlines()[0])
-    conn.send(outcome)
-    conn.close()
+        return "failed", math.nan, f"failed: {type(exc).__name__}: {exc}".splitlines()[0]
 
 
 def run_trial(name: str, overrides: list[str], folder: Path, objective: str
@@ -454,44 +432,6 @@ def run_trial(name: str, overrides: list[str], folder: Path, objective: str
     value = float(rows[-1].get(objective, math.nan)) if rows else math.nan
     why = f"diverged at k = {diverged[0]}, t = {diverged[1]:.4g}" if diverged else ""
     return status, value, why
-
-
-def _collect(running: dict, outcomes: dict, timeout: float | None) -> None:
-    """Take the outcomes of the workers that ended, waiting up to ``timeout`` s for one."""
-    from multiprocessing.connection import wait
-
-    from hydra_plugins.ailc_launcher.ailc_launcher import death
-
-    ready = wait([p.sentinel for p in running] + [c for _, _, c in running.values()], timeout)
-    for process in [p for p, (_, _, c) in running.items() if p.sentinel in ready or c in ready]:
-        trial, _, receive = running.pop(process)
-        try:
-            outcome = receive.recv()
-        except (EOFError, OSError):
-            outcome = None
-        process.join()
-        receive.close()
-        died = ("failed", math.nan, f"failed: its worker {death(process.exitcode)}")
-        outcomes[trial.number] = outcome or died
-
-
-def _stop(running: dict, outcomes: dict) -> None:
-    """Pass an interrupt on to the workers and wait for them to record it."""
-    import signal
-    import time
-
-    from hydra_plugins.ailc_launcher.ailc_launcher import GRACE_S
-
-    for process in running:
-        if process.is_alive():
-            os.kill(process.pid, signal.SIGTERM)
-    deadline = time.monotonic() + GRACE_S
-    while running and time.monotonic() < deadline:
-        _collect(running, outcomes, timeout=deadline - time.monotonic())
-    for process in running:
-        process.kill()
-    while running:
-        _collect(running, outcomes, timeout=None)
 
 
 def _tell(job: Plan, study: optuna.Study, trial: optuna.Trial, outcome: tuple) -> None:

@@ -2,12 +2,13 @@
 
 It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 
-- ``n_jobs`` workers at once (default: the CPUs this process may use); each job is its own
-  process, forked from the driver, so what the driver has imported and compiled (numba's
-  loops) is there without being loaded again;
+- ``n_jobs`` workers at once (default: the CPUs this process may use) in ailc's one worker
+  pool (:mod:`ailc_cli.running.pool`, which ``ailc tune`` and ``ailc book`` use too): each
+  job is its own process, forked from the driver, so what the driver has imported and
+  compiled (numba's loops) is there without being loaded again;
 - each job is composed once: a worker runs the config its caller composed and checked for it
-  (:func:`hand_over`; ``ailc run -m`` does this), or else composes its own job, in parallel
-  with the other workers, as Hydra's basic launcher would;
+  (:func:`ailc_cli.config.jobs.hand_over`; ``ailc run -m`` does this), or else composes its
+  own job, in parallel with the other workers, as Hydra's basic launcher would;
 - in an interactive terminal, one progress bar over the sweep's jobs (done/total, failed,
   ETA); what the jobs print is shown above it as each job ends;
 - a worker that dies (``kill -9``, out of memory) fails its own job only: the other jobs run to
@@ -18,17 +19,12 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 """
 
 import contextlib
-import ctypes
 import io
 import logging
-import multiprocessing
 import os
-import signal
 import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from multiprocessing.connection import wait
 from pathlib import Path
 
 from hydra._internal.config_loader_impl import get_overrides_dirname
@@ -54,13 +50,12 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from ailc_cli.interrupt import handled, raise_pending, record_once
+from ailc_cli.config.jobs import handed_over
+from ailc_cli.interrupt import record_once
 from ailc_cli.records.tables import PipeConsole
+from ailc_cli.running.pool import Lost, Pool
 
 log = logging.getLogger(__name__)
-
-_PR_SET_PDEATHSIG = 1
-GRACE_S = 30.0  # how long interrupted workers get to record it before they are killed
 
 
 @dataclass
@@ -71,29 +66,9 @@ class AilcLauncherConf:
 
 ConfigStore.instance().store(group="hydra/launcher", name="ailc", node=AilcLauncherConf)
 
-# The jobs' configs as their caller composed and checked them, by the job's overrides.
-_COMPOSED: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
-
-
-def hand_over(jobs: dict[tuple[str, ...], tuple[DictConfig, DictConfig]]) -> None:
-    """Give the launcher a sweep's jobs already composed: by the job's overrides as the sweeper
-    words them, its config without Hydra's node and its group choices (Hydra's
-    ``hydra.runtime.choices``). The worker of such a job runs this config instead of composing
-    it again."""
-    _COMPOSED.clear()
-    _COMPOSED.update(jobs)
-
 
 class WorkerDied(CompactHydraException):
     """A job's worker process ended without returning (killed, or crashed)."""
-
-
-def end_with_parent(parent: int) -> None:
-    """In a worker: get SIGTERM when the driver dies; end now if it already has."""
-    libc = ctypes.CDLL(None, use_errno=True)
-    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
-    if os.getppid() != parent:
-        os._exit(143)
 
 
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
@@ -101,8 +76,8 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
     which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it (its
     group choices, its task overrides and their ``override_dirname``); else composed here by
     ``loader`` as Hydra's own launchers compose it."""
-    if tuple(overrides) in _COMPOSED:
-        config, choices = _COMPOSED[tuple(overrides)]
+    if (handed := handed_over(overrides)) is not None:
+        config, choices = handed
         job = master.hydra.job.config.override_dirname
         parsed = OverridesParser.create().parse_overrides(list(overrides))
         with open_dict(config):
@@ -121,14 +96,12 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
     return config
 
 
-def _worker(conn, parent, idx, overrides, launcher, capture: bool) -> None:
-    """A forked worker: take or compose job ``idx``, run it, send back its JobReturn and
-    (``capture``) what it printed on stdout and on stderr."""
+def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
+         ) -> tuple[JobReturn, str, str]:  # fmt: skip
+    """A worker's task (:mod:`ailc_cli.running.pool`): take or compose job ``idx`` and run it;
+    its JobReturn and (``capture``) what it printed on stdout and on stderr."""
     out, err = io.StringIO(), io.StringIO()
     try:
-        end_with_parent(parent)
-        handled()  # an interrupt pending in the driver when it forked is the driver's
-        record_once()  # the terminal's SIGINT and the driver's SIGTERM: one is recorded
         with contextlib.ExitStack() as stack:
             if capture:
                 stack.enter_context(contextlib.redirect_stdout(out))
@@ -139,24 +112,10 @@ def _worker(conn, parent, idx, overrides, launcher, capture: bool) -> None:
                           task_function=launcher.task_function, config=config,
                           job_dir_key="hydra.sweep.dir",
                           job_subdir_key="hydra.sweep.subdir")  # fmt: skip
-    except KeyboardInterrupt:  # SIGINT or SIGTERM: the task recorded what it could
-        os._exit(130)
     except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
         ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
         ret._return_value = exc
-    try:
-        conn.send((ret, out.getvalue(), err.getvalue()))
-    except Exception as exc:  # noqa: BLE001 - an unpicklable return value: say so instead
-        ret.status = JobStatus.FAILED
-        ret._return_value = RuntimeError(f"the job's return value cannot be sent back: {exc}")
-        conn.send((ret, out.getvalue(), err.getvalue()))
-    conn.close()
-
-
-def death(code: int | None) -> str:
-    if code is not None and code < 0:
-        return f"killed by {signal.Signals(-code).name}"
-    return f"exited with code {code} before returning"
+    return ret, out.getvalue(), err.getvalue()
 
 
 def _failed(ret: JobReturn) -> bool:
@@ -209,48 +168,23 @@ class AilcLauncher(Launcher):
         return [results[i] for i in sorted(results)]
 
     def _run_all(self, job_overrides, initial_job_idx, bar, task) -> dict[int, JobReturn]:
-        ctx = multiprocessing.get_context("fork")
-        pending = list(enumerate(job_overrides, start=initial_job_idx))
-        running: dict = {}  # process -> (job index, overrides)
+        """The jobs in the pool, ``n_jobs`` at a time; each one's return as it ends."""
         results: dict[int, JobReturn] = {}
         capture = not bar.disable
-        try:
-            while pending or running:
-                while pending and len(running) < self.n_jobs:
-                    idx, overrides = pending.pop(0)
-                    running[self._start(ctx, idx, overrides, capture)] = idx, overrides
-                self._collect(running, results, bar, task, timeout=None)
-                raise_pending()
-        except KeyboardInterrupt:
-            self._stop(running, results, bar, task)
-            raise
-        return results
+        pool = Pool(self.n_jobs, started=record_once)
+        for idx, overrides in enumerate(job_overrides, start=initial_job_idx):
+            pool.submit((idx, tuple(overrides)), _job, idx, overrides, self, capture)
 
-    def _start(self, ctx, idx: int, overrides: Sequence[str], capture: bool):
-        receive, send = ctx.Pipe(duplex=False)
-        process = ctx.Process(target=_worker,
-                              args=(send, os.getpid(), idx, overrides, self, capture))  # fmt: skip
-        process.start()
-        send.close()
-        process.receive = receive
-        return process
-
-    def _collect(self, running: dict, results: dict, bar, task, timeout: "float | None") -> None:
-        """Take the returns of the workers that ended, waiting up to ``timeout`` s for one."""
-        ready = wait([p.sentinel for p in running] + [p.receive for p in running], timeout)
-        for process in [p for p in running if p.sentinel in ready or p.receive in ready]:
-            idx, overrides = running.pop(process)
-            try:
-                ret, printed, errors = process.receive.recv()
-            except (EOFError, OSError):
-                ret, printed, errors = None, "", ""
-            process.join()
-            process.receive.close()
-            if ret is None:
-                ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
+        def done(key: tuple, value) -> None:
+            idx, overrides = key
+            if isinstance(value, Lost):
+                ret, printed, errors = JobReturn(overrides=list(overrides),
+                                                 status=JobStatus.FAILED), "", ""  # fmt: skip
                 ret._return_value = WorkerDied(
-                    f"job {idx} ({' '.join(overrides)}): its worker {death(process.exitcode)}"
+                    f"job {idx} ({' '.join(overrides)}): its worker {value.why}"
                 )
+            else:
+                ret, printed, errors = value
             results[idx] = ret
             self.done += 1
             self.failed += _failed(ret)
@@ -262,15 +196,5 @@ class AilcLauncher(Launcher):
                 sys.stderr.write(errors)
             bar.update(task, completed=self.done, failed=self.failed)
 
-    def _stop(self, running: dict, results: dict, bar, task) -> None:
-        """Pass an interrupt on to the workers and wait for them to record it."""
-        for process in running:
-            if process.is_alive():
-                os.kill(process.pid, signal.SIGTERM)
-        deadline = time.monotonic() + GRACE_S
-        while running and time.monotonic() < deadline:
-            self._collect(running, results, bar, task, timeout=deadline - time.monotonic())
-        for process in running:
-            process.kill()
-        while running:
-            self._collect(running, results, bar, task, timeout=None)
+        pool.run(done)
+        return results

@@ -1,0 +1,146 @@
+"""The one pool of worker processes: a sweep's jobs (``hydra/launcher=ailc``), ``ailc tune``'s
+trials and ``ailc book``'s checks and experiments all run in it.
+
+Each task runs in a process of its own, forked from this one when the task starts: what this
+process imported and compiled (numba's loops) is there without being loaded again, and
+nothing one task leaves in its process reaches another. What the pool promises:
+
+1. at most ``workers`` tasks at once, started in the order they were submitted; ``done`` may
+   submit more while others run;
+2. a task's return value comes back to ``done(key, value)`` in this process, in the order the
+   tasks end; a task whose process ends without returning one (killed, crashed, a value that
+   cannot be pickled, an exception) comes back as :class:`Lost`, saying why; the others run on;
+3. a worker ends when this process dies (``PR_SET_PDEATHSIG``: it gets SIGTERM); an interrupt
+   pending here when it forked is not the worker's;
+4. an interrupt here (SIGINT, SIGTERM, or a KeyboardInterrupt raised by ``done``) stops the
+   queue and is passed on to the running tasks as SIGTERM; they get :data:`GRACE_S` seconds to
+   record it (what they return still reaches ``done``), the rest are killed, and the interrupt
+   goes on.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing
+import os
+import signal
+import time
+from collections import deque
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+
+from ailc_cli.interrupt import handled, raise_pending
+
+GRACE_S = 30.0  # how long interrupted workers get to record it before they are killed
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass(frozen=True)
+class Lost:
+    """A task that returned nothing: ``why`` completes "its worker ..."; ``error`` is the
+    exception the task raised, when it could be sent back."""
+
+    why: str
+    error: BaseException | None = None
+
+
+def end_with_parent(parent: int) -> None:
+    """In a worker: get SIGTERM when the process ``parent`` dies; end now if it already has."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:
+        os._exit(143)
+
+
+def death(code: int | None) -> str:
+    """Why a worker that exited with ``code`` returned nothing."""
+    if code is not None and code < 0:
+        return f"killed by {signal.Signals(-code).name}"
+    return f"exited with code {code} before returning"
+
+
+def _task(conn, parent: int, started: Callable[[], None] | None, fn: Callable, args: tuple
+          ) -> None:  # fmt: skip
+    """A forked worker: run ``fn(*args)`` and send back what it returned (or why it did not)."""
+    try:
+        end_with_parent(parent)
+        handled()
+        if started is not None:
+            started()
+        value = fn(*args)
+    except KeyboardInterrupt:  # SIGINT or SIGTERM: the task recorded what it could
+        os._exit(130)
+    except Exception as exc:  # noqa: BLE001 - the task fails alone; the caller is told why
+        value = Lost(f"raised {type(exc).__name__}: {exc}", exc)
+    try:
+        conn.send(value)
+    except Exception as exc:  # noqa: BLE001 - an unpicklable value (or exception): say so
+        conn.send(Lost(f"returned a value that cannot be sent back: {exc}"))
+    conn.close()
+
+
+class Pool:
+    """Tasks ``fn(*args)``, each in a forked process, ``workers`` at a time (module docstring).
+    ``started`` runs first in every worker (its signal handlers, for instance)."""
+
+    def __init__(self, workers: int, started: Callable[[], None] | None = None) -> None:
+        self.workers = max(1, workers)
+        self.started = started
+        self._queue: deque[tuple[Hashable, Callable, tuple]] = deque()
+        self._running: dict = {}  # process -> (key, the end of its pipe this process reads)
+        self._context = multiprocessing.get_context("fork")
+
+    def submit(self, key: Hashable, fn: Callable, *args) -> None:
+        """Queue ``fn(*args)``; its value reaches ``done`` with ``key``."""
+        self._queue.append((key, fn, args))
+
+    def run(self, done: Callable[[Hashable, object], None]) -> None:
+        """Run the queued tasks (and those ``done`` submits) until none is left."""
+        try:
+            while self._queue or self._running:
+                while self._queue and len(self._running) < self.workers:
+                    self._start(*self._queue.popleft())
+                self._collect(done, timeout=None)
+                raise_pending()
+        except KeyboardInterrupt:
+            self._queue.clear()
+            self._stop(done)
+            raise
+
+    def _start(self, key: Hashable, fn: Callable, args: tuple) -> None:
+        receive, send = self._context.Pipe(duplex=False)
+        process = self._context.Process(
+            target=_task, args=(send, os.getpid(), self.started, fn, args)
+        )
+        process.start()
+        send.close()
+        self._running[process] = key, receive
+
+    def _collect(self, done: Callable, timeout: float | None) -> None:
+        """Give ``done`` the values of the tasks that ended, waiting up to ``timeout`` s."""
+        ready = set(wait([p.sentinel for p in self._running]
+                         + [r for _, r in self._running.values()], timeout))  # fmt: skip
+        for process in [p for p, (_, r) in self._running.items()
+                        if p.sentinel in ready or r in ready]:  # fmt: skip
+            key, receive = self._running.pop(process)
+            try:
+                value = receive.recv()
+            except (EOFError, OSError):
+                value = None
+            process.join()
+            receive.close()
+            done(key, Lost(death(process.exitcode)) if value is None else value)
+
+    def _stop(self, done: Callable) -> None:
+        """Pass an interrupt on to the running tasks and wait for them to record it."""
+        for process in self._running:
+            if process.is_alive():
+                os.kill(process.pid, signal.SIGTERM)
+        deadline = time.monotonic() + GRACE_S
+        while self._running and time.monotonic() < deadline:
+            self._collect(done, timeout=deadline - time.monotonic())
+        for process in self._running:
+            process.kill()
+        while self._running:
+            self._collect(done, timeout=None)
