@@ -72,6 +72,26 @@ def test_at_most_workers_tasks_run_at_once():
         assert at_least <= time.monotonic() - start < below
 
 
+def test_reused_workers_run_task_after_task_and_a_dead_one_is_replaced():
+    """With ``reuse`` one worker runs the queued tasks one after another in one process; a
+    task that kills its worker is Lost, and the next task gets a new worker; run returns with
+    every worker ended."""
+    import multiprocessing
+
+    pool = Pool(1, reuse=True)
+    for i in range(3):
+        pool.submit(i, _pid_and, i)
+    pool.submit("killed", _kill_myself)
+    pool.submit("after", _pid_and, "after")
+    got: dict = {}
+    pool.run(got.__setitem__)
+    first = {got[i][0] for i in range(3)}
+    assert len(first) == 1 and first != {os.getpid()}
+    assert got["killed"] == Lost("killed by SIGKILL")
+    assert got["after"][1] == "after" and got["after"][0] not in first
+    assert multiprocessing.active_children() == []
+
+
 def test_a_task_that_returns_nothing_is_lost_with_why_and_the_others_run_on():
     """Promise 2: a killed worker, an exception and an unpicklable value each come back as
     Lost saying why; the other tasks' values arrive."""

@@ -60,35 +60,51 @@ def death(code: int | None) -> str:
     return f"exited with code {code} before returning"
 
 
-def _task(conn, parent: int, started: Callable[[], None] | None, fn: Callable, args: tuple
-          ) -> None:  # fmt: skip
-    """A forked worker: run ``fn(*args)`` and send back what it returned (or why it did not)."""
+def _serve(conn, parent: int, started: Callable[[], None] | None, fn: Callable, args: tuple,
+           reuse: bool) -> None:  # fmt: skip
+    """A forked worker: run ``fn(*args)`` (inherited from the fork) and send back what it
+    returned, or why it did not; with ``reuse``, then each task received, until it receives
+    None."""
     try:
         end_with_parent(parent)
         handled()
         if started is not None:
             started()
-        value = fn(*args)
+        while True:
+            try:
+                value = fn(*args)
+            except Exception as exc:  # noqa: BLE001 - the task fails alone; the caller is told
+                value = Lost(f"raised {type(exc).__name__}: {exc}", exc)
+            try:
+                conn.send(value)
+            except Exception as exc:  # noqa: BLE001 - an unpicklable value (or exception)
+                conn.send(Lost(f"returned a value that cannot be sent back: {exc}"))
+            if not reuse:
+                break
+            task = conn.recv()
+            if task is None:  # the pool is done with this worker
+                break
+            fn, args = task
     except KeyboardInterrupt:  # SIGINT or SIGTERM: the task recorded what it could
         os._exit(130)
-    except Exception as exc:  # noqa: BLE001 - the task fails alone; the caller is told why
-        value = Lost(f"raised {type(exc).__name__}: {exc}", exc)
-    try:
-        conn.send(value)
-    except Exception as exc:  # noqa: BLE001 - an unpicklable value (or exception): say so
-        conn.send(Lost(f"returned a value that cannot be sent back: {exc}"))
     conn.close()
 
 
 class Pool:
-    """Tasks ``fn(*args)``, each in a forked process, ``workers`` at a time (module docstring).
-    ``started`` runs first in every worker (its signal handlers, for instance)."""
+    """Tasks ``fn(*args)`` in forked processes, ``workers`` at a time (module docstring).
+    ``started`` runs first in every worker (its signal handlers, for instance). A task's
+    process is its own unless ``reuse``: then a worker, once its task has ended, runs the next
+    one queued (``fn`` and ``args`` pickled to it), so what a task loaded (numba's compiled
+    loops) serves the next too; workers that a first task would have forked anyway."""
 
-    def __init__(self, workers: int, started: Callable[[], None] | None = None) -> None:
+    def __init__(self, workers: int, started: Callable[[], None] | None = None,
+                 reuse: bool = False) -> None:  # fmt: skip
         self.workers = max(1, workers)
         self.started = started
+        self.reuse = reuse
         self._queue: deque[tuple[Hashable, Callable, tuple]] = deque()
-        self._running: dict = {}  # process -> (key, the end of its pipe this process reads)
+        self._running: dict = {}  # process -> (key, its end of the pipe)
+        self._idle: list = []  # (process, its end of the pipe): reused workers waiting
         self._context = multiprocessing.get_context("fork")
 
     def submit(self, key: Hashable, fn: Callable, *args) -> None:
@@ -107,33 +123,52 @@ class Pool:
             self._queue.clear()
             self._stop(done)
             raise
+        finally:
+            self._close_idle()
 
     def _start(self, key: Hashable, fn: Callable, args: tuple) -> None:
-        receive, send = self._context.Pipe(duplex=False)
-        process = self._context.Process(
-            target=_task, args=(send, os.getpid(), self.started, fn, args)
-        )
-        process.start()
-        send.close()
-        self._running[process] = key, receive
+        if self._idle:
+            process, conn = self._idle.pop()
+            conn.send((fn, args))
+        else:
+            conn, theirs = self._context.Pipe(duplex=self.reuse)
+            process = self._context.Process(
+                target=_serve, args=(theirs, os.getpid(), self.started, fn, args, self.reuse)
+            )
+            process.start()
+            theirs.close()
+        self._running[process] = key, conn
 
     def _collect(self, done: Callable, timeout: float | None) -> None:
         """Give ``done`` the values of the tasks that ended, waiting up to ``timeout`` s."""
         ready = set(wait([p.sentinel for p in self._running]
-                         + [r for _, r in self._running.values()], timeout))  # fmt: skip
-        for process in [p for p, (_, r) in self._running.items()
-                        if p.sentinel in ready or r in ready]:  # fmt: skip
-            key, receive = self._running.pop(process)
+                         + [c for _, c in self._running.values()], timeout))  # fmt: skip
+        for process in [p for p, (_, c) in self._running.items()
+                        if p.sentinel in ready or c in ready]:  # fmt: skip
+            key, conn = self._running.pop(process)
             try:
-                value = receive.recv()
+                value = conn.recv()
             except (EOFError, OSError):
                 value = None
-            process.join()
-            receive.close()
+            if self.reuse and value is not None and process.is_alive():
+                self._idle.append((process, conn))
+            else:
+                process.join()
+                conn.close()
             done(key, Lost(death(process.exitcode)) if value is None else value)
+
+    def _close_idle(self) -> None:
+        """End the reused workers that wait for a task (told so: a forked worker holds copies
+        of the other pipes' ends, so closing this one is no end-of-file to it)."""
+        for process, conn in self._idle:
+            conn.send(None)
+            conn.close()
+            process.join()
+        self._idle.clear()
 
     def _stop(self, done: Callable) -> None:
         """Pass an interrupt on to the running tasks and wait for them to record it."""
+        self._close_idle()
         for process in self._running:
             if process.is_alive():
                 os.kill(process.pid, signal.SIGTERM)
@@ -144,3 +179,4 @@ class Pool:
             process.kill()
         while self._running:
             self._collect(done, timeout=None)
+        self._close_idle()

@@ -419,12 +419,16 @@ def _prepare() -> None:
 
 
 def _pool(jobs: int, n: int) -> Pool:
-    """``min(jobs, n)`` workers at once (at least 1) of the worker pool, forked from this
-    process once it has prepared them (:func:`_prepare`): no worker imports the modules or
-    loads numba's registries again. An interrupt reaches each running experiment as SIGTERM,
-    which its run folder records (as a sweep's jobs do)."""
+    """``min(jobs, n)`` workers (at least 1) of the worker pool, forked from this process
+    once it has prepared them (:func:`_prepare`): no worker imports the modules or loads
+    numba's registries again; each runs experiment after experiment (``reuse``), so the
+    compiled loops it loaded serve the next experiment of the same scheme (the reduced book
+    ``iterations=3``: 11-14 s, as with the ProcessPoolExecutor it replaced, against 24-25 s
+    with a process per experiment). An interrupt
+    reaches each running experiment as SIGTERM, which its run folder records (as a sweep's
+    jobs do)."""
     _prepare()
-    return Pool(min(jobs, n), started=record_once)
+    return Pool(min(jobs, n), started=record_once, reuse=True)
 
 
 def main(args: list[str]) -> int:
