@@ -1,6 +1,7 @@
 # Chapter 2: parametric AILC of nonlinear time-delay systems with dead-zone input (§2.5).
 # Every key at this level can be overridden on the command line: `ailc run chapter2 q=2 K1=3`.
 defaults:
+  - run: default        # the run keys every experiment shares: conf/run/default.yaml
   - _self_
   - plant: chapter2
   - actuator: dead_zone
@@ -14,21 +15,10 @@ hydra:
     - file://${oc.env:AILC_CONF_DIR}/chapter2   # the `exp` group of this chapter
 
 scheme: chapter2
-seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 10          # §2.5 exp 1: ten iterations
 T: 10.0                 # §2.5: t ∈ [0, 10]
-dt: 1.0e-3              # not given in the book: the grid that traces and metrics are written on (and the rk4 step; docs/convergence.md)
-solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
-atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
-x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §2.5 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of the disturbance; chapter 2's d(t) = 0.1 sin t has none
-diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
-save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
-save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
-save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
-save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Controller (2.23) and boundary layer (2.6)-(2.8), §2.5 exp 1
 lam: 2.0                # λ (Hurwitz polynomial s + λ, n = 2)

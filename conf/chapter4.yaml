@@ -1,6 +1,7 @@
 # Chapter 4: Nussbaum-gain NN AILC with unknown control direction and backlash-like hysteresis (§4.5).
 # Every key at this level can be overridden on the command line: `ailc run chapter4 g_sign=-1 k1=2`.
 defaults:
+  - run: default        # the run keys every experiment shares: conf/run/default.yaml
   - _self_
   - plant: chapter4
   - actuator: backlash
@@ -14,21 +15,10 @@ hydra:
     - file://${oc.env:AILC_CONF_DIR}/chapter4   # the `exp` group of this chapter
 
 scheme: chapter4
-seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 5           # §4.5.1 exp 1: five iterations
 T: 12.566               # §4.5.1: t ∈ [0, 4π]; 4π = 12.56637 rounded down to 12.566 so that dt = 1e-3 divides T
-dt: 1.0e-3              # not given in the book: RK4 step (docs/decisions.md, Chapter 4)
-solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
-atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
-x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §4.5.1 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
-diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
-save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
-save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
-save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
-save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 g_sign: 1.0             # not in the book: sign of the plant's control gain g, unknown to the controller (Assumption 4.1)
 
 # Controller (4.30) and boundary layer (2.6)-(2.8), §4.5.1 exp 1

@@ -1,6 +1,7 @@
 # Chapter 5, §5.3: state-observer AILC of time-delay systems with input saturation (§5.3.4).
 # Every key at this level can be overridden on the command line: `ailc run chapter5 q1=1 u_M=2`.
 defaults:
+  - run: default        # the run keys every experiment shares: conf/run/default.yaml
   - _self_
   - plant: chapter5
   - actuator: saturation
@@ -15,21 +16,12 @@ hydra:
     - file://${oc.env:AILC_CONF_DIR}/chapter5   # the `exp` and `variant` groups of this chapter
 
 scheme: chapter5
-seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 10          # book misprint: §5.3.4 exp 1 says "five times" but shows k = 10; ten iterations
 T: 12.566               # §5.3.4 exp 1: t ∈ [0, 4π]; 4π rounded down to 12.566 so that dt = 1e-3 divides T
-dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter5.md: results at 5e-4 agree)
-solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
 rtol: 1.0e-6            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: η ≥ 1e-4 here, a layer 100x wider than chapter 2's floor, which needs 1e-9)
 atol: 1.0e-9            # not given in the book: trbdf2's absolute local error tolerance
-x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # §5.3.4 exp 1: x1(0) ∈ [−0.5, 0.5], x2(0) ∈ [0.5, 1.5]
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
-diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
-save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
-save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
-save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
-save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Controller (5.35) and boundary layer (2.6)-(2.8), §5.3.4 exp 1
 lam: 2.0                # λ (Hurwitz polynomial s + λ, n = 2)

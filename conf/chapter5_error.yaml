@@ -1,6 +1,7 @@
 # Chapter 5, §5.4: error-observer AILC of time-delay systems (known delays, no saturation, §5.4.3).
 # Every key at this level can be overridden on the command line: `ailc run chapter5_error q2=0.5`.
 defaults:
+  - run: default        # the run keys every experiment shares: conf/run/default.yaml
   - _self_
   - plant: chapter5
   - actuator: none
@@ -15,21 +16,12 @@ hydra:
     - file://${oc.env:AILC_CONF_DIR}/chapter5_error   # the `exp` and `variant` groups of this chapter
 
 scheme: chapter5_error
-seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 5           # §5.4.3 exp 1: "runs on [0, 4π] for five iterations"
 T: 12.566               # §5.4.3 exp 1: t ∈ [0, 4π]; 4π rounded down to 12.566 so that dt = 1e-3 divides T
-dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter5.md: results at 5e-4 agree)
-solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
 rtol: 1.0e-6            # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: no boundary layer in §5.4; chapters 2-4 and 6 need 1e-9)
 atol: 1.0e-9            # not given in the book: trbdf2's absolute local error tolerance
-x0: null                # null: drawn per iteration from x0_interval (seeded); [x1, x2]: fixed
 x0_interval: [[-0.5, 0.5], [0.5, 1.5]]   # not given in the book: §5.3's intervals shifted by X_d(0) (spec decision), set per exp
 rand: uniform           # random factor of d(t) = 0.5 · rand · sin t: uniform on [0, 1] per step (spec decision)
-diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
-save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
-save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
-save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
-save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Filtered error (5.90), filters L(s), control (5.94)-(5.97), §5.4.3 exp 1
 K_c: [1.0, 2.0]         # K_c = [1, 2]: A_c = A − B K_cᵀ, characteristic polynomial s² + 2s + 1

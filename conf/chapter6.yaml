@@ -1,6 +1,7 @@
 # Chapter 6: observer-based AILC of a 2-DOF manipulator with output delays (§6.5).
 # Every key can be overridden: `ailc run chapter6 variant=corrected q1=1 iterations=20`.
 defaults:
+  - run: default        # the run keys every experiment shares: conf/run/default.yaml
   - _self_
   - plant: manipulator   # (6.1), §6.5: conf/plant/manipulator.yaml
   - actuator: none       # chapter 6 has no actuator nonlinearity: the torque enters (6.1)
@@ -14,21 +15,11 @@ hydra:
     - file://${oc.env:AILC_CONF_DIR}/chapter6   # the `exp` and `variant` groups of this chapter
 
 scheme: chapter6
-seed: 0                 # not given in the book: seed of the initial-state and noise generators
 iterations: 10          # §6.5: Fig. 6.2 shows k = 10
 T: 2.0                  # §6.5: "The system runs on [0, 2] repeatedly"
-dt: 1.0e-3              # not given in the book: RK4 step (docs/chapter6.md: 5e-4 agrees)
-solver: rk4             # not given in the book: rk4 (classical RK4, fixed step dt) or trbdf2 (L-stable TR-BDF2, error-controlled, steps end on the grid; docs/decisions.md)
-rtol: 1.0e-10           # not given in the book: trbdf2's relative local error tolerance (docs/convergence.md: 1e-10 completes the book; 1e-9 lets chapter 2's slide along the floored layer break at some random initial states)
-atol: 1.0e-13           # not given in the book: trbdf2's absolute local error tolerance
 x0: [0.05, 0.95, 6.383185307179586, -0.1]   # not given in the book: q(0) = q_d(0) + [0.05, −0.05], q̇(0) = q̇_d(0) + [0.1, −0.1] (spec); null: drawn from x0_interval
 x0_interval: [[0.0, 0.1], [0.9, 1.0], [6.183185307179586, 6.583185307179586], [-0.2, 0.2]]   # not given in the book: used only with x0=null; |e_s,i(0)| ≤ ε_i (6.27) on it
 rand: uniform           # random factor of d = [0.1 rand sin t, 0.1 rand sin t]: uniform on [0, 1] per step, one per joint (spec decision)
-diverge_bound: 1.0e8    # not given in the book: |state| or |signal| above this stops the run
-save: full              # not given in the book: what a run stores: full (traces.h5 with the traces below) or metrics (summary tables only, no traces.h5)
-save_every: 1           # not given in the book: keep every Nth grid point of a saved iteration (and always its last)
-save_signals: null      # not given in the book: null = every state and signal; else a list of names to keep (t is always kept)
-save_iterations: null   # not given in the book: null = every iteration; else a list of k (-1: the last iteration run)
 
 # Boundary layer (6.24)-(6.26) and controller (6.36)-(6.40), §6.5
 lam: 2.0                # Λ = diag(2, 2)
