@@ -108,8 +108,14 @@ def test_table_by_q_equals_the_statistics_of_the_job_summaries(sweep):
             expected = [values.mean(), values.std(ddof=1), values.min(), values.max()]
             got = [float(row[f"{m}_{s}"]) for s in ("mean", "std", "min", "max")]
             assert got == pytest.approx(expected, rel=1e-9), m
-    printed = [ln for ln in r.stdout.splitlines() if ln.startswith("| ")]
-    assert len(printed) == 3 and printed[0].startswith("| q | jobs | complete | int_s2_mean")
+    printed = r.stdout.splitlines()  # the table, readable at the terminal's width (200 here)
+    assert printed[0] == f"{sweep}: the last iteration by q"
+    assert printed[-1] == f"{sweep / 'tables' / 'sweep_by_q'}.md, .csv, .tex"
+    assert max(len(ln) for ln in printed) <= 200
+    header = [ln for ln in printed if ln.startswith("┃")][0].split("┃")[1:-1]
+    assert [h.strip() for h in header[:4]] == ["q", "jobs", "complete", "int_s2_mean"]
+    first = [ln for ln in printed if ln.startswith("│")][0].split("│")[1:-1]
+    assert [c.strip() for c in first[:2]] == ["1", "2"]  # q = 1: two jobs
 
     r = _ailc(sweep.parent, "table", str(sweep), "by=seed", "metric=int_s2")
     assert r.returncode == 0, r.stderr

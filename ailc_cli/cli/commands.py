@@ -302,7 +302,14 @@ STATISTICS = {"plot": ("x", "metric"), "table": ("by", "metric")}
 
 
 def _plot_or_table(command: str, rest: list[str]) -> int:
-    from ailc_cli.records.tables import BadFile, read_rows, write_tables
+    from ailc_cli.records.tables import (
+        BadFile,
+        PipeConsole,
+        numbers_or_text,
+        print_table,
+        read_rows,
+        write_tables,
+    )
 
     _folder_name_fits(rest)
     if not rest or not Path(rest[0]).is_dir():
@@ -325,6 +332,11 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
             if (folder / f"{stem}.csv").exists():
                 rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
                 write_tables(folder / "tables", stem, rows, str(folder))
+                shown = {k: numbers_or_text([r.get(k, "") for r in rows]) for k in rows[0]} \
+                    if rows else {}  # fmt: skip
+                print_table(PipeConsole(), [dict(zip(shown, v, strict=True))
+                                            for v in zip(*shown.values(), strict=True)],
+                            f"{folder / stem}.csv")  # fmt: skip
                 print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
                 return 0
     except BadFile as exc:
@@ -360,7 +372,7 @@ def _statistics_options(command: str, args: list[str]) -> dict[str, str]:
 def _statistics(command: str, folder: Path, options: dict[str, str]) -> int:
     """A sweep's last-iteration metrics per value of one key: a table or a figure."""
     from ailc_cli.records.analysis import UnknownName, plot_by, table_by
-    from ailc_cli.records.tables import to_markdown
+    from ailc_cli.records.tables import PipeConsole, print_table
 
     try:
         if command == "plot":
@@ -370,7 +382,8 @@ def _statistics(command: str, folder: Path, options: dict[str, str]) -> int:
         rows, stem = table_by(folder, options["by"], options.get("metric"))
     except UnknownName as exc:
         _fail(str(exc))
-    print(to_markdown(rows), end="")
+    what = f", {options['metric']}" if "metric" in options else ""
+    print_table(PipeConsole(), rows, f"{folder}: the last iteration by {options['by']}{what}")
     print(f"{stem}.md, .csv, .tex")
     return 0
 

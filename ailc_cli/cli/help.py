@@ -5,7 +5,9 @@ comments of ``conf/NAME.yaml`` and of the selected group files give it)."""
 from __future__ import annotations
 
 import re
+import shutil
 import sys
+import textwrap
 from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -117,7 +119,8 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     }  # a node's name, where it has no group
     given.update(choices)
     meaning = comments(CONF_DIR / f"{name}.yaml")
-    lines = [f"usage: ailc run {name} [-m] [key=value ...]", *_header(CONF_DIR / f"{name}.yaml")]
+    header = [folded for line in _header(CONF_DIR / f"{name}.yaml") for folded in _fold("", line)]
+    lines = [f"usage: ailc run {name} [-m] [key=value ...]", *header]
     lines += ["", "config groups (group=option; the option used here):"]
     # a choice of one's own (user=DIR) is no package option: the others are listed without it
     known = {g: o for g, o in given.items() if _group_file(name, g, str(o)) is not None}
@@ -130,7 +133,7 @@ def experiment_help(name: str, overrides: list[str]) -> str:
             options = [o for o in options if _fits(group, o, folder, own, known)]
         if path is None:
             options.append(f"{option} (user=DIR)")
-        lines.append(f"  {f'{group} = {option}':<28} options: {', '.join(options)}")
+        lines += _fold(f"  {f'{group} = {option}':<28} ", f"options: {', '.join(options)}")
         if path:
             global_ = "@package _global_" in path.read_text().split("\n", 1)[0]
             meaning.update(comments(path, "" if global_ else f"{group}."))
@@ -141,9 +144,25 @@ def experiment_help(name: str, overrides: list[str]) -> str:
         for mapping in (".".join(parts[:i]) for i in range(1, len(parts))):
             if mapping in meaning and mapping not in shown:  # a mapping's comment, once
                 shown.add(mapping)
-                lines.append(f"  {mapping + ':':<40} {meaning[mapping]}")
-        lines.append(f"  {f'{key} = {value}':<40} {meaning.get(key, '')}".rstrip())
+                lines += _fold(f"  {mapping + ':':<40} ", meaning[mapping])
+        lines += _fold(f"  {f'{key} = {value}':<40} ", meaning.get(key, ""))
     return "\n".join(lines)
+
+
+def _fold(head: str, text: str) -> list[str]:
+    """``head`` and ``text`` folded at the terminal's width (a pipe's: 80) between words, never
+    inside one: the text continues under its first column, or, where that leaves under 30
+    columns, on lines of its own indented by six; a value or word longer than a line stays
+    whole."""
+    width = shutil.get_terminal_size().columns
+    if len(head) + len(text) <= width or not text:
+        return [(head + text).rstrip()]
+    indent = len(head) if width - len(head) >= 30 else 6
+    body = textwrap.wrap(text, width=width - indent, break_long_words=False,
+                         break_on_hyphens=False)  # fmt: skip
+    if indent == len(head):
+        return [head + body[0], *(" " * indent + line for line in body[1:])]
+    return [head.rstrip(), *(" " * indent + line for line in body)]
 
 
 def run_help(args: list[str]) -> int:

@@ -1,4 +1,4 @@
-"""Summary tables: CSV and Markdown files, and the console's rich table."""
+"""Summary tables: CSV, Markdown and LaTeX files, and the console's tables."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 
 from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 
 from ailc_cli.interrupt import silence_stdout
@@ -144,14 +145,49 @@ def read_rows(path: Path, numbers: bool = False) -> list[dict]:
     return rows
 
 
-def rich_table(rows: list[dict], title: str, columns: list[str] | None = None) -> Table:
-    keys = columns or (list(rows[0]) if rows else [])
-    table = Table(title=title)
+def _table(keys: list[str], cells: dict[str, list[str]]) -> Table:
+    table = Table()
     for key in keys:
-        table.add_column(key, justify="right", overflow="fold")  # narrow terminal: wrapped, not cut
-    for row in rows:
-        table.add_row(*(_fmt(row.get(k, "")) for k in keys))
+        table.add_column(key, justify="right", no_wrap=True)  # a number is never split
+    for row in zip(*(cells[k] for k in keys), strict=True):
+        table.add_row(*row)
     return table
+
+
+def _width(console: Console, table: Table) -> int:
+    """The columns ``table`` takes unshrunk (rich would shrink it to the console's width)."""
+    return Measurement.get(console, console.options.update_width(10**6), table).maximum
+
+
+def print_table(console: Console, rows: list[dict], title: str,
+                columns: list[str] | None = None) -> None:  # fmt: skip
+    """``rows`` on ``console``, readable at any width, in a terminal, a pipe or a log: the
+    title on a line of its own (never wrapped: it may hold a path); the table if it fits the
+    console's width, else its columns in consecutive tables that each fit, every one repeating
+    the first column (as pandas prints a wide frame); where even the first column and one other
+    do not fit, each row as ``key: value`` lines (the value below its key where the two do not
+    fit on one). No cell is ever cut or wrapped."""
+    keys = columns or (list(rows[0]) if rows else [])
+    console.print(title, soft_wrap=True, markup=False, highlight=False)
+    if not keys:
+        return
+    cells = {k: [_fmt(r.get(k, "")) for r in rows] for k in keys}
+    first, blocks = keys[0], [[]]
+    for key in keys[1:]:
+        if blocks[-1] and _width(console, _table([first, *blocks[-1], key], cells)) > console.width:
+            blocks.append([])
+        blocks[-1].append(key)
+    if any(_width(console, _table([first, *block], cells)) > console.width for block in blocks):
+        for i, _ in enumerate(rows):
+            console.print(f"{first} = {cells[first][i]}", soft_wrap=True, highlight=False)
+            for key in keys[1:]:
+                line = f"  {key}: {cells[key][i]}"
+                if len(line) > console.width:  # the value on a line of its own
+                    line = f"  {key}:\n    {cells[key][i]}"
+                console.print(line, soft_wrap=True, highlight=False)
+        return
+    for block in blocks:
+        console.print(_table([first, *block], cells), soft_wrap=True)
 
 
 class PipeConsole(Console):

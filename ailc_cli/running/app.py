@@ -33,8 +33,8 @@ from ailc_cli.records.metrics import theorem_bounds
 from ailc_cli.records.tables import (
     PipeConsole,
     numbers_or_text,
+    print_table,
     read_csv,
-    rich_table,
     write_atomic,
     write_tables,
 )
@@ -316,7 +316,7 @@ def _report(console, out, rows, status, diverged, overrides, multirun, job_num) 
              f" -> {out}", sys.stdout)  # fmt: skip
         return
     cols = [c for c in SUMMARY_COLUMNS if rows and c in rows[0]]
-    console.print(rich_table(rows, f"{out}  ({status}{where})", cols))
+    print_table(console, rows, f"{out}  ({status}{where})", cols)
     console.print(f"run folder: {out}")
     if diverged:
         _say(f"ailc: the simulation diverged{where}; iterations so far are in {out}", sys.stderr)
@@ -345,7 +345,7 @@ def sweep_summary(sweep: Path, jobs: list[list[str]]) -> list[str]:
         swept = [k for k in columns[0] if len({str(c[k]) for c in columns}) > 1]
         wanted = ["job", *swept, "status", *SUMMARY_COLUMNS[:-1]]  # the keys that vary
         cols = [c for c in wanted if any(c in r for r in rows)]
-        PipeConsole().print(rich_table(rows, f"sweep {sweep}", cols))
+        print_table(PipeConsole(), rows, f"sweep {sweep}", cols)
         for r in rows:  # a note is a sentence: under the table, not squeezed into a column
             if "note" in r:
                 _say(f"job {r['job']}: {r['note']}", sys.stdout)

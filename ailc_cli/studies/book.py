@@ -24,7 +24,13 @@ from ailc_cli.config.checks import CONF_DIR
 from ailc_cli.errors import ConfigError
 from ailc_cli.interrupt import record_once
 from ailc_cli.records.figures import FigureSpec, Run, draw, save
-from ailc_cli.records.tables import to_markdown, write_atomic, write_tables
+from ailc_cli.records.tables import (
+    PipeConsole,
+    print_table,
+    to_markdown,
+    write_atomic,
+    write_tables,
+)
 from ailc_cli.records.traces import git_commit, versions
 from ailc_cli.running.pool import Lost, Pool
 from ailc_cli.studies.catalogue import Experiment, experiments
@@ -480,7 +486,7 @@ def _book(chapters: list[str] | None, out: Path, extra: list[str], cfgs: dict,
     write_atomic(out / "timing.md", to_markdown(timing))
     seed = next((a.split("=", 1)[1] for a in extra if a.startswith("seed=")), "0 (default)")
     write_atomic(out / "book.md", index(out, results, claim_rows, files, seed))
-    Console().print(to_markdown(timing))
+    print_table(PipeConsole(), timing, "the book's experiments (timing.md)")
     print(f"book: {out}/book.md ({total:.1f} s)")
     bad = [r for r in results if r["status"] != "complete"]
     return 1 if bad else 0

@@ -466,7 +466,7 @@ def report(job: Plan, study: optuna.Study) -> bool:
     import yaml
     from optuna.trial import TrialState
 
-    from ailc_cli.records.tables import PipeConsole, rich_table, to_csv, write_atomic
+    from ailc_cli.records.tables import PipeConsole, print_table, to_csv, write_atomic
 
     trials = study.get_trials(deepcopy=False)
     rows = [{"number": t.number, **{s.key: t.params.get(s.key, "") for s in job.space},
@@ -487,7 +487,7 @@ def report(job: Plan, study: optuna.Study) -> bool:
     write_atomic(job.out / "best.yaml", f"# {command}\n" + yaml.safe_dump(record, sort_keys=False))
     console = PipeConsole()
     title = f"best of {len(rows)} trials ({len(complete)} complete), minimising {job.objective}"
-    console.print(rich_table(complete[:5], title))
+    print_table(console, complete[:5], title)
     print(f"{job.out}: trials.csv, best.yaml, objective.png, .pdf\nbest (trial {best.number}): "
           f"{command}")  # fmt: skip
     return True
