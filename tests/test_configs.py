@@ -85,10 +85,12 @@ def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, mes
 
 
 @pytest.mark.parametrize("name", list(experiments()))
-def test_the_help_lists_the_component_options_that_pass_the_checks(name) -> None:
+def test_the_help_lists_the_component_options_that_pass_the_checks(name, monkeypatch) -> None:
     """``ailc run NAME --help`` lists, for plant, actuator and law, just the options that the
     checks accept (with the other choices at their defaults)."""
     from ailc_cli.cli.help import experiment_help
+
+    monkeypatch.setenv("COLUMNS", "1000")  # each group's options on one line (no folding)
 
     for line in experiment_help(name, []).splitlines():
         group = line.split("=")[0].strip()
@@ -102,3 +104,53 @@ def test_the_help_lists_the_component_options_that_pass_the_checks(name) -> None
             except ConfigError:
                 passes = False
             assert passes == (option in listed), f"{name} {group}={option}: listed {listed}"
+
+
+PROBES = [-1, 0, 1e-15, 0.5, 1, 1.5, 3, 2**63, "x", "book", "printed", None]
+
+
+def _verdict(rule, value) -> str | None:
+    try:
+        return rule(value)
+    except TypeError:
+        return "TypeError"
+
+
+def test_controllers_that_share_a_key_declare_one_rule() -> None:
+    """Each controller declares the ranges of its own keys (its ``RULES``, no global table);
+    where two declare the same key, their rules give the same verdict on every probe, so no
+    key's range depends on which controller's declaration was read first."""
+    from ailc_cli.config.checks import SCHEMES, controller
+
+    seen: dict = {}
+    for scheme in SCHEMES:
+        for key, rule in controller(scheme).RULES.items():
+            if key in seen:
+                first, other = seen[key]
+                assert [_verdict(rule, v) for v in PROBES] == \
+                    [_verdict(other, v) for v in PROBES], (key, scheme, first)  # fmt: skip
+            else:
+                seen[key] = scheme, rule
+    assert {"lam", "q1", "gamma", "nn.xi", "qfilter.cutoff", "kp"} <= set(seen)
+
+
+@pytest.mark.parametrize(("name", "overrides", "message"), [
+    ("scalar", ["law=chien", "gamma=1"], None),  # Chien's γ ∈ [0, 1] (1.20)
+    ("scalar", ["law=chien", "gamma=1.5"], "gamma: expected a number in [0, 1] (1.20)"),
+    ("chapter3", ["gamma=1"], "gamma: expected a number in (0, 1), got 1"),  # the mixed laws' γ
+    ("chapter2", ["law=high_order", "b=[0.5,0.2]"], None),  # b_1..b_n of (1.4)
+    ("chapter2", ["law=high_order", "b=[0.5,nan]"], "b[1]: expected a finite number"),
+    ("chapter2", ["b=1"], "b: expected a finite number > 1 (Lemma 2.2), got 1"),
+    ("chapter2", ["actuator.b_l=0.5"], "actuator.b_l: expected a number ≤ 0 (2.3)"),
+    ("chapter3", ["plant.tau1.c=0.01"], "plant.tau1.c: a delay must be ≥ 0 for all t"),
+])  # fmt: skip
+def test_a_law_or_component_ranges_its_own_keys(name, overrides, message) -> None:
+    """A law that ranges a key its own way declares it (``LAW_RULES``), as a component declares
+    its keys' ranges and physics (``RULES`` and its check hook): the same key is accepted or
+    refused by whose it is."""
+    if message is None:
+        check(name, overrides, multirun=False)
+        return
+    with pytest.raises(ConfigError, match=None) as exc:
+        check(name, overrides, multirun=False)
+    assert str(exc.value).startswith(message), str(exc.value)

@@ -41,8 +41,11 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from omegaconf import DictConfig
 
 from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import is_number, non_negative, positive
 
 
 class DeadZone(NamedTuple):
@@ -229,3 +232,24 @@ def saturation_residual(v: float, u_M: float) -> float:
 def saturation_residual_bound(u_M: float) -> float:
     """D2 = u_M (1 − tanh 1)  (5.5)."""
     return u_M * (1.0 - math.tanh(1.0))
+
+
+def _backlash(actuator) -> str | None:
+    """Backlash-like hysteresis (4.3) needs c > B1 (§4.2.2)."""
+    if not isinstance(actuator, DictConfig) or actuator.get("name") != "backlash":
+        return None
+    c, b1 = actuator.get("c"), actuator.get("B1")
+    if is_number(c) and is_number(b1) and not c > b1:
+        return "c > B1 for backlash-like hysteresis (§4.2.2)"
+    return None
+
+
+# The ranges of the actuator's keys (``actuator.<key>``; "" is the node itself).
+RULES = {"m0": positive, "b_r": non_negative, "alpha": non_negative, "c": positive, "": _backlash}
+
+
+def check(cfg) -> None:
+    """The dead zone's left slope side: b_l ≤ 0 (2.3)."""
+    b_l = cfg.actuator.get("b_l")
+    if b_l is not None and b_l > 0:
+        raise ConfigError(f"actuator.b_l: expected a number ≤ 0 (2.3), got {b_l!r}")

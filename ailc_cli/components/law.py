@@ -41,8 +41,11 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from omegaconf import OmegaConf
 
 from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import is_number
 
 FORM_3_26 = "(3.26)"
 
@@ -127,7 +130,7 @@ def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> 
     """The zero-phase low-pass Q-filter of a learned trace along time (axis 0), between
     iterations: filtfilt of a digital Butterworth of ``order`` with cutoff ``cutoff`` rad/s (gain
     1/2 there: −3 dB each pass), which must lie below the Nyquist frequency π/dt
-    (:func:`ailc_cli.config.checks.check_values` refuses one at or above it); a copy when
+    (:func:`check_cutoff` refuses one at or above it); a copy when
     ``cutoff`` is
     None. Not given in the book: the classical laws' Q of §1.2.1 and §5.4's corrected variant."""
     if cutoff is None:
@@ -136,3 +139,12 @@ def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> 
 
     b, a = butter(order, cutoff * dt / math.pi)  # rad/s → fraction of the Nyquist frequency π/dt
     return filtfilt(b, a, np.asarray(trace, dtype=np.float64), axis=0)
+
+
+def check_cutoff(cfg) -> None:
+    """The Q-filter's cutoff (``qfilter.cutoff``) lies below the Nyquist frequency π/dt: a
+    digital Butterworth needs Wn = cutoff·dt/π < 1 (:func:`q_filter`)."""
+    cutoff = OmegaConf.select(cfg, "qfilter.cutoff")
+    if is_number(cutoff) and cutoff * cfg.dt >= math.pi:
+        raise ConfigError(f"qfilter.cutoff: expected a cutoff below the Nyquist frequency "
+                          f"π/dt = {math.pi / cfg.dt:.6g} rad/s, got {cutoff!r}")  # fmt: skip

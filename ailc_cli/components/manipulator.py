@@ -54,9 +54,12 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.extension import source_key
 from ailc_cli.components.plant import FORM_6_1, FUNCTIONS, plant_module
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import is_number
 
 
 class Manipulator(NamedTuple):
@@ -305,3 +308,35 @@ def gl_entry(gl: GL, W: np.ndarray, i: int, j: int, phi: np.ndarray, bias: int) 
     for r in range(l):
         acc += W[o + r] * phi[r]
     return acc
+
+
+def of_config(cfg: DictConfig):
+    """Chapter 6's arm as its controller will build it (:func:`manipulator_plant`), or None
+    for another controller (its plant and module checked before: config.checks.
+    check_components); what a module's ``make`` raises is a ConfigError naming
+    ``plant.module``."""
+    node = cfg.get("plant")
+    if cfg.get("scheme") != "chapter6" or not isinstance(node, DictConfig):
+        return None
+    module = node.get("module")
+    if module is None:
+        return manipulator_plant(cfg) if node.get("name") in MANIPULATORS else None
+    try:
+        return manipulator_plant(cfg)
+    except Exception as exc:  # noqa: BLE001 - a module of one's own: any error is its
+        reason = (str(exc).splitlines() or [""])[0]
+        raise ConfigError(f"plant.module={module}: make(node, g_sign) failed: "
+                          f"{type(exc).__name__}: {reason}") from None  # fmt: skip
+
+
+def check_inertia(cfg: DictConfig, defaults: DictConfig, plant) -> None:
+    """Chapter 6's arm has a positive definite M(q): m1 > 0 in m1 I ≤ M(q) (6.2), which the
+    observer's LMI (6.10) and the controller's nominal Ĝ = M(0)^{−1} need. The key named is the
+    first of the plant's numbers that differs from its default; ``plant``: :func:`of_config`."""
+    m1 = plant.inertia_bounds(plant.params)[0]
+    if not m1 > 0:
+        node, base = cfg.plant, OmegaConf.select(defaults, "plant")
+        changed = [f"plant.{k}" for k, v in node.items() if isinstance(base, DictConfig)
+                   and is_number(v) and v != base.get(k)]  # fmt: skip
+        raise ConfigError(f"{(changed or ['plant'])[0]}: M(q) of (6.1) is not positive definite "
+                          f"for these parameters (m1 of (6.2) = {m1:.4g})")  # fmt: skip

@@ -33,3 +33,8 @@ def nussbaum(kind: int, zeta: float) -> float:
 def kind_of(name: str) -> int:
     """The integer switch for a config name (``zeta2_cos``, ``zeta2_sin``, ``exp_zeta2_cos``)."""
     return KINDS[name]
+
+
+def nussbaum_kind(v) -> str | None:
+    """The range rule of a config's ``nussbaum`` key: one of :data:`KINDS`."""
+    return None if v in KINDS else " or ".join(repr(c) for c in KINDS)

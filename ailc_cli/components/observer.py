@@ -21,12 +21,18 @@ laws, so the equation is written in that controller's loop and each controller t
 observer it is written with (its ``ACCEPTS["observer"]``: any other is refused before a run);
 the state-feedback controllers take ``none``. An infeasible LMI is refused as a config error
 (``observer.gain: lmi: ...``), checked before any simulation by
-:func:`ailc_cli.config.checks.check_observer`.
+:func:`check`.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
+from omegaconf import DictConfig
+
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import choice, gain_pair, non_negative, positive, q_diag
 
 # ``ACCEPTS["observer"]`` of each controller: the one observer it is written with.
 NONE = (("none",), "no observer (observer=none): it measures the state it feeds back")
@@ -35,16 +41,48 @@ ERROR = (("error",), "the error observer (5.87) (observer=error), whose ẑ it f
 MANIPULATOR = (("manipulator",), "the observer (6.8)/(6.29) (observer=manipulator), per joint")
 
 
-def _refuse(exc: Exception):
-    from ailc_cli.errors import ConfigError
+# The ranges of the observer's keys (``observer.<key>``).
+RULES = {"gain": choice("book", "lmi"), "input": choice("v", "u"), "Q": q_diag, "K_o": gain_pair,
+         "m1": positive, "D2": non_negative}  # fmt: skip
 
-    return ConfigError(f"observer.gain=lmi: {exc}")
+
+@lru_cache(maxsize=64)
+def _solve(chapter: int, Q: tuple[float, ...], lam: float | None, delta: float, m1: float,
+           D2: float):  # fmt: skip
+    """The observer LMI (5.11) (``chapter`` 5) or (6.10) (6), set up and solved in this one
+    place, for the check before a run and for the run's gains alike (cached: a sweep asks
+    once per request); an infeasible LMI is a ConfigError."""
+    from ailc_cli.components import lmi
+
+    try:
+        return lmi.solve(np.diag(Q), chapter=chapter, lam=lam, delta=delta, m1=m1, D2=D2)
+    except lmi.LMIInfeasible as exc:
+        eq = "(6.10)" if chapter == 6 else "(5.11)"
+        raise ConfigError(f"observer.gain: lmi: the LMI {eq} has no solution for observer.Q = "
+                          f"{list(Q)}, observer.lam = {lam}, delta = {delta} ({exc}); use "
+                          f"observer.gain=book or change them") from None  # fmt: skip
 
 
-def _q_diagonal(ob) -> np.ndarray:
-    """Q of the LMI from ``observer.Q`` (its length, one entry per observer state, is checked
-    with the config: ``config.FIXED_LENGTH``)."""
-    return np.diag([float(q) for q in ob.Q])
+def _solved(cfg, chapter: int, m1: float, D2: float):
+    """:func:`_solve` for the config's ``observer.Q`` (one entry per observer state: its
+    length is checked with the config), ``observer.lam`` and ``delta``."""
+    ob = cfg.observer
+    return _solve(chapter, tuple(float(q) for q in ob.Q), None if ob.lam is None else
+                  float(ob.lam), float(cfg.delta), float(m1), float(D2))  # fmt: skip
+
+
+def check(cfg, m1_bound: float | None) -> None:
+    """With ``observer.gain=lmi``, the LMI that the observer's gains come from has a solution:
+    (5.11) of the state observer, (6.10) of the manipulator's, whose m1 defaults to
+    ``m1_bound`` (the arm's (6.2); None: no arm to check it with, as where the controller
+    refuses the plant)."""
+    ob = cfg.get("observer")
+    if not isinstance(ob, DictConfig) or ob.get("gain") != "lmi":
+        return
+    if ob.get("name") != "manipulator":
+        _solved(cfg, chapter=5, m1=1.0, D2=0.0)
+    elif ob.m1 is not None or m1_bound is not None:
+        _solved(cfg, chapter=6, m1=ob.m1 if ob.m1 is not None else m1_bound, D2=ob.D2)
 
 
 def state_gains(cfg) -> tuple[np.ndarray, np.ndarray, dict]:
@@ -56,18 +94,13 @@ def state_gains(cfg) -> tuple[np.ndarray, np.ndarray, dict]:
     ob = cfg.observer
     if ob.gain == "book":
         return lmi.BOOK_K0_5.ravel(), lmi.BOOK_P5, {"observer_gain": "book"}
-    Q = _q_diagonal(ob)
-    try:
-        res = lmi.solve(Q, chapter=5, lam=None if ob.lam is None else float(ob.lam),
-                        delta=float(cfg.delta))  # fmt: skip
-    except lmi.LMIInfeasible as exc:
-        raise _refuse(exc) from None
+    res = _solved(cfg, chapter=5, m1=1.0, D2=0.0)
     info = {
         "observer_gain": "lmi", "lmi_K0": res.K0.ravel().tolist(), "lmi_P": res.P.tolist(),
         "lmi_lambda": res.lam, "lmi_eig_A": [str(x) for x in res.eig_A],
         "lmi_eig_ATP_PA": res.eig_lyap.tolist(),
     }  # fmt: skip
-    return res.K0.ravel(), res.P, info
+    return res.K0.ravel().copy(), res.P.copy(), info  # the cached solution stays as solved
 
 
 def error_gains(cfg) -> tuple[float, float]:
@@ -85,14 +118,9 @@ def manipulator_gains(cfg, m1_bound: float) -> tuple[np.ndarray, np.ndarray, dic
     ob = cfg.observer
     if ob.gain == "book":
         return lmi.BOOK_K0_6, lmi.BOOK_P6, {"observer_gain": "book"}
-    Q = _q_diagonal(ob)
     m1 = float(ob.m1) if ob.m1 is not None else m1_bound
-    try:
-        res = lmi.solve(Q, chapter=6, lam=None if ob.lam is None else float(ob.lam),
-                        delta=float(cfg.delta), m1=m1, D2=float(ob.D2))  # fmt: skip
-    except lmi.LMIInfeasible as exc:
-        raise _refuse(exc) from None
+    res = _solved(cfg, chapter=6, m1=m1, D2=float(ob.D2))
     info = {"observer_gain": "lmi", "lmi_K0": res.K0.tolist(), "lmi_P": res.P.tolist(),
             "lmi_lambda": res.lam, "lmi_m1": m1,
             "lmi_eig_A": [str(x) for x in res.eig_A]}  # fmt: skip
-    return res.K0, res.P, info
+    return res.K0.copy(), res.P.copy(), info

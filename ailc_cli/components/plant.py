@@ -42,8 +42,11 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 from numba import njit
+from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import choice, is_number, unit_sign
 
 FORM_3_59 = "(3.59)"
 FORM_5_81 = "(5.81)"
@@ -411,3 +414,59 @@ ANY_1_14 = (
 def scalar_plant(cfg) -> ScalarPlant:
     """The plant of the form (1.14) that ``cfg`` chooses (:data:`SCALAR_PLANTS` or a module)."""
     return _chosen(cfg, SCALAR_PLANTS, FORM_1_14, ScalarPlant)
+
+
+def _nn_delay(i: int) -> tuple[list[str], str, Callable]:
+    keys = [f"plant.tau{i}.{k}" for k in ("c", "sin", "cos", "omega")]
+    return keys, f"τ{i}(t) = c + sin·sin(ωt) + cos·cos(ωt)", lambda c, s, k, w: (c, s, k, w)
+
+
+# The time delays of each plant: (their keys, τ(t) as plant.py computes it, and the coefficients
+# (offset, a, b, ω) of τ(t) = offset + a sin ωt + b cos ωt from the keys' values).
+DELAYS: dict[str, list[tuple[list[str], str, Callable]]] = {
+    "chapter2": [(["plant.tau_amp"], "τ(t) = tau_amp (1 + sin t)",
+                  lambda a: (a, a, 0.0, 1.0))],
+    "chapter3": [_nn_delay(1), _nn_delay(2)],
+    "chapter4": [_nn_delay(1), _nn_delay(2)],
+    "chapter5": [([f"plant.tau{i}_amp", f"plant.tau{i}_omega"], f"τ{i}(t) = amp (1 + sin ωt)",
+                  lambda a, w: (a, a, 0.0, w)) for i in (1, 2)],
+    "manipulator": [([f"plant.tau{i}.amp", f"plant.tau{i}.sign", f"plant.tau{i}.omega"],
+                  f"τ{i}(t) = amp (1 + sign sin ωt)", lambda a, s, w: (a, a * s, 0.0, w))
+                 for i in (1, 2)],
+}  # fmt: skip
+
+
+def check_delays(cfg: DictConfig, defaults: DictConfig) -> None:
+    """Every delay τ(t) ≥ 0 for all t (a negative delay reads the future): the minimum of
+    offset + a sin ωt + b cos ωt is offset − √(a² + b²) (offset + b for ω = 0). The key named
+    is the first of the delay's keys that differs from its default."""
+    plant = OmegaConf.select(cfg, "plant.name") or cfg.get("scheme")
+    for keys, formula, form in DELAYS.get(plant, []):
+        values = [OmegaConf.select(cfg, k) for k in keys]
+        if not all(is_number(v) for v in values):
+            continue
+        offset, a, b, omega = form(*values)
+        low = offset + b if omega == 0 else offset - math.hypot(a, b)
+        if low < 0:
+            changed = [k for k, v in zip(keys, values, strict=True)
+                       if v != OmegaConf.select(defaults, k)]  # fmt: skip
+            given = ", ".join(
+                f"{k.rsplit('.', 1)[-1]} = {v:g}" for k, v in zip(keys, values, strict=True)
+            )
+            raise ConfigError(f"{(changed or keys)[0]}: a delay must be ≥ 0 for all t, but "
+                              f"{formula} reaches {low:.4g} with {given}")  # fmt: skip
+
+
+# The ranges of the plant's keys (``plant.<key>``).
+RULES = {"g_sign": unit_sign, "history": choice("initial", "zero")}
+
+
+def check(cfg: DictConfig, defaults: DictConfig) -> None:
+    """The plant's physics: every delay τ(t) ≥ 0 (:func:`check_delays`); the book's scalar
+    plant (1.14) has one of its nonlinearities ξ (a module's own ``xi`` means its own)."""
+    check_delays(cfg, defaults)
+    plant = cfg.get("plant")
+    if isinstance(plant, DictConfig) and plant.get("name") == "scalar" and "module" not in plant:
+        problem = choice(*XI)(plant.xi)
+        if problem:
+            raise ConfigError(f"plant.xi: expected {problem}, got {plant.xi!r}")

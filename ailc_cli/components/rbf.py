@@ -18,6 +18,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from omegaconf import DictConfig, ListConfig
+
+from ailc_cli.ranges import is_number
 
 
 class RBF(NamedTuple):
@@ -100,3 +103,22 @@ def phi(net: RBF, Z) -> np.ndarray:
     out = np.empty(net.centres.shape[0])
     evaluate(net, np.asarray(Z, dtype=np.float64), out)
     return out
+
+
+def rbf_net(net) -> str | None:
+    """An RBF net (3.3): ``neurons`` ≥ 1, ``width`` σ > 0, one centre width per input."""
+    if not isinstance(net, DictConfig):
+        return "a mapping {neurons, centres, width, inputs}"
+    neurons, width = net.get("neurons"), net.get("width")
+    centres, inputs = net.get("centres"), net.get("inputs")
+    if not (isinstance(neurons, int) and not isinstance(neurons, bool) and neurons >= 1):
+        return "neurons: a whole number ≥ 1"
+    if not (is_number(width) and width > 0 and math.isfinite(width)):
+        return "width: a finite number > 0"
+    if not isinstance(centres, ListConfig) or not len(centres):
+        return "centres: a non-empty list of numbers (the w of c_j = (2j − l)/l · w)"
+    if not all(is_number(x) and math.isfinite(x) for x in centres):
+        return "centres: a list of finite numbers"
+    if isinstance(inputs, ListConfig) and len(inputs) != len(centres):
+        return f"one centre width per input ({len(inputs)} inputs, {len(centres)} widths)"
+    return None

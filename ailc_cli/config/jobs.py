@@ -21,11 +21,12 @@ from typing import TYPE_CHECKING, NamedTuple
 from ailc_cli.config.checks import (
     COMPONENT_GROUPS,
     CONF_DIR,
-    ConfigError,
     check_components,
+    check_physics,
     option_folders,
     validate,
 )
+from ailc_cli.errors import ConfigError
 
 if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
@@ -233,6 +234,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
                 validate(cfg, task)
                 check_components(cfg, base.hydra.runtime.choices)
+                check_physics(cfg, task)  # the components' own, once accepted
                 checked.append(Job(job, cfg, base))
         return checked
     except ConfigError:

@@ -155,8 +155,8 @@ class SavePlan:
 
 def save_plan(cfg: DictConfig, loop: ClosedLoop) -> SavePlan:
     """The :class:`SavePlan` of ``cfg`` for ``loop``; :class:`ConfigError` names
-    ``save_signals`` when it lists a name the loop does not have (``config.RULES`` checked
-    the keys' types and ranges, which need no loop)."""
+    ``save_signals`` when it lists a name the loop does not have (``config.checks.RUN_RULES``
+    checked the keys' types and ranges, which need no loop)."""
     known = [*loop.states, *loop.signals]
     signals = None if cfg.save_signals is None else tuple(cfg.save_signals)
     if signals is not None:

@@ -30,6 +30,24 @@ from ailc_cli.engine.loop import (
     loop_of,
     no_update,
 )
+from ailc_cli.ranges import above_one, choice, non_negative, null_or_positive, positive
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "lam": positive,
+    "K": positive,
+    "K1": positive,
+    "b": above_one,
+    "q": non_negative,
+    "epsilon_1": positive,
+    "epsilon_2": positive,
+    "h1": non_negative,
+    "h2": non_negative,
+    "Gamma": positive,
+    "sigma": non_negative,
+    "sign": choice("derived", "printed"),
+    "epsilon": null_or_positive,  # null: ε as the chapter defines it
+}
 
 AILC, ADAPTIVE = 0, 1
 

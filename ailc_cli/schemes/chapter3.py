@@ -23,9 +23,39 @@ from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
 from ailc_cli.components.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
 from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
-from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
+from ailc_cli.ranges import (
+    above_one,
+    choice,
+    non_negative,
+    null_or_positive,
+    open_unit,
+    positive,
+    unit_sign,
+)
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "lam": positive,
+    "K": positive,
+    "b": above_one,
+    "epsilon_1": positive,
+    "epsilon_2": positive,
+    "Gamma": positive,
+    "gamma": open_unit,
+    "sign": choice("derived", "printed"),
+    "q1": non_negative,
+    "q2": non_negative,
+    "q3": non_negative,
+    "sigma_1": non_negative,
+    "sigma_2": non_negative,
+    "g_sign": unit_sign,
+    "nn.xi": rbf_net,
+    "nn.psi": rbf_net,
+    "epsilon": null_or_positive,  # null: ε as the chapter defines it
+}
 
 AILC, ADAPTIVE = 0, 1
 

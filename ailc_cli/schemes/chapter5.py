@@ -34,7 +34,7 @@ from ailc_cli.components.actuator import saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
 from ailc_cli.components.law import mixed_rate, sigma_modification_rate
 from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
-from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
@@ -46,6 +46,41 @@ from ailc_cli.engine.loop import (
     no_update,
     specialise,
 )
+from ailc_cli.ranges import (
+    above_one,
+    choice,
+    non_negative,
+    null_or_non_negative,
+    null_or_positive,
+    open_unit,
+    positive,
+)
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "lam": positive,
+    "K": positive,
+    "b": above_one,
+    "epsilon_1": positive,
+    "epsilon_2": positive,
+    "gamma": open_unit,
+    "q1": non_negative,
+    "q2": non_negative,
+    "nn.xi": rbf_net,
+    "nn.phi": rbf_net,
+    "u_M": positive,
+    "eta_min": null_or_non_negative,
+    "gamma1": open_unit,
+    "gamma2": open_unit,
+    "delta": positive,
+    "tau_f": positive,
+    "alpha_q": non_negative,
+    "alpha_p": non_negative,
+    "Gamma_W": positive,
+    "delta_W": non_negative,
+    "driver": choice("book", "exact"),
+    "epsilon": null_or_positive,  # null: ε as the chapter defines it
+}
 
 AILC, ADAPTIVE = 0, 1
 DRIVER_BOOK, DRIVER_EXACT = 0, 1

@@ -47,9 +47,9 @@ import numpy as np
 from numba import njit
 
 from ailc_cli.components import observer
-from ailc_cli.components.law import difference_weights, mixed_rate, q_filter
+from ailc_cli.components.law import check_cutoff, difference_weights, mixed_rate, q_filter
 from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
-from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
@@ -61,6 +61,44 @@ from ailc_cli.engine.loop import (
     no_update,
     specialise,
 )
+from ailc_cli.ranges import (
+    choice,
+    count,
+    gain_pair,
+    non_negative,
+    null_or_positive,
+    open_unit,
+    positive,
+)
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "lam": positive,
+    "q1": non_negative,
+    "q2": non_negative,
+    "q3": non_negative,
+    "gamma1": open_unit,
+    "gamma2": open_unit,
+    "tau_f": positive,
+    "K_c": gain_pair,
+    "K_a": positive,
+    "alpha0": positive,
+    "Delta_q": positive,
+    "Delta_p": non_negative,
+    "w0": choice("ea0", "zero"),
+    "zhat0": choice("zero", "measured"),
+    "r_form": choice("printed", "needed"),
+    "qfilter.cutoff": null_or_positive,
+    "qfilter.order": count,
+    "nn.phi_f": rbf_net,
+    "nn.phi_h": rbf_net,
+}
+
+
+def check(cfg) -> None:
+    """The corrected variant's Q-filter: its cutoff below the Nyquist frequency."""
+    check_cutoff(cfg)
+
 
 R_PRINTED, R_NEEDED = 0, 1
 

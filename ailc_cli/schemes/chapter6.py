@@ -53,7 +53,7 @@ from ailc_cli.components import observer
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error
 from ailc_cli.components.law import mixed_rate
 from ailc_cli.components.plant import FORM_6_1
-from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config
+from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
@@ -65,6 +65,36 @@ from ailc_cli.engine.loop import (
     no_update,
     specialise,
 )
+from ailc_cli.ranges import choice, non_negative, null_or_positive, open_unit, positive
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "lam": positive,
+    "K": positive,
+    "epsilon_1": positive,
+    "epsilon_2": positive,
+    "q1": non_negative,
+    "q2": non_negative,
+    "q3": non_negative,
+    "nn.xi": rbf_net,
+    "gamma1": open_unit,
+    "gamma2": open_unit,
+    "delta": positive,
+    "tau_f": positive,
+    "alpha_q": non_negative,
+    "alpha_p": non_negative,
+    "driver": choice("book", "exact"),
+    "Delta_q": positive,
+    "Delta_p": non_negative,
+    "delta1": positive,
+    "gamma3": open_unit,
+    "inverse": choice("transpose", "printed"),
+    "g_estimate": choice("learned", "nominal"),
+    "estimates": choice("nn", "true_model"),
+    "nn.f": rbf_net,
+    "nn.g": rbf_net,
+    "epsilon": null_or_positive,  # null: ε as the chapter defines it
+}
 
 DRIVER_BOOK, DRIVER_EXACT = 0, 1
 INV_TRANSPOSE, INV_PRINTED = 0, 1

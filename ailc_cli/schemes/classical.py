@@ -42,13 +42,15 @@ the loop is compiled once per plant and actuator. The actuator is one of chapter
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import NamedTuple
 
 import numpy as np
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.law import q_filter
+from ailc_cli.components.law import check_cutoff, q_filter
 from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -60,6 +62,71 @@ from ailc_cli.engine.loop import (
     grid,
     loop_of,
 )
+from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import (
+    choice,
+    count,
+    is_number,
+    non_negative,
+    null_or_positive,
+    positive,
+    unit_sign,
+)
+
+
+def _forgetting(v) -> str | None:
+    return None if is_number(v) and 0 < v <= 1 else "a number in (0, 1] (1.6)"
+
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "q": non_negative,
+    "qfilter.cutoff": null_or_positive,
+    "qfilter.order": count,
+    "kp": non_negative,
+    "kd": non_negative,
+    "ki": non_negative,
+    "p": _forgetting,
+    "tau_d": positive,
+    "direction": unit_sign,
+    "error": choice("output", "filtered"),
+}
+
+
+def _numbers(v) -> str | None:
+    ok = isinstance(v, ListConfig) and len(v) >= 1 and all(
+        is_number(x) and math.isfinite(x) for x in v)  # fmt: skip
+    return None if ok else "a non-empty list of numbers (1.4)"
+
+
+# The keys a law ranges its own way, by law: the high-order law's a and b are the lists
+# a_1..a_n, b_1..b_n of (1.4) (around chapter 2, ``b`` is otherwise its number > 1).
+LAW_RULES = {"high_order": {"a": _numbers, "b": _numbers}}
+
+
+def _plant_sign(cfg: DictConfig) -> float | None:
+    """The sign of the plant's control gain g, as the config sets it: the product of the
+    experiment's ``g_sign``, the plant's own ``g_sign`` and the sign of its ``g``, those that
+    are set (:func:`ailc_cli.components.plant.second_order_plant` multiplies them); None if none
+    is."""
+    g = OmegaConf.select(cfg, "plant.g")
+    factors = [cfg.get("g_sign"), OmegaConf.select(cfg, "plant.g_sign"),
+               None if not is_number(g) or g == 0 else (1.0 if g > 0 else -1.0)]  # fmt: skip
+    set_ = [float(f) for f in factors if f is not None and is_number(f)]
+    return math.prod(set_) if set_ else None
+
+
+def check(cfg: DictConfig) -> None:
+    """A classical law (its ``direction`` key) needs the known sign of the plant's control gain:
+    ``direction`` must have the sign the config gives g (:func:`_plant_sign`); the Q-filter's
+    cutoff lies below the Nyquist frequency (:func:`ailc_cli.components.law.check_cutoff`)."""
+    check_cutoff(cfg)
+    sign, direction = _plant_sign(cfg), cfg.get("direction")
+    if sign is not None and is_number(direction) and direction * sign <= 0:
+        raise ConfigError(f"direction: law {cfg.get('law')} needs the known sign of the plant's "
+                          f"control gain: direction = {direction!r} but the gain has sign "
+                          f"{sign:+g} (set direction={sign:g})")  # fmt: skip
+
 
 ERROR_OUTPUT, ERROR_FILTERED = 0, 1
 

@@ -28,6 +28,22 @@ from ailc_cli.components.law import difference, mixed_rate
 from ailc_cli.components.plant import ANY_1_14, FORM_1_14, scalar_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
+from ailc_cli.ranges import is_number, non_negative, positive
+
+# The ranges of this controller's keys (the book's symbols, top-level keys of its config).
+RULES = {
+    "K": positive,
+    "q": non_negative,
+}
+
+
+def _closed_unit(v) -> str | None:
+    return None if is_number(v) and 0 <= v <= 1 else "a number in [0, 1] (1.20)"
+
+
+# The keys a law ranges its own way, by law: Chien's γ ∈ [0, 1] (1.20) (the mixed laws need
+# 0 < γ < 1).
+LAW_RULES = {"chien": {"gamma": _closed_unit}}
 
 FRENCH, QU, CHIEN = 0, 1, 2
 LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
