@@ -6,8 +6,8 @@
 
 For every case (one row group per chapter experiment, ``CASES``) and step size it
 
-1. runs the experiment through ``ailc_cli.running.experiment.iterate`` (the path ``ailc run``
-takes),
+1. runs the experiment through ``ailc_cli.running.experiment.iterate`` (the path
+   ``ailc run`` takes),
 2. runs the case's *monolithic* loop — one @njit function in ``benchmarks/`` that hard-codes the
    same experiment with the same arithmetic, no call through the engine — over the same
    iterations (same x0), each learning from its own previous iteration, and fails loudly unless

@@ -6,9 +6,8 @@
 
 For every dt (halved from 2e-3 to 6.25e-5) it runs the experiment through the same API as
 ``ailc run`` (``ailc_cli.running.experiment.simulate``, RK4, the project's defaults apart from
-``dt``,
-``x0`` and ``iterations``) and prints per-iteration metrics, their relative difference against
-the finest step and an observed order p = log2(|q_h − q_h/2| / |q_h/2 − q_h/4|).
+``dt``, ``x0`` and ``iterations``) and prints per-iteration metrics, their relative difference
+against the finest step and an observed order p = log2(|q_h − q_h/2| / |q_h/2 − q_h/4|).
 
 It then reruns every dt from ``--ensemble`` initial states moved by ``--delta`` (1e-12, in six
 directions): the relative spread of a metric over that ensemble is its *round-off floor*, what

@@ -6,8 +6,7 @@ build the loop, simulate, write the job's folder) against the sweep's wall time,
         T=2 save=metrics hydra.sweep.dir=/tmp/phases
 
 The arguments are ``ailc``'s. The timer is installed before ``ailc_cli.cli.commands.main`` runs, so
-the
-workers the ailc launcher forks inherit it; each writes its jobs' times to a file of its own
+the workers the ailc launcher forks inherit it; each writes its jobs' times to a file of its own
 in a temporary folder, summed at the end with the sweep's wall time.
 """
 

@@ -29,8 +29,7 @@ beside the law's name (``law: my_law``), the gains the controller reads (q1, q2,
   with :func:`ailc_cli.engine.loop.at_time`), the gain ``q``, the drive (s_k, or s_k μ_k) and φ.
 
 As with a plant of one's own (:mod:`ailc_cli.components.plant`), the loop is compiled with it and
-cached
-under the module's name and a hash of its source file.
+cached under the module's name and a hash of its source file.
 """
 
 from __future__ import annotations

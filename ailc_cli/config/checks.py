@@ -216,9 +216,8 @@ def check_components(cfg: DictConfig, choices: DictConfig) -> None:
     override may set it); a component group the controller does not declare is refused. A
     plant or an actuator whose node names a ``module`` of one's own, or a law with a
     ``law_module``, is checked by what that module offers (:func:`check_module`) instead of by
-    its option. A
-    controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML sets ``scheme``) has
-    the law named in what it refuses: that is the choice that set it."""
+    its option. A controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML sets
+    ``scheme``) has the law named in what it refuses: that is the choice that set it."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
     by_law = getattr(controller(scheme), "CHOSEN_BY_LAW", False)

@@ -4,8 +4,7 @@ Only the jobs that are not complete are simulated. The sweep folder's job folder
 to this sweep's jobs by their overrides (``.hydra/overrides.yaml``), not by their numbers. A
 job is complete when its ``run.json`` says ``complete`` or ``diverged`` (a deterministic end:
 rerunning gives the same), its files are what that run wrote (:mod:`ailc_cli.records.manifest`) and
-its
-``config.yaml`` is the resolved config the job would run now. Complete job folders are kept
+its ``config.yaml`` is the resolved config the job would run now. Complete job folders are kept
 untouched, only renamed to their job's number (and ``.hydra/hydra.yaml`` told it) if the sweep
 lists its jobs in another order; every other job folder (a ``.part`` trace, failed,
 interrupted, changed files, another config, no record) is deleted and its job runs again.

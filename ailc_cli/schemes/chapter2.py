@@ -3,8 +3,8 @@
 Controller (2.23), learning law (2.24), and the σ-modification adaptive baseline of §2.5.2,
 closed around plant (2.56) behind the dead zone (2.3). The plant is any plant of the form (3.59)
 (:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
-linear test
-plant (plant=linear), or a module of one's own; the loop is compiled once per plant's functions.
+linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
+plant's functions.
 The gains h1, h2, b of (2.22) are the bounds of Assumption 2.2 for (2.56): on another plant
 they are the user's to set.
 """

@@ -6,8 +6,7 @@ closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator
 (:func:`ailc_cli.components.actuator.black_box_actuator`: ``actuator=backlash`` puts chapter 4's
 hysteresis in front, or a module of one's own). The plant is any plant of the form (3.59)
 (:func:`ailc_cli.components.plant.second_order_plant`): the book's, or a module of one's own; the
-loop is
-compiled once per plant, weight law and actuator.
+loop is compiled once per plant, weight law and actuator.
 """
 
 from __future__ import annotations

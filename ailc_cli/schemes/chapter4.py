@@ -8,9 +8,8 @@ backlash-like hysteresis (4.3) (or any actuator:
 the dead zone (2.3) or a module of one's own). ``g_sign``
 multiplies the plant's control gain; the controller never sees it. The plant is any plant of the
 form (3.59) (:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59),
-(4.59), the
-linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
-plant and actuator.
+(4.59), the linear test plant (plant=linear), or a module of one's own; the loop is compiled
+once per plant and actuator.
 """
 
 from __future__ import annotations

@@ -162,8 +162,7 @@ def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h
     function that takes the loop's params).
 
     ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``y_out`` = y, ``y_tau1``/``y_tau2``
-    its
-    delayed values; the rest are the controller's own states. Writes the derivatives of ξ_f,
+    its delayed values; the rest are the controller's own states. Writes the derivatives of ξ_f,
     ξ_h, Ŵ_f into ``dxi_f``, ``dxi_h``, ``dWf``, Ŵ_h,k(t) into ``out[_N_SIG:]``; returns (u,
     ẑ1', ẑ2', w', r_f', β̂').
     """

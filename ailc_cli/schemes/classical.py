@@ -31,8 +31,7 @@ signal is differentiated numerically. ``error: output`` learns on e = y_d − x1
 relative degree one, so the D-type contraction condition |1 − kd g| < 1 applies to it.
 
 The plant is any plant of the form (3.59) (:func:`ailc_cli.components.plant.second_order_plant`):
-the
-book's of chapters 2-4, the linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (``plant=linear``: no
+the book's of chapters 2-4, the linear test plant ẋ1 = x2, ẋ2 = −a1 x2 + g u (``plant=linear``: no
 delay, no disturbance; the predicted contraction rate is exact on it), or a module of one's own;
 the loop is compiled once per plant and actuator. The actuator is one of chapters 2-4
 (``actuator=dead_zone``, ``backlash``, ``none``) or a module of one's own

@@ -4,8 +4,7 @@ data beside each experiment's config (``conf/<config>/book.yaml``), read here.
 A file has the ``chapter`` (the book's section number that its tables and claims give), a list
 of ``experiments`` (``id``, the ``overrides`` of ``conf/<config>.yaml``, ``title``, the
 ``metric`` of its tables and the ``figures``: :class:`ailc_cli.records.figures.FigureSpec` fields)
-and
-a list of ``claims`` (``id``, ``claim`` in the book's words, ``figure``, the ``test`` of
+and a list of ``claims`` (``id``, ``claim`` in the book's words, ``figure``, the ``test`` of
 :mod:`ailc_cli.studies.claims` that checks it on the runs of ``experiments``, and that test's
 parameters). An entry with ``variants: [book, corrected]`` stands for one entry per variant:
 ``{variant}`` in its strings is replaced by it, and an experiment gets ``variant=<it>`` after

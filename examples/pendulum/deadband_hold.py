@@ -1,6 +1,5 @@
 """A deadband hold actuator, not in the book (the contract: ``ailc_cli.components.actuator``). The
-output
-holds its last value until the command has moved a threshold δ away from it, then follows the
+output holds its last value until the command has moved a threshold δ away from it, then follows the
 command:
 
     u(t) = u_n     if |v(t) − u_n| < δ,
