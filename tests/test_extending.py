@@ -293,12 +293,23 @@ def test_the_help_honours_user(tmp_path):
     folder = _example(tmp_path)
     r = _ailc(folder, ["run", "chapter3", "user=.", "plant=pendulum", "--help"])
     assert r.returncode == 0, r.stderr
-    plant = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith("plant = pendulum"))
+    plant = _group(r.stdout, "plant")
+    assert plant.startswith("plant = pendulum")
     assert "pendulum (user=DIR)" in plant and "chapter3" in plant
-    plain = _ailc(folder, ["run", "chapter3", "--help"]).stdout.splitlines()
+    plain = _ailc(folder, ["run", "chapter3", "--help"]).stdout
     for group in ("law", "observer", "actuator"):
-        mine = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith(f"{group} ="))
-        assert mine == next(ln for ln in plain if ln.strip().startswith(f"{group} ="))
+        assert _group(r.stdout, group) == _group(plain, group)
+
+
+def _group(help_text: str, group: str) -> str:
+    """The line of ``group`` in a help text, with the lines it is folded onto (at the width of
+    a pipe, 80 columns) joined to it."""
+    lines = help_text.splitlines()
+    i = next(i for i, ln in enumerate(lines) if ln.strip().startswith(f"{group} ="))
+    j = i + 1
+    while j < len(lines) and lines[j].startswith(" " * 8):  # a group's line starts with two
+        j += 1
+    return " ".join(ln.strip() for ln in lines[i:j])
 
 
 @pytest.mark.parametrize(("edit", "told"), [
