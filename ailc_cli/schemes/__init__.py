@@ -1,1 +1,35 @@
-"""The book's AILC schemes, one module per chapter, and the classical laws."""
+"""The controllers: one module per scheme of the book (``chapter2`` … ``chapter6``), chapter
+1's classical laws (``classical``) and §1.2.2's scalar laws (``scalar``). An experiment's YAML
+names its controller with ``scheme:``; a law's YAML may set another (the classical laws).
+
+**The contract of a scheme module**, which every module here implements (and
+``tests/test_schemes.py`` checks of each):
+
+1. ``build(cfg) -> ClosedLoop`` (:class:`ailc_cli.engine.loop.ClosedLoop`): the closed loop
+   of a config already checked (:mod:`ailc_cli.config.checks`), compiled with
+   :func:`ailc_cli.engine.loop.loop_of` (or ``bind``) around its components' compiled
+   functions. It reads only ``cfg``; it has no other side effect than compiling.
+2. ``STATES`` and ``SIGNALS``: the names of the state and signal columns its loop always has,
+   in order (``build`` may append more, e.g. an adaptive baseline's weights); ``SIG =
+   columns(SIGNALS)`` gives the loop the column of each signal by name.
+3. The ``rhs`` it compiles holds for any integrator of the engine (RK4 on the grid, TR-BDF2
+   between grid points): it reads a delayed state only with ``delayed`` (any t, from the
+   history the engine hands it), the previous iteration only with ``at_time`` (any t, from the
+   previous traces), y_d and its derivatives only from ``Yd`` (the engine's, at the stage
+   time), and noise only from the row it is given (held over a step); a value it keeps between
+   steps is a discrete state ``z``, advanced by ``update`` at grid points only.
+4. ``ACCEPTS``: per component group (plant, actuator, observer, law), the options its loop is
+   written for and a sentence saying what it needs; any other choice is refused before a run
+   (``config.checks.check_components``). A group it does not list has nothing to choose.
+5. ``PLANT_FORM`` (and ``LAW_FORM``, ``ACTUATOR_FORM`` where it takes such a module of one's
+   own): the form a component module must declare (its ``FORM``) to be used by it; without
+   one, it takes only its own components of that group.
+6. ``RULES``: the range of each of its own keys (dotted, from the top of the config), built
+   from :mod:`ailc_cli.ranges`; ``LAW_RULES`` (optional): per law, the keys a law ranges its
+   own way. A key another controller also declares gets the same rule.
+7. ``check(cfg)`` (optional): the checks of its own that tie keys together, raising
+   :class:`ailc_cli.errors.ConfigError` naming the key; run after its components were
+   accepted.
+8. ``CHOSEN_BY_LAW`` (optional, True): the controller is brought by its law's YAML, so its
+   refusals name the law.
+"""
