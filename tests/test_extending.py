@@ -342,3 +342,41 @@ def test_an_option_outside_its_group_folder_is_pointed_at(tmp_path):
     assert r.returncode == 2 and "plant: no option 'vdp'" in r.stderr
     assert f"{folder / 'vdp.yaml'} is not in a group folder: move it to {folder / 'plant'}/" \
         in r.stderr  # fmt: skip
+
+
+def test_a_controller_of_ones_own_learns_as_its_readme_says(tmp_path):
+    """examples/pd_feedforward: a controller from outside the book, one module under the
+    contract of a scheme module and its law's YAML, joined with user=DIR; each of its README's
+    runs completes, learns (∫e1² of the last iteration at most a fifth of the first's, x0
+    fixed) and records the controller's source."""
+    folder = tmp_path / "pd"
+    shutil.copytree(ROOT / "examples" / "pd_feedforward", folder,
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    lines = [ln for ln in (folder / "README.md").read_text().splitlines()
+             if ln.startswith("ailc run ")]  # fmt: skip
+    assert len(lines) == 3 and all("law=pd_feedforward" in ln for ln in lines)
+    for i, line in enumerate(lines):
+        run = tmp_path / f"run{i}"
+        r = _ailc(folder, [*shlex.split(line)[1:], f"hydra.run.dir={run}"])
+        assert r.returncode == 0, (line, r.stderr)
+        e1 = _metric(run, "int_e1_sq")
+        assert len(e1) == 10 and e1[-1] <= e1[0] / 5, (line, e1)
+        recorded = (run / "config.yaml").read_text()
+        assert "scheme: pd_feedforward" in recorded and "q_ff:" in recorded
+
+
+def test_a_controller_of_ones_own_without_the_contract_is_refused(tmp_path):
+    """A controller module that lacks a name of the contract is refused before anything runs,
+    naming the key, the module, what it lacks and where the contract is written."""
+    folder = tmp_path / "pd"
+    shutil.copytree(ROOT / "examples" / "pd_feedforward", folder,
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    source = folder / "pd_feedforward.py"
+    source.write_text(source.read_text().replace("RULES = {", "_RULES = {"))
+    r = _ailc(folder, ["run", "chapter2", "user=.", "law=pd_feedforward"])
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert (
+        "scheme=pd_feedforward: module 'pd_feedforward' lacks RULES (see "
+        "ailc_cli/schemes/__init__.py)"
+    ) in r.stderr, r.stderr
+    assert not (folder / "outputs").exists()

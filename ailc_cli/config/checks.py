@@ -146,11 +146,24 @@ def check_physics(cfg: DictConfig, defaults: DictConfig) -> None:
 COMPONENT_GROUPS = ("plant", "actuator", "observer", "law")
 
 
+# What a controller module must offer (ailc_cli/schemes/__init__.py, rules 1, 2, 4-6).
+CONTRACT = ("build", "STATES", "SIGNALS", "SIG", "ACCEPTS", "PLANT_FORM", "RULES")
+
+
 def controller(scheme: str):
-    """The module of controller ``scheme`` (``ailc_cli/schemes/<scheme>.py``)."""
+    """The module of controller ``scheme``: the package's (``ailc_cli/schemes/<scheme>.py``),
+    or a module of one's own that a law's YAML of one's own names (``scheme: MODULE``, its
+    folder joined with ``user=DIR``), checked for the contract's names."""
     import importlib
 
-    return importlib.import_module(f"ailc_cli.schemes.{scheme}")
+    if scheme in SCHEMES:
+        return importlib.import_module(f"ailc_cli.schemes.{scheme}")
+    from ailc_cli.components.extension import load
+
+    try:
+        return load(scheme, CONTRACT, "ailc_cli/schemes/__init__.py")
+    except ValueError as exc:
+        raise ConfigError(f"scheme={scheme}: {exc}") from None
 
 
 def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
