@@ -10,8 +10,8 @@ from ailc_cli.interrupt import catch_signals, exit_code, signal_name
 def main() -> None:
     # start-up builds a few hundred thousand objects that live to the end (the modules of numpy,
     # numba and Hydra, a composed config): the cyclic collector's passes over them while they
-    # are built find nothing (0.08 s of a warm `ailc run chapter2`). `ailc_cli.cli.commands` turns
-    # it on
+    # are built find nothing (0.08 s of a warm `ailc run chapter2`). `ailc_cli.cli.commands`
+    # turns it on
     # again once a command's start-up is over.
     gc.disable()
     catch_signals()

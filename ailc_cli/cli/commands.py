@@ -305,9 +305,9 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
     from ailc_cli.records.tables import (
         BadFile,
         PipeConsole,
-        numbers_or_text,
         print_table,
         read_rows,
+        typed_rows,
         write_tables,
     )
 
@@ -332,11 +332,7 @@ def _plot_or_table(command: str, rest: list[str]) -> int:
             if (folder / f"{stem}.csv").exists():
                 rows = read_rows(folder / f"{stem}.csv", numbers=stem == "summary")
                 write_tables(folder / "tables", stem, rows, str(folder))
-                shown = {k: numbers_or_text([r.get(k, "") for r in rows]) for k in rows[0]} \
-                    if rows else {}  # fmt: skip
-                print_table(PipeConsole(), [dict(zip(shown, v, strict=True))
-                                            for v in zip(*shown.values(), strict=True)],
-                            f"{folder / stem}.csv")  # fmt: skip
+                print_table(PipeConsole(), typed_rows(rows), f"{folder / stem}.csv")
                 print(f"{folder / 'tables'}/{stem}.md, .csv, .tex")
                 return 0
     except BadFile as exc:

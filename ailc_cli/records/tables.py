@@ -7,8 +7,8 @@ import io
 import os
 from pathlib import Path
 
+from rich.cells import cell_len
 from rich.console import Console
-from rich.measure import Measurement
 from rich.table import Table
 
 from ailc_cli.interrupt import silence_stdout
@@ -103,6 +103,15 @@ def numbers_or_text(values: list[str]) -> list[int | float | str]:
     return list(values)
 
 
+def typed_rows(rows: list[dict]) -> list[dict]:
+    """``rows`` read from a CSV with each column's values as :func:`numbers_or_text` gives
+    them (numbers where every value of the column is one), to be shown as numbers."""
+    columns = {k: numbers_or_text([r.get(k, "") for r in rows]) for k in (rows[0] if rows else [])}
+    return [
+        dict(zip(columns, values, strict=True)) for values in zip(*columns.values(), strict=True)
+    ]
+
+
 def read_csv(path: Path) -> list[dict]:
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -154,9 +163,10 @@ def _table(keys: list[str], cells: dict[str, list[str]]) -> Table:
     return table
 
 
-def _width(console: Console, table: Table) -> int:
-    """The columns ``table`` takes unshrunk (rich would shrink it to the console's width)."""
-    return Measurement.get(console, console.options.update_width(10**6), table).maximum
+def _width(keys: list[str], cells: dict[str, list[str]]) -> int:
+    """The columns :func:`_table` of ``keys`` takes: each column its widest cell or header and
+    a space either side, one rule between columns and at each edge (rich's default box)."""
+    return 1 + sum(3 + max(cell_len(k), *map(cell_len, cells[k])) for k in keys)
 
 
 def print_table(console: Console, rows: list[dict], title: str,
@@ -174,10 +184,10 @@ def print_table(console: Console, rows: list[dict], title: str,
     cells = {k: [_fmt(r.get(k, "")) for r in rows] for k in keys}
     first, blocks = keys[0], [[]]
     for key in keys[1:]:
-        if blocks[-1] and _width(console, _table([first, *blocks[-1], key], cells)) > console.width:
+        if blocks[-1] and _width([first, *blocks[-1], key], cells) > console.width:
             blocks.append([])
         blocks[-1].append(key)
-    if any(_width(console, _table([first, *block], cells)) > console.width for block in blocks):
+    if any(_width([first, *block], cells) > console.width for block in blocks):
         for i, _ in enumerate(rows):
             console.print(f"{first} = {cells[first][i]}", soft_wrap=True, highlight=False)
             for key in keys[1:]:
