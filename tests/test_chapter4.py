@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from ailc_cli.components import rbf
-from ailc_cli.components.actuator import backlash_advance
+from ailc_cli.components.actuators.backlash import advance as backlash_advance
 from ailc_cli.components.boundary_layer import sat
 from ailc_cli.components.nussbaum import ZETA2_COS, nussbaum
 from ailc_cli.running.experiment import simulate

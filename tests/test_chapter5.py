@@ -11,12 +11,11 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli.components.actuator import (
-    saturation,
-    saturation_residual,
-    saturation_residual_bound,
-    saturation_smooth,
-)
+from ailc_cli.components.actuator import saturation as saturation_of
+from ailc_cli.components.actuators.saturation import residual as saturation_residual
+from ailc_cli.components.actuators.saturation import residual_bound as saturation_residual_bound
+from ailc_cli.components.actuators.saturation import saturate as saturation
+from ailc_cli.components.actuators.saturation import smooth as saturation_smooth
 from ailc_cli.components.plant import output_plant
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
@@ -115,7 +114,8 @@ def test_only_y_reaches_observer_controller_and_laws():
     cfg = compose("chapter5", [*FIXED, "variant=corrected"])
     loop = build_loop(cfg)
     plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
-    rhs = chapter5.rhs_for(plant.key, plant.taus, plant.accel)
+    sat = saturation_of(cfg.actuator)
+    rhs = chapter5.rhs_for(f"{plant.key}_{sat.key}", plant.taus, plant.accel, sat.saturate)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))

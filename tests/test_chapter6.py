@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from ailc_cli.components import manipulator as mp
+from ailc_cli.components.plants import manipulator as arm
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
 from ailc_cli.running.experiment import build_loop, compose, iterate, simulate
@@ -51,20 +52,22 @@ def book():
 
 
 def test_inertia_symmetric_positive_definite_within_bounds():
-    m1, m2 = mp.inertia_bounds()
+    m1, m2 = arm.inertia_bounds()
     assert 0 < m1 < m2
     grid = np.linspace(-np.pi, np.pi, 61)
     lo, hi = np.inf, -np.inf
     for q1 in grid[::6]:
         for q2 in grid:
-            M = mp.M([q1, q2])
+            M = arm.mass_matrix([q1, q2])
             assert np.array_equal(M, M.T)
             eig = np.linalg.eigvalsh(M)
             lo, hi = min(lo, eig[0]), max(hi, eig[1])
     assert m1 <= lo and hi <= m2  # (6.2): m1 I ≤ M(q) ≤ m2 I
     assert lo < 1.1 * m1 and hi > 0.9 * m2  # and close to tight (0.0551, 0.932)
     # M(0) of §6.5: m11 = 0.825, m12 = 0.2875, m22 = 0.1625
-    assert mp.M([0.0, 0.0]) == pytest.approx(np.array([[0.825, 0.2875], [0.2875, 0.1625]]))
+    assert arm.mass_matrix([0.0, 0.0]) == pytest.approx(
+        np.array([[0.825, 0.2875], [0.2875, 0.1625]])
+    )
 
 
 def test_mdot_minus_2c_is_skew_symmetric():
@@ -72,8 +75,10 @@ def test_mdot_minus_2c_is_skew_symmetric():
     h = 1e-6
     for _ in range(50):
         q, dq = rng.uniform(-3, 3, 2), rng.uniform(-5, 5, 2)
-        Mdot = (mp.M(q + h * dq) - mp.M(q - h * dq)) / (2 * h)  # dM/dt along q̇
-        N = Mdot - 2 * mp.C(q, dq)
+        Mdot = (arm.mass_matrix(q + h * dq) - arm.mass_matrix(q - h * dq)) / (
+            2 * h
+        )  # dM/dt along q̇
+        N = Mdot - 2 * arm.C(q, dq)
         assert np.max(np.abs(N + N.T)) < 1e-8
         assert abs(N[0, 1]) > 0 or abs(np.sin(q[1])) < 1e-12 or abs(2 * dq[0] + dq[1]) < 1e-12
 
@@ -81,13 +86,13 @@ def test_mdot_minus_2c_is_skew_symmetric():
 def _rk4_gravity_compensated(q0, dq0, T, dt):
     """Integrate (6.1) with u = G(q) + H(y_τ), d = 0 (so M q̈ + C q̇ = 0); y_τ = q(0) here,
     any value does: H cancels exactly."""
-    P = mp.BOOK
+    P = arm.BOOK
     y_tau = np.asarray(q0, dtype=float)
 
     def f(t, x):
-        G1, G2 = mp.gravity(x[0], x[1], P)
-        H1, H2 = mp.delay_term(t, y_tau[0], y_tau[1], P)
-        a1, a2 = mp.accel(t, x[0], x[1], x[2], x[3], y_tau[0], y_tau[1], G1 + H1, G2 + H2,
+        G1, G2 = arm.gravity(x[0], x[1], P)
+        H1, H2 = arm.delay_term(t, y_tau[0], y_tau[1], P)
+        a1, a2 = arm.accel(t, x[0], x[1], x[2], x[3], y_tau[0], y_tau[1], G1 + H1, G2 + H2,
                           0.0, 0.0, P)  # fmt: skip
         return np.array([x[2], x[3], a1, a2])
 
@@ -114,7 +119,7 @@ def test_gravity_compensated_arm_at_rest_stays_at_rest():
 
 def test_gravity_compensated_arm_conserves_kinetic_energy():
     X = _rk4_gravity_compensated([0.3, 1.1], [2.0, -3.0], T=2.0, dt=5e-4)
-    ke = np.array([0.5 * x[2:] @ mp.M(x[:2]) @ x[2:] for x in X])
+    ke = np.array([0.5 * x[2:] @ arm.mass_matrix(x[:2]) @ x[2:] for x in X])
     assert np.ptp(X[:, 1]) > 1.0  # the arm really moves (M changes along the way)
     assert np.max(np.abs(ke - ke[0])) < 1e-9 * ke[0]
 
@@ -155,7 +160,7 @@ def test_gl_product_against_explicit_loop():
 def test_nominal_g_weights_give_inverse_inertia_at_zero():
     loop = build_loop(compose("chapter6", FIXED))
     p = loop.params
-    expect = np.linalg.inv(mp.M([0.0, 0.0]))
+    expect = np.linalg.inv(arm.mass_matrix([0.0, 0.0]))
     for i in range(2):
         for j in range(2):
             phi = np.zeros(p.gl_g.sizes[i, j] - 1)  # only the bias counts: RBF weights are 0
@@ -305,7 +310,7 @@ def test_lmi_observer_gain_runs_and_learns_with_the_driver_rescaled():
                                             "q1=18"])  # fmt: skip
     assert loop.info["observer_gain"] == "lmi"
     assert np.allclose(loop.info["K0"], loop.info["lmi_K0"])
-    assert loop.info["lmi_m1"] == pytest.approx(mp.inertia_bounds()[0])
+    assert loop.info["lmi_m1"] == pytest.approx(arm.inertia_bounds()[0])
     assert 30 < lmi_p_ratio(loop) < 40
     assert all(it.status == COMPLETE for it in its)
     e1, e2 = series(rows, "int_e_q1_sq"), series(rows, "int_e_q2_sq")

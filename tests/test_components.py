@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli.components.actuator import DeadZone, dead_zone
+from ailc_cli.components.actuators.dead_zone import DeadZone, dead_zone
 from ailc_cli.components.boundary_layer import eta, m_of_b, s_error, sat, sgn, tanh2_over_s
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop

@@ -10,7 +10,9 @@ import os
 
 import pytest
 
-from ailc_cli.config.checks import CONF_DIR, accepts, experiments
+from ailc_cli.components.extension import load
+from ailc_cli.components.form import form_of
+from ailc_cli.config.checks import CONF_DIR, MODULE_GROUPS, accepts, controller, experiments
 from ailc_cli.config.jobs import check, quote_exp
 from ailc_cli.errors import ConfigError
 from ailc_cli.running.experiment import check_room
@@ -54,6 +56,10 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
     declared = accepts(job.cfg.scheme)
     for group in GROUPS:
         node = job.cfg.get(group)
+        if group in MODULE_GROUPS:  # its module is of the form the controller needs
+            needs = getattr(controller(job.cfg.scheme), f"{group.upper()}_FORM")
+            assert form_of(load(node.module)).offers(needs), f"{group}: {node.module}"
+            continue
         named = node.get("name") if hasattr(node, "get") else node
         for option in (choices.get(group), named):
             assert option is None or option in declared[group][0], f"{group}: {option} undeclared"
@@ -63,22 +69,29 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
 @pytest.mark.parametrize(
     ("name", "overrides", "message"),
     [
-        ("chapter2", ["actuator.name=backlash"], "actuator.name=backlash: chapter2's controller"),
-        ("chapter5", ["actuator.name=none"], "actuator.name=none: chapter5's controller needs"),
-        ("chapter6", ["actuator=saturation"], "actuator=saturation: chapter6's controller"),
+        ("chapter2", ["actuator.module=ailc_cli.components.actuators.backlash"],
+         "actuator.module=ailc_cli.components.actuators.backlash: the module offers an actuator "
+         "of the form u = A(v, t, z); chapter2's controller needs (2.3)"),
+        ("chapter5", ["actuator.module=ailc_cli.components.actuators.none"],
+         "actuator.module=ailc_cli.components.actuators.none: the module offers an actuator of "
+         "the form u = v; chapter5's controller needs (5.3)"),
+        ("chapter6", ["actuator=saturation"], "actuator=saturation: the module offers an "
+         "actuator of the form (5.3); chapter6's controller needs u = v"),
         ("chapter5", ["observer.name=error"], "observer.name=error: chapter5's controller needs"),
         (
             "chapter2",
-            ["law=p_type", "actuator.name=saturation"],
-            "law=p_type: its controller (classical) needs a dead zone (2.3), a backlash-like "
-            "hysteresis (4.3), none or a module of one's own (ailc_cli.components.actuator), not "
-            "actuator.name=saturation",
+            ["law=p_type", "actuator.module=ailc_cli.components.actuators.saturation"],
+            "law=p_type: its controller (classical) needs an actuator of the form "
+            "u = A(v, t, z), not actuator.module=ailc_cli.components.actuators.saturation (of "
+            "the form (5.3))",
         ),
+        ("chapter2", ["actuator.name=backlash"], "actuator.name: unknown key for chapter2"),
     ],
-)
+)  # fmt: skip
 def test_a_component_renamed_by_a_value_override_is_refused(name, overrides, message) -> None:
-    """The name a group's node carries is checked as its option is: a run cannot record a
-    component (``actuator: {name: backlash}``) that its loop does not read."""
+    """The module a group's node names is checked as its option is, a value override's too: a
+    run cannot record a component (``actuator: {module: ...backlash}``) that its loop does not
+    read; a node has no name to rename it by."""
     with pytest.raises(ConfigError) as refused:
         check(name, overrides, multirun=False)
     assert str(refused.value).startswith(message), str(refused.value)

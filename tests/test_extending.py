@@ -7,6 +7,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -63,9 +64,10 @@ def own_folder(tmp_path: Path, group: str, book: str, module: str, source: str) 
     (folder / group).mkdir(parents=True)
     (folder / f"{module}.py").write_text(source)
     text = (ROOT / "conf" / group / f"{book}.yaml").read_text()
-    (folder / group / "mine.yaml").write_text(
-        text.replace(f"name: {book}", f"name: mine\nmodule: {module}")
-    )
+    named = re.sub(r"^module: .*$", f"module: {module}", text, flags=re.MULTILINE)
+    if named == text:  # a YAML that names no module yet
+        named = text.replace(f"name: {book}", f"name: mine\nmodule: {module}")
+    (folder / group / "mine.yaml").write_text(named)
     return folder
 
 
@@ -130,28 +132,33 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     from ailc_cli.components.extension import load, source_key
 
     source = tmp_path / "edited_plant.py"
-    source.write_text("FORM = '(3.59)'\nGAIN = 1.0\n")
+    source.write_text("GAIN = 1.0\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    module = load("edited_plant", ("FORM",), "ailc_cli.components.plant")
+    module = load("edited_plant")
     before = _digest(source)
     key = source_key(module)
-    source.write_text("FORM = '(3.59)'\nGAIN = 3.0\n")
+    source.write_text("GAIN = 3.0\n")
     assert _digest(source) != before and module.GAIN == 1.0  # the process runs the old code
     assert source_key(module) == key  # and names it by the old source
 
 
 @pytest.mark.parametrize(("args", "edit", "told"), [
-    (["chapter3", "user=.", "plant=pendulum"], ('FORM = "(3.59)"', 'FORM = "(5.81)"'),
+    (["chapter3", "user=.", "plant=pendulum"],
+     ("FORM = FORM_3_59", "from ailc_cli.components.plant import FORM_5_81 as FORM"),
      "plant.module=pendulum: the module offers a plant of the form (5.81); chapter3's "
      "controller needs (3.59)"),
     (["chapter3", "user=.", "plant=pendulum"], ("def accel(", "def acceleration("),
      "plant.module=pendulum: module 'pendulum' lacks accel"),
-    (["chapter2", "user=.", "plant=pendulum"], ('FORM = "(3.59)"', 'FORM = "(2.56)"'),
-     "plant.module=pendulum: the module offers a plant of the form (2.56); chapter2's "
-     "controller needs (3.59)"),
+    (["chapter2", "user=.", "plant=pendulum"], ("FORM = FORM_3_59", 'FORM = "(3.59)"'),
+     "plant.module=pendulum: module 'pendulum' has FORM = '(3.59)': FORM must be one of the "
+     "forms its family declares"),
+    (["chapter2", "user=.", "plant=pendulum"], ("def accel(t,", "def accel(t, extra,"),
+     "plant.module=pendulum: module 'pendulum': accel takes 9 arguments, form (3.59) passes 8 "
+     "(see ailc_cli.components.plant), in "),
     (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
-    (["chapter3", "user=.", "law=saturated_difference"], ('FORM = "(3.26)"', 'FORM = "(2.24)"'),
-     "law_module=saturated_law: the module offers a law of the form (2.24); chapter3's "
+    (["chapter3", "user=.", "law=saturated_difference"],
+     ("FORM = FORM_3_26", "from ailc_cli.components.plant import FORM_3_59 as FORM"),
+     "law_module=saturated_law: the module offers a law of the form (3.59); chapter3's "
      "controller needs (3.26)"),
     (["chapter4", "user=.", "law=saturated_difference"], None,
      "law_module=saturated_law: chapter4's controller takes only its own laws"),
@@ -164,15 +171,17 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     (["chapter3", "user=no_such_folder", "plant=pendulum"], None,
      "user: expected a folder of one's own components, got 'no_such_folder'"),
     (["chapter3", "user=.", "actuator=deadband_hold"],
-     ('FORM = "u = A(v, t, z)"', 'FORM = "(5.4)"'),
-     "actuator.module=deadband_hold: the module offers an actuator of the form (5.4); chapter3's "
+     ("FORM = FORM_BLACK_BOX", "from ailc_cli.components.law import FORM_3_26 as FORM"),
+     "actuator.module=deadband_hold: the module offers an actuator of the form (3.26); chapter3's "
      "controller needs u = A(v, t, z)"),
     (["chapter4", "user=.", "actuator=deadband_hold"], ("def update(", "def roll("),
      "actuator.module=deadband_hold: module 'deadband_hold' lacks update"),
     (["chapter2", "user=.", "actuator=deadband_hold"], None,
-     "actuator.module=deadband_hold: chapter2's controller takes only its own actuators"),
+     "actuator.module=deadband_hold: the module offers an actuator of the form u = A(v, t, z); "
+     "chapter2's controller needs (2.3)"),
     (["chapter5", "user=.", "actuator=deadband_hold"], None,
-     "actuator.module=deadband_hold: chapter5's controller takes only its own actuators"),
+     "actuator.module=deadband_hold: the module offers an actuator of the form u = A(v, t, z); "
+     "chapter5's controller needs (5.3)"),
     (["chapter3", "user=.", "actuator=deadband_hold"],
      ("return np.array([A.u0])", "return np.array([], dtype=np.float64)"),
      "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
@@ -189,10 +198,14 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     (["chapter3", "user=.", "actuator=deadband_hold"], ("return np.array([A.u0])", "return 0.0"),
      "actuator.module=deadband_hold: initial() must return the memory z as a 1-D float64 array "
      "of at least one entry, got float"),
-    (["chapter4", "user=.", "actuator=deadband_hold", "actuator.name=backlash"], None,
-     "actuator.name=backlash: actuator=deadband_hold runs the module deadband_hold"),
+    (["chapter4", "user=.", "actuator=deadband_hold",
+      "actuator.module=ailc_cli.components.actuators.saturation"], None,
+     "actuator.module=ailc_cli.components.actuators.saturation: the module offers an actuator "
+     "of the form (5.3); chapter4's controller needs u = A(v, t, z)"),
     (["chapter3", "user=.", "plant=pendulum", "plant.name=chapter3"], None,
-     "plant.name=chapter3: plant=pendulum runs the module pendulum"),
+     "plant.name: unknown key for chapter3"),
+    (["chapter3", "user=.", "plant=pendulum", "plant.tau.c=0.1"], None,
+     "plant.tau.c: a delay must be ≥ 0 for all t, but τ(t) = c + amp sin(ωt) reaches -0.2"),
 ])  # fmt: skip
 def test_a_component_the_controller_cannot_take_is_refused_before_anything_runs(
     tmp_path, args, edit, told

@@ -20,7 +20,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-FORM = "(6.1)"  # M(q) q'' + C(q, q') q' + G(q) + H(y_tau) = u + d
+from ailc_cli.components.manipulator import FORM_6_1
+from ailc_cli.components.plant import FORM_3_59
+
+FORM = FORM_6_1  # M(q) q'' + C(q, q') q' + G(q) + H(y_tau) = u + d
 
 
 class Arm(NamedTuple):
@@ -137,24 +140,24 @@ def _traces(run) -> dict[str, bytes]:
         (["chapter6", "plant=mine", "estimates=true_model"], ("", ""),
          "estimates=true_model: plant.module=arm_61 defines no f_true or g_true (the true f "
          "and M^{-1} of (6.4) that it uses)"),
-        (["chapter6", "plant=mine"], ('"(6.1)"', '"(3.59)"'),
+        (["chapter6", "plant=mine"], ("FORM = FORM_6_1", "FORM = FORM_3_59"),
          "plant.module=arm_61: the module offers a plant of the form (3.59); chapter6's "
          "controller needs (6.1)"),
         (["chapter6", "plant=mine"], ("def inertia_bounds(", "def bounds("),
-         "plant.module=arm_61: module 'arm_61' lacks inertia_bounds "
-         "(see ailc_cli.components.manipulator)"),
+         "plant.module=arm_61: module 'arm_61' lacks inertia_bounds (form (6.1): see "
+         "ailc_cli.components.manipulator), in "),
         (["chapter3", "plant=mine"], ("", ""),
          "plant.module=arm_61: the module offers a plant of the form (6.1); chapter3's "
          "controller needs (3.59)"),
         (["chapter6", "plant=chapter2"], ("", ""),
-         "plant=chapter2: chapter6's controller needs a manipulator of the form (6.1) "
-         "(plant=manipulator, or a module of one's own: ailc_cli.components.manipulator)"),
+         "plant=chapter2: the module offers a plant of the form (3.59); chapter6's controller "
+         "needs (6.1)"),
         (["chapter5", "plant=manipulator"], ("", ""),
-         "plant=manipulator: chapter5's controller needs a plant of the form (5.81) "
-         "(plant=chapter5, or a module of one's own: ailc_cli.components.plant)"),
+         "plant=manipulator: the module offers a plant of the form (6.1); chapter5's controller "
+         "needs (5.81)"),
         (["chapter6", "plant=chapter2", "observer.gain=lmi"], ("", ""),
-         "plant=chapter2: chapter6's controller needs a manipulator of the form (6.1) "
-         "(plant=manipulator, or a module of one's own: ailc_cli.components.manipulator)"),
+         "plant=chapter2: the module offers a plant of the form (3.59); chapter6's controller "
+         "needs (6.1)"),
         (["chapter5", "observer=manipulator", "observer.gain=lmi"], ("", ""),
          "observer=manipulator: chapter5's controller needs the state observer (5.12) "
          "(observer=state), whose K0 and P it uses"),
@@ -178,5 +181,7 @@ def test_a_manipulator_that_does_not_fit_is_refused(tmp_path, args, edit, messag
     run = tmp_path / "run"
     r = _ailc(folder, ["run", args[0], "user=.", *args[1:], f"hydra.run.dir={run}"])
     assert r.returncode == 2, r.stderr
+    if message.endswith(", in "):  # the module's file ends the line
+        message += str(folder / "arm_61.py")
     assert r.stderr.strip() == f"ailc: error: {message}"
     assert not run.exists()

@@ -16,7 +16,9 @@ import math
 from typing import NamedTuple
 from numba import njit
 
-FORM = "(5.81)"  # only the output y = x1 is delayed
+from ailc_cli.components.plant import FORM_5_81
+
+FORM = FORM_5_81  # only the output y = x1 is delayed
 
 
 class P581(NamedTuple):

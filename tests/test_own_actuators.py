@@ -21,7 +21,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-FORM = "u = A(v, t, z)"
+from ailc_cli.components.actuator import FORM_BLACK_BOX
+
+FORM = FORM_BLACK_BOX
 
 
 class DZ(NamedTuple):

@@ -10,19 +10,12 @@ import pytest
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from ailc_cli.components import law, rbf
-from ailc_cli.components.actuator import (
-    BOOK_ACTUATORS,
-    Backlash,
-    DeadZone,
-    backlash_actuate,
-    backlash_advance,
-    backlash_initial,
-    backlash_update,
-    dead_zone,
-    dead_zone_actuate,
-    identity,
-    no_memory,
-)
+from ailc_cli.components.actuator import no_memory
+from ailc_cli.components.actuators import backlash, none
+from ailc_cli.components.actuators.backlash import Backlash
+from ailc_cli.components.actuators.backlash import advance as backlash_advance
+from ailc_cli.components.actuators.dead_zone import DeadZone, dead_zone
+from ailc_cli.components.actuators.dead_zone import actuate as dead_zone_actuate
 from ailc_cli.components.nussbaum import EXP_ZETA2_COS, ZETA2_COS, ZETA2_SIN, nussbaum
 
 BOOK = Backlash(alpha=1.0, c=1.1635, B1=0.345, u0=0.0)  # §4.5.1 / Fig. 4.1
@@ -143,12 +136,12 @@ def test_the_backlash_memory_starts_at_u0_and_rolls():
     """The contract's functions of (4.3): u_k(0) = u0 whatever v_k(0) is; after the memory
     rolls to (u_n, v_n), u advances from there by backlash_advance."""
     a = Backlash(1.0, 1.1635, 0.345, 0.3)
-    z = backlash_initial(a)
-    assert backlash_actuate(7.0, 0.0, z, a) == 0.3
-    backlash_update(z, 0.3, 7.0, a)
+    z = backlash.initial(a)
+    assert backlash.actuate(7.0, 0.0, z, a) == 0.3
+    backlash.update(z, 0.3, 7.0, a)
     assert list(z) == [0.3, 7.0, 1.0]
-    assert backlash_actuate(7.5, 0.0, z, a) == backlash_advance(0.3, 7.0, 7.5, a)
-    assert backlash_actuate(6.0, 0.0, z, a) == backlash_advance(0.3, 7.0, 6.0, a)
+    assert backlash.actuate(7.5, 0.0, z, a) == backlash_advance(0.3, 7.0, 7.5, a)
+    assert backlash.actuate(6.0, 0.0, z, a) == backlash_advance(0.3, 7.0, 6.0, a)
 
 
 @pytest.mark.parametrize("v", [-1.0, -0.25, -0.1, 0.0, 0.2, 0.25, 3.0])
@@ -157,7 +150,7 @@ def test_the_memoryless_actuators_leave_their_memory_alone(v):
     dz = DeadZone(1.0, 0.2, 1.0, 0.25, -0.25)
     z = np.zeros(1)
     assert dead_zone_actuate(v, 0.7, z, dz) == dead_zone(v, 0.7, dz)
-    assert identity(v, 0.7, z, BOOK_ACTUATORS["none"][0](None)) == v
+    assert none.actuate(v, 0.7, z, none.make(None)) == v
     no_memory(z, 1.0, v, dz)
     assert list(z) == [0.0]
 

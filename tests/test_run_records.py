@@ -174,7 +174,7 @@ def _key_in_a_fresh_process(folder, env=None) -> str:
     code = (
         "import sys; sys.path.insert(0, sys.argv[1]); "
         "from ailc_cli.components.extension import load, source_key; "
-        "print(source_key(load('mine', ('FORM',), 'ailc_cli.components.plant')))"
+        "print(source_key(load('mine')))"
     )
     return subprocess.run([sys.executable, "-c", code, str(folder)], capture_output=True,
                           text=True, check=True, env={**os.environ, **(env or {})}

@@ -16,7 +16,9 @@ import math
 from typing import NamedTuple
 from numba import njit
 
-FORM = "(1.14)"  # x' = theta(t) xi(x) + u
+from ailc_cli.components.plant import FORM_1_14, FORM_3_59
+
+FORM = FORM_1_14  # x' = theta(t) xi(x) + u
 
 
 class P114(NamedTuple):
@@ -60,17 +62,19 @@ def test_the_scalar_laws_take_a_plant_of_the_form_1_14_of_ones_own(tmp_path, law
 @pytest.mark.parametrize(
     ("args", "edit", "message"),
     [
-        (["scalar", "plant=mine"], ('"(1.14)"', '"(3.59)"'),
+        (["scalar", "plant=mine"], ("FORM = FORM_1_14", "FORM = FORM_3_59"),
          "plant.module=plant_114: the module offers a plant of the form (3.59); scalar's "
          "controller needs (1.14)"),
-        (["chapter3", "plant=mine"], ('"(1.14)"', '"(1.14)"'),
+        (["chapter3", "plant=mine"], ("", ""),
          "plant.module=plant_114: the module offers a plant of the form (1.14); chapter3's "
          "controller needs (3.59)"),
-        (["scalar", "plant=mine"], ('"(1.14)"', '"(2.56)"'),
-         "plant.module=plant_114: the module offers a plant of the form (2.56); scalar's "
-         "controller needs (1.14)"),
+        (["scalar", "plant=mine"], ("FORM = FORM_1_14", 'FORM = "(1.14)"'),
+         "plant.module=plant_114: module 'plant_114' has FORM = '(1.14)': FORM must be one of "
+         "the forms its family declares, e.g. FORM = ailc_cli.components.plant.FORM_3_59 (see "
+         "docs/extending.md), in "),
         (["scalar", "plant=mine"], ("def xi(", "def regressor("),
-         "plant.module=plant_114: module 'plant_114' lacks xi (see ailc_cli.components.plant)"),
+         "plant.module=plant_114: module 'plant_114' lacks xi (form (1.14): see "
+         "ailc_cli.components.plant), in "),
     ],
 )  # fmt: skip
 def test_a_scalar_plant_of_another_form_or_incomplete_is_refused(tmp_path, args, edit, message):
@@ -79,6 +83,8 @@ def test_a_scalar_plant_of_another_form_or_incomplete_is_refused(tmp_path, args,
     run = tmp_path / "run"
     r = _ailc(folder, ["run", args[0], "user=.", *args[1:], f"hydra.run.dir={run}"])
     assert r.returncode == 2, r.stderr
+    if message.endswith(", in "):  # the module's file ends the line
+        message += str(folder / "plant_114.py")
     assert r.stderr.strip() == f"ailc: error: {message}"
     assert not run.exists()
 

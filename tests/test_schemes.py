@@ -7,6 +7,7 @@ import inspect
 
 import pytest
 
+from ailc_cli.components.form import Form
 from ailc_cli.config.checks import COMPONENT_GROUPS, SCHEMES, controller
 from ailc_cli.engine.loop import ClosedLoop
 from ailc_cli.running.experiment import build_loop, compose
@@ -32,9 +33,10 @@ def test_every_scheme_module_offers_the_contract(scheme):
     assert set(module.ACCEPTS) <= set(COMPONENT_GROUPS)
     for options, needs in module.ACCEPTS.values():
         assert all(isinstance(o, str) for o in options) and isinstance(needs, str) and needs
-    assert isinstance(module.PLANT_FORM, str)
-    for form in ("LAW_FORM", "ACTUATOR_FORM"):
-        assert isinstance(getattr(module, form, ""), str)
+    assert isinstance(module.PLANT_FORM, Form) and module.PLANT_FORM.family == "plant"
+    assert isinstance(module.ACTUATOR_FORM, Form) and module.ACTUATOR_FORM.family == "actuator"
+    law = getattr(module, "LAW_FORM", None)
+    assert law is None or (isinstance(law, Form) and law.family == "law")
     tables = [module.RULES, *getattr(module, "LAW_RULES", {}).values()]
     assert all(isinstance(k, str) and callable(r) for t in tables for k, r in t.items())
     if hasattr(module, "check"):

@@ -12,7 +12,13 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from ailc_cli.config.checks import COMPONENT_GROUPS, CONF_DIR, experiments, option_folders
+from ailc_cli.config.checks import (
+    COMPONENT_GROUPS,
+    CONF_DIR,
+    MODULE_GROUPS,
+    experiments,
+    option_folders,
+)
 from ailc_cli.errors import ConfigError
 
 RUN_USAGE = """usage: ailc run NAME [-m] [key=value ...]
@@ -91,7 +97,7 @@ def _leaves(node: DictConfig, prefix: str = ""):
             yield path, "null" if shown is None else str(shown)
 
 
-def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
+def _fits(name: str, group: str, option: str, folder, own: str, choices: dict) -> bool:
     """Whether ``group=option`` is one the controller it would run under declares (its scheme's
     ``ACCEPTS``), the other choices (or components' names) as they are: a law may set its own
     controller."""
@@ -103,7 +109,30 @@ def _fits(group: str, option: str, folder, own: str, choices: dict) -> bool:
     elif choices.get("law") is not None:
         scheme = OmegaConf.load(folder.parent / "law" / f"{choices['law']}.yaml").get("scheme", own)
     chosen = {**choices, group: option}
-    return all(chosen.get(g) in opts for g, (opts, _) in accepts(scheme).items() if g in chosen)
+    if not all(chosen.get(g) in opts for g, (opts, _) in accepts(scheme).items() if g in chosen):
+        return False
+    for g in MODULE_GROUPS:  # a module: its form must be the one the controller needs
+        path = None if chosen.get(g) is None else _group_file(name, g, str(chosen[g]))
+        if path is not None and not _offers(path, scheme, g):
+            return False
+    return True
+
+
+def _offers(path, scheme: str, group: str) -> bool:
+    """Whether the YAML of ``group`` at ``path`` names a module of the form that controller
+    ``scheme`` needs (its ``PLANT_FORM`` or ``ACTUATOR_FORM``)."""
+    from ailc_cli.components.extension import load
+    from ailc_cli.components.form import form_of
+    from ailc_cli.config.checks import controller
+
+    module = OmegaConf.load(path).get("module")
+    if module is None:
+        return False
+    try:
+        needs = getattr(controller(scheme), f"{group.upper()}_FORM")
+        return form_of(load(str(module))).offers(needs)
+    except ValueError:  # a module that cannot be imported or declares no form: fits nothing
+        return False
 
 
 def experiment_help(name: str, overrides: list[str]) -> str:
@@ -130,7 +159,7 @@ def experiment_help(name: str, overrides: list[str]) -> str:
         folder = path.parent if path else next((f for f in places if f.is_dir()), None)
         options = sorted(p.stem for p in folder.glob("*.yaml")) if folder else []
         if group in COMPONENT_GROUPS:  # those a controller here takes
-            options = [o for o in options if _fits(group, o, folder, own, known)]
+            options = [o for o in options if _fits(name, group, o, folder, own, known)]
         if path is None:
             options.append(f"{option} (user=DIR)")
         lines += _fold(f"  {f'{group} = {option}':<28} ", f"options: {', '.join(options)}")

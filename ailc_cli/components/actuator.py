@@ -1,154 +1,65 @@
-"""Actuator nonlinearities between the controller output v and the plant input u.
+"""The contract of an actuator: the nonlinearity between the controller output v and the plant
+input u, and how a controller gets one.
 
-**The contract of an actuator.** A controller computes v; the actuator gives the plant its
-input u = A(v, t, z), ``z`` its memory. An actuator is a NamedTuple of parameters and four
-functions:
+**The contract.** A controller computes v; the actuator gives the plant its input
+u = A(v, t, z), ``z`` its memory. Every actuator — the book's
+(:mod:`ailc_cli.components.actuators`) and one's own alike — is a Python module that the
+actuator's YAML names by import path (``module: ailc_cli.components.actuators.backlash``, or
+``module: my_actuator`` found through ``ailc run ... user=DIR``) and that defines
 
-- ``make(node) -> A``: its parameters, a NamedTuple of numbers, from its YAML node (the
-  ``actuator`` group: ``conf/actuator/*.yaml``);
-- ``actuate(v, t, z, A) -> u``: ``numba.njit``; called at every RK4 stage; it never writes
-  ``z``;
-- ``update(z, u, v, A)``: ``numba.njit``; called once per grid point, after the signals of
-  that point (the engine's ``update``): the memory rolls to the point just computed; a
-  memoryless actuator leaves ``z`` alone (:func:`no_memory`);
-- ``initial(A) -> z``: the memory at the start of each iteration, a float64 array.
+- ``FORM``: the form it offers, one of the :class:`~ailc_cli.components.form.Form`
+  declarations here (a controller refuses any other, before a run);
+- ``make(node) -> A``: its parameters, a NamedTuple of numbers, from its YAML node;
+- of the form u = A(v, t, z) (:data:`FORM_BLACK_BOX`) and the forms that extend it, (2.3)
+  (:data:`FORM_2_3`) and u = v (:data:`FORM_NONE`):
 
-The book's actuators are *memoryless* — the dead zone (2.3) (:func:`dead_zone`), none (u = v)
-— or *with discrete memory*: the backlash-like hysteresis (4.3) (:func:`backlash_advance`),
-whose memory ``z = [u_n, v_n, started]`` is that of the last grid point (u_k(0) = ``u0``):
-:data:`BOOK_ACTUATORS`. The saturation (5.3) and its smooth model (5.4)
-(:func:`saturation`, :func:`saturation_smooth`) are written into chapter 5's controller, which
-compensates them, as the dead zone is into chapter 2's (2.23).
+  - ``actuate(v, t, z, A) -> u``: ``numba.njit``; called at every stage of the integrator; it
+    never writes ``z``;
+  - ``update(z, u, v, A)``: ``numba.njit``; called once per grid point, after the signals of
+    that point (the engine's ``update``): the memory rolls to the point just computed; a
+    memoryless actuator leaves ``z`` alone (:func:`no_memory`);
+  - ``initial(A) -> z``: the memory at the start of each iteration, a float64 array;
 
-Which actuators a controller takes is its ``ACCEPTS["actuator"]`` (any other is refused before
-a run). The controllers that treat the actuator as a black box — chapters 3 and 4 and the
-classical laws (``ACTUATOR_FORM = FORM_BLACK_BOX``) — close their loops around the one the
-config chooses (:func:`black_box_actuator`), compiled in: the book's dead zone or backlash
-(the classical laws also none), or a module of one's own. Its YAML names it by import path
-(``module: my_actuator``, the module found through ``ailc run ... user=DIR``) and the module
-defines ``FORM = "u = A(v, t, z)"`` (:data:`FORM_BLACK_BOX`), ``make``, ``actuate``, ``update``
-and ``initial``; the loop is cached under the module's name and a hash of its source file, as
-a plant's (:mod:`ailc_cli.components.plant`). Chapter 2 takes the dead zone its controller (2.23)
-compensates, chapter 5 the saturation, §5.4, chapter 6 and the scalar laws of §1.2.2 none.
+- of the form (5.3) (:data:`FORM_5_3`), ``saturate(v, u_M) -> u``: ``numba.njit``;
+- optionally ``RULES`` (the ranges of its keys, ``actuator.<key>``; "" is the node itself) and
+  ``check(cfg, defaults)`` (its own physics, raising ConfigError), run before a run.
+
+Which form a controller takes is its ``ACTUATOR_FORM``. Those that treat the actuator as a black
+box — chapters 3 and 4 and the classical laws (:data:`FORM_BLACK_BOX`) — close their loops
+around the module's functions, compiled in (:func:`black_box_actuator`): the book's dead zone,
+backlash or none, or one's own. Chapter 2's controller (2.23) compensates the dead zone
+(:data:`FORM_2_3`), chapter 5's (§5.3) the saturation (:data:`FORM_5_3`), with its bound;
+§5.4, chapter 6 and the scalar laws of §1.2.2 take u = v (:data:`FORM_NONE`). The loop is cached
+under the module's name and a hash of its source files, as a plant's
+(:mod:`ailc_cli.components.plant`).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.extension import load, made, source_key
-from ailc_cli.errors import ConfigError
-from ailc_cli.ranges import is_number, non_negative, positive
+from ailc_cli.components.form import Form, form_of
+from ailc_cli.ranges import apply
 
-
-class DeadZone(NamedTuple):
-    """Dead zone (2.3): slope m(t) = m0 + m_amp sin(m_omega t), break points b_l ≤ 0 ≤ b_r."""
-
-    m0: float
-    m_amp: float
-    m_omega: float
-    b_r: float
-    b_l: float
-
-
-@njit(cache=True)
-def dead_zone(v: float, t: float, a: DeadZone) -> float:
-    """u = D(v)  (2.3)."""
-    m = a.m0 + a.m_amp * math.sin(a.m_omega * t)
-    if v >= a.b_r:
-        return m * (v - a.b_r)
-    if v <= a.b_l:
-        return m * (v - a.b_l)
-    return 0.0
-
-
-class Backlash(NamedTuple):
-    """Backlash-like hysteresis (4.3): du/dt = α |dv/dt| (c v − u) + B1 dv/dt, c > B1;
-    ``u0`` = u_k(0) (0 in Fig. 4.1)."""
-
-    alpha: float
-    c: float
-    B1: float
-    u0: float
-
-
-@njit(cache=True)
-def backlash_advance(u_n: float, v_n: float, v: float, a: Backlash) -> float:
-    """u after v moves linearly (monotonically) from ``v_n`` to ``v``, from u = ``u_n``.
-
-    (4.3) is rate independent: du/dv = α sgn(Δv)(c v − u) + B1. With w = u − c v it reads
-    dw/dv = −α σ w + (B1 − c), σ = sgn(Δv), Δv = v − v_n, whose exact solution is
-    w = w_n e^{−x} + (B1 − c) Δv φ1(x), x = α |Δv|, φ1(x) = (1 − e^{−x})/x (φ1(0) = 1).
-    That is (4.4)-(4.5) on one monotone piece; it needs the increment of v, not dv/dt.
-    """
-    dv = v - v_n
-    x = a.alpha * math.fabs(dv)
-    w_n = u_n - a.c * v_n
-    if x < 1e-12:
-        phi1 = 1.0 - 0.5 * x
-    else:
-        phi1 = -math.expm1(-x) / x
-    return a.c * v + w_n * math.exp(-x) + (a.B1 - a.c) * dv * phi1
-
-
-def make_dead_zone(node) -> DeadZone:
-    """A :class:`DeadZone` from conf/actuator/dead_zone.yaml."""
-    return DeadZone(float(node.m0), float(node.m_amp), float(node.m_omega), float(node.b_r),
-                    float(node.b_l))  # fmt: skip
-
-
-@njit(cache=True)
-def dead_zone_actuate(v: float, t: float, z: np.ndarray, a: DeadZone) -> float:
-    """u = D(v)  (2.3): memoryless."""
-    return dead_zone(v, t, a)
-
-
-def make_backlash(node) -> Backlash:
-    """A :class:`Backlash` from conf/actuator/backlash.yaml."""
-    return Backlash(float(node.alpha), float(node.c), float(node.B1), float(node.u0))
-
-
-@njit(cache=True)
-def backlash_actuate(v: float, t: float, z: np.ndarray, a: Backlash) -> float:
-    """u from v by the hysteresis (4.3), advanced from the memory ``z = [u_n, v_n, started]``
-    of the last grid point (u = u0 at the very first grid point)."""
-    if z[2] == 0.0:  # t = 0: u_k(0) = u0 whatever v_k(0) is (Fig. 4.1: u_k(0) = 0)
-        return z[0]
-    return backlash_advance(z[0], z[1], v, a)
-
-
-@njit(cache=True)
-def backlash_update(z: np.ndarray, u: float, v: float, a: Backlash) -> None:
-    """Roll the hysteresis memory to the grid point just computed."""
-    z[0] = u
-    z[1] = v
-    z[2] = 1.0
-
-
-def backlash_initial(a: Backlash) -> np.ndarray:
-    """z at the start of an iteration: [u_k(0) = u0, v placeholder, not started]."""
-    return np.array([a.u0, 0.0, 0.0])
-
-
-class NoActuator(NamedTuple):
-    """u = v: no parameters."""
-
-
-def make_none(node) -> NoActuator:
-    return NoActuator()
-
-
-@njit(cache=True)
-def identity(v: float, t: float, z: np.ndarray, a: NoActuator) -> float:
-    """u = v."""
-    return v
+CONTRACT = "ailc_cli.components.actuator"
+_BLACK_BOX = (("make", 1), ("actuate", 4), ("update", 4), ("initial", 1))
+# what a controller that takes any actuator needs
+FORM_BLACK_BOX = Form("u = A(v, t, z)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT)
+# the dead zone (2.3): its parameters m0, m_amp, m_omega, b_r, b_l, which (2.23) compensates
+FORM_2_3 = Form("(2.3)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT,
+                (FORM_BLACK_BOX,))  # fmt: skip
+# no nonlinearity: the plant's input is the controller's output
+FORM_NONE = Form("u = v", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT,
+                 (FORM_BLACK_BOX,))  # fmt: skip
+# the saturation (5.3) at the experiment's bound u_M, which chapter 5's controller compensates
+FORM_5_3 = Form("(5.3)", "actuator", (("make", 1), ("saturate", 2)), ("saturate",), CONTRACT)
 
 
 @njit(cache=True)
@@ -159,9 +70,6 @@ def no_memory(z: np.ndarray, u: float, v: float, a) -> None:
 def no_memory_initial(a) -> np.ndarray:
     """The memory of a memoryless actuator: one unused entry."""
     return np.zeros(1)
-
-
-FORM_BLACK_BOX = "u = A(v, t, z)"  # what a controller that takes any actuator needs
 
 
 class BlackBoxActuator(NamedTuple):
@@ -176,28 +84,24 @@ class BlackBoxActuator(NamedTuple):
     key: str
 
 
-# The actuators that ship with ailc, by name: (make, actuate, update, initial, key).
-BOOK_ACTUATORS = {
-    "dead_zone": (make_dead_zone, dead_zone_actuate, no_memory, no_memory_initial, "dz"),
-    "backlash": (make_backlash, backlash_actuate, backlash_update, backlash_initial, "bl"),
-    "none": (make_none, identity, no_memory, no_memory_initial, "id"),
-}
-MODULE_NEEDS = ("FORM", "make", "actuate", "update", "initial")
+class Saturation(NamedTuple):
+    """An actuator of the form (5.3) as chapter 5's controller assembles it: its ``saturate``
+    and ``key`` (unique per source)."""
+
+    saturate: Callable
+    key: str
 
 
 def actuator_module(name: str) -> ModuleType:
-    """The module of an actuator of one's own, checked against the contract above."""
-    return load(
-        name, MODULE_NEEDS, "ailc_cli/components/actuator.py", compiled=("actuate", "update")
-    )
+    """The actuator module ``name``, checked against the contract of its form."""
+    module = load(name)
+    form_of(module).check(module)
+    return module
 
 
 def black_box_actuator(node) -> BlackBoxActuator:
-    """The actuator that an ``actuator`` node chooses: one of :data:`BOOK_ACTUATORS` (by its
-    ``name``), or the module that it names (``actuator.module``)."""
-    if node.get("module") is None:
-        make, actuate, update, initial, key = BOOK_ACTUATORS[str(node.name)]
-        return BlackBoxActuator(make(node), actuate, update, initial, key)
+    """The actuator that an ``actuator`` node chooses (the module that it names,
+    ``actuator.module``), of the form u = A(v, t, z) or one that extends it."""
     module = actuator_module(str(node.module))
     params = made(module, node)
     z = module.initial(params)  # the compiled loop indexes it unchecked: refuse a wrong one here
@@ -209,47 +113,21 @@ def black_box_actuator(node) -> BlackBoxActuator:
                             source_key(module))  # fmt: skip
 
 
-@njit(cache=True)
-def saturation(v: float, u_M: float) -> float:
-    """u = v for |v| < u_M, u_M sgn(v) otherwise  (5.3)."""
-    if math.fabs(v) < u_M:
-        return v
-    return u_M if v > 0.0 else -u_M
+def saturation(node) -> Saturation:
+    """The actuator of the form (5.3) that an ``actuator`` node chooses (``actuator.module``)."""
+    module = actuator_module(str(node.module))
+    return Saturation(module.saturate, source_key(module))
 
 
-@njit(cache=True)
-def saturation_smooth(v: float, u_M: float) -> float:
-    """β(v) = u_M tanh(v/u_M), the smooth part of the saturation  (5.4)."""
-    return u_M * math.tanh(v / u_M)
-
-
-@njit(cache=True)
-def saturation_residual(v: float, u_M: float) -> float:
-    """d1(v) = u − β(v)  (5.4); |d1| ≤ u_M (1 − tanh 1) = D2  (5.5)."""
-    return saturation(v, u_M) - saturation_smooth(v, u_M)
-
-
-def saturation_residual_bound(u_M: float) -> float:
-    """D2 = u_M (1 − tanh 1)  (5.5)."""
-    return u_M * (1.0 - math.tanh(1.0))
-
-
-def _backlash(actuator) -> str | None:
-    """Backlash-like hysteresis (4.3) needs c > B1 (§4.2.2)."""
-    if not isinstance(actuator, DictConfig) or actuator.get("name") != "backlash":
-        return None
-    c, b1 = actuator.get("c"), actuator.get("B1")
-    if is_number(c) and is_number(b1) and not c > b1:
-        return "c > B1 for backlash-like hysteresis (§4.2.2)"
-    return None
-
-
-# The ranges of the actuator's keys (``actuator.<key>``; "" is the node itself).
-RULES = {"m0": positive, "b_r": non_negative, "alpha": non_negative, "c": positive, "": _backlash}
-
-
-def check(cfg) -> None:
-    """The dead zone's left slope side: b_l ≤ 0 (2.3)."""
-    b_l = cfg.actuator.get("b_l")
-    if b_l is not None and b_l > 0:
-        raise ConfigError(f"actuator.b_l: expected a number ≤ 0 (2.3), got {b_l!r}")
+def check(cfg: DictConfig, defaults: DictConfig) -> None:
+    """What the actuator's module declares of itself, once a controller accepted it: the
+    ranges of its keys (its ``RULES``), then its ``check`` hook (the dead zone's b_l ≤ 0)."""
+    name = OmegaConf.select(cfg, "actuator.module")
+    if name is None:
+        return
+    module = actuator_module(str(name))
+    rules = getattr(module, "RULES", {})
+    apply(cfg, {f"actuator.{k}" if k else "actuator": rule for k, rule in rules.items()})
+    hook = getattr(module, "check", None)
+    if hook is not None:
+        hook(cfg, defaults)

@@ -1,6 +1,5 @@
-"""Components of one's own (docs/extending.md): a module that a YAML names by import path,
-imported and checked against its family's contract, and the key that names its compiled code.
-"""
+"""Component modules (docs/extending.md): a module that a YAML names by import path, imported,
+and the key that names the code compiled with it."""
 
 from __future__ import annotations
 
@@ -17,14 +16,13 @@ from types import ModuleType
 import numpy as np
 
 
-def load(name: str, needs: tuple[str, ...], contract: str,
-         compiled: tuple[str, ...] = ()) -> ModuleType:  # fmt: skip
-    """Module ``name`` with the attributes ``needs``, of which ``compiled`` are numba-compiled
-    functions (``contract``: where they are written down); ValueError names what is wrong."""
+def load(name: str) -> ModuleType:
+    """Module ``name``, imported; ValueError says why it cannot be (its form and functions are
+    checked by :meth:`ailc_cli.components.form.Form.check`)."""
     from ailc_cli.interrupt import is_signal
 
     try:
-        module = importlib.import_module(name)
+        return importlib.import_module(name)
     except KeyboardInterrupt as exc:
         if is_signal(exc):  # Ctrl-C or SIGTERM while it imports: the run is interrupted
             raise
@@ -36,16 +34,11 @@ def load(name: str, needs: tuple[str, ...], contract: str,
     except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
         raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
                          "given with user=DIR?") from None  # fmt: skip
-    missing = [a for a in needs if not hasattr(module, a)]
-    if missing:
-        raise ValueError(f"module {name!r} lacks {', '.join(missing)} (see {contract})")
-    plain = [a for a in compiled if not hasattr(getattr(module, a), "py_func")]
-    if plain:  # the closed loop calls it from compiled code: a plain function is not found there
-        where = inspect.getsourcefile(module)
-        raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
-                         f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
-                         f"{contract})")  # fmt: skip
-    return module
+
+
+def is_own(name: str) -> bool:
+    """Whether module ``name`` is one of one's own, not one the package ships."""
+    return name != "ailc_cli" and not name.startswith("ailc_cli.")
 
 
 @functools.cache

@@ -43,10 +43,13 @@ from numba import njit
 from omegaconf import OmegaConf
 
 from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.components.form import Form, form_of
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
 
-FORM_3_26 = "(3.26)"
+CONTRACT = "ailc_cli.components.law"
+# a law of Ŵ_k(t) from Ŵ_{k−1}(t), the gain, the drive and φ (the contract above)
+FORM_3_26 = Form("(3.26)", "law", (("make", 1), ("weights", 9)), ("weights",), CONTRACT)
 
 
 @njit(cache=True)
@@ -113,7 +116,9 @@ class WeightLaw(NamedTuple):
 
 def law_module(name: str):
     """The module of a weight law of one's own (``law_module``), checked against the contract."""
-    return load(name, ("FORM", "make", "weights"), "ailc_cli.components.law", compiled=("weights",))
+    module = load(name)
+    form_of(module).check(module)
+    return module
 
 
 def weight_law(cfg) -> WeightLaw:

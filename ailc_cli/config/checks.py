@@ -84,7 +84,9 @@ RUN_RULES: dict[str, Rule] = {
 SCHEMES = ("chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "chapter6",
            "classical", "scalar")  # fmt: skip
 # The component modules that declare the ranges of their group's keys (``group.<key>``).
-COMPONENT_RULES = {"plant": plant, "actuator": actuator, "observer": observer}
+# (A plant's and an actuator's keys: their modules' RULES, applied once a controller accepted
+# them: plant.check, actuator.check.)
+COMPONENT_RULES = {"observer": observer}
 
 
 def rules_of(cfg: DictConfig) -> dict[str, Rule]:
@@ -133,7 +135,7 @@ def check_physics(cfg: DictConfig, defaults: DictConfig) -> None:
     6's arm positive definite, the observer's LMI solvable, the controller's own (a classical
     law's control direction, a Q-filter's cutoff)."""
     plant.check(cfg, defaults)
-    actuator.check(cfg)
+    actuator.check(cfg, defaults)
     arm = manipulator.of_config(cfg)
     if arm is not None:
         manipulator.check_inertia(cfg, defaults, arm)
@@ -147,7 +149,7 @@ COMPONENT_GROUPS = ("plant", "actuator", "observer", "law")
 
 
 # What a controller module must offer (ailc_cli/schemes/__init__.py, rules 1, 2, 4-6).
-CONTRACT = ("build", "STATES", "SIGNALS", "SIG", "ACCEPTS", "PLANT_FORM", "RULES")
+CONTRACT = ("build", "STATES", "SIGNALS", "SIG", "ACCEPTS", "PLANT_FORM", "ACTUATOR_FORM", "RULES")
 
 
 def controller(scheme: str):
@@ -161,9 +163,14 @@ def controller(scheme: str):
     from ailc_cli.components.extension import load
 
     try:
-        return load(scheme, CONTRACT, "ailc_cli/schemes/__init__.py")
+        module = load(scheme)
     except ValueError as exc:
         raise ConfigError(f"scheme={scheme}: {exc}") from None
+    missing = [name for name in CONTRACT if not hasattr(module, name)]
+    if missing:
+        raise ConfigError(f"scheme={scheme}: module {scheme!r} lacks {', '.join(missing)} (see "
+                          "ailc_cli/schemes/__init__.py)")  # fmt: skip
+    return module
 
 
 def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
@@ -172,47 +179,55 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(controller(scheme), "ACCEPTS", {})
 
 
-# The key that names a component's module of one's own, by group.
+# The key that names a component's module, by group: every plant's YAML names one; a law's names
+# one where it is a weight law of one's own.
 MODULE_KEYS = {"plant": "plant.module", "law": "law_module", "actuator": "actuator.module"}
+# The groups whose every option is a module (the book's and one's own alike).
+MODULE_GROUPS = ("plant", "actuator")
 
 
-def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
+def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = None,
+                 chosen: str | None = None) -> None:  # fmt: skip
     """A plant (``plant.module``), a weight law (``law_module``) or an actuator
-    (``actuator.module``) of one's own: importable, with the contract of
-    :mod:`ailc_cli.components.plant`,
-    :mod:`ailc_cli.components.law` or :mod:`ailc_cli.components.actuator`, and of the form the
-    controller needs (its
-    ``PLANT_FORM``, ``LAW_FORM`` or ``ACTUATOR_FORM``)."""
-    from ailc_cli.components.actuator import actuator_module
-    from ailc_cli.components.extension import load as load_module
-    from ailc_cli.components.law import law_module
-    from ailc_cli.components.plant import plant_module
+    (``actuator.module``): importable, of a form that offers the one the controller needs (its
+    ``PLANT_FORM``, ``LAW_FORM`` or ``ACTUATOR_FORM``), with the functions of that form's
+    contract (:class:`ailc_cli.components.form.Form`). A refusal names the option ``choice``
+    where the module is the package's one that its YAML names (``chosen``), else the key."""
+    from ailc_cli.components.actuator import FORM_BLACK_BOX
+    from ailc_cli.components.extension import is_own, load
+    from ailc_cli.components.form import form_of
 
-    load, form = {"plant": (plant_module, "PLANT_FORM"), "law": (law_module, "LAW_FORM"),
-                  "actuator": (actuator_module, "ACTUATOR_FORM")}[group]  # fmt: skip
+    attribute = {"plant": "PLANT_FORM", "law": "LAW_FORM", "actuator": "ACTUATOR_FORM"}[group]
     key = MODULE_KEYS[group]
     name = OmegaConf.select(cfg, key)
-    text = f"{key}={name}"
-    needs = getattr(controller(scheme), form, None)
+    # the book's module is named by the option that chose it, one's own (or another) by its key
+    by_option = choice is not None and not is_own(str(name)) and name == chosen
+    text = f"{group}={choice}" if by_option else f"{key}={name}"
+    needs = getattr(controller(scheme), attribute, None)
     if needs is None:
         raise ConfigError(f"{text}: {scheme}'s controller takes only its own {group}s "
                           f"({accepts(scheme)[group][1]})")  # fmt: skip
     try:  # the form first: what the controller needs decides which functions must be there
-        form_of = load_module(str(name), ("FORM",), f"ailc_cli.{group}").FORM
-        if form_of == needs:
-            load(str(name))
+        module = load(str(name))
+        offered = form_of(module)
+        if offered.offers(needs):
+            offered.check(module)
     except ValueError as exc:
         raise ConfigError(f"{text}: {exc}") from None
-    if form_of != needs:
+    if not offered.offers(needs):
         article = "an" if group[0] in "aeiou" else "a"
-        raise ConfigError(f"{text}: the module offers {article} {group} of the form {form_of}; "
+        if getattr(controller(scheme), "CHOSEN_BY_LAW", False) and group != "law":
+            raise ConfigError(f"law={cfg.get('law')}: its controller ({scheme}) needs {article} "
+                              f"{group} of the form {needs}, not {text} (of the form "
+                              f"{offered})")  # fmt: skip
+        raise ConfigError(f"{text}: the module offers {article} {group} of the form {offered}; "
                           f"{scheme}'s controller needs {needs}")  # fmt: skip
     if group == "plant" and cfg.get("estimates") == "true_model":  # chapter 6's wiring check
-        missing = [f for f in ("f_true", "g_true") if not hasattr(load(str(name)), f)]
+        missing = [f for f in ("f_true", "g_true") if not hasattr(module, f)]
         if missing:
             raise ConfigError(f"estimates=true_model: {text} defines no {' or '.join(missing)} "
                               "(the true f and M^{-1} of (6.4) that it uses)")  # fmt: skip
-    if group == "actuator":  # its memory, as the loop will index it
+    if group == "actuator" and offered.offers(FORM_BLACK_BOX):  # its memory, as the loop reads it
         from ailc_cli.components.actuator import black_box_actuator
 
         try:
@@ -221,29 +236,31 @@ def check_module(cfg: DictConfig, scheme: str, group: str) -> None:
             raise ConfigError(f"{text}: {exc}") from None
 
 
-def check_components(cfg: DictConfig, choices: DictConfig) -> None:
+def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig) -> None:
     """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
-    run never records one it did not simulate: its module's ``ACCEPTS`` maps a group to (the
-    options its loop reads, what it needs). Checked are the option chosen (``choices``:
-    Hydra's ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value
-    override may set it); a component group the controller does not declare is refused. A
-    plant or an actuator whose node names a ``module`` of one's own, or a law with a
-    ``law_module``, is checked by what that module offers (:func:`check_module`) instead of by
-    its option. A controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML sets
-    ``scheme``) has the law named in what it refuses: that is the choice that set it."""
+    run never records one it did not simulate. Every plant and actuator is a module (its node's
+    ``module``), and a law may name one (``law_module``): each is checked by the form it offers
+    (:func:`check_module`; ``defaults``: the experiment as its group choices compose it, to
+    tell the option's module from another set by a value override). The other groups are
+    chosen by name: the controller's ``ACCEPTS`` maps a group to (the options its loop reads,
+    what it needs), checked for the option chosen (``choices``: Hydra's
+    ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value override may
+    set it); a component group the controller does not declare is refused. A controller that
+    its law brings (``CHOSEN_BY_LAW``: the law's YAML sets ``scheme``) has the law named in
+    what it refuses: that is the choice that set it."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
     by_law = getattr(controller(scheme), "CHOSEN_BY_LAW", False)
     groups = ("law", *(g for g in COMPONENT_GROUPS if g != "law")) if by_law else COMPONENT_GROUPS
+    for group in MODULE_GROUPS:
+        if OmegaConf.select(cfg, MODULE_KEYS[group]) is None:
+            raise ConfigError(f"{group}={choices.get(group)}: its YAML names no module "
+                              f"({MODULE_KEYS[group].split('.')[-1]}: an import path; see "
+                              "docs/extending.md)")  # fmt: skip
     for group, key in MODULE_KEYS.items():
         if OmegaConf.select(cfg, key) is not None:
-            check_module(cfg, scheme, group)
+            check_module(cfg, scheme, group, choices.get(group), OmegaConf.select(defaults, key))
             groups = tuple(g for g in groups if g != group)
-            node, choice = cfg.get(group), choices.get(group)
-            if isinstance(node, DictConfig) and choice is not None and node.get("name") != choice:
-                raise ConfigError(f"{group}.name={node.get('name')}: {group}={choice} runs the "
-                                  f"module {OmegaConf.select(cfg, key)}; choose another "
-                                  f"{group} with {group}=...")  # fmt: skip
     for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node

@@ -233,7 +233,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 values = [parsed[o] for o in job if o not in chosen]
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
                 validate(cfg, task)
-                check_components(cfg, base.hydra.runtime.choices)
+                check_components(cfg, base.hydra.runtime.choices, task)
                 check_physics(cfg, task)  # the components' own, once accepted
                 checked.append(Job(job, cfg, base))
         return checked

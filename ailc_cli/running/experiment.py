@@ -15,6 +15,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.boundary_layer import eta_floor
+from ailc_cli.components.extension import is_own
 from ailc_cli.config.checks import CONF_DIR, MODULE_KEYS, controller
 from ailc_cli.config.jobs import Job, check, first_line, is_hydra, quote_exp, with_user
 from ailc_cli.engine.loop import (
@@ -134,8 +135,9 @@ def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver,
     compile in the run, under its progress bar.)"""
     from numba.core.errors import NumbaError
 
-    own = [f"{key}={OmegaConf.select(cfg, key)}" for key in MODULE_KEYS.values()
-           if OmegaConf.select(cfg, key) is not None]  # fmt: skip
+    named = {key: OmegaConf.select(cfg, key) for key in MODULE_KEYS.values()}
+    own = [f"{key}={name}" for key, name in named.items() if name is not None
+           and is_own(str(name))]  # fmt: skip
     if not own:
         return
     try:

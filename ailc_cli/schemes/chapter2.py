@@ -16,10 +16,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ailc_cli.components import observer
-from ailc_cli.components.actuator import DeadZone, dead_zone
+from ailc_cli.components.actuator import FORM_2_3, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
 from ailc_cli.components.law import difference, sigma_modification_rate
-from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
@@ -28,7 +28,6 @@ from ailc_cli.engine.loop import (
     columns,
     delayed,
     loop_of,
-    no_update,
 )
 from ailc_cli.ranges import above_one, choice, non_negative, null_or_positive, positive
 
@@ -53,8 +52,6 @@ AILC, ADAPTIVE = 0, 1
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_3_59,
-    "actuator": (("dead_zone",), "the dead zone (2.3), which its controller (2.23) compensates"),
     "law": (
         ("aillc_ch2", "adaptive_ch2"),
         "its learning law (2.24) or the σ-modification baseline of §2.5.2",
@@ -88,12 +85,13 @@ class Gains(NamedTuple):
     sign: float  # +1: β̂' = Γ[Φs − σβ̂] (derived); −1: β̂' = −Γ[Φs + σβ̂] (printed)
 
 
-PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_2_3  # the dead zone (2.3), which its controller (2.23) compensates
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: Chapter2Plant, NNPlant, a module's)
-    actuator: DeadZone
+    actuator: tuple  # the dead zone's parameters (its module's make)
     gains: Gains
     dt: float
 
@@ -124,7 +122,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
             dy[2 + i] = sigma_modification_rate(beta, g.Gamma, sig[_PHI + i] * s, g.sigma, g.sign)
         sig[_BETA + i] = beta
         v -= beta * sig[_PHI + i]
-    u = dead_zone(v, t, p.actuator)  # (2.3)
+    u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3)
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821 - (2.56): τ1 = τ2 = τ(t)
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
@@ -133,6 +131,10 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
+
+
+def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
+    actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - the dead zone: none
 
 
 def build(cfg) -> ClosedLoop:
@@ -148,12 +150,10 @@ def build(cfg) -> ClosedLoop:
         sigma=float(cfg.sigma) if adaptive else 0.0,
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
     )  # fmt: skip
-    ac = cfg.actuator
-    plant = second_order_plant(cfg)
+    plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
     params = Params(
         plant=plant.params,
-        actuator=DeadZone(float(ac.m0), float(ac.m_amp), float(ac.m_omega), float(ac.b_r),
-                          float(ac.b_l)),
+        actuator=actuator.params,
         gains=gains,
         dt=float(cfg.dt),
     )  # fmt: skip
@@ -163,15 +163,16 @@ def build(cfg) -> ClosedLoop:
         y0[:2] = x0
         if adaptive and previous is not None:  # no iteration axis: continue from the last estimate
             y0[2:] = previous.Y[previous.n_valid - 1, 2:]
-        return y0, np.zeros(1)
+        return y0, actuator.initial(actuator.params)
 
     info = {"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)}
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["actuator_module"] = actuator.key
     return ClosedLoop(
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("chapter2", plant.key, _rhs, no_update.py_func, plant_taus=plant.taus,
-                          plant_accel=plant.accel),
+        integrate=loop_of("chapter2", f"{plant.key}_{actuator.key}", _rhs, _update,
+                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,
     )  # fmt: skip

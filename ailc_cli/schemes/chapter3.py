@@ -21,7 +21,7 @@ from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
 from ailc_cli.components.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
-from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
@@ -64,12 +64,6 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_3_59,
-    "actuator": (
-        ("dead_zone", "backlash"),
-        "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
-        "(ailc_cli.components.actuator)",
-    ),
     "law": (
         ("aillc_ch3", "adaptive_ch3"),
         "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2",
@@ -106,9 +100,9 @@ class Gains(NamedTuple):
     y_psi: int
 
 
-PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
+PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 LAW_FORM = FORM_3_26  # what a weight-law module of one's own must offer (its FORM)
-ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 
 
 class Params(NamedTuple):
@@ -253,12 +247,10 @@ def build(cfg) -> ClosedLoop:
         "end_values": ["beta_hat", "W_xi_norm", "W_psi_norm"],
         "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
     }  # fmt: skip
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     if cfg.get("law_module") is not None:  # a weight law of one's own: which source ran
         info["law_module"] = law.key
-    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
-        info["actuator_module"] = actuator.key
+    info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
         integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,

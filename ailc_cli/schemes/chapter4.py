@@ -24,7 +24,7 @@ from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
 from ailc_cli.components.law import difference_weights, mixed_rate, sigma_modification_rate
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
-from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
@@ -66,12 +66,6 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_3_59,
-    "actuator": (
-        ("dead_zone", "backlash"),
-        "a dead zone (2.3), a backlash-like hysteresis (4.3) or a module of one's own "
-        "(ailc_cli.components.actuator)",
-    ),
     "law": (
         ("aillc_ch4", "adaptive_ch4"),
         "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2",
@@ -106,8 +100,8 @@ class Gains(NamedTuple):
     y_w: int  # first state of Ŵ (adaptive baseline only)
 
 
-PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
-ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
+PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 
 
 class Params(NamedTuple):
@@ -222,10 +216,8 @@ def build(cfg) -> ClosedLoop:
         "change_values": ["zeta"],
         "peak_values": ["W_norm", "zeta"],
     }  # fmt: skip
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
-    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
-        info["actuator_module"] = actuator.key
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
         integrate=loop_of("chapter4", f"{plant.key}_{actuator.key}", _rhs, _update,

@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit
 
 from ailc_cli.components import observer
-from ailc_cli.components.actuator import saturation
+from ailc_cli.components.actuator import FORM_5_3, saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
 from ailc_cli.components.law import mixed_rate, sigma_modification_rate
-from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
+from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -91,8 +91,6 @@ INPUTS = ["xh1", "xh2", "y"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_5_81,
-    "actuator": (("saturation",), "a saturation actuator (5.3) (its smooth model (5.4))"),
     "observer": observer.STATE,
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
@@ -146,7 +144,8 @@ class Params(NamedTuple):
     dt: float
 
 
-PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
+PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_5_3  # the saturation (5.3), which its controller compensates
 
 
 def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
@@ -179,7 +178,7 @@ def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, 
     v = (-g.lam * e2 - (g.lam * g.k1 + g.k2) * z1 - g.K * e_s + yd2 - Psi
          - g.b * W2phi2 * tanh2_over_s(s, eta_t))  # fmt: skip
     # observer (5.12): X̂' = A X̂ + K0 y + B(Ψ + v),  A = [[−k1, 1], [−k2, 0]]
-    v_obs = saturation(v, g.u_M) if g.observer_u == 1 else v
+    v_obs = saturate(v, g.u_M) if g.observer_u == 1 else v  # noqa: F821 - (5.3)
     dxh1 = -g.k1 * xh1 + xh2 + g.k1 * y_out
     dxh2 = -g.k2 * xh1 + g.k2 * y_out + Psi + v_obs
     # ẑ2 = [s/(τs + 1) + k1] z1: w_f = z1/(τs + 1), s/(τs+1) z1 = (z1 − w_f)/τ
@@ -233,7 +232,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     v, dxh1, dxh2, dwf = controller(t, Yd, x1, y[_XH1], y[_XH1 + 1], y[_WF], W, W2,  # noqa: F821
                                     z[0], p, prev_Y, dW, dW2, sig)  # fmt: skip
     dy[_XH1], dy[_XH1 + 1], dy[_WF] = dxh1, dxh2, dwf
-    u = saturation(v, g.u_M)  # (5.3)
+    u = saturate(v, g.u_M)  # noqa: F821 - (5.3)
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
     y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
     y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
@@ -250,20 +249,20 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
 
 
 @functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
+def rhs_for(key: str, taus: Callable, accel: Callable, saturate: Callable) -> Callable:
     """The compiled rhs of the §5.3 loop around the plant whose functions are ``taus`` and
-    ``accel`` (``key``: unique per their source)."""
-    controller = specialise(_controller, f"controller_chapter5_{key}")
+    ``accel``, behind the saturation ``saturate`` (``key``: unique per their source)."""
+    controller = specialise(_controller, f"controller_chapter5_{key}", saturate=saturate)
     return specialise(_rhs, f"rhs_chapter5_{key}", plant_taus=taus, plant_accel=accel,
-                      controller=controller)  # fmt: skip
+                      controller=controller, saturate=saturate)  # fmt: skip
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The §5.3 loop around that plant; every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
+def integrate_for(key: str, taus: Callable, accel: Callable, saturate: Callable) -> Callable:
+    """The §5.3 loop around that plant and saturation; every function that takes the loop's
+    params is compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_{key}")
-    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel), update)
+    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel, saturate), update)
 
 
 def epsilon_of(cfg) -> float:
@@ -295,7 +294,7 @@ def build(cfg) -> ClosedLoop:
         u_M=float(cfg.u_M), observer_u=1 if cfg.observer.input == "u" else 0,
         n_w=n_w, n_w2=n_w2,
     )  # fmt: skip
-    plant = output_plant(cfg)
+    plant, actuator = output_plant(cfg), saturation(cfg.actuator)
     params = Params(
         plant=plant.params,
         gains=gains, phi=phi, xi=xi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -319,13 +318,14 @@ def build(cfg) -> ClosedLoop:
         "end_values": ["W_norm", "W2_norm"], "peak_values": ["W_norm", "W2_norm", "z1"],
         **lmi_info,
     }  # fmt: skip
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["actuator_module"] = actuator.key
     # TR-BDF2's Jacobian block (fast): the plant and the observer (5.8), whose x̂ the boundary-layer
     # error is formed from
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel),
+        integrate=integrate_for(f"{plant.key}_{actuator.key}", plant.taus, plant.accel,
+                                actuator.saturate),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

@@ -47,8 +47,9 @@ import numpy as np
 from numba import njit
 
 from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_NONE
 from ailc_cli.components.law import check_cutoff, difference_weights, mixed_rate, q_filter
-from ailc_cli.components.plant import ANY_5_81, FORM_5_81, output_plant
+from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -107,8 +108,6 @@ INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_5_81,
-    "actuator": (("none",), "no actuator nonlinearity (§5.4: u enters plant (5.81) directly)"),
     "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
     "observer": observer.ERROR,
 }
@@ -152,7 +151,8 @@ class Params(NamedTuple):
     dt: float
 
 
-PLANT_FORM = FORM_5_81  # what a plant module of one's own must offer (its FORM)
+PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 
 
 def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
@@ -326,8 +326,7 @@ def build(cfg) -> ClosedLoop:
         "tau_f": float(cfg.tau_f), "end_values": ["Wf_norm", "Wh_norm", "beta_hat"],
         "peak_values": ["Wf_norm", "Wh_norm", "z1"],
     }  # fmt: skip
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     # TR-BDF2's Jacobian block (fast): the plant and the error observer, whose ẑ the boundary-layer
     # error is formed from
     return ClosedLoop(

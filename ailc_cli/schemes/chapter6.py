@@ -50,9 +50,9 @@ from numba import njit
 
 from ailc_cli.components import manipulator as mp
 from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_NONE
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error
 from ailc_cli.components.law import mixed_rate
-from ailc_cli.components.plant import FORM_6_1
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -105,11 +105,10 @@ INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 # plant x = [q, q̇]; observer x̂; driver filters w = ỹ/(τs+1); then Ŵ_f, Ŵ_g, Ŵ_Ξ (flat)
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": mp.ANY_6_1,
-    "actuator": (("none",), "no actuator nonlinearity (the torque enters the manipulator (6.1))"),
     "observer": observer.MANIPULATOR,
 }
-PLANT_FORM = FORM_6_1  # what a manipulator module of one's own must offer (its FORM)
+PLANT_FORM = mp.FORM_6_1  # what a manipulator module must offer (its FORM)
+ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
 _XH, _WF, _W0 = 4, 8, 10
@@ -428,8 +427,7 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["Wf_norm", "Wg_norm", "WXi_norm"],
         **lmi_info,
     }  # fmt: skip
-    if cfg.plant.get("module") is not None:
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     # TR-BDF2's Jacobian block (fast): the arm and the observer, whose estimates the boundary-layer
     # errors are formed from
     return ClosedLoop(

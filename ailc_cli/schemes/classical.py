@@ -50,7 +50,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.law import check_cutoff, q_filter
-from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
@@ -138,12 +138,6 @@ CHOSEN_BY_LAW = True
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_3_59,
-    "actuator": (
-        ("dead_zone", "backlash", "none"),
-        "a dead zone (2.3), a backlash-like hysteresis (4.3), none or a module of one's own "
-        "(ailc_cli.components.actuator)",
-    ),
     "law": (
         LAWS,
         "a classical law of chapter 1 (1.2)-(1.6)",
@@ -169,8 +163,8 @@ class Gains(NamedTuple):
     lam: float  # λ of the filtered error
 
 
-PLANT_FORM = FORM_3_59  # what a plant module of one's own must offer (its FORM)
-ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module of one's own must offer (its FORM)
+PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 
 
 class Params(NamedTuple):
@@ -312,10 +306,8 @@ def build(cfg) -> ClosedLoop:
         return y0, actuator.initial(actuator.params)
 
     info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
-    if cfg.actuator.get("module") is not None:  # an actuator of one's own: which source ran
-        info["actuator_module"] = actuator.key
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="classical", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,

@@ -24,8 +24,9 @@ from typing import NamedTuple
 import numpy as np
 
 from ailc_cli.components import observer
+from ailc_cli.components.actuator import FORM_NONE
 from ailc_cli.components.law import difference, mixed_rate
-from ailc_cli.components.plant import ANY_1_14, FORM_1_14, scalar_plant
+from ailc_cli.components.plant import FORM_1_14, scalar_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
 from ailc_cli.ranges import is_number, non_negative, positive
@@ -50,8 +51,6 @@ LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "plant": ANY_1_14,
-    "actuator": (("none",), "no actuator nonlinearity (plant (1.14): u enters directly)"),
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
     "observer": observer.NONE,
 }
@@ -61,7 +60,8 @@ SIGNALS = ["y_d", "y_d1", "e1", "theta", "theta_hat", "xi", "v", "u"]
 SIG = columns(SIGNALS)
 
 
-PLANT_FORM = FORM_1_14  # what a plant module of one's own must offer (its FORM)
+PLANT_FORM = FORM_1_14  # what a plant module must offer (its FORM)
+ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 
 
 class Params(NamedTuple):
@@ -118,8 +118,7 @@ def build(cfg) -> ClosedLoop:
         return y0, np.zeros(1)
 
     info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
-    if cfg.plant.get("module") is not None:  # a plant of one's own: which source ran
-        info["plant_module"] = plant.key  # its name and the sha256 of its file (12 digits)
+    info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     return ClosedLoop(
         name="scalar", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("scalar", plant.key, _rhs, no_update.py_func, plant_theta=plant.theta,

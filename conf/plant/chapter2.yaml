@@ -1,5 +1,5 @@
 # Plant (2.56): ẋ1 = x2, ẋ2 = f(X, X_τ, θ) + g(t) u + d(t)
-name: chapter2
+module: ailc_cli.components.plants.chapter2   # the module of its equations
 g0: 2.0                 # g(t) = g0 + g_amp sin t = 2 + 0.5 sin t
 g_amp: 0.5
 d_amp: 0.1              # d(t) = 0.1 sin t

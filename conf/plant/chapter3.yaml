@@ -1,7 +1,7 @@
 # Plant (3.59): ẋ1 = x2, ẋ2 = f(X) + h(X_τ, t) + g(X, t) u + d(t)
 #   f = −x1 x2 sin(x1 x2),  g = 0.9 + 0.1 |cos 2t|² sin²(x1 x2),
 #   h = 0.2 sin t e^{−|cos 2t|} [x1(t−τ1) sin x1(t−τ1) + x2(t−τ2) sin x2(t−τ2)],  d = 0.5 rand sin t
-name: chapter3
+module: ailc_cli.components.plants.chapter3   # the module of its equations
 g0: 0.9                 # g = g0 + g_amp |cos(g_omega t)|² sin²(x1 x2)
 g_amp: 0.1
 g_omega: 2.0

@@ -1,7 +1,7 @@
 # Plant (4.59): ẋ1 = x2, ẋ2 = f(X) + h(X_τ, t) + g(X, t) u + d(t), f, h, d as plant (3.59)
 #   (book misprint: "as same as system (3.67)"; chapter 3's plant is (3.59)),
 #   g = 0.7 + 0.3 |cos 0.5t|² sin²(x1 x2), times g_sign (top-level key, unknown to the controller)
-name: chapter4
+module: ailc_cli.components.plants.chapter3   # (4.59) is (3.59) with other numbers
 g0: 0.7                 # g = g0 + g_amp |cos(g_omega t)|² sin²(x1 x2)
 g_amp: 0.3
 g_omega: 0.5

@@ -1,6 +1,6 @@
 # Manipulator (6.1), §6.5: M(q) q̈ + C(q, q̇) q̇ + G(q) + H(y_τ) = u + d, n = 2 joints, output
 # delays y_τi = q_i(t − τ_i(t)); M, C, G of the two-link arm (ailc_cli/components/manipulator.py)
-name: manipulator
+module: ailc_cli.components.plants.manipulator   # the module of its equations
 m1: 1.0               # §6.5: m1 = m2 = 1 kg
 m2: 1.0
 l1: 0.5               # l1 = l2 = 0.5 m (l2 enters no equation of (6.1))

@@ -19,7 +19,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.extension import source_key
-from ailc_cli.components.plant import ANY_3_59, FORM_3_59, second_order_plant
+from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, at_time, columns, delayed, loop_of
 from ailc_cli.ranges import non_negative, positive
@@ -29,15 +29,12 @@ STATES = ["x1", "x2"]
 SIGNALS = ["y_d", "y_d1", "e1", "e2", "e_s", "u_ff", "v", "u", "x1_tau1", "x2_tau2"]
 SIG = columns(SIGNALS)
 
-# Rule 4: the components its loop is written for.
+# Rule 4: the options of the groups that are not modules (observer, law) its loop is written for.
 ACCEPTS = {
-    "plant": ANY_3_59,
-    "actuator": (("dead_zone", "backlash", "none"), "a dead zone (2.3), a backlash-like "
-                 "hysteresis (4.3) or none"),
     "observer": observer.NONE,
     "law": (("pd_feedforward",), "its own law (law=pd_feedforward)"),
 }  # fmt: skip
-# Rule 5: the forms of the modules of one's own it takes.
+# Rule 5: the forms of the plant and actuator modules it takes (any black-box actuator).
 PLANT_FORM = FORM_3_59
 ACTUATOR_FORM = FORM_BLACK_BOX
 # Rule 6: the ranges of its keys (kp and kd as chapter 1's laws range theirs).

@@ -18,7 +18,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-FORM = "u = A(v, t, z)"  # a black-box actuator: u from v, t and its memory z
+from ailc_cli.components.actuator import FORM_BLACK_BOX
+
+FORM = FORM_BLACK_BOX  # a black-box actuator: u from v, t and its memory z
 
 
 class DeadbandHold(NamedTuple):

@@ -17,7 +17,9 @@ from typing import NamedTuple
 
 from numba import njit
 
-FORM = "(3.59)"  # ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1), x2(t − τ2), u, rand)
+from ailc_cli.components.plant import FORM_3_59
+
+FORM = FORM_3_59  # ẋ1 = x2, ẋ2 = F(t, x1, x2, x1(t − τ1), x2(t − τ2), u, rand)
 
 
 class Pendulum(NamedTuple):
@@ -51,3 +53,9 @@ def accel(t, x1, x2, x1_tau, x2_tau, u, rand, P: Pendulum) -> float:
     gravity = -P.g_over_l * math.sin(x1)
     delayed_feedback = P.delay_gain * math.sin(x1_tau)
     return gravity - P.damping * x2 + delayed_feedback + P.b * u + P.d_amp * rand * math.sin(t)
+
+
+# Optional: the delay, checked ≥ 0 for all t before a run (ailc_cli.components.plant.check_delays):
+# its keys, τ(t) as computed above, and (offset, a, b, ω) of offset + a sin ωt + b cos ωt.
+DELAYS = [(["plant.tau.c", "plant.tau.amp", "plant.tau.omega"],
+           "τ(t) = c + amp sin(ωt)", lambda c, a, w: (c, a, 0.0, w))]  # fmt: skip

@@ -14,9 +14,10 @@ from typing import NamedTuple
 
 from numba import njit
 
+from ailc_cli.components.law import FORM_3_26
 from ailc_cli.engine.loop import at_time
 
-FORM = "(3.26)"  # a law of Ŵ_k(t) from Ŵ_{k−1}(t), the drive and φ
+FORM = FORM_3_26  # a law of Ŵ_k(t) from Ŵ_{k−1}(t), the drive and φ
 
 
 class Saturated(NamedTuple):

@@ -1,6 +1,5 @@
 # A damped pendulum with a delayed state (pendulum.py): a plant of the form (3.59).
 #   ẋ2 = −(g/l) sin x1 − c x2 + a sin x1(t − τ(t)) + b u + d · rand · sin t
-name: pendulum
 module: pendulum        # the module that computes it, found through `user=DIR`
 g_over_l: 2.0           # g/l (1/s²)
 damping: 0.5            # c (1/s)

@@ -1,0 +1,79 @@
+"""The form of a component: the equation a module offers, as a declaration that can be checked.
+
+A component module (a plant, an actuator, a weight law: the book's or one's own) says which
+form it offers with ``FORM = <a Form>``; a controller says which form it needs (its
+``PLANT_FORM``, ``ACTUATOR_FORM``, ``LAW_FORM``). :meth:`Form.check` holds the module to the
+form's functions (present, compiled where the loop calls them, of the right arity) and names
+the file, the function and what the contract expects when it is not.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from types import ModuleType
+
+
+@dataclass(frozen=True)
+class Form:
+    """A form: ``equation`` as the book numbers it, the ``family`` it belongs to, the
+    ``functions`` a module of it defines by name and number of arguments, which of them are
+    ``compiled`` (``numba.njit``: called inside the closed loop), the forms it ``extends`` (a
+    module of it is one of those too), and ``contract``: the module whose docstring writes it
+    down."""
+
+    equation: str
+    family: str
+    functions: tuple[tuple[str, int], ...]
+    compiled: tuple[str, ...]
+    contract: str
+    extends: tuple[Form, ...] = ()
+
+    def __str__(self) -> str:
+        return self.equation
+
+    def offers(self, needed: Form) -> bool:
+        """Whether a module of this form is one of form ``needed``."""
+        return self == needed or any(form.offers(needed) for form in self.extends)
+
+    def names(self) -> tuple[str, ...]:
+        """The names a module of this form defines, ``FORM`` first."""
+        return ("FORM", *(name for name, _ in self.functions))
+
+    def check(self, module: ModuleType) -> None:
+        """ValueError unless ``module`` defines this form's functions, compiled where they must
+        be, each taking the form's number of arguments."""
+        where = inspect.getsourcefile(module) or module.__name__
+        missing = [name for name in self.names() if not hasattr(module, name)]
+        if missing:
+            raise ValueError(f"module {module.__name__!r} lacks {', '.join(missing)} (form "
+                             f"{self}: see {self.contract}), in {where}")  # fmt: skip
+        plain = [name for name in self.compiled if not hasattr(getattr(module, name), "py_func")]
+        if plain:  # the closed loop calls it from compiled code: a plain function is not found
+            raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
+                             f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
+                             f"{self.contract})")  # fmt: skip
+        for name, arity in self.functions:
+            function = getattr(module, name)
+            try:
+                got = len(inspect.signature(getattr(function, "py_func", function)).parameters)
+            except (TypeError, ValueError):  # not a function at all
+                raise ValueError(f"module {module.__name__!r}: {name} must be a function of "
+                                 f"{arity} arguments (see {self.contract}), in "
+                                 f"{where}") from None  # fmt: skip
+            if got != arity:
+                raise ValueError(f"module {module.__name__!r}: {name} takes {got} arguments, "
+                                 f"form {self} passes {arity} (see {self.contract}), in "
+                                 f"{where}")  # fmt: skip
+
+
+def form_of(module: ModuleType) -> Form:
+    """The module's ``FORM``, which must be a :class:`Form` (ValueError naming the file)."""
+    form = getattr(module, "FORM", None)
+    if not isinstance(form, Form):
+        where = inspect.getsourcefile(module) or module.__name__
+        shown = "no FORM" if form is None else f"FORM = {form!r}"
+        raise ValueError(f"module {module.__name__!r} has {shown}: FORM must be one of the "
+                         "forms its family declares, e.g. FORM = ailc_cli.components.plant."
+                         f"FORM_3_59 (see docs/extending.md), in {where}")  # fmt: skip
+    return form
