@@ -60,7 +60,7 @@ def test_exp_selects_the_books_experiment(ailc):
     r = ailc("run", "chapter2", "exp=3", *QUICK)
     assert r.returncode == 0, r.stderr
     cfg = yaml.safe_load((run_folders(ailc.cwd)[1] / "config.yaml").read_text())
-    assert cfg["law"] == "adaptive_ch2" and cfg["Gamma"] == 0.01
+    assert cfg["law"]["name"] == "adaptive_ch2" and cfg["Gamma"] == 0.01
 
 
 def test_same_seed_gives_identical_hdf5_datasets(ailc):

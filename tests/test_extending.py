@@ -158,10 +158,10 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
     (["chapter3", "user=.", "law=saturated_difference"],
      ("FORM = FORM_3_26", "from ailc_cli.components.plant import FORM_3_59 as FORM"),
-     "law_module=saturated_law: the module offers a law of the form (3.59); chapter3's "
+     "law.module=saturated_law: the module offers a law of the form (3.59); chapter3's "
      "controller needs (3.26)"),
     (["chapter4", "user=.", "law=saturated_difference"], None,
-     "law_module=saturated_law: chapter4's controller takes only its own laws"),
+     "law.module=saturated_law: chapter4's controller takes only its own laws"),
     (["chapter5", "user=.", "plant=pendulum"], None,
      "plant.module=pendulum: the module offers a plant of the form (3.59); chapter5's "
      "controller needs (5.81)"),
@@ -190,7 +190,7 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
      "plant.module=pendulum: numba cannot compile the closed loop with it (TypingError: "
      "NameError: name 'nosuchname' is not defined)"),
     (["chapter3", "user=.", "law=saturated_difference"], ("return out", "return out + nosuch"),
-     "law_module=saturated_law: numba cannot compile the closed loop with it (TypingError: "
+     "law.module=saturated_law: numba cannot compile the closed loop with it (TypingError: "
      "NameError: name 'nosuch' is not defined)"),
     (["chapter4", "user=.", "actuator=deadband_hold"], ("return v\n", "return v + nosuch\n"),
      "actuator.module=deadband_hold: numba cannot compile the closed loop with it (TypingError: "

@@ -17,12 +17,13 @@ The previous iteration's values come from its grid traces, interpolated as
 **The contract of a weight law** for chapter 3's NN weights Ŵ_Ξ, Ŵ_Ψ, which its controller
 (3.25) learns along the iterations (:func:`weight_law`). The book's is the difference law
 (3.26)/(3.27) (:func:`difference_law`). A law of one's own is a Python module that the law's
-YAML names by import path (``law_module: my_law``, found through ``ailc run ... user=DIR``),
-beside the law's name (``law: my_law``), the gains the controller reads (q1, q2, q3, γ of
-(3.28), which still learns β̂) and its own keys; the module defines
+YAML names by import path in the law's node (``law: {name: my_law, module: my_law, ...}``,
+found through ``ailc run ... user=DIR``), beside the gains the controller reads, top-level keys
+(q1, q2, q3, γ of (3.28), which still learns β̂); its own keys are in that node (``law.<key>``);
+the module defines
 
 - ``FORM = "(3.26)"``: the form it offers (a controller refuses any other, before a run);
-- ``make(cfg) -> L``: its parameters, a NamedTuple of numbers, from the run's config;
+- ``make(node) -> L``: its parameters, a NamedTuple of numbers, from the law's node;
 - ``weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> Ŵ_k(t)ᵀφ``: a ``numba.njit``
   function that writes Ŵ_k(t) into ``sig[col + j]`` (j < len(phi)) from Ŵ_{k−1}(t) (the
   previous iteration's trace ``prev_S``, same columns, on the grid of step ``dt``: read it
@@ -115,7 +116,7 @@ class WeightLaw(NamedTuple):
 
 
 def law_module(name: str):
-    """The module of a weight law of one's own (``law_module``), checked against the contract."""
+    """The module of a weight law of one's own (``law.module``), checked against the contract."""
     module = load(name)
     form_of(module).check(module)
     return module
@@ -123,11 +124,12 @@ def law_module(name: str):
 
 def weight_law(cfg) -> WeightLaw:
     """The weight law that ``cfg`` chooses: the difference law (3.26)/(3.27), or the module
-    that ``law_module`` names."""
-    if cfg.get("law_module") is None:
+    that ``law.module`` names."""
+    name = OmegaConf.select(cfg, "law.module")
+    if name is None:
         return WeightLaw(NoParams(), difference_law, "difference")
-    module = law_module(str(cfg.law_module))
-    return WeightLaw(made(module, cfg), module.weights, source_key(module))
+    module = law_module(str(name))
+    return WeightLaw(made(module, cfg.law), module.weights, source_key(module))
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:

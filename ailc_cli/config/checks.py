@@ -100,7 +100,7 @@ def rules_of(cfg: DictConfig) -> dict[str, Rule]:
         rules.update(controller(name).RULES)
     running = controller(cfg.scheme)
     rules.update(running.RULES)
-    rules.update(getattr(running, "LAW_RULES", {}).get(cfg.get("law"), {}))
+    rules.update(getattr(running, "LAW_RULES", {}).get(OmegaConf.select(cfg, "law.name"), {}))
     for group, module in COMPONENT_RULES.items():
         rules.update({f"{group}.{k}" if k else group: rule for k, rule in module.RULES.items()})
     return rules
@@ -181,14 +181,14 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
 
 # The key that names a component's module, by group: every plant's YAML names one; a law's names
 # one where it is a weight law of one's own.
-MODULE_KEYS = {"plant": "plant.module", "law": "law_module", "actuator": "actuator.module"}
+MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module"}
 # The groups whose every option is a module (the book's and one's own alike).
 MODULE_GROUPS = ("plant", "actuator")
 
 
 def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = None,
                  chosen: str | None = None) -> None:  # fmt: skip
-    """A plant (``plant.module``), a weight law (``law_module``) or an actuator
+    """A plant (``plant.module``), a weight law (``law.module``) or an actuator
     (``actuator.module``): importable, of a form that offers the one the controller needs (its
     ``PLANT_FORM``, ``LAW_FORM`` or ``ACTUATOR_FORM``), with the functions of that form's
     contract (:class:`ailc_cli.components.form.Form`). A refusal names the option ``choice``
@@ -217,7 +217,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     if not offered.offers(needs):
         article = "an" if group[0] in "aeiou" else "a"
         if getattr(controller(scheme), "CHOSEN_BY_LAW", False) and group != "law":
-            raise ConfigError(f"law={cfg.get('law')}: its controller ({scheme}) needs {article} "
+            raise ConfigError(f"law={law_name(cfg)}: its controller ({scheme}) needs {article} "
                               f"{group} of the form {needs}, not {text} (of the form "
                               f"{offered})")  # fmt: skip
         raise ConfigError(f"{text}: the module offers {article} {group} of the form {offered}; "
@@ -236,10 +236,15 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
             raise ConfigError(f"{text}: {exc}") from None
 
 
+def law_name(cfg: DictConfig) -> str | None:
+    """The name of the config's law (``law.name``)."""
+    return OmegaConf.select(cfg, "law.name")
+
+
 def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig) -> None:
     """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
     run never records one it did not simulate. Every plant and actuator is a module (its node's
-    ``module``), and a law may name one (``law_module``): each is checked by the form it offers
+    ``module``), and a law may name one (``law.module``): each is checked by the form it offers
     (:func:`check_module`; ``defaults``: the experiment as its group choices compose it, to
     tell the option's module from another set by a value override). The other groups are
     chosen by name: the controller's ``ACCEPTS`` maps a group to (the options its loop reads,
@@ -275,9 +280,12 @@ def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig)
             if option in options:
                 continue
             if by_law and group != "law":
-                raise ConfigError(f"law={cfg.get('law')}: its controller ({scheme}) needs "
+                raise ConfigError(f"law={law_name(cfg)}: its controller ({scheme}) needs "
                                   f"{needs}, not {text}")  # fmt: skip
             raise ConfigError(f"{text}: {scheme}'s controller needs {needs}")
+        if named is not None and choices.get(group) is not None and named != choices.get(group):
+            raise ConfigError(f"{group}.name={named}: {group}={choices.get(group)} is the option "
+                              f"chosen; choose another with {group}=...")  # fmt: skip
 
 
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:

@@ -129,7 +129,7 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
 def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver,
                          job: list[str]) -> None:  # fmt: skip
     """Compile (or load from numba's cache) ``loop`` if it holds a module of one's own
-    (``plant.module``, ``law_module``, ``actuator.module``) and take one step: a module that
+    (``plant.module``, ``law.module``, ``actuator.module``) and take one step: a module that
     numba cannot compile, or whose code raises in that step, is refused as bad input, naming
     its key and the job's overrides, before anything is written. (The package's own loops
     compile in the run, under its progress bar.)"""

@@ -140,7 +140,7 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
 def build(cfg) -> ClosedLoop:
     """The chapter 2 closed loop for a validated config."""
     epsilon = cfg.epsilon if cfg.epsilon is not None else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2
-    adaptive = cfg.law == "adaptive_ch2"
+    adaptive = cfg.law.name == "adaptive_ch2"
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), K1=float(cfg.K1), b=float(cfg.b),
         epsilon=float(epsilon), eta_min=eta_floor(cfg), h1=float(cfg.h1), h2=float(cfg.h2),

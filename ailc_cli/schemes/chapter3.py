@@ -203,7 +203,7 @@ def epsilon_of(cfg) -> float:
 def build(cfg) -> ClosedLoop:
     """The chapter 3 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law == "adaptive_ch3"
+    adaptive = cfg.law.name == "adaptive_ch3"
     xi, psi = from_config(cfg.nn.xi, INPUTS), from_config(cfg.nn.psi, INPUTS)
     l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
     w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]
@@ -248,7 +248,7 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
-    if cfg.get("law_module") is not None:  # a weight law of one's own: which source ran
+    if cfg.law.get("module") is not None:  # a weight law of one's own: which source ran
         info["law_module"] = law.key
     info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(

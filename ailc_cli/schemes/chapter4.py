@@ -173,7 +173,7 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
 def build(cfg) -> ClosedLoop:
     """The chapter 4 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law == "adaptive_ch4"
+    adaptive = cfg.law.name == "adaptive_ch4"
     net = from_config(cfg.nn.phi, INPUTS)
     l = net.centres.shape[0]
     w_names = [f"W_{j}" for j in range(1, l + 1)]

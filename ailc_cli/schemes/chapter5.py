@@ -275,7 +275,7 @@ def epsilon_of(cfg) -> float:
 def build(cfg) -> ClosedLoop:
     """The §5.3 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law == "adaptive_ch5"
+    adaptive = cfg.law.name == "adaptive_ch5"
     phi, xi = from_config(cfg.nn.phi, INPUTS), from_config(cfg.nn.xi, INPUTS)
     n_w, n_w2 = phi.centres.shape[0], xi.centres.shape[0] + 1
     states = (STATES + [f"W_{j}" for j in range(1, n_w + 1)]

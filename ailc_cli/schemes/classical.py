@@ -122,7 +122,7 @@ def check(cfg: DictConfig) -> None:
     check_cutoff(cfg)
     sign, direction = _plant_sign(cfg), cfg.get("direction")
     if sign is not None and is_number(direction) and direction * sign <= 0:
-        raise ConfigError(f"direction: law {cfg.get('law')} needs the known sign of the plant's "
+        raise ConfigError(f"direction: law {cfg.law.name} needs the known sign of the plant's "
                           f"control gain: direction = {direction!r} but the gain has sign "
                           f"{sign:+g} (set direction={sign:g})")  # fmt: skip
 
@@ -222,8 +222,8 @@ class Coefficients(NamedTuple):
 
 
 def coefficients(cfg) -> Coefficients:
-    """The coefficients of the filtered form (1.5) for ``cfg.law``."""
-    law = cfg.law
+    """The coefficients of the filtered form (1.5) for the law ``cfg.law.name``."""
+    law = cfg.law.name
     zero = Coefficients([1.0], [0.0], [0.0], [0.0], 0.0, 0.0, 0.0, False)
     if law == "p_type":  # (1.3)
         return zero._replace(b=[float(cfg.q)])
@@ -305,7 +305,7 @@ def build(cfg) -> ClosedLoop:
         y0[2] = e0  # w(0) = e(0): the filtered derivative starts at 0
         return y0, actuator.initial(actuator.params)
 
-    info = {"law": str(cfg.law), "end_values": [], "peak_values": ["ff"]}
+    info = {"law": str(cfg.law.name), "end_values": [], "peak_values": ["ff"]}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(

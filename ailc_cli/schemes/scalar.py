@@ -102,7 +102,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
 
 def build(cfg) -> ClosedLoop:
     """The (1.14) closed loop for a validated config."""
-    law = LAWS[cfg.law]
+    law = LAWS[cfg.law.name]
     plant = scalar_plant(cfg)
     params = Params(
         plant=plant.params, K=float(cfg.K), q=float(cfg.q),
@@ -117,7 +117,7 @@ def build(cfg) -> ClosedLoop:
             y0[1] = previous.S[previous.n_valid - 1, SIG.theta_hat]
         return y0, np.zeros(1)
 
-    info = {"law": str(cfg.law), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
+    info = {"law": str(cfg.law.name), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     return ClosedLoop(
         name="scalar", states=STATES, signals=SIGNALS, params=params,

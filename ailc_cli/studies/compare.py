@@ -68,7 +68,7 @@ def compare(name: str, laws: list[str], overrides: list[str], out: Path) -> list
         for it, m in iterate(cfg, loop):
             if it.status != 0:
                 status = "diverged"
-            row = {"law": law, "law_file": str(cfg.law), "k": m["k"]}
+            row = {"law": law, "law_file": str(cfg.law.name), "k": m["k"]}
             for col in COLUMNS:
                 row[col] = m.get(col, float("nan"))
             row["status"] = status if it.status else "complete"

@@ -1,7 +1,8 @@
 # @package _global_
 # σ-modification adaptive baseline of §2.5.2 (no iteration axis: each iteration starts from
 # the previous iteration's final estimate, spec decision).
-law: adaptive_ch2
+law:
+  name: adaptive_ch2
 Gamma: 0.01             # Γ = diag{0.01} (§2.5.2)
 sigma: 0.5              # σ = 0.5 (§2.5.2)
 sign: derived           # book misprint: the print reads β̂' = −Γ[Φ s + σ β̂]; the Lyapunov argument

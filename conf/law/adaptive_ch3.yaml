@@ -2,7 +2,8 @@
 # Adaptive NN baseline of §3.5.2 with the controller (3.25) (no iteration axis: each iteration
 # starts from the previous iteration's final estimates, spec decision):
 #   Ŵ_Ξ' = Γ[Φ_Ξ s − σ1 Ŵ_Ξ],  Ŵ_Ψ' = Γ[s μ Φ_Ψ − σ2 Ŵ_Ψ],  β̂' = −γ β̂ + q3 |s|(1 + |μ|),  all 0 at t = 0.
-law: adaptive_ch3
+law:
+  name: adaptive_ch3
 Gamma: 2.0              # Γ_WΞ = Γ_WΨ = diag{2} (§3.5.2)
 sigma_1: 0.5            # σ1 = σ2 = 0.5
 sigma_2: 0.5

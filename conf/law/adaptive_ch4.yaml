@@ -2,7 +2,8 @@
 # Nussbaum adaptive NN baseline of §4.5.2 with the controller (4.30) (no iteration axis: each
 # iteration starts from the previous iteration's final estimates and ζ, spec decision):
 #   Ŵ' = Γ[φ s − σ_W Ŵ], Ŵ(0) = 0;  (1−γ) ε̂' = −γ ε̂ + q2 |s|.
-law: adaptive_ch4
+law:
+  name: adaptive_ch4
 Gamma: 2.0              # Γ = diag{2} (§4.5.2)
 sigma_W: 0.5            # σ_W = 0.5
 q2: 0.02                # q2 = 0.02

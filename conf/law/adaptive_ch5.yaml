@@ -2,7 +2,8 @@
 # σ-modification adaptive NN baseline of §5.3.4.2 (exp 3), same controller (5.35):
 #   Ŵ' = Γ_W(2 q1 ξ φ(X̂) − δ_W Ŵ),   Ŵ2' = q2 s φ2(y) − γ Ŵ2
 # No iteration axis: each iteration starts from the previous iteration's final estimates (spec decision).
-law: adaptive_ch5
+law:
+  name: adaptive_ch5
 q1: 0.5                 # "other design parameters keep the same as Experiment 1": q1 = 0.5
 q2: 1.0                 # q2 = 1
 Gamma_W: 0.2            # Γ_W = diag{0.2}

@@ -1,4 +1,5 @@
 # @package _global_
 # Adaptive iterative learning law (2.24): β̂_k(t) = β̂_{k−1}(t) + q s_k(t) Φ, β̂_0 = 0.
-law: aillc_ch2
+law:
+  name: aillc_ch2
 q: 1.0                  # learning gain q > 0 (§2.5 exp 1)

@@ -3,7 +3,8 @@
 #   (1−γ1) Ŵ_f' = −γ1 Ŵ_f + γ1 Ŵ_f,k−1(t) + q1 e_a ξ_f,   Ŵ_f,k(0) = Ŵ_f,k−1(T), Ŵ_f,0 ≡ 0
 #   Ŵ_h,k(t) = Ŵ_h,k−1(t) + q2 e_a ξ_h,                  Ŵ_h,0 ≡ 0
 #   (1−γ2) β̂' = −γ2 β̂ + γ2 β̂_k−1(t) + q3 |e_a|,          β̂_k(0) = β̂_k−1(T), β̂_0 ≡ 0
-law: aillc_ch5_error
+law:
+  name: aillc_ch5_error
 q1: 1.0                 # §5.4.3 exp 1: q1 = 1
 q2: 1.0                 # q2 = 1
 q3: 0.1                 # not given in the book: q3 = 0.1 (spec decision)

@@ -1,5 +1,6 @@
 # @package _global_
 # French's differential law (1.8) with the alignment (1.10), controller (1.15) (scalar plant only):
 #   θ̂_k' = q ξ(x) e_k,  θ̂_k(0) = θ̂_{k−1}(T),  θ̂_1(0) = 0.
-law: french
+law:
+  name: french
 q: 1.0                  # not given in the book: learning gain q > 0

@@ -3,7 +3,8 @@
 # `b` is the list b_1..b_n here; in chapter 2 the same top-level key is the b > 1 of (2.21), which
 # only chapter 2's own AILC uses: under law=high_order the list replaces it (config.py checks it as
 # the coefficient list, docs/classical_ilc.md).
-law: high_order
+law:
+  name: high_order
 scheme: classical       # the classical ILC closed loop (ailc_cli/schemes/classical.py) around the chapter's plant and actuator
 error: output           # output: e = y_d − y (the book's sign in (1.2)); filtered: e = λ(y_d − y) + (ẏ_d − ẏ), needs the measured x2
 tau_d: 0.005            # not given in the book: derivatives of e through s/(τ_d s + 1), τ_d in s

@@ -1,5 +1,6 @@
 # @package _global_
 # Qu's difference law (1.11), controller (1.15) (scalar plant only):
 #   θ̂_k(t) = θ̂_{k−1}(t) + q ξ(x) e_k(t),  θ̂_0 ≡ 0.
-law: qu
+law:
+  name: qu
 q: 1.0                  # not given in the book: learning gain q > 0

@@ -24,8 +24,8 @@ class Saturated(NamedTuple):
     w_max: float
 
 
-def make(cfg) -> Saturated:
-    return Saturated(float(cfg.w_max))
+def make(node) -> Saturated:  # from the law's node (law.w_max)
+    return Saturated(float(node.w_max))
 
 
 @njit(cache=True)
