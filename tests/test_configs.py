@@ -12,7 +12,14 @@ import pytest
 
 from ailc_cli.components.extension import load
 from ailc_cli.components.form import form_of
-from ailc_cli.config.checks import CONF_DIR, MODULE_GROUPS, accepts, controller, experiments
+from ailc_cli.config.checks import (
+    CONF_DIR,
+    FORMS_IN,
+    MODULE_GROUPS,
+    accepts,
+    controller,
+    experiments,
+)
 from ailc_cli.config.jobs import check, quote_exp
 from ailc_cli.errors import ConfigError
 from ailc_cli.running.experiment import check_room
@@ -58,7 +65,7 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
         node = job.cfg.get(group)
         if group in MODULE_GROUPS:  # its module is of the form the controller needs
             needs = getattr(controller(job.cfg.scheme), f"{group.upper()}_FORM")
-            assert form_of(load(node.module)).offers(needs), f"{group}: {node.module}"
+            assert form_of(load(node.module), group, FORMS_IN[group]).offers(needs), group
             continue
         named = node.get("name") if hasattr(node, "get") else node
         for option in (choices.get(group), named):

@@ -142,6 +142,9 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     assert source_key(module) == key  # and names it by the old source
 
 
+OPTIONAL = "\n\n# Optional: the delay"  # an anchor in pendulum.py, near its end
+
+
 @pytest.mark.parametrize(("args", "edit", "told"), [
     (["chapter3", "user=.", "plant=pendulum"],
      ("FORM = FORM_3_59", "from ailc_cli.components.plant import FORM_5_81 as FORM"),
@@ -150,16 +153,16 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
     (["chapter3", "user=.", "plant=pendulum"], ("def accel(", "def acceleration("),
      "plant.module=pendulum: module 'pendulum' lacks accel"),
     (["chapter2", "user=.", "plant=pendulum"], ("FORM = FORM_3_59", 'FORM = "(3.59)"'),
-     "plant.module=pendulum: module 'pendulum' has FORM = '(3.59)': FORM must be one of the "
-     "forms its family declares"),
+     "plant.module=pendulum: module 'pendulum' has FORM = '(3.59)': a plant module's FORM must "
+     "be one of the forms ailc_cli.components.plant"),
     (["chapter2", "user=.", "plant=pendulum"], ("def accel(t,", "def accel(t, extra,"),
      "plant.module=pendulum: module 'pendulum': accel takes 9 arguments, form (3.59) passes 8 "
      "(see ailc_cli.components.plant), in "),
     (["chapter3", "plant=pendulum"], None, "plant: no option 'pendulum' for chapter3"),
     (["chapter3", "user=.", "law=saturated_difference"],
      ("FORM = FORM_3_26", "from ailc_cli.components.plant import FORM_3_59 as FORM"),
-     "law.module=saturated_law: the module offers a law of the form (3.59); chapter3's "
-     "controller needs (3.26)"),
+     "law.module=saturated_law: module 'saturated_law' has the plant form (3.59): a law "
+     "module's FORM must be one of the forms ailc_cli.components.law declares"),
     (["chapter4", "user=.", "law=saturated_difference"], None,
      "law.module=saturated_law: chapter4's controller takes only its own laws"),
     (["chapter5", "user=.", "plant=pendulum"], None,
@@ -172,8 +175,8 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
      "user: expected a folder of one's own components, got 'no_such_folder'"),
     (["chapter3", "user=.", "actuator=deadband_hold"],
      ("FORM = FORM_BLACK_BOX", "from ailc_cli.components.law import FORM_3_26 as FORM"),
-     "actuator.module=deadband_hold: the module offers an actuator of the form (3.26); chapter3's "
-     "controller needs u = A(v, t, z)"),
+     "actuator.module=deadband_hold: module 'deadband_hold' has the law form (3.26): an "
+     "actuator module's FORM must be one of the forms ailc_cli.components.actuator declares"),
     (["chapter4", "user=.", "actuator=deadband_hold"], ("def update(", "def roll("),
      "actuator.module=deadband_hold: module 'deadband_hold' lacks update"),
     (["chapter2", "user=.", "actuator=deadband_hold"], None,
@@ -206,6 +209,33 @@ def test_a_module_edited_after_its_import_keeps_the_key_of_its_code(tmp_path, mo
      "plant.name: unknown key for chapter3"),
     (["chapter3", "user=.", "plant=pendulum", "plant.tau.c=0.1"], None,
      "plant.tau.c: a delay must be ≥ 0 for all t, but τ(t) = c + amp sin(ωt) reaches -0.2"),
+    # what a module's own declarations and hooks raise is refused naming it (the red team's)
+    (["chapter3", "user=.", "plant=pendulum"], ("(c, a, 0.0, w))]", "(c, a, 0.0, w))]\nDELAYS = 5"),
+     "plant.module=pendulum: its DELAYS failed (TypeError: 'int' object is not iterable), in "),
+    (["chapter3", "user=.", "plant=pendulum"], ('"plant.tau.omega"]', '"plant.tau.nope"]'),
+     "plant.module=pendulum: its DELAYS failed (ValueError: DELAYS names plant.tau.nope, which "
+     "the plant's YAML does not set), in "),
+    (["chapter3", "user=.", "plant=pendulum"], (OPTIONAL, "\nRULES = {'g_over_l': 3}" + OPTIONAL),
+     "plant.module=pendulum: its RULES failed (ValueError: RULES must map each of its keys to a "
+     "rule"),
+    (["chapter3", "user=.", "plant=pendulum"],
+     (OPTIONAL, "\ndef check(cfg, defaults):\n    raise ValueError('no')\n" + OPTIONAL),
+     "plant.module=pendulum: check(cfg, defaults) failed (ValueError: no), in "),
+    (["chapter3", "user=.", "plant=pendulum"],
+     ('    """The parameters', '    raise RuntimeError("boom")\n    """The parameters'),
+     "plant.module=pendulum: make(node, g_sign) failed (RuntimeError: boom), in "),
+    (["chapter3", "user=.", "plant=pendulum"],
+     ('    """The parameters', '    import sys\n    sys.exit(5)\n    """The parameters'),
+     "plant.module=pendulum: make(node, g_sign) failed (it calls sys.exit(5)), in "),
+    (["chapter3", "user=.", "plant=pendulum"],
+     ("FORM = FORM_3_59", "from ailc_cli.components.law import FORM_3_26 as FORM"),
+     "plant.module=pendulum: module 'pendulum' has the law form (3.26): a plant module's FORM "
+     "must be one of the forms ailc_cli.components.plant"),
+    (["chapter3", "user=.", "actuator=deadband_hold"],
+     ("    return DeadbandHold(", "    raise RuntimeError('boom')\n    return DeadbandHold("),
+     "actuator.module=deadband_hold: make(node) or initial(A) failed (RuntimeError: boom), in "),
+    (["chapter4", "actuator=backlash", "actuator.c=0.1"], None,
+     "actuator.c: expected c > B1 for backlash-like hysteresis (§4.2.2), got c = 0.1, B1 = 0.345"),
 ])  # fmt: skip
 def test_a_component_the_controller_cannot_take_is_refused_before_anything_runs(
     tmp_path, args, edit, told

@@ -169,7 +169,7 @@ def _traces(run) -> dict[str, bytes]:
          "= -0.01556)"),
         (["chapter6", "plant=mine"],
          ("    return Arm(", "    raise RuntimeError('boom')\n    return Arm("),
-         "plant.module=arm_61: make(node, g_sign) failed: RuntimeError: boom"),
+         "plant.module=arm_61: make(node, g_sign) failed (RuntimeError: boom), in "),
     ],
 )  # fmt: skip
 def test_a_manipulator_that_does_not_fit_is_refused(tmp_path, args, edit, message):

@@ -69,9 +69,9 @@ def test_the_scalar_laws_take_a_plant_of_the_form_1_14_of_ones_own(tmp_path, law
          "plant.module=plant_114: the module offers a plant of the form (1.14); chapter3's "
          "controller needs (3.59)"),
         (["scalar", "plant=mine"], ("FORM = FORM_1_14", 'FORM = "(1.14)"'),
-         "plant.module=plant_114: module 'plant_114' has FORM = '(1.14)': FORM must be one of "
-         "the forms its family declares, e.g. FORM = ailc_cli.components.plant.FORM_3_59 (see "
-         "docs/extending.md), in "),
+         "plant.module=plant_114: module 'plant_114' has FORM = '(1.14)': a plant module's FORM "
+         "must be one of the forms ailc_cli.components.plant (or ailc_cli.components."
+         "manipulator) declares (see docs/extending.md), in "),
         (["scalar", "plant=mine"], ("def xi(", "def regressor("),
          "plant.module=plant_114: module 'plant_114' lacks xi (form (1.14): see "
          "ailc_cli.components.plant), in "),

@@ -123,14 +123,14 @@ def _offers(path, scheme: str, group: str) -> bool:
     ``scheme`` needs (its ``PLANT_FORM`` or ``ACTUATOR_FORM``)."""
     from ailc_cli.components.extension import load
     from ailc_cli.components.form import form_of
-    from ailc_cli.config.checks import controller
+    from ailc_cli.config.checks import FORMS_IN, controller
 
     module = OmegaConf.load(path).get("module")
     if module is None:
         return False
     try:
         needs = getattr(controller(scheme), f"{group.upper()}_FORM")
-        return form_of(load(str(module))).offers(needs)
+        return form_of(load(str(module)), group, FORMS_IN[group]).offers(needs)
     except ValueError:  # a module that cannot be imported or declares no form: fits nothing
         return False
 

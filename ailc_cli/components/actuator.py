@@ -21,7 +21,7 @@ actuator's YAML names by import path (``module: ailc_cli.components.actuators.ba
   - ``initial(A) -> z``: the memory at the start of each iteration, a float64 array;
 
 - of the form (5.3) (:data:`FORM_5_3`), ``saturate(v, u_M) -> u``: ``numba.njit``;
-- optionally ``RULES`` (the ranges of its keys, ``actuator.<key>``; "" is the node itself) and
+- optionally ``RULES`` (the ranges of its keys, ``actuator.<key>``) and
   ``check(cfg, defaults)`` (its own physics, raising ConfigError), run before a run.
 
 Which form a controller takes is its ``ACTUATOR_FORM``. Those that treat the actuator as a black
@@ -44,11 +44,12 @@ import numpy as np
 from numba import njit
 from omegaconf import DictConfig, OmegaConf
 
-from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.components.extension import guarded, load, made, module_rules, source_key
 from ailc_cli.components.form import Form, form_of
 from ailc_cli.ranges import apply
 
 CONTRACT = "ailc_cli.components.actuator"
+FORMS_IN = CONTRACT  # where the actuator forms are declared
 _BLACK_BOX = (("make", 1), ("actuate", 4), ("update", 4), ("initial", 1))
 # what a controller that takes any actuator needs
 FORM_BLACK_BOX = Form("u = A(v, t, z)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT)
@@ -95,7 +96,7 @@ class Saturation(NamedTuple):
 def actuator_module(name: str) -> ModuleType:
     """The actuator module ``name``, checked against the contract of its form."""
     module = load(name)
-    form_of(module).check(module)
+    form_of(module, "actuator", FORMS_IN).check(module)
     return module
 
 
@@ -126,8 +127,10 @@ def check(cfg: DictConfig, defaults: DictConfig) -> None:
     if name is None:
         return
     module = actuator_module(str(name))
-    rules = getattr(module, "RULES", {})
-    apply(cfg, {f"actuator.{k}" if k else "actuator": rule for k, rule in rules.items()})
+    key = f"actuator.module={module.__name__}"
+    rules = guarded(key, module, "its RULES", lambda: module_rules(module))
+    guarded(key, module, "a rule of its RULES",
+            lambda: apply(cfg, {f"actuator.{k}": rule for k, rule in rules.items()}))  # fmt: skip
     hook = getattr(module, "check", None)
     if hook is not None:
-        hook(cfg, defaults)
+        guarded(key, module, "check(cfg, defaults)", lambda: hook(cfg, defaults))

@@ -10,10 +10,14 @@ import inspect
 import os
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
+from typing import TypeVar
 
 import numpy as np
+
+T = TypeVar("T")
 
 
 def load(name: str) -> ModuleType:
@@ -34,6 +38,44 @@ def load(name: str) -> ModuleType:
     except Exception as exc:  # noqa: BLE001 - the user's module: any error is a bad input
         raise ValueError(f"cannot import {name!r} ({type(exc).__name__}: {exc}); is its folder "
                          "given with user=DIR?") from None  # fmt: skip
+
+
+def guarded(key: str, module: ModuleType, what: str, call: Callable[[], T],
+            passes: tuple[type[BaseException], ...] = ()) -> T:  # fmt: skip
+    """``call()``, code of a component module: a ConfigError (or one of ``passes``) passes;
+    anything else it raises (an exception, ``sys.exit()``, a KeyboardInterrupt that no signal
+    sent) is a ConfigError of one line naming ``key`` (``plant.module=NAME``), ``what``
+    failed, why, and the module's file."""
+    from ailc_cli.errors import ConfigError
+    from ailc_cli.interrupt import is_signal
+
+    try:
+        return call()
+    except (ConfigError, *passes):
+        raise
+    except KeyboardInterrupt as exc:
+        if is_signal(exc):
+            raise
+        why = "it raised KeyboardInterrupt"
+    except SystemExit as exc:
+        why = f"it calls sys.exit({exc.code!r})"
+    except Exception as exc:  # noqa: BLE001 - the component's own code: any error is a bad input
+        why = f"{type(exc).__name__}: {(str(exc).splitlines() or [''])[0]}"
+    where = inspect.getsourcefile(module) or module.__name__
+    raise ConfigError(f"{key}: {what} failed ({why}), in {where}") from None
+
+
+def module_rules(module: ModuleType) -> dict:
+    """The module's ``RULES`` (none: {}), each key a string and each rule a function of the
+    key's value (ValueError otherwise)."""
+    rules = getattr(module, "RULES", {})
+    if not (isinstance(rules, dict) and all(isinstance(k, str) and callable(r)
+                                            for k, r in rules.items())):  # fmt: skip
+        raise ValueError(
+            "RULES must map each of its keys to a rule, a function of the key's "
+            "value (see ailc_cli.ranges)"
+        )
+    return rules
 
 
 def is_own(name: str) -> bool:

@@ -48,11 +48,6 @@ class Form:
         if missing:
             raise ValueError(f"module {module.__name__!r} lacks {', '.join(missing)} (form "
                              f"{self}: see {self.contract}), in {where}")  # fmt: skip
-        plain = [name for name in self.compiled if not hasattr(getattr(module, name), "py_func")]
-        if plain:  # the closed loop calls it from compiled code: a plain function is not found
-            raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
-                             f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
-                             f"{self.contract})")  # fmt: skip
         for name, arity in self.functions:
             function = getattr(module, name)
             try:
@@ -65,15 +60,23 @@ class Form:
                 raise ValueError(f"module {module.__name__!r}: {name} takes {got} arguments, "
                                  f"form {self} passes {arity} (see {self.contract}), in "
                                  f"{where}")  # fmt: skip
+        plain = [name for name in self.compiled if not hasattr(getattr(module, name), "py_func")]
+        if plain:  # the closed loop calls it from compiled code: a plain function is not found
+            raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
+                             f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
+                             f"{self.contract})")  # fmt: skip
 
 
-def form_of(module: ModuleType) -> Form:
-    """The module's ``FORM``, which must be a :class:`Form` (ValueError naming the file)."""
+def form_of(module: ModuleType, family: str, contract: str) -> Form:
+    """The module's ``FORM``, which must be a :class:`Form` of ``family``, one of those that
+    ``contract`` (the family's module) declares (ValueError naming the module and its file)."""
     form = getattr(module, "FORM", None)
-    if not isinstance(form, Form):
+    if not isinstance(form, Form) or form.family != family:
         where = inspect.getsourcefile(module) or module.__name__
-        shown = "no FORM" if form is None else f"FORM = {form!r}"
-        raise ValueError(f"module {module.__name__!r} has {shown}: FORM must be one of the "
-                         "forms its family declares, e.g. FORM = ailc_cli.components.plant."
-                         f"FORM_3_59 (see docs/extending.md), in {where}")  # fmt: skip
+        shown = ("no FORM" if form is None else f"FORM = {form!r}" if not isinstance(form, Form)
+                 else f"the {form.family} form {form}")  # fmt: skip
+        article = "an" if family[0] in "aeiou" else "a"
+        raise ValueError(f"module {module.__name__!r} has {shown}: {article} {family} module's "
+                         f"FORM must be one of the forms {contract} declares (see "
+                         f"docs/extending.md), in {where}")  # fmt: skip
     return form

@@ -49,6 +49,7 @@ from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
 
 CONTRACT = "ailc_cli.components.law"
+FORMS_IN = CONTRACT  # where the law forms are declared
 # a law of Ŵ_k(t) from Ŵ_{k−1}(t), the gain, the drive and φ (the contract above)
 FORM_3_26 = Form("(3.26)", "law", (("make", 1), ("weights", 9)), ("weights",), CONTRACT)
 
@@ -118,7 +119,7 @@ class WeightLaw(NamedTuple):
 def law_module(name: str):
     """The module of a weight law of one's own (``law.module``), checked against the contract."""
     module = load(name)
-    form_of(module).check(module)
+    form_of(module, "law", FORMS_IN).check(module)
     return module
 
 

@@ -45,12 +45,13 @@ from typing import NamedTuple
 
 from omegaconf import DictConfig, OmegaConf
 
-from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.components.extension import guarded, load, made, module_rules, source_key
 from ailc_cli.components.form import Form, form_of
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import apply, is_number
 
 CONTRACT = "ailc_cli.components.plant"
+FORMS_IN = "ailc_cli.components.plant (or ailc_cli.components.manipulator)"  # the plant forms
 _SECOND_ORDER = (("make", 2), ("taus", 2), ("accel", 8))
 FORM_3_59 = Form("(3.59)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT)  # x(t − τ)
 FORM_5_81 = Form("(5.81)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT)  # y(t − τ)
@@ -82,7 +83,7 @@ def plant_module(name: str) -> ModuleType:
     """The plant module ``name`` (``plant.module``), checked against the contract of its form
     (a form no controller needs is refused by :func:`ailc_cli.config.checks.check_module`)."""
     module = load(name)
-    form_of(module).check(module)
+    form_of(module, "plant", FORMS_IN).check(module)
     return module
 
 
@@ -90,15 +91,22 @@ def _chosen(cfg, form: Form, shape: type) -> tuple:
     """The plant of ``form`` that ``cfg`` chooses (the module its node names, ``plant.module``)
     as a ``shape``: its parameters, the form's compiled functions, its key. ``g_sign``: the
     experiment's top-level key where it has one (chapters 3 and 4), else +1."""
-    node, g_sign = cfg.plant, float(cfg.get("g_sign", 1.0))
-    module = plant_module(str(node.module))
-    params = made(module, node, g_sign)
-    if "taus" in form.compiled:  # checked in Python: numba says "failed to unpack float64"
+    module = plant_module(str(cfg.plant.module))
+    params = made_params(cfg, module)
+    return shape(params, *(getattr(module, name) for name in form.compiled), source_key(module))
+
+
+def made_params(cfg, module: ModuleType) -> tuple:
+    """The plant's parameters, ``module.make(node, g_sign)``, and its delays at t = 0 a pair
+    (checked in Python: numba says only "failed to unpack float64"); ValueError naming the
+    file otherwise."""
+    params = made(module, cfg.plant, float(cfg.get("g_sign", 1.0)))
+    if hasattr(module, "taus"):
         got = module.taus.py_func(0.0, params)
         if not (isinstance(got, tuple) and len(got) == 2):
             raise ValueError(f"{inspect.getsourcefile(module)}: taus(t, P) must return the two "
                              f"delays (tau1, tau2), got {got!r} (see {CONTRACT})")  # fmt: skip
-    return shape(params, *(getattr(module, name) for name in form.compiled), source_key(module))
+    return params
 
 
 def second_order_plant(cfg) -> SecondOrderPlant:
@@ -130,6 +138,9 @@ def check_delays(cfg: DictConfig, defaults: DictConfig, module: ModuleType) -> N
     that differs from its default."""
     for keys, formula, coefficients in getattr(module, "DELAYS", ()):
         values = [OmegaConf.select(cfg, k) for k in keys]
+        absent = [k for k, v in zip(keys, values, strict=True) if v is None]
+        if absent:
+            raise ValueError(f"DELAYS names {absent[0]}, which the plant's YAML does not set")
         if not all(is_number(v) for v in values):
             continue
         offset, a, b, omega = coefficients(*values)
@@ -146,13 +157,22 @@ def check_delays(cfg: DictConfig, defaults: DictConfig, module: ModuleType) -> N
 
 def check(cfg: DictConfig, defaults: DictConfig) -> None:
     """What the plant's module declares of itself, once a controller accepted it: the ranges
-    of its keys (its ``RULES``, ``plant.<key>``), every delay ≥ 0 for all t
-    (:func:`check_delays`), then its ``check`` hook (the scalar plant's ξ, ...)."""
+    of its keys (its ``RULES``, ``plant.<key>``), its ``make`` (what it raises is refused, naming
+    the module), every delay ≥ 0 for all t (:func:`check_delays`), then its ``check`` hook."""
     module = chosen_module(cfg)
     if module is None:
         return
-    apply(cfg, {f"plant.{key}": rule for key, rule in getattr(module, "RULES", {}).items()})
-    check_delays(cfg, defaults, module)
+    key = f"plant.module={module.__name__}"
+    rules = guarded(key, module, "its RULES", lambda: module_rules(module))
+    guarded(key, module, "a rule of its RULES",
+            lambda: apply(cfg, {f"plant.{k}": rule for k, rule in rules.items()}))  # fmt: skip
+    try:
+        guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module), (ValueError,))
+    except ConfigError:
+        raise
+    except ValueError as exc:
+        raise ConfigError(f"{key}: {exc}") from None
+    guarded(key, module, "its DELAYS", lambda: check_delays(cfg, defaults, module))
     hook = getattr(module, "check", None)
     if hook is not None:
-        hook(cfg, defaults)
+        guarded(key, module, "check(cfg, defaults)", lambda: hook(cfg, defaults))

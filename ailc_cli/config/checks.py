@@ -182,6 +182,9 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
 # The key that names a component's module, by group: every plant's YAML names one; a law's names
 # one where it is a weight law of one's own.
 MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module"}
+# Where each family's forms are declared (what a module's FORM must be one of).
+FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN,
+            "law": "ailc_cli.components.law"}  # fmt: skip
 # The groups whose every option is a module (the book's and one's own alike).
 MODULE_GROUPS = ("plant", "actuator")
 
@@ -194,7 +197,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     contract (:class:`ailc_cli.components.form.Form`). A refusal names the option ``choice``
     where the module is the package's one that its YAML names (``chosen``), else the key."""
     from ailc_cli.components.actuator import FORM_BLACK_BOX
-    from ailc_cli.components.extension import is_own, load
+    from ailc_cli.components.extension import guarded, is_own, load
     from ailc_cli.components.form import form_of
 
     attribute = {"plant": "PLANT_FORM", "law": "LAW_FORM", "actuator": "ACTUATOR_FORM"}[group]
@@ -209,7 +212,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
                           f"({accepts(scheme)[group][1]})")  # fmt: skip
     try:  # the form first: what the controller needs decides which functions must be there
         module = load(str(name))
-        offered = form_of(module)
+        offered = form_of(module, group, FORMS_IN[group])
         if offered.offers(needs):
             offered.check(module)
     except ValueError as exc:
@@ -231,7 +234,10 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
         from ailc_cli.components.actuator import black_box_actuator
 
         try:
-            black_box_actuator(cfg.actuator)
+            guarded(text, module, "make(node) or initial(A)",
+                    lambda: black_box_actuator(cfg.actuator), (ValueError,))  # fmt: skip
+        except ConfigError:
+            raise
         except ValueError as exc:
             raise ConfigError(f"{text}: {exc}") from None
 

@@ -9,9 +9,10 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.actuator import FORM_BLACK_BOX
+from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number, non_negative, positive
 
 FORM = FORM_BLACK_BOX
@@ -73,15 +74,14 @@ def initial(a: Backlash) -> np.ndarray:
     return np.array([a.u0, 0.0, 0.0])
 
 
-def _c_above_B1(actuator) -> str | None:
-    """Backlash-like hysteresis (4.3) needs c > B1 (§4.2.2)."""
-    if not isinstance(actuator, DictConfig):
-        return None
-    c, b1 = actuator.get("c"), actuator.get("B1")
+def check(cfg: DictConfig, defaults: DictConfig) -> None:
+    """(4.3) needs c > B1 (§4.2.2); the key named is the one that differs from its default."""
+    c, b1 = cfg.actuator.get("c"), cfg.actuator.get("B1")
     if is_number(c) and is_number(b1) and not c > b1:
-        return "c > B1 for backlash-like hysteresis (§4.2.2)"
-    return None
+        key = "B1" if b1 != OmegaConf.select(defaults, "actuator.B1") else "c"
+        raise ConfigError(f"actuator.{key}: expected c > B1 for backlash-like hysteresis "
+                          f"(§4.2.2), got c = {c:g}, B1 = {b1:g}")  # fmt: skip
 
 
-# The ranges of its keys (``actuator.<key>``; "" is the node itself).
-RULES = {"alpha": non_negative, "c": positive, "": _c_above_B1}
+# The ranges of its keys (``actuator.<key>``).
+RULES = {"alpha": non_negative, "c": positive}

@@ -6,10 +6,8 @@ import math
 from typing import NamedTuple
 
 from numba import njit
-from omegaconf import DictConfig
 
 from ailc_cli.components.plant import FORM_1_14
-from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import choice
 
 FORM = FORM_1_14
@@ -46,8 +44,5 @@ def xi(x: float, P: Scalar) -> float:
     return x * math.sin(x)
 
 
-def check(cfg: DictConfig, defaults: DictConfig) -> None:
-    """ξ is one of the book's two (:data:`XI`)."""
-    problem = choice(*XI)(cfg.plant.xi)
-    if problem:
-        raise ConfigError(f"plant.xi: expected {problem}, got {cfg.plant.xi!r}")
+# The ranges of its keys (``plant.<key>``): ξ is one of the book's two.
+RULES = {"xi": choice(*XI)}
