@@ -195,6 +195,18 @@ def test_a_modules_compiled_code_is_keyed_by_its_helpers_and_frozen_globals(tmp_
     assert _key_in_a_fresh_process(tmp_path) != key
 
 
+def test_a_modules_key_does_not_depend_on_where_its_folder_is(tmp_path):
+    """The same sources at another path (a fresh clone, a cluster's copy) give the same key, so
+    the loops compiled from them are found in numba's cache instead of compiled again."""
+    keys = []
+    for where in ("one", "two/deeper"):
+        folder = tmp_path / where
+        folder.mkdir(parents=True)
+        (folder / "mine.py").write_text("SCALE = 2.0\n")
+        keys.append(_key_in_a_fresh_process(folder))
+    assert keys[0] == keys[1] and keys[0].startswith("mine_")
+
+
 def test_the_commit_recorded_is_ailcs_own(tmp_path, ailc):
     """``git_commit`` is ailc's commit in a checkout of ailc, and ``unknown`` for a copy of the
     package inside another repository (a wheel installed in someone's project), whose HEAD

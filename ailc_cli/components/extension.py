@@ -101,6 +101,8 @@ def source_key(module: ModuleType) -> str:
         digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
     for mod in _reached(module, root):
         for key, value in sorted(vars(mod).items()):
+            if key.startswith("__"):  # __file__ and the like: where it is, not what it computes
+                continue
             if isinstance(value, (bool, int, float, complex, str, bytes, tuple, np.ndarray)):
                 digest.update(f"\0{mod.__name__}.{key}={_constant(value)}".encode())
     return f"{re.sub(r'[^0-9A-Za-z]', '_', module.__name__)}_{digest.hexdigest()[:12]}"
