@@ -44,9 +44,8 @@ import numpy as np
 from numba import njit
 from omegaconf import DictConfig, OmegaConf
 
-from ailc_cli.components.extension import guarded, load, made, module_rules, source_key
+from ailc_cli.components.extension import apply_rules, load, made, run_hook, source_key
 from ailc_cli.components.form import Form, form_of
-from ailc_cli.ranges import apply
 
 CONTRACT = "ailc_cli.components.actuator"
 FORMS_IN = CONTRACT  # where the actuator forms are declared
@@ -127,10 +126,5 @@ def check(cfg: DictConfig, defaults: DictConfig) -> None:
     if name is None:
         return
     module = actuator_module(str(name))
-    key = f"actuator.module={module.__name__}"
-    rules = guarded(key, module, "its RULES", lambda: module_rules(module))
-    guarded(key, module, "a rule of its RULES",
-            lambda: apply(cfg, {f"actuator.{k}": rule for k, rule in rules.items()}))  # fmt: skip
-    hook = getattr(module, "check", None)
-    if hook is not None:
-        guarded(key, module, "check(cfg, defaults)", lambda: hook(cfg, defaults))
+    apply_rules(cfg, module, "actuator")
+    run_hook(cfg, defaults, module, "actuator")

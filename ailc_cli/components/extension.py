@@ -78,6 +78,26 @@ def module_rules(module: ModuleType) -> dict:
     return rules
 
 
+def apply_rules(cfg, module: ModuleType, group: str) -> None:
+    """The ranges a component module declares for its keys (its ``RULES``, ``group.<key>``),
+    applied to ``cfg``; a malformed table or a rule that raises is refused naming the module."""
+    from ailc_cli.ranges import apply
+
+    key = f"{group}.module={module.__name__}"
+    rules = guarded(key, module, "its RULES", lambda: module_rules(module))
+    guarded(key, module, "a rule of its RULES",
+            lambda: apply(cfg, {f"{group}.{k}": rule for k, rule in rules.items()}))  # fmt: skip
+
+
+def run_hook(cfg, defaults, module: ModuleType, group: str) -> None:
+    """The module's own ``check(cfg, defaults)``, if it has one; what it raises other than a
+    ConfigError is refused naming the module."""
+    hook = getattr(module, "check", None)
+    if hook is not None:
+        guarded(f"{group}.module={module.__name__}", module, "check(cfg, defaults)",
+                lambda: hook(cfg, defaults))  # fmt: skip
+
+
 def is_own(name: str) -> bool:
     """Whether module ``name`` is one of one's own, not one the package ships."""
     return name != "ailc_cli" and not name.startswith("ailc_cli.")

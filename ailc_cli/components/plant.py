@@ -45,10 +45,10 @@ from typing import NamedTuple
 
 from omegaconf import DictConfig, OmegaConf
 
-from ailc_cli.components.extension import guarded, load, made, module_rules, source_key
+from ailc_cli.components.extension import apply_rules, guarded, load, made, run_hook, source_key
 from ailc_cli.components.form import Form, form_of
 from ailc_cli.errors import ConfigError
-from ailc_cli.ranges import apply, is_number
+from ailc_cli.ranges import is_number
 
 CONTRACT = "ailc_cli.components.plant"
 FORMS_IN = "ailc_cli.components.plant (or ailc_cli.components.manipulator)"  # the plant forms
@@ -163,9 +163,7 @@ def check(cfg: DictConfig, defaults: DictConfig) -> None:
     if module is None:
         return
     key = f"plant.module={module.__name__}"
-    rules = guarded(key, module, "its RULES", lambda: module_rules(module))
-    guarded(key, module, "a rule of its RULES",
-            lambda: apply(cfg, {f"plant.{k}": rule for k, rule in rules.items()}))  # fmt: skip
+    apply_rules(cfg, module, "plant")
     try:
         guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module), (ValueError,))
     except ConfigError:
@@ -173,6 +171,4 @@ def check(cfg: DictConfig, defaults: DictConfig) -> None:
     except ValueError as exc:
         raise ConfigError(f"{key}: {exc}") from None
     guarded(key, module, "its DELAYS", lambda: check_delays(cfg, defaults, module))
-    hook = getattr(module, "check", None)
-    if hook is not None:
-        guarded(key, module, "check(cfg, defaults)", lambda: hook(cfg, defaults))
+    run_hook(cfg, defaults, module, "plant")

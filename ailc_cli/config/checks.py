@@ -22,7 +22,7 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli import PACKAGE_DIR
-from ailc_cli.components import actuator, manipulator, observer, plant
+from ailc_cli.components import actuator, law, manipulator, observer, plant
 from ailc_cli.config.schema import check_finite, check_lengths, check_types
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import (
@@ -183,8 +183,7 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
 # one where it is a weight law of one's own.
 MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module"}
 # Where each family's forms are declared (what a module's FORM must be one of).
-FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN,
-            "law": "ailc_cli.components.law"}  # fmt: skip
+FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN, "law": law.FORMS_IN}
 # The groups whose every option is a module (the book's and one's own alike).
 MODULE_GROUPS = ("plant", "actuator")
 
