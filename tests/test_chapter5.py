@@ -16,6 +16,7 @@ from ailc_cli.components.actuators.saturation import residual as saturation_resi
 from ailc_cli.components.actuators.saturation import residual_bound as saturation_residual_bound
 from ailc_cli.components.actuators.saturation import saturate as saturation
 from ailc_cli.components.actuators.saturation import smooth as saturation_smooth
+from ailc_cli.components.law import learning_law
 from ailc_cli.components.plant import output_plant
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
@@ -115,7 +116,9 @@ def test_only_y_reaches_observer_controller_and_laws():
     loop = build_loop(cfg)
     plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
     sat = saturation_of(cfg.actuator)
-    rhs = chapter5.rhs_for(f"{plant.key}_{sat.key}", plant.taus, plant.accel, sat.saturate)
+    law = learning_law(cfg)  # the book's mixed law (5.36)-(5.37)
+    rhs = chapter5.rhs_for(f"{plant.key}_{law.key}_{sat.key}", plant.taus, plant.accel,
+                           sat.saturate, law.function)  # fmt: skip
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 
 import pytest
+from omegaconf import OmegaConf
 
 from ailc_cli.components.extension import load
 from ailc_cli.components.form import form_of
@@ -16,6 +17,7 @@ from ailc_cli.config.checks import (
     CONF_DIR,
     FORMS_IN,
     MODULE_GROUPS,
+    MODULE_KEYS,
     accepts,
     controller,
     experiments,
@@ -63,7 +65,8 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
     declared = accepts(job.cfg.scheme)
     for group in GROUPS:
         node = job.cfg.get(group)
-        if group in MODULE_GROUPS:  # its module is of the form the controller needs
+        module = OmegaConf.select(job.cfg, MODULE_KEYS[group]) if group in MODULE_KEYS else None
+        if group in MODULE_GROUPS or module is not None:  # of the form the controller needs
             needs = getattr(controller(job.cfg.scheme), f"{group.upper()}_FORM")
             assert form_of(load(node.module), group, FORMS_IN[group]).offers(needs), group
             continue

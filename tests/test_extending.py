@@ -64,9 +64,10 @@ def own_folder(tmp_path: Path, group: str, book: str, module: str, source: str) 
     (folder / group).mkdir(parents=True)
     (folder / f"{module}.py").write_text(source)
     text = (ROOT / "conf" / group / f"{book}.yaml").read_text()
-    named = re.sub(r"^module: .*$", f"module: {module}", text, flags=re.MULTILINE)
+    named = re.sub(r"^( *)module: .*$", rf"\1module: {module}", text, flags=re.MULTILINE)
     if named == text:  # a YAML that names no module yet
         named = text.replace(f"name: {book}", f"name: mine\nmodule: {module}")
+    named = named.replace(f"name: {book}\n", "name: mine\n")  # a law's node names its option
     (folder / group / "mine.yaml").write_text(named)
     return folder
 
@@ -163,8 +164,15 @@ OPTIONAL = "\n\n# Optional: the delay"  # an anchor in pendulum.py, near its end
      ("FORM = FORM_3_26", "from ailc_cli.components.plant import FORM_3_59 as FORM"),
      "law.module=saturated_law: module 'saturated_law' has the plant form (3.59): a law "
      "module's FORM must be one of the forms ailc_cli.components.law declares"),
-    (["chapter4", "user=.", "law=saturated_difference"], None,
-     "law.module=saturated_law: chapter4's controller takes only its own laws"),
+    (["chapter5", "user=.", "law=saturated_difference"], None,
+     "law.module=saturated_law: the module offers a law of the form (3.26); chapter5's "
+     "controller needs (3.28)"),
+    (["scalar", "user=.", "law=saturated_difference"], None,
+     "law.module=saturated_law: scalar's controller takes only its own laws"),
+    (["chapter2", "user=.", "law=saturated_difference"], None,
+     "q: chapter2's controller reads it, and no YAML of this run sets it"),
+    (["chapter2", "law=aillc_ch3"], None, "law=aillc_ch3: chapter2's controller needs its "
+     "learning law (2.24)"),
     (["chapter5", "user=.", "plant=pendulum"], None,
      "plant.module=pendulum: the module offers a plant of the form (3.59); chapter5's "
      "controller needs (5.81)"),

@@ -15,7 +15,6 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from ailc_cli.config.checks import (
     COMPONENT_GROUPS,
     CONF_DIR,
-    MODULE_GROUPS,
     experiments,
     option_folders,
 )
@@ -101,7 +100,7 @@ def _fits(name: str, group: str, option: str, folder, own: str, choices: dict) -
     """Whether ``group=option`` is one the controller it would run under declares (its scheme's
     ``ACCEPTS``), the other choices (or components' names) as they are: a law may set its own
     controller."""
-    from ailc_cli.config.checks import accepts
+    from ailc_cli.config.checks import accepts, package_option
 
     scheme = own
     if group == "law":
@@ -109,27 +108,35 @@ def _fits(name: str, group: str, option: str, folder, own: str, choices: dict) -
     elif choices.get("law") is not None:
         scheme = OmegaConf.load(folder.parent / "law" / f"{choices['law']}.yaml").get("scheme", own)
     chosen = {**choices, group: option}
-    if not all(chosen.get(g) in opts for g, (opts, _) in accepts(scheme).items() if g in chosen):
+    files = {g: _group_file(name, g, str(o)) for g, o in chosen.items() if o is not None}
+    # a module (every plant and actuator, a law along the iterations): of the form needed
+    modules = {g: f for g, f in files.items() if f is not None and _module_of(f, g) is not None}
+    # a package option by name (its ACCEPTS), one's own by the form of its module alone
+    named = [g for g in accepts(scheme) if g in chosen and (package_option(g, chosen[g])
+                                                             or g not in modules)]  # fmt: skip
+    if not all(chosen[g] in accepts(scheme)[g][0] for g in named):
         return False
-    for g in MODULE_GROUPS:  # a module: its form must be the one the controller needs
-        path = None if chosen.get(g) is None else _group_file(name, g, str(chosen[g]))
-        if path is not None and not _offers(path, scheme, g):
-            return False
-    return True
+    return all(_offers(path, scheme, g) for g, path in modules.items())
+
+
+def _module_of(path, group: str) -> str | None:
+    """The module that the YAML of ``group`` at ``path`` names (a law's: ``law.module``)."""
+    node = OmegaConf.load(path)
+    return OmegaConf.select(node, "law.module" if group == "law" else "module")
 
 
 def _offers(path, scheme: str, group: str) -> bool:
     """Whether the YAML of ``group`` at ``path`` names a module of the form that controller
-    ``scheme`` needs (its ``PLANT_FORM`` or ``ACTUATOR_FORM``)."""
+    ``scheme`` needs (its ``PLANT_FORM``, ``ACTUATOR_FORM`` or ``LAW_FORM``)."""
     from ailc_cli.components.extension import load
     from ailc_cli.components.form import form_of
     from ailc_cli.config.checks import FORMS_IN, controller
 
-    module = OmegaConf.load(path).get("module")
-    if module is None:
+    module = _module_of(path, group)
+    needs = getattr(controller(scheme), f"{group.upper()}_FORM", None)
+    if module is None or needs is None:
         return False
     try:
-        needs = getattr(controller(scheme), f"{group.upper()}_FORM")
         return form_of(load(str(module)), group, FORMS_IN[group]).offers(needs)
     except ValueError:  # a module that cannot be imported or declares no form: fits nothing
         return False

@@ -14,20 +14,26 @@
 The previous iteration's values come from its grid traces, interpolated as
 :func:`engine.at_time` interpolates them.
 
-**The contract of a weight law** for chapter 3's NN weights Ŵ_Ξ, Ŵ_Ψ, which its controller
-(3.25) learns along the iterations (:func:`weight_law`). The book's is the difference law
-(3.26)/(3.27) (:func:`difference_law`). A law of one's own is a Python module that the law's
-YAML names by import path in the law's node (``law: {name: my_law, module: my_law, ...}``,
-found through ``ailc run ... user=DIR``), beside the gains the controller reads, top-level keys
-(q1, q2, q3, γ of (3.28), which still learns β̂); its own keys are in that node (``law.<key>``);
-the module defines
+**The contract of a learning law** along the iterations, which a controller whose law is a
+parameter update assembles from a module (:func:`learning_law`). Every such law — the book's
+(:mod:`ailc_cli.components.laws`) and one's own alike — is a Python module that the law's YAML
+names by import path in the law's node (``law: {name: my_law, module: my_law, ...}``, found
+through ``ailc run ... user=DIR``), beside the gains the controller reads, top-level keys (q1,
+q2, γ, ...); its own keys are in that node (``law.<key>``). The module defines
 
-- ``FORM = "(3.26)"``: the form it offers (a controller refuses any other, before a run);
+- ``FORM``: the form it offers, one of the :class:`~ailc_cli.components.form.Form`
+  declarations here (a controller refuses any other, before a run; its ``LAW_FORM``);
 - ``make(node) -> L``: its parameters, a NamedTuple of numbers, from the law's node;
-- ``weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> Ŵ_k(t)ᵀφ``: a ``numba.njit``
-  function that writes Ŵ_k(t) into ``sig[col + j]`` (j < len(phi)) from Ŵ_{k−1}(t) (the
-  previous iteration's trace ``prev_S``, same columns, on the grid of step ``dt``: read it
-  with :func:`ailc_cli.engine.loop.at_time`), the gain ``q``, the drive (s_k, or s_k μ_k) and φ.
+- of the form (3.26) (:data:`FORM_3_26`, a law of the value along the iteration axis: chapter
+  2's β̂, chapter 3's Ŵ_Ξ and Ŵ_Ψ, chapter 4's Ŵ, §5.4's Ŵ_h),
+  ``weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> Ŵ_k(t)ᵀφ``: ``numba.njit``; writes
+  Ŵ_k(t) into ``sig[col + j]`` (j < len(phi)) from Ŵ_{k−1}(t) (the previous iteration's trace
+  ``prev_S``, same columns, on the grid of step ``dt``: read it with
+  :func:`ailc_cli.engine.loop.at_time`), the gain ``q``, the drive (s_k, s_k μ_k, e_a) and φ;
+- of the form (3.28) (:data:`FORM_3_28`, a law of the rate: chapter 5's Ŵ and Ŵ2, ODE states
+  of the closed loop), ``rate(w, prev, gamma, drive, L) -> Ŵ_k'(t)``: ``numba.njit``; the
+  derivative of one weight from its value Ŵ_k(t), Ŵ_{k−1}(t), the controller's γ and the drive
+  (the book's (5.36): 2 q1 ξ φ(X̂) − γ1 α1 Ŵ).
 
 As with a plant of one's own (:mod:`ailc_cli.components.plant`), the loop is compiled with it and
 cached under the module's name and a hash of its source file.
@@ -37,6 +43,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
@@ -52,6 +59,8 @@ CONTRACT = "ailc_cli.components.law"
 FORMS_IN = CONTRACT  # where the law forms are declared
 # a law of Ŵ_k(t) from Ŵ_{k−1}(t), the gain, the drive and φ (the contract above)
 FORM_3_26 = Form("(3.26)", "law", (("make", 1), ("weights", 9)), ("weights",), CONTRACT)
+# a law of Ŵ_k'(t) from Ŵ_k(t), Ŵ_{k−1}(t), γ and the drive (the contract above)
+FORM_3_28 = Form("(3.28)", "law", (("make", 1), ("rate", 5)), ("rate",), CONTRACT)
 
 
 @njit(cache=True)
@@ -101,36 +110,46 @@ class NoParams(NamedTuple):
     none: float = 0.0
 
 
-@njit(cache=True)
-def difference_law(prev_S, dt, t, col, q, drive, phi, sig, L) -> float:
-    """(3.26)/(3.27) in the weight-law contract (``L`` unused)."""
-    return difference_weights(prev_S, dt, t, col, q, drive, phi, sig)
-
-
-class WeightLaw(NamedTuple):
-    """A weight law as a controller assembles it: its parameters, its compiled ``weights``,
-    and ``key``: unique per its source (the compiled loop's name)."""
+class LearningLaw(NamedTuple):
+    """A learning law as a controller assembles it: its parameters, its compiled function (the
+    form's ``weights`` or ``rate``), and ``key``: unique per its source (the compiled loop's
+    name)."""
 
     params: tuple
-    weights: Callable
+    function: Callable
     key: str
 
 
-def law_module(name: str):
-    """The module of a weight law of one's own (``law.module``), checked against the contract."""
+def law_module(name: str) -> ModuleType:
+    """The module of a learning law (``law.module``), checked against the contract of its form."""
     module = load(name)
     form_of(module, "law", FORMS_IN).check(module)
     return module
 
 
-def weight_law(cfg) -> WeightLaw:
-    """The weight law that ``cfg`` chooses: the difference law (3.26)/(3.27), or the module
-    that ``law.module`` names."""
-    name = OmegaConf.select(cfg, "law.module")
-    if name is None:
-        return WeightLaw(NoParams(), difference_law, "difference")
-    module = law_module(str(name))
-    return WeightLaw(made(module, cfg.law), module.weights, source_key(module))
+def learning_law(cfg) -> LearningLaw:
+    """The learning law of the module that ``law.module`` names (the book's difference or mixed
+    law, or one's own), of the form its controller needs (checked before a run)."""
+    module = law_module(str(cfg.law.module))
+    function = getattr(module, module.FORM.compiled[0])  # the form's weights or rate
+    return LearningLaw(made(module, cfg.law), function, source_key(module))
+
+
+@njit(cache=True)
+def _no_weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> float:  # pragma: no cover
+    return 0.0
+
+
+@njit(cache=True)
+def _no_rate(w, prev, gamma, drive, L) -> float:  # pragma: no cover
+    return 0.0
+
+
+def baseline(form: Form) -> LearningLaw:
+    """What a loop whose law is its controller's own time-domain baseline (``adaptive_ch*``:
+    no law module) compiles in the law's place: a function of ``form`` that its rhs never calls
+    (the branch of the law it does not run)."""
+    return LearningLaw(NoParams(), _no_weights if form == FORM_3_26 else _no_rate, "baseline")
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:

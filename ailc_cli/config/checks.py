@@ -179,8 +179,8 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(controller(scheme), "ACCEPTS", {})
 
 
-# The key that names a component's module, by group: every plant's YAML names one; a law's names
-# one where it is a weight law of one's own.
+# The key that names a component's module, by group: every plant's and actuator's YAML names
+# one; a law's names one where it is a learning law along the iterations (not a baseline).
 MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module"}
 # Where each family's forms are declared (what a module's FORM must be one of).
 FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN, "law": law.FORMS_IN}
@@ -206,6 +206,8 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     by_option = choice is not None and not is_own(str(name)) and name == chosen
     text = f"{group}={choice}" if by_option else f"{key}={name}"
     needs = getattr(controller(scheme), attribute, None)
+    if needs is None and group not in accepts(scheme):
+        raise ConfigError(f"{text}: {scheme}'s controller has no {group} to choose")
     if needs is None:
         raise ConfigError(f"{text}: {scheme}'s controller takes only its own {group}s "
                           f"({accepts(scheme)[group][1]})")  # fmt: skip
@@ -241,6 +243,11 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
             raise ConfigError(f"{text}: {exc}") from None
 
 
+def package_option(group: str, option: str | None) -> bool:
+    """Whether ``group=option`` is one of the package's (conf/<group>/<option>.yaml)."""
+    return option is not None and (CONF_DIR / group / f"{option}.yaml").is_file()
+
+
 def law_name(cfg: DictConfig) -> str | None:
     """The name of the config's law (``law.name``)."""
     return OmegaConf.select(cfg, "law.name")
@@ -249,15 +256,16 @@ def law_name(cfg: DictConfig) -> str | None:
 def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig) -> None:
     """Refuse a component that the controller of ``cfg.scheme`` is not written for, so that a
     run never records one it did not simulate. Every plant and actuator is a module (its node's
-    ``module``), and a law may name one (``law.module``): each is checked by the form it offers
-    (:func:`check_module`; ``defaults``: the experiment as its group choices compose it, to
-    tell the option's module from another set by a value override). The other groups are
-    chosen by name: the controller's ``ACCEPTS`` maps a group to (the options its loop reads,
-    what it needs), checked for the option chosen (``choices``: Hydra's
-    ``hydra.runtime.choices``) and the ``name`` the group's node carries (a value override may
-    set it); a component group the controller does not declare is refused. A controller that
-    its law brings (``CHOSEN_BY_LAW``: the law's YAML sets ``scheme``) has the law named in
-    what it refuses: that is the choice that set it."""
+    ``module``), and a law along the iterations names one (``law.module``): each is checked by
+    the form it offers (:func:`check_module`; ``defaults``: the experiment as its group choices
+    compose it, to tell the option's module from another set by a value override). A law is
+    also chosen by name unless it is one's own (its YAML not the package's): the book's laws
+    set their controller's gains. The other groups are chosen by name: the controller's
+    ``ACCEPTS`` maps a group to (the options its loop reads, what it needs), checked for the
+    option chosen (``choices``: Hydra's ``hydra.runtime.choices``) and the ``name`` the group's
+    node carries (a value override may set it); a component group the controller does not
+    declare is refused. A controller that its law brings (``CHOSEN_BY_LAW``: the law's YAML
+    sets ``scheme``) has the law named in what it refuses: that is the choice that set it."""
     scheme = cfg.get("scheme")
     declared = accepts(scheme)
     by_law = getattr(controller(scheme), "CHOSEN_BY_LAW", False)
@@ -270,7 +278,8 @@ def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig)
     for group, key in MODULE_KEYS.items():
         if OmegaConf.select(cfg, key) is not None:
             check_module(cfg, scheme, group, choices.get(group), OmegaConf.select(defaults, key))
-            groups = tuple(g for g in groups if g != group)
+            if group != "law" or not package_option(group, choices.get(group)):
+                groups = tuple(g for g in groups if g != group)  # a law of one's own: its form
     for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node

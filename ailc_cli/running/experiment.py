@@ -87,6 +87,7 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     loops built for the estimate (one per distinct structure), each with its solver; those
     with a module of one's own are compiled, and one that numba cannot compile is refused."""
     from omegaconf import ListConfig
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
     from ailc_cli.records.traces import SPARE_BYTES
 
@@ -99,6 +100,12 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
         if shape not in loops:
             try:
                 loops[shape] = (build_loop(cfg), solver_of(cfg))
+            except (ConfigAttributeError, ConfigKeyError) as exc:  # e.g. a law's YAML of one's own
+                key = getattr(exc, "full_key", None) or getattr(exc, "key", "?")
+                raise ConfigError(
+                    f"{key}: {cfg.scheme}'s controller reads it, and no YAML of this run sets "
+                    "it (a law of one's own sets its controller's gains: docs/extending.md)"
+                ) from None
             except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
                 raise ConfigError(
                     f"{cfg.scheme}: cannot build the closed loop from this config "

@@ -1,6 +1,8 @@
 """Chapter 2: parametric AILC with dead-zone input and unknown time-varying delays.
 
-Controller (2.23), learning law (2.24), and the σ-modification adaptive baseline of §2.5.2,
+Controller (2.23), learning law (2.24) (a law module of the form (3.26): the book's
+:mod:`ailc_cli.components.laws.difference` or one's own), and the σ-modification adaptive
+baseline of §2.5.2,
 closed around plant (2.56) behind the dead zone (2.3). The plant is any plant of the form (3.59)
 (:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
 linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
@@ -18,13 +20,12 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_2_3, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
-from ailc_cli.components.law import difference, sigma_modification_rate
+from ailc_cli.components.law import FORM_3_26, baseline, learning_law, sigma_modification_rate
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
-    at_time,
     columns,
     delayed,
     loop_of,
@@ -54,7 +55,8 @@ AILC, ADAPTIVE = 0, 1
 ACCEPTS = {
     "law": (
         ("aillc_ch2", "adaptive_ch2"),
-        "its learning law (2.24) or the σ-modification baseline of §2.5.2",
+        "its learning law (2.24) or the σ-modification baseline of §2.5.2 (or a law of one's own "
+        "of the form (3.26))",
     ),
     "observer": observer.NONE,
 }
@@ -87,18 +89,21 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_2_3  # the dead zone (2.3), which its controller (2.23) compensates
+LAW_FORM = FORM_3_26  # what a law module of β̂ must offer (its FORM): (2.24) is of that form
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: Chapter2Plant, NNPlant, a module's)
     actuator: tuple  # the dead zone's parameters (its module's make)
+    law: tuple  # the learning law's parameters (its module's make)
     gains: Gains
     dt: float
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel``."""
+    and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
+    ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
@@ -112,16 +117,18 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[_PHI + 1] = mu + w * g.h1 * g.h1
     sig[_PHI + 2] = s
     sig[_PHI + 3] = w * g.h2 * g.h2
-    v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
-    for i in range(4):
-        if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ
-            beta = difference(at_time(prev_S, p.dt, t, _BETA + i), g.q, s, sig[_PHI + i])
+    if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ (or the law module's own)
+        weight_law(prev_S, p.dt, t, _BETA, g.q, s, sig[_PHI : _PHI + 4], sig, p.law)  # noqa: F821
+        for i in range(4):
             dy[2 + i] = 0.0
-        else:  # §2.5.2 σ-modification
+    else:  # §2.5.2 σ-modification
+        for i in range(4):
             beta = y[2 + i]
             dy[2 + i] = sigma_modification_rate(beta, g.Gamma, sig[_PHI + i] * s, g.sigma, g.sign)
-        sig[_BETA + i] = beta
-        v -= beta * sig[_PHI + i]
+            sig[_BETA + i] = beta
+    v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
+    for i in range(4):
+        v -= sig[_BETA + i] * sig[_PHI + i]
     u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3)
     tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821 - (2.56): τ1 = τ2 = τ(t)
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
@@ -151,9 +158,11 @@ def build(cfg) -> ClosedLoop:
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
     )  # fmt: skip
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
+    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
         plant=plant.params,
         actuator=actuator.params,
+        law=law.params,
         gains=gains,
         dt=float(cfg.dt),
     )  # fmt: skip
@@ -168,10 +177,12 @@ def build(cfg) -> ClosedLoop:
     info = {"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key
+    if not adaptive:
+        info["law_module"] = law.key
     return ClosedLoop(
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("chapter2", f"{plant.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel,
+        integrate=loop_of("chapter2", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
+                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

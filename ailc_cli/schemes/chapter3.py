@@ -20,7 +20,13 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import FORM_3_26, mixed_rate, sigma_modification_rate, weight_law
+from ailc_cli.components.law import (
+    FORM_3_26,
+    baseline,
+    learning_law,
+    mixed_rate,
+    sigma_modification_rate,
+)
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -66,7 +72,8 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 ACCEPTS = {
     "law": (
         ("aillc_ch3", "adaptive_ch3"),
-        "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2",
+        "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2 (or a law of "
+        "one's own of the form (3.26))",
     ),
     "observer": observer.NONE,
 }
@@ -101,7 +108,7 @@ class Gains(NamedTuple):
 
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
-LAW_FORM = FORM_3_26  # what a weight-law module of one's own must offer (its FORM)
+LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 
 
@@ -225,7 +232,7 @@ def build(cfg) -> ClosedLoop:
         col_xi=len(SIGNALS), col_psi=len(SIGNALS) + l_xi,
         y_xi=len(STATES), y_psi=len(STATES) + l_xi,
     )  # fmt: skip
-    plant, law = second_order_plant(cfg), weight_law(cfg)
+    plant, law = second_order_plant(cfg), baseline(LAW_FORM) if adaptive else learning_law(cfg)
     actuator = black_box_actuator(cfg.actuator)
     params = Params(
         plant=plant.params, law=law.params, actuator=actuator.params,
@@ -248,13 +255,13 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
-    if cfg.law.get("module") is not None:  # a weight law of one's own: which source ran
-        info["law_module"] = law.key
+    if not adaptive:
+        info["law_module"] = law.key  # which source ran
     info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
         integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.weights,
+                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

@@ -1,7 +1,9 @@
 """Chapter 4: Nussbaum-gain NN AILC with unknown control direction and backlash-like hysteresis.
 
 Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1 s + Ŵᵀφ(Z) + sat(e_s/η) ε̂
-— with the difference law (4.31) for the time-varying NN weight and the mixed law (4.32) for ε̂,
+— with the difference law (4.31) for the time-varying NN weight (a weight-law module of the form
+(3.26): the book's :mod:`ailc_cli.components.laws.difference` or one's own) and the mixed law
+(4.32) for ε̂,
 and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
 backlash-like hysteresis (4.3) (or any actuator:
 :func:`ailc_cli.components.actuator.black_box_actuator`,
@@ -22,7 +24,13 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import difference_weights, mixed_rate, sigma_modification_rate
+from ailc_cli.components.law import (
+    FORM_3_26,
+    baseline,
+    learning_law,
+    mixed_rate,
+    sigma_modification_rate,
+)
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -68,7 +76,8 @@ INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 ACCEPTS = {
     "law": (
         ("aillc_ch4", "adaptive_ch4"),
-        "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2",
+        "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2 (or a law of "
+        "one's own of the form (3.26))",
     ),
     "observer": observer.NONE,
 }
@@ -102,11 +111,13 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
+LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM): (4.31) is of that form
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: NNPlant, Chapter2Plant, a module's)
     actuator: tuple  # the actuator's parameters (components.actuator: DeadZone, Backlash, ...)
+    law: tuple  # the weight law's parameters (its module's make)
     gains: Gains
     net: RBF  # φ(Z) (4.28)
     cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
@@ -115,7 +126,8 @@ class Params(NamedTuple):
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
+    and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
+    ``weight_law``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
@@ -129,8 +141,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     phi = evaluate_inputs(p.net, c)  # φ(Z) (4.28), Z = [X, X_d, y_d^(n)]
     l = phi.shape[0]
     if g.law == AILC:
-        # (4.31): Ŵ_k(t) = Ŵ_{k−1}(t) + q1 s_k φ(Z_k),  Ŵ_0 = 0
-        w_out = difference_weights(prev_S, p.dt, t, g.col_w, g.q1, s, phi, sig)
+        # (4.31): Ŵ_k(t) = Ŵ_{k−1}(t) + q1 s_k φ(Z_k),  Ŵ_0 = 0 (or the weight law's own)
+        w_out = weight_law(prev_S, p.dt, t, g.col_w, g.q1, s, phi, sig, p.law)  # noqa: F821
         # (4.32): (1−γ) ε̂_k' = −γ ε̂_k + γ ε̂_{k−1}(t) + q2 |s_k|,  ε̂_k(0) = ε̂_{k−1}(T), ε̂_0 ≡ 0
         eps_prev = at_time(prev_Y, p.dt, t, _EPS_Y)
         dy[_EPS_Y] = mixed_rate(eps_hat, eps_prev, g.gamma, g.q2 * math.fabs(s))
@@ -191,8 +203,9 @@ def build(cfg) -> ClosedLoop:
         nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
     )  # fmt: skip
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
+    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
-        plant=plant.params, actuator=actuator.params,
+        plant=plant.params, actuator=actuator.params, law=law.params,
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
     zeta0 = float(cfg.zeta0)
@@ -218,10 +231,12 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
+    if not adaptive:
+        info["law_module"] = law.key
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
-        integrate=loop_of("chapter4", f"{plant.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel,
+        integrate=loop_of("chapter4", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
+                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

@@ -1,6 +1,7 @@
 """Chapter 5, §5.3: state-observer AILC of a time-delay system with input saturation.
 
-Observer (5.12), output-feedback controller (5.35), the mixed NN learning laws (5.36)-(5.37),
+Observer (5.12), output-feedback controller (5.35), the mixed NN learning laws (5.36)-(5.37) (a
+law module of the form (3.28): the book's :mod:`ailc_cli.components.laws.mixed` or one's own),
 and the σ-modification adaptive baseline of §5.3.4.2 (exp 3), closed around plant (5.81)
 behind the input saturation (5.3).
 
@@ -32,7 +33,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_5_3, saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.components.law import mixed_rate, sigma_modification_rate
+from ailc_cli.components.law import FORM_3_28, baseline, learning_law, sigma_modification_rate
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -94,7 +95,8 @@ ACCEPTS = {
     "observer": observer.STATE,
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
-        "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2",
+        "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2 (or a law "
+        "of one's own of the form (3.28))",
     ),
 }
 
@@ -137,6 +139,7 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: Chapter5Plant, or a module's own)
+    law: tuple  # the learning law's parameters (its module's make)
     gains: Gains
     phi: RBF  # φ(X̂) (5.20), (5.23)
     xi: RBF  # φ_Ξ(y) (5.34)
@@ -146,6 +149,7 @@ class Params(NamedTuple):
 
 PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_5_3  # the saturation (5.3), which its controller compensates
+LAW_FORM = FORM_3_28  # what a law module must offer (its FORM): (5.36)-(5.37) are of that form
 
 
 def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
@@ -194,14 +198,14 @@ def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, 
         drive = 2.0 * g.q1 * xi * phi[i]
         if g.law == AILC:  # (5.36): (1−γ1)Ŵ' = −γ1Ŵ − γ1α1Ŵ + γ1Ŵ_{k−1} + 2q1 ξ φ(X̂)
             prev = at_time(prev_Y, p.dt, t, _W0 + i)
-            dW[i] = mixed_rate(W[i], prev, g.gamma1, drive - g.gamma1 * alpha1 * W[i])
+            dW[i] = law_rate(W[i], prev, g.gamma1, drive - g.gamma1 * alpha1 * W[i], p.law)  # noqa: F821
         else:  # §5.3.4.2: Ŵ' = Γ_W(2q1 ξ φ(X̂) − δ_W Ŵ)
             dW[i] = sigma_modification_rate(W[i], g.Gamma_W, drive, g.delta_W, 1.0)
     for j in range(g.n_w2):
         phi2 = phi_xi[j] if j < g.n_w2 - 1 else 1.0
         if g.law == AILC:  # (5.37): (1−γ2)Ŵ2' = −γ2Ŵ2 + γ2Ŵ2_{k−1} + q2 b tanh²(s/η) φ2(y)
             prev = at_time(prev_Y, p.dt, t, _W0 + g.n_w + j)
-            dW2[j] = mixed_rate(W2[j], prev, g.gamma2, g.q2 * g.b * th2 * phi2)
+            dW2[j] = law_rate(W2[j], prev, g.gamma2, g.q2 * g.b * th2 * phi2, p.law)  # noqa: F821
         else:  # §5.3.4.2: Ŵ2' = q2 s φ2(y) − γ Ŵ2
             dW2[j] = sigma_modification_rate(W2[j], 1.0, g.q2 * s * phi2, g.gamma, 1.0)
     out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
@@ -249,20 +253,24 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
 
 
 @functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable, saturate: Callable) -> Callable:
+def rhs_for(key: str, taus: Callable, accel: Callable, saturate: Callable, rate: Callable
+            ) -> Callable:  # fmt: skip
     """The compiled rhs of the §5.3 loop around the plant whose functions are ``taus`` and
-    ``accel``, behind the saturation ``saturate`` (``key``: unique per their source)."""
-    controller = specialise(_controller, f"controller_chapter5_{key}", saturate=saturate)
+    ``accel``, behind the saturation ``saturate``, with the law ``rate`` (``key``: unique per
+    their source)."""
+    controller = specialise(_controller, f"controller_chapter5_{key}", saturate=saturate,
+                            law_rate=rate)  # fmt: skip
     return specialise(_rhs, f"rhs_chapter5_{key}", plant_taus=taus, plant_accel=accel,
                       controller=controller, saturate=saturate)  # fmt: skip
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, saturate: Callable) -> Callable:
-    """The §5.3 loop around that plant and saturation; every function that takes the loop's
-    params is compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
+def integrate_for(key: str, taus: Callable, accel: Callable, saturate: Callable, rate: Callable
+                  ) -> Callable:  # fmt: skip
+    """The §5.3 loop around that plant, saturation and law; every function that takes the loop's
+    params is compiled per combination (see :func:`ailc_cli.engine.loop.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_{key}")
-    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel, saturate), update)
+    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel, saturate, rate), update)
 
 
 def epsilon_of(cfg) -> float:
@@ -295,8 +303,9 @@ def build(cfg) -> ClosedLoop:
         n_w=n_w, n_w2=n_w2,
     )  # fmt: skip
     plant, actuator = output_plant(cfg), saturation(cfg.actuator)
+    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
-        plant=plant.params,
+        plant=plant.params, law=law.params,
         gains=gains, phi=phi, xi=xi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
     alpha_q, alpha_p = float(cfg.alpha_q), float(cfg.alpha_p)
@@ -320,12 +329,14 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key
+    if not adaptive:
+        info["law_module"] = law.key
     # TR-BDF2's Jacobian block (fast): the plant and the observer (5.8), whose x̂ the boundary-layer
     # error is formed from
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
-        integrate=integrate_for(f"{plant.key}_{actuator.key}", plant.taus, plant.accel,
-                                actuator.saturate),
+        integrate=integrate_for(f"{plant.key}_{law.key}_{actuator.key}", plant.taus, plant.accel,
+                                actuator.saturate, law.function),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

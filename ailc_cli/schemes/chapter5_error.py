@@ -48,7 +48,7 @@ from numba import njit
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
-from ailc_cli.components.law import check_cutoff, difference_weights, mixed_rate, q_filter
+from ailc_cli.components.law import FORM_3_26, check_cutoff, learning_law, mixed_rate, q_filter
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -108,7 +108,10 @@ INPUTS = ["xh1", "xh2", "y_tau1", "y_tau2"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "law": (("aillc_ch5_error",), "its learning laws (5.98)-(5.100)"),
+    "law": (
+        ("aillc_ch5_error",),
+        "its learning laws (5.98)-(5.100) (or a law of Ŵ_h of one's own of the form (3.26))",
+    ),
     "observer": observer.ERROR,
 }
 
@@ -144,6 +147,7 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: Chapter5Plant, or a module's own)
+    law: tuple  # the law of Ŵ_h: its parameters (its module's make)
     gains: Gains
     phi_f: RBF  # φ_f(X̂) (5.84)
     phi_h: RBF  # φ_h(y_τ) (5.85)
@@ -153,6 +157,7 @@ class Params(NamedTuple):
 
 PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
+LAW_FORM = FORM_3_26  # what a law module of Ŵ_h must offer (its FORM): (5.99) is of that form
 
 
 def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
@@ -179,8 +184,8 @@ def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h
     Wf_phi = 0.0
     for i in range(g.n_f):
         Wf_phi += Wf[i] * phi_f[i]
-    # (5.99): Ŵ_h,k(t) = Ŵ_h,k−1(t) + q2 e_a ξ_h, into out[_N_SIG + j]
-    difference_weights(prev_S, p.dt, t, _N_SIG, g.q2, e_a, xi_h, out)
+    # (5.99): Ŵ_h,k(t) = Ŵ_h,k−1(t) + q2 e_a ξ_h, into out[_N_SIG + j] (or the law's own)
+    weight_law(prev_S, p.dt, t, _N_SIG, g.q2, e_a, xi_h, out, p.law)  # noqa: F821
     Wh_phi = 0.0
     for j in range(g.n_h):
         Wh_phi += out[_N_SIG + j] * phi_h[j]
@@ -246,20 +251,20 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
 
 
 @functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable) -> Callable:
+def rhs_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
     """The compiled rhs of the §5.4 loop around the plant whose functions are ``taus`` and
-    ``accel`` (``key``: unique per their source)."""
-    controller = specialise(_controller, f"controller_chapter5_error_{key}")
+    ``accel``, with the law ``weights`` of Ŵ_h (``key``: unique per their source)."""
+    controller = specialise(_controller, f"controller_chapter5_error_{key}", weight_law=weights)
     return specialise(_rhs, f"rhs_chapter5_error_{key}", plant_taus=taus, plant_accel=accel,
                       controller=controller)  # fmt: skip
 
 
 @functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable) -> Callable:
-    """The §5.4 loop around that plant; every function that takes the loop's params is
-    compiled per plant (see :func:`ailc_cli.engine.loop.loop_of`)."""
+def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
+    """The §5.4 loop around that plant and law; every function that takes the loop's params is
+    compiled per combination (see :func:`ailc_cli.engine.loop.loop_of`)."""
     update = specialise(no_update.py_func, f"update_chapter5_error_{key}")
-    return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel), update)
+    return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel, weights), update)
 
 
 def build(cfg) -> ClosedLoop:
@@ -280,9 +285,9 @@ def build(cfg) -> ClosedLoop:
     )  # fmt: skip
     reference = ref.from_config(cfg.reference)
     dt = float(cfg.dt)
-    plant = output_plant(cfg)
+    plant, law = output_plant(cfg), learning_law(cfg)
     params = Params(
-        plant=plant.params,
+        plant=plant.params, law=law.params,
         gains=gains, phi_f=phi_f, phi_h=phi_h,
         cand=np.zeros(len(INPUTS)), dt=dt,
     )  # fmt: skip
@@ -327,11 +332,13 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["Wf_norm", "Wh_norm", "z1"],
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["law_module"] = law.key
     # TR-BDF2's Jacobian block (fast): the plant and the error observer, whose ẑ the boundary-layer
     # error is formed from
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel), initial=initial,
+        integrate=integrate_for(f"{plant.key}_{law.key}", plant.taus, plant.accel, law.function),
+        initial=initial,
         n_plant=2,
         fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, info=info, between=between,
     )  # fmt: skip

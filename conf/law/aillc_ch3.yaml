@@ -4,6 +4,7 @@
 #   (1−γ) β̂_k' = −γ β̂_k + γ β̂_{k−1}(t) + q3 |s_k|(1 + |μ_k|),  β̂_k(0) = β̂_{k−1}(T), β̂_0 ≡ 0.
 law:
   name: aillc_ch3
+  module: ailc_cli.components.laws.difference  # the difference law, form (3.26)
 q1: 1.0                 # §3.5.1 exp 1: q1 = q2 = 1
 q2: 1.0
 q3: 0.01                # q3 = 0.01

@@ -4,6 +4,7 @@
 #   (1−γ2) Ŵ2' = −γ2 Ŵ2 + γ2 Ŵ2_{k−1}(t) + q2 b tanh²(s/η) φ2(y)
 law:
   name: aillc_ch5
+  module: ailc_cli.components.laws.mixed  # the mixed law, form (3.28)
 q1: 0.5                 # §5.3.4 exp 1: q1 = 0.5
 q2: 1.0                 # q2 = 1
 gamma1: 0.5             # γ1 = 0.5 (variant=corrected sets 0.99)

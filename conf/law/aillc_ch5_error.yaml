@@ -5,6 +5,7 @@
 #   (1−γ2) β̂' = −γ2 β̂ + γ2 β̂_k−1(t) + q3 |e_a|,          β̂_k(0) = β̂_k−1(T), β̂_0 ≡ 0
 law:
   name: aillc_ch5_error
+  module: ailc_cli.components.laws.difference  # the difference law, form (3.26)
 q1: 1.0                 # §5.4.3 exp 1: q1 = 1
 q2: 1.0                 # q2 = 1
 q3: 0.1                 # not given in the book: q3 = 0.1 (spec decision)

@@ -1,0 +1,11 @@
+"""The book's learning laws of the iteration axis, each a module under the contract of its
+form — the same contract a law of one's own implements — named by its law's YAML (``law:
+{name: aillc_ch3, module: ailc_cli.components.laws.difference}``):
+
+- :mod:`.difference`: the difference law (2.24), (3.26)-(3.27), (4.31), (5.99), form (3.26)
+  (chapters 2, 3, 4 and §5.4);
+- :mod:`.mixed`: the mixed law (5.36)-(5.37), form (3.28) (chapter 5, §5.3).
+
+The forms' contract is in :mod:`ailc_cli.components.law`. The time-domain baselines
+(``adaptive_ch*``) are their controllers' own, chosen by name.
+"""

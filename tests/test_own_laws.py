@@ -1,0 +1,122 @@
+"""A learning law of one's own under every controller whose law is a parameter update along
+the iterations (chapters 2, 4, §5.3 and §5.4; chapter 3's is tests/test_extending.py): the
+book's law written again as a module runs bit for bit as the book's, and a law that differs is
+the one that runs (a file of its own, so that the parallel suite runs it beside the others)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.test_extending import _ailc, _key, own_folder
+
+# The difference law (2.24)/(3.26)/(4.31)/(5.99) written again, with the arithmetic of
+# ailc_cli.components.law.difference_weights; ``clip`` bounds every weight (0: no bound).
+DIFFERENCE = """
+from typing import NamedTuple
+
+from numba import njit
+
+from ailc_cli.components.law import FORM_3_26
+from ailc_cli.engine.loop import at_time
+
+FORM = FORM_3_26
+
+
+class Clip(NamedTuple):
+    w_max: float
+
+
+def make(node):
+    return Clip(float(node.w_max))
+
+
+@njit(cache=True)
+def weights(prev_S, dt, t, col, q, drive, phi, sig, L):
+    out = 0.0
+    for j in range(phi.shape[0]):
+        w = at_time(prev_S, dt, t, col + j) + q * drive * phi[j]
+        if L.w_max > 0.0:
+            w = min(max(w, -L.w_max), L.w_max)
+        sig[col + j] = w
+        out += w * phi[j]
+    return out
+"""
+
+# The mixed law (5.36)-(5.37) written again; ``scale`` multiplies the rate (1: the book's).
+MIXED = """
+from typing import NamedTuple
+
+from numba import njit
+
+from ailc_cli.components.law import FORM_3_28
+
+FORM = FORM_3_28
+
+
+class Scale(NamedTuple):
+    scale: float
+
+
+def make(node):
+    return Scale(float(node.scale))
+
+
+@njit(cache=True)
+def rate(w, prev, gamma, drive, L):
+    return L.scale * ((-gamma * w + gamma * prev + drive) / (1.0 - gamma))
+"""
+
+# (experiment, its book law, the module's source, the names of the learned columns, the
+# override that changes the law, and what it must give: weights bounded by 0.05, or none learned)
+CASES = [
+    ("chapter2", "aillc_ch2", DIFFERENCE, r"beta_hat\d", "law.w_max=0.05", "bounded"),
+    ("chapter4", "aillc_ch4", DIFFERENCE, r"W_\d+", "law.w_max=0.05", "bounded"),
+    ("chapter5_error", "aillc_ch5_error", DIFFERENCE, r"Wh_\d+", "law.w_max=0.05", "bounded"),
+    ("chapter5", "aillc_ch5", MIXED, r"W2?_\d+", "law.scale=0.0", "zero"),
+]
+
+
+def _traces(path) -> dict[str, np.ndarray]:
+    with h5py.File(path) as f:
+        return {f"{k}/{name}": d[:] for k, g in f["iterations"].items() for name, d in g.items()}
+
+
+def _columns(path, pattern: str) -> np.ndarray:
+    """Every saved state or signal whose whole name matches ``pattern``, of every iteration."""
+    with h5py.File(path) as f:
+        return np.concatenate([d[:] for g in f["iterations"].values()
+                               for n, d in g.items() if re.fullmatch(pattern, n)])  # fmt: skip
+
+
+@pytest.mark.parametrize(("experiment", "book", "source", "learned", "change", "expect"), CASES,
+                         ids=[c[0] for c in CASES])  # fmt: skip
+def test_the_books_law_as_a_module_of_ones_own_runs_bit_for_bit(
+    tmp_path, experiment, book, source, learned, change, expect
+):
+    folder = own_folder(tmp_path, "law", book, "my_law", source)
+    own = folder / "law" / "mine.yaml"  # the module's own key, in the law's node: the book's law
+    key = "w_max: 0.0" if "w_max" in change else "scale: 1.0"
+    own.write_text(own.read_text().replace("  module: my_law", f"  module: my_law\n  {key}"))
+    common = ["user=.", "iterations=2", "T=2", "dt=2e-3"]
+    runs = {"book": [f"law={book}"], "mine": ["law=mine"], "changed": ["law=mine", change]}
+    for run, args in runs.items():
+        out = f"hydra.run.dir={tmp_path / f'run_{run}'}"
+        r = _ailc(folder, ["run", experiment, *common, *args, out])
+        assert r.returncode == 0, r.stderr
+    info = json.loads((tmp_path / "run_mine" / "run.json").read_text())["info"]
+    assert info["law_module"] == _key(folder, "my_law")
+    book_tr, mine_tr = (_traces(tmp_path / f"run_{run}" / "traces.h5") for run in ("book", "mine"))
+    assert book_tr.keys() == mine_tr.keys()
+    for key in book_tr:
+        assert np.array_equal(book_tr[key], mine_tr[key]), key
+    learned_book = _columns(tmp_path / "run_book" / "traces.h5", learned)
+    learned_changed = _columns(tmp_path / "run_changed" / "traces.h5", learned)
+    if expect == "bounded":  # the bound binds: the book's law learns weights beyond it
+        assert np.abs(learned_book).max() > 0.05 >= np.abs(learned_changed).max()
+    else:
+        assert np.abs(learned_book).max() > 0.0 == np.abs(learned_changed).max()
