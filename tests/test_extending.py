@@ -397,15 +397,17 @@ def test_an_option_outside_its_group_folder_is_pointed_at(tmp_path):
 
 def test_a_controller_of_ones_own_learns_as_its_readme_says(tmp_path):
     """examples/pd_feedforward: a controller from outside the book, one module under the
-    contract of a scheme module and its law's YAML, joined with user=DIR; each of its README's
-    runs completes, learns (∫e1² of the last iteration at most a fifth of the first's, x0
-    fixed) and records the controller's source."""
+    contract of a scheme module with an experiment YAML of its own (not in conf/) and its law's
+    YAML, joined with user=DIR; each of its README's runs completes, learns (∫e1² of the last
+    iteration at most a fifth of the first's, x0 fixed) and records the controller; the same
+    law inside chapter 2's experiment gives the first run's numbers."""
     folder = tmp_path / "pd"
     shutil.copytree(ROOT / "examples" / "pd_feedforward", folder,
                     ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    assert not (ROOT / "conf" / "pd_feedforward.yaml").exists()
     lines = [ln for ln in (folder / "README.md").read_text().splitlines()
              if ln.startswith("ailc run ")]  # fmt: skip
-    assert len(lines) == 3 and all("law=pd_feedforward" in ln for ln in lines)
+    assert len(lines) == 3 and all(ln.startswith("ailc run pd_feedforward user=.") for ln in lines)
     for i, line in enumerate(lines):
         run = tmp_path / f"run{i}"
         r = _ailc(folder, [*shlex.split(line)[1:], f"hydra.run.dir={run}"])
@@ -414,6 +416,41 @@ def test_a_controller_of_ones_own_learns_as_its_readme_says(tmp_path):
         assert len(e1) == 10 and e1[-1] <= e1[0] / 5, (line, e1)
         recorded = (run / "config.yaml").read_text()
         assert "scheme: pd_feedforward" in recorded and "q_ff:" in recorded
+    inside = tmp_path / "inside"
+    r = _ailc(folder, ["run", "chapter2", "user=.", "law=pd_feedforward", "x0=[0.0,1.0]",
+                       f"hydra.run.dir={inside}"])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert _metric(inside, "int_e1_sq") == _metric(tmp_path / "run0", "int_e1_sq")
+
+
+def test_an_experiment_of_ones_own_is_named_checked_and_swept(tmp_path):
+    """``ailc run NAME user=DIR`` finds DIR/NAME.yaml: without user=DIR it is unknown (the
+    refusal says where to put it), a key it lacks is refused by name, one with a package
+    experiment's name is refused, and a sweep of it writes one row per job."""
+    folder = tmp_path / "pd"
+    shutil.copytree(ROOT / "examples" / "pd_feedforward", folder,
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    r = _ailc(folder, ["run", "pd_feedforward"])
+    assert r.returncode == 2 and "unknown experiment 'pd_feedforward'" in r.stderr
+    assert "one of one's own: its folder with user=DIR" in r.stderr
+    sweep = tmp_path / "sweep"
+    r = _ailc(folder, ["run", "-m", "pd_feedforward", "user=.", "q_ff=1,5", "iterations=2",
+                       f"hydra.sweep.dir={sweep}"])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    with open(sweep / "sweep_summary.csv") as f:
+        assert [row["q_ff"] for row in csv.DictReader(f)] == ["1", "5"]
+    yaml_file = folder / "pd_feedforward.yaml"
+    text = yaml_file.read_text()
+    yaml_file.write_text(text.replace("experiment: {", "# experiment: {"))
+    r = _ailc(folder, ["run", "pd_feedforward", "user=.", f"hydra.run.dir={tmp_path / 'x'}"])
+    assert r.returncode == 2 and r.stderr.startswith(
+        "ailc: error: experiment.number: every experiment's YAML sets it"
+    ), r.stderr
+    yaml_file.write_text(text)
+    (folder / "chapter2.yaml").write_text(text)
+    r = _ailc(folder, ["run", "pd_feedforward", "user=.", f"hydra.run.dir={tmp_path / 'y'}"])
+    assert r.returncode == 2 and "has the name of the package's experiment chapter2" in r.stderr
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
 def test_a_controller_of_ones_own_without_the_contract_is_refused(tmp_path):

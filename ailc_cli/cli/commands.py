@@ -19,9 +19,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ailc_cli.config.checks import CONF_DIR, experiments
+from ailc_cli.config.checks import CONF_DIR, experiment_file, experiments
 from ailc_cli.config.jobs import (
     check,
+    config_dir,
     first_line,
     quote_exp,
     resolved,
@@ -123,9 +124,10 @@ def _run(args: list[str]) -> int:
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
         _fail("ailc run needs an experiment NAME first\n" + USAGE)
     name, overrides = rest[0], quote_exp(rest[1:])
-    known = experiments()
-    if name not in known:
-        _fail(f"unknown experiment '{name}'; available: {', '.join(known)}")
+    try:
+        experiment_file(name, overrides)
+    except ConfigError as exc:
+        _fail(str(exc))
     from ailc_cli.running import resume
     from ailc_cli.running.experiment import check_room
     from ailc_cli.running.folder import FolderError, check_path, claim
@@ -195,7 +197,7 @@ def _sweep_main(name: str, overrides: list[str], loops: list, checked: list) -> 
     from ailc_cli.config.jobs import hand_over
     from ailc_cli.running import app
 
-    @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name=name)
+    @hydra.main(version_base="1.3", config_path=config_dir(name, overrides), config_name=name)
     def hydra_main(cfg) -> None:
         return app.run_job(cfg)
 

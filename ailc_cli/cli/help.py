@@ -14,7 +14,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli.config.checks import (
     COMPONENT_GROUPS,
-    CONF_DIR,
+    experiment_file,
     experiments,
     option_folders,
 )
@@ -149,13 +149,14 @@ def experiment_help(name: str, overrides: list[str]) -> str:
     (job,) = check(name, quote_exp(with_user(name, overrides)), multirun=False)
     cfg = job.with_hydra()
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
-    own = OmegaConf.load(CONF_DIR / f"{name}.yaml").scheme  # a law may set another controller
+    path = experiment_file(name, overrides)  # the package's, or one of one's own (user=DIR)
+    own = OmegaConf.load(path).scheme  # a law may set another controller
     given = {
         g: cfg[g].get("name") for g in COMPONENT_GROUPS if isinstance(cfg.get(g), DictConfig)
     }  # a node's name, where it has no group
     given.update(choices)
-    meaning = comments(CONF_DIR / f"{name}.yaml")
-    header = [folded for line in _header(CONF_DIR / f"{name}.yaml") for folded in _fold("", line)]
+    meaning = comments(path)
+    header = [folded for line in _header(path) for folded in _fold("", line)]
     lines = [f"usage: ailc run {name} [-m] [key=value ...]", *header]
     lines += ["", "config groups (group=option; the option used here):"]
     # a choice of one's own (user=DIR) is no package option: the others are listed without it
@@ -210,8 +211,7 @@ def run_help(args: list[str]) -> int:
         return 0
     name = rest[0]
     try:
-        if name not in names:
-            raise ConfigError(f"unknown experiment '{name}'; available: {', '.join(names)}")
+        experiment_file(name, rest[1:])
         print(experiment_help(name, rest[1:]))
     except ConfigError as exc:
         print(f"ailc: error: {exc}", file=sys.stderr)

@@ -302,9 +302,19 @@ def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig)
                               f"chosen; choose another with {group}=...")  # fmt: skip
 
 
+# What every experiment's YAML sets beside the run keys (conf/run/default.yaml): an experiment
+# of one's own too (docs/extending.md, "A controller of one's own").
+EXPERIMENT_KEYS = ("scheme", "experiment.number", "iterations", "T", "x0_interval", "rand",
+                   "reference")  # fmt: skip
+
+
 def validate(cfg: DictConfig, defaults: DictConfig) -> None:
     """Raise :class:`ConfigError` unless ``cfg`` is fit to run (``defaults``: the experiment
     composed with the same group choices, the schema)."""
+    for key in EXPERIMENT_KEYS:
+        if OmegaConf.select(defaults, key) is None:
+            raise ConfigError(f"{key}: every experiment's YAML sets it (see docs/extending.md, "
+                              "'A controller of one's own')")  # fmt: skip
     if cfg.get("scheme") != defaults.get("scheme"):  # the controller is the experiment's own
         raise ConfigError(f"scheme: set by the experiment and its law ({defaults.get('scheme')!r}"
                           f"), got {cfg.get('scheme')!r}")  # fmt: skip
@@ -312,6 +322,21 @@ def validate(cfg: DictConfig, defaults: DictConfig) -> None:
     check_types(cfg, defaults)
     check_lengths(cfg, defaults)
     check_values(cfg)
+
+
+def experiment_file(name: str, args: list[str] = ()) -> Path:
+    """The YAML of experiment ``name``: the package's (``conf/NAME.yaml``) or, where ``args``
+    join a folder of one's own (``user=DIR``), one of one's own (``DIR/NAME.yaml``: a
+    controller's experiment, docs/extending.md); ConfigError naming both places otherwise."""
+    if (CONF_DIR / f"{name}.yaml").is_file():
+        return CONF_DIR / f"{name}.yaml"
+    users = [a.split("=", 1)[1] for a in args if a.startswith("user=")]
+    own = [Path(u).expanduser().resolve() / f"{name}.yaml" for u in users]
+    if own and own[-1].is_file():
+        return own[-1]
+    where = f", nor {own[-1]}" if own else " (one of one's own: its folder with user=DIR)"
+    raise ConfigError(f"unknown experiment '{name}'; available: {', '.join(experiments())}"
+                      f"{where}")  # fmt: skip
 
 
 def experiments() -> dict[str, list[str]]:

@@ -23,6 +23,7 @@ from ailc_cli.config.checks import (
     CONF_DIR,
     check_components,
     check_physics,
+    experiment_file,
     option_folders,
     validate,
 )
@@ -69,6 +70,11 @@ def user_folder(name: str, folder: str) -> str:
     if set(str(path)) & set("$\\'\",[]"):
         raise ConfigError(f"user: a folder whose path holds $ \\ ' \" , [ ] is not supported, "
                           f"got {str(path)!r}")  # fmt: skip
+    for mine in sorted(path.glob("*.yaml")):  # an experiment of one's own: its own name
+        if (CONF_DIR / mine.name).is_file():
+            raise ConfigError(f"user: {mine} has the name of the package's experiment "
+                              f"{mine.stem} ({CONF_DIR / mine.name}), which ailc would run "
+                              "instead: give it a name of its own")  # fmt: skip
     for mine in sorted(path.glob("*/*.yaml")):  # the package's options come first in the path
         group = mine.parent.name
         for conf in option_folders(name, group):
@@ -81,18 +87,29 @@ def user_folder(name: str, folder: str) -> str:
     known = os.environ.get("PYTHONPATH", "")
     if str(path) not in known.split(os.pathsep):
         os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(path), known]))
-    entries = [*_own_searchpath(name), f"file://{path}"]
+    entries = [*_own_searchpath(name, path), f"file://{path}"]
     return "hydra.searchpath=[" + ",".join(f"'{e}'" for e in entries) + "]"
 
 
-def _own_searchpath(name: str) -> list[str]:
+def _own_searchpath(name: str, user: Path) -> list[str]:
     """The entries of experiment ``name``'s own ``hydra.searchpath``, resolved (its ``exp`` and
-    ``variant`` groups)."""
+    ``variant`` groups; ``user``: the folder that may hold an experiment of one's own, whose
+    search path then starts with the package's conf/: its groups)."""
     import yaml
 
-    own = yaml.safe_load((CONF_DIR / f"{name}.yaml").read_text()) or {}
-    return [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
-            for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+    path = experiment_file(name, [f"user={user}"])
+    own = yaml.safe_load(path.read_text()) or {}
+    package = [] if path.parent == CONF_DIR else [f"file://{CONF_DIR}"]
+    return package + [e.replace("${oc.env:AILC_CONF_DIR}", str(CONF_DIR))
+                      for e in own.get("hydra", {}).get("searchpath", [])]  # fmt: skip
+
+
+def config_dir(name: str, overrides: list[str]) -> str:
+    """The folder Hydra composes experiment ``name`` from: the package's conf/, or the folder of
+    one's own that holds it (``overrides``: with :func:`user_folder`'s search path). Hydra
+    finds a primary config only there, not on a search path given in the overrides."""
+    user = _user_of(overrides)
+    return str(experiment_file(name, [f"user={user}"] if user else []).parent)
 
 
 def with_user(name: str, overrides: list[str]) -> list[str]:
@@ -218,7 +235,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         _check_mode(parsed.values(), multirun)
         bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
         checked = []
-        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3",
+        with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3",
                                    job_name=JOB_NAME):  # fmt: skip
             for job in jobs:
                 chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
@@ -293,9 +310,9 @@ def _appends_one(name: str, o: Override) -> bool:
     """Whether ``hydra.searchpath=[...]`` is the experiment's own search path plus one folder,
     as :func:`user_folder` writes it."""
     value = o.value()
-    if not isinstance(value, list):
+    if not isinstance(value, list) or not value or not str(value[-1]).startswith("file://"):
         return False
-    entries = _own_searchpath(name)
+    entries = _own_searchpath(name, Path(str(value[-1]).removeprefix("file://")))
     return len(value) == len(entries) + 1 and [str(v) for v in value[:-1]] == entries
 
 

@@ -16,8 +16,16 @@ from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.boundary_layer import eta_floor
 from ailc_cli.components.extension import is_own
-from ailc_cli.config.checks import CONF_DIR, MODULE_KEYS, controller
-from ailc_cli.config.jobs import Job, check, first_line, is_hydra, quote_exp, with_user
+from ailc_cli.config.checks import MODULE_KEYS, controller
+from ailc_cli.config.jobs import (
+    Job,
+    check,
+    config_dir,
+    first_line,
+    is_hydra,
+    quote_exp,
+    with_user,
+)
 from ailc_cli.engine.loop import (
     COMPLETE,
     RK4,
@@ -44,7 +52,7 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
 
     overrides = quote_exp(with_user(name, list(overrides)))
     check(name, overrides, multirun=False)
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+    with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3"):
         return hydra_compose(name, overrides=overrides)
 
 

@@ -110,15 +110,17 @@ def last_values(rows: list[dict], column: str = "int_e1_sq") -> dict[str, float]
 
 
 def main(args: list[str]) -> int:
-    from ailc_cli.config.checks import experiments
+    from ailc_cli.config.checks import experiment_file
     from ailc_cli.errors import ConfigError
 
     if not args or args[0].startswith("-") or "=" in args[0]:
         usage = "ailc compare NAME laws=[book,p_type,pd_type,adaptive] [out=DIR] [key=value]"
         return _fail(f"ailc compare needs an experiment NAME first: {usage}")
     name, laws, out, rest = _parse(args)
-    if name not in experiments():
-        return _fail(f"unknown experiment '{name}'; available: {', '.join(experiments())}")
+    try:
+        experiment_file(name, rest)
+    except ConfigError as exc:
+        return _fail(str(exc))
     if not laws or len(set(laws)) != len(laws):
         return _fail(f"laws: expected a list of distinct law names, got {laws}")
     out = out or Path("outputs") / "compare" / name

@@ -524,7 +524,7 @@ def _figure(job: Plan, trials: list[optuna.trial.FrozenTrial]) -> None:
 
 def main(args: list[str]) -> int:
     """``ailc tune``: the exit code."""
-    from ailc_cli.config.checks import experiments
+    from ailc_cli.config.checks import experiment_file
     from ailc_cli.running.folder import FolderError
 
     if not args or args[0] in ("-h", "--help"):
@@ -532,9 +532,8 @@ def main(args: list[str]) -> int:
         return 0 if args else 2
     if args[0].startswith("-") or "=" in args[0]:
         return _fail(f"ailc tune needs an experiment NAME first: {USAGE}")
-    if args[0] not in experiments():
-        return _fail(f"unknown experiment '{args[0]}'; available: {', '.join(experiments())}")
     try:
+        experiment_file(args[0], args[1:])
         job = plan(args)
     except (ConfigError, FolderError) as exc:
         return _fail(str(exc))

@@ -4,9 +4,10 @@
 
 with e1 = x1 − y_d, e2 = x2 − ẏ_d, e_s = λ e1 + e2 (the chapters' filtered error) and
 u_ff,0 ≡ 0, around any plant of the form (3.59) and any actuator of the chapters (chapter 2's
-plant (2.56) behind its dead zone (2.3) as ``ailc run chapter2`` composes them). It follows
-the contract of a scheme module (``ailc_cli/schemes/__init__.py``), rule by rule below; its
-law's YAML (``law/pd_feedforward.yaml``) names it with ``scheme: pd_feedforward``.
+plant (2.56) behind its dead zone (2.3) in its experiment, ``pd_feedforward.yaml``: ``ailc run
+pd_feedforward user=.``). It follows the contract of a scheme module
+(``ailc_cli/schemes/__init__.py``), rule by rule below; its law's YAML
+(``law/pd_feedforward.yaml``) names it with ``scheme: pd_feedforward``.
 """
 
 from __future__ import annotations
