@@ -11,17 +11,13 @@ import math
 import numpy as np
 import pytest
 
-from ailc_cli.components.actuator import saturation as saturation_of
 from ailc_cli.components.actuators.saturation import residual as saturation_residual
 from ailc_cli.components.actuators.saturation import residual_bound as saturation_residual_bound
 from ailc_cli.components.actuators.saturation import saturate as saturation
 from ailc_cli.components.actuators.saturation import smooth as saturation_smooth
-from ailc_cli.components.law import learning_law
-from ailc_cli.components.plant import output_plant
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
 from ailc_cli.running.experiment import build_loop, compose, simulate
-from ailc_cli.schemes import chapter5
 
 FIXED = ["x0=[0.2,1.0]", "rand=0"]
 
@@ -114,11 +110,7 @@ def test_only_y_reaches_observer_controller_and_laws():
     the laws' derivatives must not move; the plant's derivative must."""
     cfg = compose("chapter5", [*FIXED, "variant=corrected"])
     loop = build_loop(cfg)
-    plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
-    sat = saturation_of(cfg.actuator)
-    law = learning_law(cfg)  # the book's mixed law (5.36)-(5.37)
-    rhs = chapter5.rhs_for(f"{plant.key}_{law.key}_{sat.key}", plant.taus, plant.accel,
-                           sat.saturate, law.function)  # fmt: skip
+    rhs = loop.integrate.rhs  # the loop's compiled rhs, around the book's (5.81)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))

@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from ailc_cli.components.law import learning_law
-from ailc_cli.components.plant import output_plant
 from ailc_cli.components.rbf import phi as rbf_phi
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
@@ -167,9 +165,7 @@ def test_only_y_reaches_observer_controller_and_laws():
     states: u and every controller derivative must not move; the plant's derivative must."""
     cfg = compose("chapter5_error", [*FIXED, "variant=corrected"])
     loop = build_loop(cfg)
-    plant = output_plant(cfg)  # the book's (5.81): its loop's compiled rhs
-    law = learning_law(cfg)  # the book's difference law (5.99)
-    rhs = ch.rhs_for(f"{plant.key}_{law.key}", plant.taus, plant.accel, law.function)
+    rhs = loop.integrate.rhs  # the loop's compiled rhs, around the book's (5.81)
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))

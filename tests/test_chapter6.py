@@ -15,7 +15,6 @@ from ailc_cli.components.plants import manipulator as arm
 from ailc_cli.engine import reference
 from ailc_cli.engine.loop import COMPLETE
 from ailc_cli.running.experiment import build_loop, compose, iterate, simulate
-from ailc_cli.schemes import chapter6
 
 FIXED = ["rand=0"]
 
@@ -193,8 +192,7 @@ def test_only_q_reaches_observer_controller_and_laws():
     the laws' derivatives must not move; the plant's derivative must."""
     cfg = compose("chapter6", [*FIXED, "variant=corrected", "g_estimate=learned"])
     loop = build_loop(cfg)
-    plant = mp.manipulator_plant(cfg)
-    rhs = chapter6.rhs_for(plant.key, plant.taus, plant.accel, plant.f_true, plant.g_true, False)
+    rhs = loop.integrate.rhs  # the loop's compiled rhs, around the book's arm
     ny, ns = len(loop.states), len(loop.signals)
     rng = np.random.default_rng(1)
     Y = np.zeros((50, ny))

@@ -578,6 +578,7 @@ class Loop:
 
     def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
         self.name, self._rhs, self._update = name, rhs.py_func, update
+        self.rhs = rhs  # compiled on its own: what a test calls at one (t, y)
 
     @functools.cached_property
     def rk4(self) -> Callable:
@@ -600,15 +601,24 @@ def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
 
 
 @functools.cache
-def loop_of(name: str, key: str, rhs: Callable, update: Callable, **names: Callable) -> Callable:
-    """The RK4 loop of controller ``name`` around the components whose compiled functions are
-    ``names`` (``key``: unique per their sources): its ``rhs`` and ``update``, plain Python
-    functions that call the components by those global names, compiled with them as
-    ``rhs_<name>_<key>`` and ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>``
-    (once per process: a second build of the same combination gets the same loop). Every
-    compiled function that takes the loop's params is compiled per combination: numba's cache
-    index of a function lists the types it was compiled for, and a module's parameter type in a
-    shared index would have to be imported to read the index in any run."""
+def loop_of(name: str, key: str, rhs: Callable, update: Callable,
+            parts: tuple[tuple[str, Callable], ...] = (), **names: object) -> Loop:  # fmt: skip
+    """The loop of controller ``name`` around the components whose compiled functions are
+    ``names`` (``key``: unique per their sources) — the one way a controller's loop is
+    assembled and its components injected. Its ``rhs`` and ``update`` are plain Python
+    functions that call the components by those global names; ``parts`` are (name, plain
+    function) pairs of the controller's own pieces that call them too (§5.3's observer,
+    controller and laws, which see only y), each compiled with ``names`` as
+    ``<part>_<name>_<key>`` and handed to ``rhs`` under its name; ``names`` may also hold
+    constants of the compiled code (chapter 6's ``TRUE_MODEL``: numba drops the branch not
+    taken). ``rhs`` and ``update`` are compiled as ``rhs_<name>_<key>`` and
+    ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>`` (once per process: a second
+    build of the same combination gets the same loop). Every compiled function that takes the
+    loop's params is compiled per combination: numba's cache index of a function lists the
+    types it was compiled for, and a module's parameter type in a shared index would have to
+    be imported to read the index in any run."""
+    names = {**names, **{part: specialise(func, f"{part}_{name}_{key}", **names)
+                         for part, func in parts}}  # fmt: skip
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
                 specialise(update, f"update_{name}_{key}", **names))  # fmt: skip
 

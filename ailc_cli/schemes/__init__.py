@@ -6,9 +6,11 @@ names its controller with ``scheme:``; a law's YAML may set another (the classic
 ``tests/test_schemes.py`` checks of each):
 
 1. ``build(cfg) -> ClosedLoop`` (:class:`ailc_cli.engine.loop.ClosedLoop`): the closed loop
-   of a config already checked (:mod:`ailc_cli.config.checks`), compiled with
-   :func:`ailc_cli.engine.loop.loop_of` (or ``bind``) around its components' compiled
-   functions. It reads only ``cfg``; it has no other side effect than compiling.
+   of a config already checked (:mod:`ailc_cli.config.checks`), assembled by
+   :func:`ailc_cli.engine.loop.loop_of`, the one way components join a loop: its ``rhs``,
+   ``update`` and ``parts`` (plain functions of its own) call each component's compiled
+   function by a global name that ``loop_of`` binds (``plant_accel=plant.accel``). It reads
+   only ``cfg``; it has no other side effect than compiling.
 2. ``STATES`` and ``SIGNALS``: the names of the state and signal columns its loop always has,
    in order (``build`` may append more, e.g. an adaptive baseline's weights); ``SIG =
    columns(SIGNALS)`` gives the loop the column of each signal by name.

@@ -69,6 +69,7 @@ SIGNALS = [
 ]  # fmt: skip
 SIG = columns(SIGNALS)
 _PHI, _BETA = SIG.Phi1, SIG.beta_hat1  # the first of four
+_BETA_Y = STATES.index("beta_ode1")  # the baseline's β̂ (four ODE states)
 
 
 class Gains(NamedTuple):
@@ -120,11 +121,12 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ (or the law module's own)
         weight_law(prev_S, p.dt, t, _BETA, g.q, s, sig[_PHI : _PHI + 4], sig, p.law)  # noqa: F821
         for i in range(4):
-            dy[2 + i] = 0.0
+            dy[_BETA_Y + i] = 0.0
     else:  # §2.5.2 σ-modification
         for i in range(4):
-            beta = y[2 + i]
-            dy[2 + i] = sigma_modification_rate(beta, g.Gamma, sig[_PHI + i] * s, g.sigma, g.sign)
+            beta = y[_BETA_Y + i]
+            drive = sig[_PHI + i] * s
+            dy[_BETA_Y + i] = sigma_modification_rate(beta, g.Gamma, drive, g.sigma, g.sign)
             sig[_BETA + i] = beta
     v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
     for i in range(4):
@@ -171,7 +173,7 @@ def build(cfg) -> ClosedLoop:
         y0 = np.zeros(len(STATES))
         y0[:2] = x0
         if adaptive and previous is not None:  # no iteration axis: continue from the last estimate
-            y0[2:] = previous.Y[previous.n_valid - 1, 2:]
+            y0[_BETA_Y:] = previous.Y[previous.n_valid - 1, _BETA_Y:]
         return y0, actuator.initial(actuator.params)
 
     info = {"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)}

@@ -22,9 +22,7 @@ Every correction of the spec's "§5.3" finding is a switch of its own:
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -41,11 +39,10 @@ from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
-    bind,
     columns,
     delayed,
+    loop_of,
     no_update,
-    specialise,
 )
 from ailc_cli.ranges import (
     above_one,
@@ -101,7 +98,8 @@ ACCEPTS = {
 }
 
 STATES = ["x1", "x2", "xh1", "xh2", "w_f"]  # + W_1..W_l, W2_1..W2_{lΞ+1}
-_XH1, _WF, _W0 = 2, 4, 5
+_XH1, _WF = STATES.index("xh1"), STATES.index("w_f")  # X̂ = [x̂1, x̂2], the driver filter
+_W0 = len(STATES)  # the weights Ŵ, then Ŵ2, appended by build()
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "e1", "e2", "e_s", "eta", "s", "z1", "zhat2", "xi", "Psi",
     "W2phi2", "z2", "v", "u", "saturated", "y_err", "y_tau1", "y_tau2", "alpha1",
@@ -153,8 +151,8 @@ LAW_FORM = FORM_3_28  # what a law module must offer (its FORM): (5.36)-(5.37) a
 
 
 def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
-    """Observer, controller and learning laws from the *measured* output only (compiled per
-    plant by :func:`rhs_for`, as every function that takes the loop's params).
+    """Observer, controller and learning laws from the *measured* output only: a part of the
+    loop (:func:`ailc_cli.engine.loop.loop_of`), compiled per combination as the rhs is.
 
     ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``y_out`` is y = x1; ``W``, ``W2`` the
     current weights; ``prev_Y`` the previous iteration's states (for Ŵ_{k−1}(t)). Writes the
@@ -224,8 +222,9 @@ def _norm(w) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
-    ``plant_taus`` and ``plant_accel``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
+    ``taus`` and ``accel`` for ``plant_taus`` and ``plant_accel``, the saturation's ``saturate``
+    and the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller` (a part)."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nw, nw2 = g.n_w, g.n_w2
@@ -250,27 +249,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.y_tau1], sig[SIG.y_tau2], sig[SIG.alpha1] = y_tau1, y_tau2, z[0]
     sig[SIG.W_norm] = _norm(W)
     sig[SIG.W2_norm] = _norm(W2)
-
-
-@functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable, saturate: Callable, rate: Callable
-            ) -> Callable:  # fmt: skip
-    """The compiled rhs of the §5.3 loop around the plant whose functions are ``taus`` and
-    ``accel``, behind the saturation ``saturate``, with the law ``rate`` (``key``: unique per
-    their source)."""
-    controller = specialise(_controller, f"controller_chapter5_{key}", saturate=saturate,
-                            law_rate=rate)  # fmt: skip
-    return specialise(_rhs, f"rhs_chapter5_{key}", plant_taus=taus, plant_accel=accel,
-                      controller=controller, saturate=saturate)  # fmt: skip
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, saturate: Callable, rate: Callable
-                  ) -> Callable:  # fmt: skip
-    """The §5.3 loop around that plant, saturation and law; every function that takes the loop's
-    params is compiled per combination (see :func:`ailc_cli.engine.loop.loop_of`)."""
-    update = specialise(no_update.py_func, f"update_chapter5_{key}")
-    return bind(f"integrate_chapter5_{key}", rhs_for(key, taus, accel, saturate, rate), update)
 
 
 def epsilon_of(cfg) -> float:
@@ -335,8 +313,10 @@ def build(cfg) -> ClosedLoop:
     # error is formed from
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
-        integrate=integrate_for(f"{plant.key}_{law.key}_{actuator.key}", plant.taus, plant.accel,
-                                actuator.saturate, law.function),
+        integrate=loop_of("chapter5", f"{plant.key}_{law.key}_{actuator.key}", _rhs,
+                          no_update.py_func, parts=(("controller", _controller),),
+                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          saturate=actuator.saturate, law_rate=law.function),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

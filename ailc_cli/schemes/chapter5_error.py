@@ -38,9 +38,7 @@ never x2. The true x2 is read only by the plant and by the trace signal ``z2``.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -56,11 +54,10 @@ from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
-    bind,
     columns,
     delayed,
+    loop_of,
     no_update,
-    specialise,
 )
 from ailc_cli.ranges import (
     choice,
@@ -116,7 +113,8 @@ ACCEPTS = {
 }
 
 STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_j
-_ZH1, _W, _RF, _BETA, _XI0 = 2, 4, 5, 6, 7
+_ZH1, _W, _RF, _BETA = (STATES.index(s) for s in ("zh1", "w", "r_f", "beta"))
+_XI0 = len(STATES)  # ξ_f, ξ_h and Ŵ_f, appended by build()
 SIGNALS = [
     "y_d", "y_d1", "y_d2", "z1", "e1", "e_a", "xh1", "xh2", "r", "u_c", "u_r", "u",
     "Wf_phi", "Wh_phi", "Delta", "z2", "e2", "y_tau1", "y_tau2", "Wf_norm", "Wh_norm", "beta_hat",
@@ -163,8 +161,8 @@ LAW_FORM = FORM_3_26  # what a law module of Ŵ_h must offer (its FORM): (5.99) 
 def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h, Wf, Delta, p,
                 prev_Y, prev_S, dxi_f, dxi_h, dWf, out):  # fmt: skip
     """Observer (5.87), e_a (5.90), filters L(s), control (5.94)-(5.97), laws (5.98)-(5.100),
-    from the *measured* output only (compiled per plant by :func:`rhs_for`, as every
-    function that takes the loop's params).
+    from the *measured* output only: a part of the loop (:func:`ailc_cli.engine.loop.loop_of`),
+    compiled per combination as the rhs is.
 
     ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``y_out`` = y, ``y_tau1``/``y_tau2``
     its delayed values; the rest are the controller's own states. Writes the derivatives of ξ_f,
@@ -225,8 +223,9 @@ def _norm(w) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`rhs_for`, with the plant's ``taus`` and ``accel`` for
-    ``plant_taus`` and ``plant_accel``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
+    ``taus`` and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
+    ``weight_law``, and :func:`_controller` (a part)."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nf, nh = g.n_f, g.n_h
@@ -248,23 +247,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.Wf_norm] = _norm(y[c : c + nf])
     sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
     sig[SIG.beta_hat] = y[_BETA]
-
-
-@functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
-    """The compiled rhs of the §5.4 loop around the plant whose functions are ``taus`` and
-    ``accel``, with the law ``weights`` of Ŵ_h (``key``: unique per their source)."""
-    controller = specialise(_controller, f"controller_chapter5_error_{key}", weight_law=weights)
-    return specialise(_rhs, f"rhs_chapter5_error_{key}", plant_taus=taus, plant_accel=accel,
-                      controller=controller)  # fmt: skip
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, weights: Callable) -> Callable:
-    """The §5.4 loop around that plant and law; every function that takes the loop's params is
-    compiled per combination (see :func:`ailc_cli.engine.loop.loop_of`)."""
-    update = specialise(no_update.py_func, f"update_chapter5_error_{key}")
-    return bind(f"integrate_chapter5_error_{key}", rhs_for(key, taus, accel, weights), update)
 
 
 def build(cfg) -> ClosedLoop:
@@ -337,7 +319,9 @@ def build(cfg) -> ClosedLoop:
     # error is formed from
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
-        integrate=integrate_for(f"{plant.key}_{law.key}", plant.taus, plant.accel, law.function),
+        integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}", _rhs, no_update.py_func,
+                          parts=(("controller", _controller),), plant_taus=plant.taus,
+                          plant_accel=plant.accel, weight_law=law.function),
         initial=initial,
         n_plant=2,
         fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, info=info, between=between,

@@ -40,9 +40,7 @@ The corrections of the spec's chapter 6 finding, each a switch of its own:
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -59,11 +57,10 @@ from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
     at_time,
-    bind,
     columns,
     delayed,
+    loop_of,
     no_update,
-    specialise,
 )
 from ailc_cli.ranges import choice, non_negative, null_or_positive, open_unit, positive
 
@@ -111,7 +108,8 @@ PLANT_FORM = mp.FORM_6_1  # what a manipulator module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
-_XH, _WF, _W0 = 4, 8, 10
+_XH, _WF = STATES.index("qh_1"), STATES.index("wf_1")  # x̂ (4), the driver filters (2)
+_W0 = len(STATES)  # the weights Ŵ_f, Ŵ_g, Ŵ_Ξ, appended by build()
 SIGNALS = [
     "yd_1", "yd_2", "dyd_1", "dyd_2", "e_q1", "e_q2", "z1_1", "z1_2", "zh2_1", "zh2_2",
     "xi_1", "xi_2", "e_s_1", "e_s_2", "eta_1", "eta_2", "s_1", "s_2", "F_1", "F_2",
@@ -166,8 +164,8 @@ def _sym_inv_apply(a11, a12, a22, b1, b2):
 
 
 def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg, dWXi, out):
-    """Observer, controller and laws from the measured q = ``q`` (2,) only (compiled per
-    manipulator and per ``TRUE_MODEL``: :func:`integrate_for`).
+    """Observer, controller and laws from the measured q = ``q`` (2,) only: a part of the loop
+    (:func:`ailc_cli.engine.loop.loop_of`), compiled per manipulator and per ``TRUE_MODEL``.
 
     ``Yd`` the reference at t (:mod:`ailc_cli.engine.loop`), ``xh`` = x̂ (4,), ``wf`` the driver
     filter (2,), the weights flat; ``z`` = [α1, α, Δ_k,
@@ -308,7 +306,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     nx = p.gl_xi.total
     a, b, c = _W0 + nf, _W0 + nf + ng, _W0 + nf + ng + nx
     Wf, Wg, WXi = y[_W0:a], y[a:b], y[b:c]
-    # controller, plant_taus and plant_accel: bound per manipulator (integrate_for)
+    # controller, plant_taus and plant_accel: bound per manipulator (loop_of, in build)
     u1, u2 = controller(t, Yd, y[0:2], y[_XH : _XH + 4], y[_WF : _WF + 2], Wf, Wg, WXi, z, p,  # noqa: F821
                         prev_Y, dy[_XH : _XH + 4], dy[_WF : _WF + 2], dy[_W0:a], dy[a:b],
                         dy[b:c], sig)  # fmt: skip
@@ -329,32 +327,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
 def _variant(key: str, true_model: bool) -> str:
     """The name of the compiled loop's variant: the manipulator's key and the branch kept."""
     return f"{key}_{'true' if true_model else 'nn'}"
-
-
-@functools.cache
-def rhs_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
-            g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
-    """The compiled rhs of the §6.5 loop around the manipulator whose compiled functions these
-    are (``key``: unique per their source), with the controller's branch of the true model or
-    of the networks (``TRUE_MODEL``, a constant of the compiled code: numba drops the branch
-    not taken, so a manipulator without ``f_true`` and ``g_true`` compiles)."""
-    key = _variant(key, true_model)
-    controller = specialise(_controller, f"controller_chapter6_{key}", TRUE_MODEL=true_model,
-                            plant_f_true=f_true, plant_g_true=g_true)  # fmt: skip
-    return specialise(_rhs, f"rhs_chapter6_{key}", controller=controller, plant_taus=taus,
-                      plant_accel=accel)  # fmt: skip
-
-
-@functools.cache
-def integrate_for(key: str, taus: Callable, accel: Callable, f_true: Callable | None,
-                  g_true: Callable | None, true_model: bool) -> Callable:  # fmt: skip
-    """The §6.5 loop around that manipulator (:func:`rhs_for`); every function that takes the
-    loop's params is compiled per manipulator (see :func:`ailc_cli.engine.loop.loop_of`)."""
-    rhs = rhs_for(key, taus, accel, f_true, g_true, true_model)
-    key = _variant(key, true_model)
-    return bind(
-        f"integrate_chapter6_{key}", rhs, specialise(no_update.py_func, f"update_chapter6_{key}")
-    )
 
 
 def nominal_g_weights(gl_g: mp.GL, plant: mp.ManipulatorPlant, scale: float) -> np.ndarray:
@@ -430,10 +402,13 @@ def build(cfg) -> ClosedLoop:
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     # TR-BDF2's Jacobian block (fast): the arm and the observer, whose estimates the boundary-layer
     # errors are formed from
+    true_model = cfg.estimates == "true_model"
     return ClosedLoop(
         name="chapter6", states=states, signals=SIGNALS, params=params,
-        integrate=integrate_for(plant.key, plant.taus, plant.accel, plant.f_true, plant.g_true,
-                                cfg.estimates == "true_model"),
+        integrate=loop_of("chapter6", _variant(plant.key, true_model), _rhs, no_update.py_func,
+                          parts=(("controller", _controller),), TRUE_MODEL=true_model,
+                          plant_f_true=plant.f_true, plant_g_true=plant.g_true,
+                          plant_taus=plant.taus, plant_accel=plant.accel),
         initial=initial, n_plant=4,
         fast=("q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2"),
         reference=ref.from_config(cfg.reference), outputs=2,
