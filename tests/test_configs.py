@@ -87,7 +87,9 @@ def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_
          "the form u = v; chapter5's controller needs (5.3)"),
         ("chapter6", ["actuator=saturation"], "actuator=saturation: the module offers an "
          "actuator of the form (5.3); chapter6's controller needs u = v"),
-        ("chapter5", ["observer.name=error"], "observer.name=error: chapter5's controller needs"),
+        ("chapter5", ["observer.module=ailc_cli.components.observers.error"],
+         "observer.module=ailc_cli.components.observers.error: the module offers an observer of "
+         "the form (5.87); chapter5's controller needs (5.12)"),
         (
             "chapter2",
             ["law=p_type", "actuator.module=ailc_cli.components.actuators.saturation"],

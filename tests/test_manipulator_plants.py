@@ -159,8 +159,8 @@ def _traces(run) -> dict[str, bytes]:
          "plant=chapter2: the module offers a plant of the form (3.59); chapter6's controller "
          "needs (6.1)"),
         (["chapter5", "observer=manipulator", "observer.gain=lmi"], ("", ""),
-         "observer=manipulator: chapter5's controller needs the state observer (5.12) "
-         "(observer=state), whose K0 and P it uses"),
+         "observer=manipulator: the module offers an observer of the form (6.8); chapter5's "
+         "controller needs (5.12)"),
         (["chapter6", "plant.m1=-5"], ("", ""),
          "plant.m1: M(q) of (6.1) is not positive definite for these parameters (m1 of (6.2) "
          "= -0.01556)"),

@@ -1,49 +1,69 @@
 """Observers: what the output-feedback controllers see of the state, and their gains.
 
 **The contract of an observer.** An observer is a config group (``conf/observer/<name>.yaml``,
-chosen with ``observer=<name>``, its keys set with ``observer.<key>=...``) whose node carries
-``name`` and the observer's data; this module turns that node into the gains the controller's
-loop uses (the book's printed ones, or the observer's LMI solved and verified). The kinds:
+chosen with ``observer=<name>``, its keys set with ``observer.<key>=...``) whose node names its
+module by import path (``module: ailc_cli.components.observers.state``, or ``module:
+my_observer`` found through ``ailc run ... user=DIR``), as every plant, actuator and law does.
+The module defines
 
-- ``none``: the controller measures the state it feeds back (chapters 1-4, no gains);
-- ``state``, (5.12) of §5.3: X̂' = A X̂ + K0 y + B(Ψ + v), A = A0 − K0 C, on one delayed
-  output; K0 and the P that the driver of (5.36) uses, from the LMI (5.11):
-  :func:`state_gains`;
-- ``error``, (5.87) of §5.4: ẑ' = A_c ẑ + K_o(z1 − ẑ1), A_c = A − B K_cᵀ, of the tracking error
-  z1 = y − y_d (K_c is its controller's (5.95)): :func:`error_gains`;
-- ``manipulator``, (6.8)/(6.29) of §6.3: x̂1' = K1 z1 + x̂2, x̂2' = K2 z1 + f̂ + Ĝu − u_r, per
-  joint; K0 = [K1; K2] and the P of the drivers (6.42)-(6.43), from the LMI (6.10):
-  :func:`manipulator_gains`.
+- ``FORM``: the form it offers, one of the :class:`~ailc_cli.components.form.Form`
+  declarations here; a controller takes only observers of its ``OBSERVER_FORM``;
+- ``gains(cfg) -> ...`` (forms (5.12) and (5.87)) or ``gains(cfg, m1_bound) -> ...`` (form
+  (6.8)): the gains the controller's loop uses, from the config (the book's modules: the
+  printed ones, or the observer's LMI solved and verified);
+- optionally ``RULES`` (the ranges of its keys, ``observer.<key>``) and
+  ``check(cfg, defaults)``, run before a run.
+
+The forms:
+
+- :data:`FORM_NONE`: the controller measures the state it feeds back (chapters 1-4, no gains);
+- :data:`FORM_5_12`, (5.12) of §5.3: X̂' = A X̂ + K0 y + B(Ψ + v), A = A0 − K0 C, on one delayed
+  output; ``gains`` gives K0 (2,), the P (2×2) that the driver of (5.36) uses and what to
+  record of them (:func:`state_gains`: the LMI (5.11));
+- :data:`FORM_5_87`, (5.87) of §5.4: ẑ' = A_c ẑ + K_o(z1 − ẑ1), A_c = A − B K_cᵀ, of the
+  tracking error z1 = y − y_d (K_c is its controller's (5.95)); ``gains`` gives (k_o1, k_o2)
+  (:func:`error_gains`);
+- :data:`FORM_6_8`, (6.8)/(6.29) of §6.3: x̂1' = K1 z1 + x̂2, x̂2' = K2 z1 + f̂ + Ĝu − u_r, per
+  joint; ``gains`` gives K0 = [K1; K2] (4×2), the P (4×4) of the drivers (6.42)-(6.43) and
+  what to record (:func:`manipulator_gains`: the LMI (6.10), m1 defaulting to the arm's bound).
 
 Each observer's input channel B(...) carries its controller's own estimates (Ψ + v of (5.35),
-−K_cᵀẑ of (5.95), f̂ + Ĝu − u_r of (6.36)), and the P of its LMI enters its controller's learning
-laws, so the equation is written in that controller's loop and each controller takes only the
-observer it is written with (its ``ACCEPTS["observer"]``: any other is refused before a run);
-the state-feedback controllers take ``none``. An infeasible LMI is refused as a config error
-(``observer.gain: lmi: ...``), checked before any simulation by
-:func:`check`.
+−K_cᵀẑ of (5.95), f̂ + Ĝu − u_r of (6.36)), and the P of its LMI enters its controller's
+learning laws, so the equation is written in that controller's loop and an observer module
+gives its gains: each controller takes the observers of the one form it is written with; the
+state-feedback controllers take :data:`FORM_NONE`. An infeasible LMI is refused as a config
+error (``observer.gain: lmi: ...``), checked before any simulation by :func:`check`.
 """
 
 from __future__ import annotations
 
 from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 from omegaconf import DictConfig
 
+from ailc_cli.components.extension import apply_rules, load, run_hook
+from ailc_cli.components.form import Form, form_of
 from ailc_cli.errors import ConfigError
-from ailc_cli.ranges import choice, gain_pair, non_negative, positive, q_diag
 
-# ``ACCEPTS["observer"]`` of each controller: the one observer it is written with.
-NONE = (("none",), "no observer (observer=none): it measures the state it feeds back")
-STATE = (("state",), "the state observer (5.12) (observer=state), whose K0 and P it uses")
-ERROR = (("error",), "the error observer (5.87) (observer=error), whose ẑ it feeds back")
-MANIPULATOR = (("manipulator",), "the observer (6.8)/(6.29) (observer=manipulator), per joint")
+CONTRACT = "ailc_cli.components.observer"
+FORMS_IN = CONTRACT  # where the observer forms are declared
+# no observer: the controller measures the state it feeds back
+FORM_NONE = Form("no observer", "observer", (), (), CONTRACT)
+# the state observer (5.12), whose K0 and P (5.11) the controller of §5.3 uses
+FORM_5_12 = Form("(5.12)", "observer", (("gains", 1),), (), CONTRACT)
+# the error observer (5.87), whose ẑ the controller of §5.4 feeds back
+FORM_5_87 = Form("(5.87)", "observer", (("gains", 1),), (), CONTRACT)
+# the manipulator's observer (6.8)/(6.29), per joint, whose K0 and P (6.10) chapter 6 uses
+FORM_6_8 = Form("(6.8)", "observer", (("gains", 2),), (), CONTRACT)
 
 
-# The ranges of the observer's keys (``observer.<key>``).
-RULES = {"gain": choice("book", "lmi"), "input": choice("v", "u"), "Q": q_diag, "K_o": gain_pair,
-         "m1": positive, "D2": non_negative}  # fmt: skip
+def observer_module(cfg) -> ModuleType:
+    """The module of the config's observer (``observer.module``), checked against its form."""
+    module = load(str(cfg.observer.module))
+    form_of(module, "observer", FORMS_IN).check(module)
+    return module
 
 
 @lru_cache(maxsize=64)
@@ -71,17 +91,25 @@ def _solved(cfg, chapter: int, m1: float, D2: float):
                   float(ob.lam), float(cfg.delta), float(m1), float(D2))  # fmt: skip
 
 
-def check(cfg, m1_bound: float | None) -> None:
-    """With ``observer.gain=lmi``, the LMI that the observer's gains come from has a solution:
-    (5.11) of the state observer, (6.10) of the manipulator's, whose m1 defaults to
+def check(cfg, defaults, m1_bound: float | None) -> None:
+    """What the observer's module declares of itself, once a controller accepted it (its
+    ``RULES``, then its ``check`` hook), and, with ``observer.gain=lmi``, that the LMI its
+    gains come from has a solution: (5.11) of an observer of the form (5.12), (6.10) of one of
+    the form (6.8), whose m1 defaults to
     ``m1_bound`` (the arm's (6.2); None: no arm to check it with, as where the controller
     refuses the plant)."""
     ob = cfg.get("observer")
-    if not isinstance(ob, DictConfig) or ob.get("gain") != "lmi":
+    if not isinstance(ob, DictConfig) or ob.get("module") is None:
         return
-    if ob.get("name") != "manipulator":
+    module = observer_module(cfg)
+    apply_rules(cfg, module, "observer")
+    run_hook(cfg, defaults, module, "observer")
+    if ob.get("gain") != "lmi":
+        return
+    form = module.FORM
+    if form == FORM_5_12:
         _solved(cfg, chapter=5, m1=1.0, D2=0.0)
-    elif ob.m1 is not None or m1_bound is not None:
+    elif form == FORM_6_8 and (ob.m1 is not None or m1_bound is not None):
         _solved(cfg, chapter=6, m1=ob.m1 if ob.m1 is not None else m1_bound, D2=ob.D2)
 
 

@@ -83,10 +83,6 @@ RUN_RULES: dict[str, Rule] = {
 
 SCHEMES = ("chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "chapter6",
            "classical", "scalar")  # fmt: skip
-# The component modules that declare the ranges of their group's keys (``group.<key>``).
-# (A plant's and an actuator's keys: their modules' RULES, applied once a controller accepted
-# them: plant.check, actuator.check.)
-COMPONENT_RULES = {"observer": observer}
 
 
 def rules_of(cfg: DictConfig) -> dict[str, Rule]:
@@ -101,9 +97,7 @@ def rules_of(cfg: DictConfig) -> dict[str, Rule]:
     running = controller(cfg.scheme)
     rules.update(running.RULES)
     rules.update(getattr(running, "LAW_RULES", {}).get(OmegaConf.select(cfg, "law.name"), {}))
-    for group, module in COMPONENT_RULES.items():
-        rules.update({f"{group}.{k}" if k else group: rule for k, rule in module.RULES.items()})
-    return rules
+    return rules  # a component's keys: its module's RULES, once a controller accepted it
 
 
 def check_values(cfg: DictConfig) -> None:
@@ -139,7 +133,7 @@ def check_physics(cfg: DictConfig, defaults: DictConfig) -> None:
     arm = manipulator.of_config(cfg)
     if arm is not None:
         manipulator.check_inertia(cfg, defaults, arm)
-    observer.check(cfg, None if arm is None else arm.inertia_bounds(arm.params)[0])
+    observer.check(cfg, defaults, None if arm is None else arm.inertia_bounds(arm.params)[0])
     hook = getattr(controller(cfg.scheme), "check", None)
     if hook is not None:
         hook(cfg)
@@ -149,7 +143,8 @@ COMPONENT_GROUPS = ("plant", "actuator", "observer", "law")
 
 
 # What a controller module must offer (ailc_cli/schemes/__init__.py, rules 1, 2, 4-6).
-CONTRACT = ("build", "STATES", "SIGNALS", "SIG", "ACCEPTS", "PLANT_FORM", "ACTUATOR_FORM", "RULES")
+CONTRACT = ("build", "STATES", "SIGNALS", "SIG", "ACCEPTS", "PLANT_FORM", "ACTUATOR_FORM",
+            "OBSERVER_FORM", "RULES")  # fmt: skip
 
 
 def controller(scheme: str):
@@ -181,11 +176,13 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
 
 # The key that names a component's module, by group: every plant's and actuator's YAML names
 # one; a law's names one where it is a learning law along the iterations (not a baseline).
-MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module"}
+MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module",
+               "observer": "observer.module"}  # fmt: skip
 # Where each family's forms are declared (what a module's FORM must be one of).
-FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN, "law": law.FORMS_IN}
+FORMS_IN = {"plant": plant.FORMS_IN, "actuator": actuator.FORMS_IN, "law": law.FORMS_IN,
+            "observer": observer.FORMS_IN}  # fmt: skip
 # The groups whose every option is a module (the book's and one's own alike).
-MODULE_GROUPS = ("plant", "actuator")
+MODULE_GROUPS = ("plant", "actuator", "observer")
 
 
 def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = None,
@@ -199,7 +196,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     from ailc_cli.components.extension import guarded, is_own, load
     from ailc_cli.components.form import form_of
 
-    attribute = {"plant": "PLANT_FORM", "law": "LAW_FORM", "actuator": "ACTUATOR_FORM"}[group]
+    attribute = f"{group.upper()}_FORM"  # PLANT_FORM, LAW_FORM, ACTUATOR_FORM, OBSERVER_FORM
     key = MODULE_KEYS[group]
     name = OmegaConf.select(cfg, key)
     # the book's module is named by the option that chose it, one's own (or another) by its key

@@ -20,16 +20,16 @@ names its controller with ``scheme:``; a law's YAML may set another (the classic
    previous traces), y_d and its derivatives only from ``Yd`` (the engine's, at the stage
    time), and noise only from the row it is given (held over a step); a value it keeps between
    steps is a discrete state ``z``, advanced by ``update`` at grid points only.
-4. ``ACCEPTS``: per component group chosen by name (observer, law), the package's options its
+4. ``ACCEPTS``: per component group chosen by name (the law), the package's options its
    loop is written for and a sentence saying what it needs; any other choice is refused before
    a run (``config.checks.check_components``), except a law of one's own, checked by the form
    of its module (rule 5). A group it does not list has nothing to choose.
-5. ``PLANT_FORM`` and ``ACTUATOR_FORM`` (and ``LAW_FORM`` where its learning law along the
-   iterations is a module): the form (:class:`ailc_cli.components.form.Form`) that a plant,
-   actuator or law module must offer (its ``FORM``, or one that extends it) to be used by it.
-   Every plant and actuator is a module, the book's as one's own, and so is every law of the
-   iteration axis (:mod:`ailc_cli.components.laws`); without ``LAW_FORM`` it takes only its
-   own laws.
+5. ``PLANT_FORM``, ``ACTUATOR_FORM`` and ``OBSERVER_FORM`` (and ``LAW_FORM`` where its
+   learning law along the iterations is a module): the form
+   (:class:`ailc_cli.components.form.Form`) that a plant, actuator, observer or law module must
+   offer (its ``FORM``, or one that extends it) to be used by it. Every plant, actuator and
+   observer is a module, the book's as one's own, and so is every law of the iteration axis
+   (:mod:`ailc_cli.components.laws`); without ``LAW_FORM`` it takes only its own laws.
 6. ``RULES``: the range of each of its own keys (dotted, from the top of the config), built
    from :mod:`ailc_cli.ranges`; ``LAW_RULES`` (optional): per law, the keys a law ranges its
    own way. A key another controller also declares gets the same rule.

@@ -58,7 +58,6 @@ ACCEPTS = {
         "its learning law (2.24) or the σ-modification baseline of §2.5.2 (or a law of one's own "
         "of the form (3.26))",
     ),
-    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "beta_ode1", "beta_ode2", "beta_ode3", "beta_ode4"]
@@ -90,6 +89,7 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_2_3  # the dead zone (2.3), which its controller (2.23) compensates
+OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 LAW_FORM = FORM_3_26  # what a law module of β̂ must offer (its FORM): (2.24) is of that form
 
 

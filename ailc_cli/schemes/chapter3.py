@@ -75,7 +75,6 @@ ACCEPTS = {
         "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2 (or a law of "
         "one's own of the form (3.26))",
     ),
-    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "beta_ode"]  # + W_xi_ode_j, W_psi_ode_j for the adaptive baseline
@@ -110,6 +109,7 @@ class Gains(NamedTuple):
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
+OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 
 
 class Params(NamedTuple):

@@ -79,7 +79,6 @@ ACCEPTS = {
         "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2 (or a law of "
         "one's own of the form (3.26))",
     ),
-    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "eps_ode", "zeta_ode"]  # + W_ode_j for the adaptive baseline
@@ -111,6 +110,7 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
+OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM): (4.31) is of that form
 
 

@@ -89,7 +89,6 @@ INPUTS = ["xh1", "xh2", "y"]
 
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
-    "observer": observer.STATE,
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
         "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2 (or a law "
@@ -147,6 +146,7 @@ class Params(NamedTuple):
 
 PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_5_3  # the saturation (5.3), which its controller compensates
+OBSERVER_FORM = observer.FORM_5_12  # the state observer (5.12), whose K0 and P it uses
 LAW_FORM = FORM_3_28  # what a law module must offer (its FORM): (5.36)-(5.37) are of that form
 
 
@@ -266,7 +266,7 @@ def build(cfg) -> ClosedLoop:
     n_w, n_w2 = phi.centres.shape[0], xi.centres.shape[0] + 1
     states = (STATES + [f"W_{j}" for j in range(1, n_w + 1)]
               + [f"W2_{j}" for j in range(1, n_w2 + 1)])  # fmt: skip
-    K0, P, lmi_info = observer.state_gains(cfg)
+    K0, P, lmi_info = observer.observer_module(cfg).gains(cfg)  # (5.11) or printed
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=float(cfg.eta_min),
         b=float(cfg.b), k1=float(K0[0]), k2=float(K0[1]), P12=float(P[0, 1]),

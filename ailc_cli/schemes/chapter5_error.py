@@ -109,7 +109,6 @@ ACCEPTS = {
         ("aillc_ch5_error",),
         "its learning laws (5.98)-(5.100) (or a law of Ŵ_h of one's own of the form (3.26))",
     ),
-    "observer": observer.ERROR,
 }
 
 STATES = ["x1", "x2", "zh1", "zh2", "w", "r_f", "beta"]  # + xi_f_j, xi_h_j, Wf_j
@@ -155,6 +154,7 @@ class Params(NamedTuple):
 
 PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
+OBSERVER_FORM = observer.FORM_5_87  # the error observer (5.87), whose ẑ it feeds back
 LAW_FORM = FORM_3_26  # what a law module of Ŵ_h must offer (its FORM): (5.99) is of that form
 
 
@@ -257,7 +257,7 @@ def build(cfg) -> ClosedLoop:
               + [f"xi_h_{j}" for j in range(1, n_h + 1)]
               + [f"Wf_{j}" for j in range(1, n_f + 1)])  # fmt: skip
     signals = SIGNALS + [f"Wh_{j}" for j in range(1, n_h + 1)]
-    ko1, ko2 = observer.error_gains(cfg)
+    ko1, ko2 = observer.observer_module(cfg).gains(cfg)  # K_o of (5.87)
     gains = Gains(
         kc1=float(cfg.K_c[0]), kc2=float(cfg.K_c[1]), ko1=ko1, ko2=ko2, lam=float(cfg.lam),
         K_a=float(cfg.K_a),

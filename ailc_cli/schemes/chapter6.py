@@ -101,11 +101,10 @@ INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 
 # plant x = [q, q̇]; observer x̂; driver filters w = ỹ/(τs+1); then Ŵ_f, Ŵ_g, Ŵ_Ξ (flat)
 # The component options this controller is written for (any other is refused before a run).
-ACCEPTS = {
-    "observer": observer.MANIPULATOR,
-}
+ACCEPTS: dict = {}  # no component chosen by name: its laws (6.42)-(6.44) are its own
 PLANT_FORM = mp.FORM_6_1  # what a manipulator module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
+OBSERVER_FORM = observer.FORM_6_8  # the observer (6.8)/(6.29), per joint
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
 _XH, _WF = STATES.index("qh_1"), STATES.index("wf_1")  # x̂ (4), the driver filters (2)
@@ -355,7 +354,7 @@ def build(cfg) -> ClosedLoop:
               + [f"Wg_{i}{j}_{r}" for i in (1, 2) for j in (1, 2) for r in range(1, lg + 2)]
               + [f"WXi_{i}_{r}" for i in (1, 2) for r in range(1, lx + 2)])  # fmt: skip
     m1_bound, m2_bound = plant.inertia_bounds(plant.params)
-    K0, P, lmi_info = observer.manipulator_gains(cfg, m1_bound)
+    K0, P, lmi_info = observer.observer_module(cfg).gains(cfg, m1_bound)  # (6.10) or printed
     K0, P = np.ascontiguousarray(K0, dtype=np.float64), np.ascontiguousarray(P, np.float64)
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=eps, eta_min=eta_floor(cfg),

@@ -142,7 +142,6 @@ ACCEPTS = {
         LAWS,
         "a classical law of chapter 1 (1.2)-(1.6)",
     ),
-    "observer": observer.NONE,
 }
 
 STATES = ["x1", "x2", "e_lp", "e_int"]
@@ -165,6 +164,7 @@ class Gains(NamedTuple):
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
+OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 
 
 class Params(NamedTuple):

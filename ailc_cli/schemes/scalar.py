@@ -52,7 +52,6 @@ LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
-    "observer": observer.NONE,
 }
 
 STATES = ["x1", "theta_ode"]
@@ -62,6 +61,7 @@ SIG = columns(SIGNALS)
 
 PLANT_FORM = FORM_1_14  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
+OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 
 
 class Params(NamedTuple):

@@ -1,2 +1,2 @@
 # No observer: the controller measures the state it feeds back (chapters 1-4).
-name: none
+module: ailc_cli.components.observers.none   # the module of its form and gains

@@ -30,14 +30,13 @@ STATES = ["x1", "x2"]
 SIGNALS = ["y_d", "y_d1", "e1", "e2", "e_s", "u_ff", "v", "u", "x1_tau1", "x2_tau2"]
 SIG = columns(SIGNALS)
 
-# Rule 4: the options of the groups that are not modules (observer, law) its loop is written for.
-ACCEPTS = {
-    "observer": observer.NONE,
-    "law": (("pd_feedforward",), "its own law (law=pd_feedforward)"),
-}  # fmt: skip
-# Rule 5: the forms of the plant and actuator modules it takes (any black-box actuator).
+# Rule 4: the options of the group chosen by name (law) its loop is written for.
+ACCEPTS = {"law": (("pd_feedforward",), "its own law (law=pd_feedforward)")}
+# Rule 5: the forms of the plant, actuator and observer modules it takes (any black-box actuator,
+# no observer: it measures the state).
 PLANT_FORM = FORM_3_59
 ACTUATOR_FORM = FORM_BLACK_BOX
+OBSERVER_FORM = observer.FORM_NONE
 # Rule 6: the ranges of its keys (kp and kd as chapter 1's laws range theirs).
 RULES = {"kp": non_negative, "kd": non_negative, "q_ff": non_negative, "lam": positive}
 # Rule 8: its law's YAML brings it.
