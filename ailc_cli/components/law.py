@@ -33,7 +33,11 @@ q2, γ, ...); its own keys are in that node (``law.<key>``). The module defines
 - of the form (3.28) (:data:`FORM_3_28`, a law of the rate: chapter 5's Ŵ and Ŵ2, ODE states
   of the closed loop), ``rate(w, prev, gamma, drive, L) -> Ŵ_k'(t)``: ``numba.njit``; the
   derivative of one weight from its value Ŵ_k(t), Ŵ_{k−1}(t), the controller's γ and the drive
-  (the book's (5.36): 2 q1 ξ φ(X̂) − γ1 α1 Ŵ).
+  (the book's (5.36): 2 q1 ξ φ(X̂) − γ1 α1 Ŵ);
+- of the form (1.5) (:data:`FORM_1_5`, chapter 1's classical laws, learned between
+  iterations by ``schemes/classical.py``), ``coefficients(cfg) -> Coefficients`` (no
+  ``make``): a plain function, called once per run, giving its coefficients of the filtered
+  form (1.5) from the config's gains (top-level keys, as the book's: q, kp, kd, ...).
 
 As with a plant of one's own (:mod:`ailc_cli.components.plant`), the loop is compiled with it and
 cached under the module's name and a hash of its source file.
@@ -61,6 +65,28 @@ FORMS_IN = CONTRACT  # where the law forms are declared
 FORM_3_26 = Form("(3.26)", "law", (("make", 1), ("weights", 9)), ("weights",), CONTRACT)
 # a law of Ŵ_k'(t) from Ŵ_k(t), Ŵ_{k−1}(t), γ and the drive (the contract above)
 FORM_3_28 = Form("(3.28)", "law", (("make", 1), ("rate", 5)), ("rate",), CONTRACT)
+# a classical law of chapter 1: its coefficients of the filtered form (1.5)
+FORM_1_5 = Form("(1.5)", "law", (("coefficients", 1),), (), CONTRACT)
+
+
+class Coefficients(NamedTuple):
+    """A classical law's coefficients of the filtered form (1.5) (``schemes/classical.py``):
+    v_k = ff_k + σ[c_p e_k + c_d ė_k + c_i ∫e_k], ff_k = Q[Σ a_i v_{k−i} + σ Σ (b_i e_{k−i}
+    + bd_i ė_{k−i} + bi_i ∫e_{k−i})]."""
+
+    a: list[float]  # on v_{k−i}
+    b: list[float]  # on e_{k−i}
+    bd: list[float]  # on ė_{k−i}
+    bi: list[float]  # on ∫e_{k−i}
+    c_p: float
+    c_d: float
+    c_i: float
+    filter_u_only: bool  # (1.5): A = Q acts on v_{k−1} only
+
+    @classmethod
+    def repeating(cls) -> Coefficients:
+        """a = [1] and nothing else: ff_k = v_{k−1}, what every law of §1.2.1 adds to."""
+        return cls([1.0], [0.0], [0.0], [0.0], 0.0, 0.0, 0.0, False)
 
 
 @njit(cache=True)

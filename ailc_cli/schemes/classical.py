@@ -49,7 +49,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.law import check_cutoff, q_filter
+from ailc_cli.components.law import FORM_1_5, Coefficients, check_cutoff, law_module, q_filter
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -165,6 +165,7 @@ class Gains(NamedTuple):
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
+LAW_FORM = FORM_1_5  # what a law module must offer (its FORM): its coefficients of (1.5)
 
 
 class Params(NamedTuple):
@@ -210,41 +211,10 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
     actuator_update(z, sig[SIG.u], sig[SIG.v], p.actuator)  # noqa: F821 - e.g. (u_n, v_n) of (4.3)
 
 
-class Coefficients(NamedTuple):
-    a: list[float]  # on v_{k−i}
-    b: list[float]  # on e_{k−i}
-    bd: list[float]  # on ė_{k−i}
-    bi: list[float]  # on ∫e_{k−i}
-    c_p: float
-    c_d: float
-    c_i: float
-    filter_u_only: bool  # (1.5): A = Q acts on v_{k−1} only
-
-
 def coefficients(cfg) -> Coefficients:
-    """The coefficients of the filtered form (1.5) for the law ``cfg.law.name``."""
-    law = cfg.law.name
-    zero = Coefficients([1.0], [0.0], [0.0], [0.0], 0.0, 0.0, 0.0, False)
-    if law == "p_type":  # (1.3)
-        return zero._replace(b=[float(cfg.q)])
-    if law == "p_type_closed":  # (1.2)
-        return zero._replace(c_p=float(cfg.q))
-    if law == "d_type":
-        return zero._replace(bd=[float(cfg.kd)])
-    if law == "pd_type":
-        return zero._replace(b=[float(cfg.kp)], bd=[float(cfg.kd)])
-    if law == "pid_type":
-        return zero._replace(b=[float(cfg.kp)], bd=[float(cfg.kd)], bi=[float(cfg.ki)])
-    if law == "high_order":  # (1.4)
-        a, b = [float(x) for x in cfg.a], [float(x) for x in cfg.b]
-        n = max(len(a), len(b))
-        a, b = a + [0.0] * (n - len(a)), b + [0.0] * (n - len(b))
-        return zero._replace(a=a, b=b, bd=[0.0] * n, bi=[0.0] * n)
-    if law == "filtered":  # (1.5) with A = Q, B = q1, C = q2
-        return zero._replace(b=[float(cfg.q1)], c_p=float(cfg.q2), filter_u_only=True)
-    if law == "forgetting":  # (1.6)
-        return zero._replace(a=[float(cfg.p)], b=[float(cfg.q1)], c_p=float(cfg.q2))
-    raise ValueError(f"law: '{law}' is not a classical ILC law ({', '.join(LAWS)})")
+    """The coefficients of the filtered form (1.5) of the law's module (``law.module``: the
+    book's, ``ailc_cli.components.laws.p_type`` ..., or one's own of the form (1.5))."""
+    return law_module(str(cfg.law.module)).coefficients(cfg)
 
 
 def build(cfg) -> ClosedLoop:
