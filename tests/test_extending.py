@@ -168,7 +168,10 @@ OPTIONAL = "\n\n# Optional: the delay"  # an anchor in pendulum.py, near its end
      "law.module=saturated_law: the module offers a law of the form (3.26); chapter5's "
      "controller needs (3.28)"),
     (["scalar", "user=.", "law=saturated_difference"], None,
-     "law.module=saturated_law: scalar's controller takes only its own laws"),
+     "law.module=saturated_law: the module offers a law of the form (3.26); scalar's controller "
+     "needs (1.8)"),
+    (["chapter6", "user=.", "law=saturated_difference"], None,
+     "law: chapter6 has no law to choose"),
     (["chapter2", "user=.", "law=saturated_difference"], None,
      "q: chapter2's controller reads it, and no YAML of this run sets it"),
     (["chapter2", "law=aillc_ch3"], None, "law=aillc_ch3: chapter2's controller needs its "

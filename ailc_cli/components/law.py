@@ -34,6 +34,12 @@ q2, γ, ...); its own keys are in that node (``law.<key>``). The module defines
   of the closed loop), ``rate(w, prev, gamma, drive, L) -> Ŵ_k'(t)``: ``numba.njit``; the
   derivative of one weight from its value Ŵ_k(t), Ŵ_{k−1}(t), the controller's γ and the drive
   (the book's (5.36): 2 q1 ξ φ(X̂) − γ1 α1 Ŵ);
+- of the form (1.8) (:data:`FORM_1_8`, the adaptive learning laws of §1.2.2 on the scalar
+  plant (1.14): French's (1.8), Qu's (1.11), Chien's (1.20)), ``make(cfg) -> L`` (from the
+  config: their parameters are the book's top-level symbols, Chien's γ) and
+  ``estimate(x, prev, q, xi, e, L) -> (θ̂_k(t), θ̂_k'(t))``: ``numba.njit``; θ̂ from the
+  controller's ODE state x (θ̂_k(0) = θ̂_{k−1}(T)), θ̂_{k−1}(t), q, ξ(x_k) and e_k, and the
+  rate of that state (0 for a difference law, whose value is algebraic);
 - of the form (1.5) (:data:`FORM_1_5`, chapter 1's classical laws, learned between
   iterations by ``schemes/classical.py``), ``coefficients(cfg) -> Coefficients`` (no
   ``make``): a plain function, called once per run, giving its coefficients of the filtered
@@ -65,6 +71,8 @@ FORMS_IN = CONTRACT  # where the law forms are declared
 FORM_3_26 = Form("(3.26)", "law", (("make", 1), ("weights", 9)), ("weights",), CONTRACT)
 # a law of Ŵ_k'(t) from Ŵ_k(t), Ŵ_{k−1}(t), γ and the drive (the contract above)
 FORM_3_28 = Form("(3.28)", "law", (("make", 1), ("rate", 5)), ("rate",), CONTRACT)
+# an adaptive learning law of §1.2.2 on the scalar plant (1.14): θ̂_k(t) and its rate
+FORM_1_8 = Form("(1.8)", "law", (("make", 1), ("estimate", 6)), ("estimate",), CONTRACT)
 # a classical law of chapter 1: its coefficients of the filtered form (1.5)
 FORM_1_5 = Form("(1.5)", "law", (("coefficients", 1),), (), CONTRACT)
 

@@ -272,11 +272,11 @@ def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig)
             raise ConfigError(f"{group}={choices.get(group)}: its YAML names no module "
                               f"({MODULE_KEYS[group].split('.')[-1]}: an import path; see "
                               "docs/extending.md)")  # fmt: skip
+    by_name = package_option("law", choices.get("law"))  # the book's law: its name first
     for group, key in MODULE_KEYS.items():
-        if OmegaConf.select(cfg, key) is not None:
+        if OmegaConf.select(cfg, key) is not None and not (group == "law" and by_name):
             check_module(cfg, scheme, group, choices.get(group), OmegaConf.select(defaults, key))
-            if group != "law" or not package_option(group, choices.get(group)):
-                groups = tuple(g for g in groups if g != group)  # a law of one's own: its form
+            groups = tuple(g for g in groups if g != group)  # a law of one's own: its form
     for group in groups:
         node = cfg.get(group)
         named = node.get("name") if isinstance(node, DictConfig) else node
@@ -297,6 +297,9 @@ def check_components(cfg: DictConfig, choices: DictConfig, defaults: DictConfig)
         if named is not None and choices.get(group) is not None and named != choices.get(group):
             raise ConfigError(f"{group}.name={named}: {group}={choices.get(group)} is the option "
                               f"chosen; choose another with {group}=...")  # fmt: skip
+        if group == "law" and OmegaConf.select(cfg, "law.module") is not None:  # and its form
+            check_module(cfg, scheme, "law", choices.get("law"),
+                         OmegaConf.select(defaults, "law.module"))  # fmt: skip
 
 
 # What every experiment's YAML sets beside the run keys (conf/run/default.yaml): an experiment

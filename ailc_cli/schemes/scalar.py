@@ -25,7 +25,8 @@ import numpy as np
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
-from ailc_cli.components.law import difference, mixed_rate
+from ailc_cli.components.extension import made, source_key
+from ailc_cli.components.law import FORM_1_8, law_module
 from ailc_cli.components.plant import FORM_1_14, scalar_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, loop_of, no_update
@@ -46,9 +47,6 @@ def _closed_unit(v) -> str | None:
 # 0 < γ < 1).
 LAW_RULES = {"chien": {"gamma": _closed_unit}}
 
-FRENCH, QU, CHIEN = 0, 1, 2
-LAWS = {"french": FRENCH, "qu": QU, "xu": QU, "chien": CHIEN}
-
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "law": (("french", "qu", "xu", "chien"), "a law of §1.2.2 (1.8)-(1.20)"),
@@ -62,38 +60,29 @@ SIG = columns(SIGNALS)
 PLANT_FORM = FORM_1_14  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
+LAW_FORM = FORM_1_8  # what a law module must offer (its FORM): θ̂_k(t) and its rate
 
 
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.components.plant: Scalar, or a module's own)
     K: float
     q: float
-    gamma: float
-    law: int
+    law: tuple  # the law's parameters (its module's make: Chien's γ)
     dt: float
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    """Compiled per plant by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``theta`` and
-    ``xi`` for ``plant_theta`` and ``plant_xi``."""
+    """Compiled per plant and law by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
+    ``theta`` and ``xi`` for ``plant_theta`` and ``plant_xi`` and the law's ``estimate`` for
+    ``law_estimate``."""
     x, th_ode = y[0], y[1]
     xr, xr1 = Yd[0, 0], Yd[0, 1]  # x_r, ẋ_r at t
     e = x - xr  # e_k = x_k − x_r (§1.2.2)
     xi = plant_xi(x, p.plant)  # noqa: F821 - ξ(x): known to the controller
     theta = plant_theta(t, p.plant)  # noqa: F821 - θ(t): the plant's only
     prev = at_time(prev_S, p.dt, t, SIG.theta_hat)  # θ̂_{k−1}(t), θ̂_0 ≡ 0
-    drive = p.q * xi * e
-    dy[1] = 0.0
-    if p.law == FRENCH:  # (1.8): θ̂' = q ξ e
-        th = th_ode
-        dy[1] = drive
-    elif p.law == QU:  # (1.11)/(1.16): θ̂_k = θ̂_{k−1} + q ξ e_k
-        th = difference(prev, p.q, e, xi)
-    elif p.gamma >= 1.0:  # (1.20) at γ = 1: 0 = −θ̂_k + θ̂_{k−1} + q ξ e_k
-        th = prev + drive
-    else:  # (1.20): (1−γ) θ̂' = −γ θ̂ + γ θ̂_{k−1} + q ξ e
-        th = th_ode
-        dy[1] = mixed_rate(th_ode, prev, p.gamma, drive)
+    # θ̂_k(t) by the law's module: (1.8), (1.11)/(1.16) or (1.20), or one's own
+    th, dy[1] = law_estimate(th_ode, prev, p.q, xi, e, p.law)  # noqa: F821
     u = -p.K * e + xr1 - th * xi  # (1.15)
     dy[0] = theta * xi + u  # (1.14)
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.e1], sig[SIG.theta] = xr, xr1, e, theta
@@ -102,11 +91,10 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
 
 def build(cfg) -> ClosedLoop:
     """The (1.14) closed loop for a validated config."""
-    law = LAWS[cfg.law.name]
+    law = law_module(str(cfg.law.module))
     plant = scalar_plant(cfg)
     params = Params(
-        plant=plant.params, K=float(cfg.K), q=float(cfg.q),
-        gamma=float(cfg.gamma) if law == CHIEN else 0.0, law=law,
+        plant=plant.params, K=float(cfg.K), q=float(cfg.q), law=made(law, cfg),
         dt=float(cfg.dt),
     )  # fmt: skip
 
@@ -119,9 +107,10 @@ def build(cfg) -> ClosedLoop:
 
     info = {"law": str(cfg.law.name), "end_values": ["theta_hat"], "peak_values": ["theta_hat"]}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["law_module"] = source_key(law)
     return ClosedLoop(
         name="scalar", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("scalar", plant.key, _rhs, no_update.py_func, plant_theta=plant.theta,
-                          plant_xi=plant.xi),
+        integrate=loop_of("scalar", f"{plant.key}_{info['law_module']}", _rhs, no_update.py_func,
+                          plant_theta=plant.theta, plant_xi=plant.xi, law_estimate=law.estimate),
         initial=initial, n_plant=1, reference=ref.from_config(cfg.reference), info=info,
     )  # fmt: skip

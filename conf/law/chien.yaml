@@ -4,5 +4,6 @@
 #   (γ = 0: French's (1.8); γ = 1: Qu's (1.11), solved as the algebraic law).
 law:
   name: chien
+  module: ailc_cli.components.laws.chien  # θ̂_k(t) and its rate, form (1.8)
 q: 1.0                  # not given in the book: learning gain q > 0
 gamma: 0.5              # not given in the book: γ ∈ [0, 1]
