@@ -1,7 +1,8 @@
 """A learning law of one's own under every controller whose law is a parameter update along
-the iterations (chapters 2, 4, §5.3 and §5.4; chapter 3's is tests/test_extending.py): the
-book's law written again as a module runs bit for bit as the book's, and a law that differs is
-the one that runs (a file of its own, so that the parallel suite runs it beside the others)."""
+the iterations (chapters 2, 4, §5.3 and §5.4; chapter 3's is tests/test_extending.py), and a
+time-domain baseline's σ-modification of one's own (chapters 2 and 3): the book's law written
+again as a module runs bit for bit as the book's, and a law that differs is the one that runs
+(a file of its own, so that the parallel suite runs it beside the others)."""
 
 from __future__ import annotations
 
@@ -71,6 +72,31 @@ def rate(w, prev, gamma, drive, L):
     return L.scale * ((-gamma * w + gamma * prev + drive) / (1.0 - gamma))
 """
 
+# The σ-modification of the baselines (§2.5.2, §3.5.2, ...) written again; ``scale`` multiplies
+# the rate (1: the book's).
+SIGMA = """
+from typing import NamedTuple
+
+from numba import njit
+
+from ailc_cli.components.law import FORM_SIGMA
+
+FORM = FORM_SIGMA
+
+
+class Scale(NamedTuple):
+    scale: float
+
+
+def make(node):
+    return Scale(float(node.scale))
+
+
+@njit(cache=True)
+def rate(w, Gamma, drive, sigma, sign, L):
+    return L.scale * (sign * Gamma * (drive - sign * sigma * w))
+"""
+
 # (experiment, its book law, the module's source, the names of the learned columns, the
 # override that changes the law, and what it must give: weights bounded by 0.05, or none learned)
 CASES = [
@@ -78,6 +104,8 @@ CASES = [
     ("chapter4", "aillc_ch4", DIFFERENCE, r"W_\d+", "law.w_max=0.05", "bounded"),
     ("chapter5_error", "aillc_ch5_error", DIFFERENCE, r"Wh_\d+", "law.w_max=0.05", "bounded"),
     ("chapter5", "aillc_ch5", MIXED, r"W2?_\d+", "law.scale=0.0", "zero"),
+    ("chapter2", "adaptive_ch2", SIGMA, r"beta_hat\d", "law.scale=0.0", "zero"),
+    ("chapter3", "adaptive_ch3", SIGMA, r"W_(xi|psi)_\d+", "law.scale=0.0", "zero"),
 ]
 
 
@@ -94,7 +122,7 @@ def _columns(path, pattern: str) -> np.ndarray:
 
 
 @pytest.mark.parametrize(("experiment", "book", "source", "learned", "change", "expect"), CASES,
-                         ids=[c[0] for c in CASES])  # fmt: skip
+                         ids=[f"{c[0]}-{c[1]}" for c in CASES])  # fmt: skip
 def test_the_books_law_as_a_module_of_ones_own_runs_bit_for_bit(
     tmp_path, experiment, book, source, learned, change, expect
 ):

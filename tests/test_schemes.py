@@ -35,8 +35,9 @@ def test_every_scheme_module_offers_the_contract(scheme):
         assert all(isinstance(o, str) for o in options) and isinstance(needs, str) and needs
     assert isinstance(module.PLANT_FORM, Form) and module.PLANT_FORM.family == "plant"
     assert isinstance(module.ACTUATOR_FORM, Form) and module.ACTUATOR_FORM.family == "actuator"
-    law = getattr(module, "LAW_FORM", None)
-    assert law is None or (isinstance(law, Form) and law.family == "law")
+    law = getattr(module, "LAW_FORM", None)  # one form, or a tuple of the forms it takes
+    laws = law if isinstance(law, tuple) else () if law is None else (law,)
+    assert (law is None or laws) and all(isinstance(f, Form) and f.family == "law" for f in laws)
     tables = [module.RULES, *getattr(module, "LAW_RULES", {}).values()]
     assert all(isinstance(k, str) and callable(r) for t in tables for k, r in t.items())
     if hasattr(module, "check"):

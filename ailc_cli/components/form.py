@@ -4,7 +4,9 @@ A component module (a plant, an actuator, a weight law: the book's or one's own)
 form it offers with ``FORM = <a Form>``; a controller says which form it needs (its
 ``PLANT_FORM``, ``ACTUATOR_FORM``, ``LAW_FORM``). :meth:`Form.check` holds the module to the
 form's functions (present, compiled where the loop calls them, of the right arity) and names
-the file, the function and what the contract expects when it is not.
+the file, the function and what the contract expects when it is not. A controller that takes
+either of several forms declares them as a tuple (chapter 2's ``LAW_FORM``: its learning law
+(3.26) or the σ-modification of its baseline).
 """
 
 from __future__ import annotations
@@ -32,8 +34,11 @@ class Form:
     def __str__(self) -> str:
         return self.equation
 
-    def offers(self, needed: Form) -> bool:
-        """Whether a module of this form is one of form ``needed``."""
+    def offers(self, needed: Form | tuple[Form, ...]) -> bool:
+        """Whether a module of this form is one of form ``needed`` (or of any of them: a
+        controller may take several, e.g. a learning law or a time-domain baseline)."""
+        if isinstance(needed, tuple):
+            return any(self.offers(form) for form in needed)
         return self == needed or any(form.offers(needed) for form in self.extends)
 
     def names(self) -> tuple[str, ...]:
@@ -65,6 +70,11 @@ class Form:
             raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
                              f"{'it' if len(plain) == 1 else 'them'} with @njit (see "
                              f"{self.contract})")  # fmt: skip
+
+
+def shown(needed: Form | tuple[Form, ...]) -> str:
+    """What a controller needs, as a refusal names it: ``(3.26) or σ-modification (§2.5.2)``."""
+    return " or ".join(map(str, needed)) if isinstance(needed, tuple) else str(needed)
 
 
 def form_of(module: ModuleType, family: str, contract: str) -> Form:

@@ -40,6 +40,12 @@ q2, γ, ...); its own keys are in that node (``law.<key>``). The module defines
   ``estimate(x, prev, q, xi, e, L) -> (θ̂_k(t), θ̂_k'(t))``: ``numba.njit``; θ̂ from the
   controller's ODE state x (θ̂_k(0) = θ̂_{k−1}(T)), θ̂_{k−1}(t), q, ξ(x_k) and e_k, and the
   rate of that state (0 for a difference law, whose value is algebraic);
+- of the form σ-modification (:data:`FORM_SIGMA`, the time-domain adaptive laws of the
+  baselines, ``adaptive_ch*``: §2.5.2, §3.5.2, §4.5.2, §5.3.4.2; no iteration axis, each
+  iteration goes on from the last one's final estimates), ``rate(w, Gamma, drive, sigma,
+  sign, L) -> Ŵ'(t)``: ``numba.njit``; the derivative of one weight, an ODE state, from its
+  value, the controller's gain Γ, the drive (Φ s, s μ Φ_Ψ, ...), its leakage σ and the sign
+  of the print it follows (+1 derived, −1 printed: :func:`sigma_modification_rate`);
 - of the form (1.5) (:data:`FORM_1_5`, chapter 1's classical laws, learned between
   iterations by ``schemes/classical.py``), ``coefficients(cfg) -> Coefficients`` (no
   ``make``): a plain function, called once per run, giving its coefficients of the filtered
@@ -75,6 +81,9 @@ FORM_3_28 = Form("(3.28)", "law", (("make", 1), ("rate", 5)), ("rate",), CONTRAC
 FORM_1_8 = Form("(1.8)", "law", (("make", 1), ("estimate", 6)), ("estimate",), CONTRACT)
 # a classical law of chapter 1: its coefficients of the filtered form (1.5)
 FORM_1_5 = Form("(1.5)", "law", (("coefficients", 1),), (), CONTRACT)
+# a time-domain adaptive law of one weight, no iteration axis: the baselines' σ-modification
+FORM_SIGMA = Form("σ-modification (§2.5.2)", "law", (("make", 1), ("rate", 6)), ("rate",),
+                  CONTRACT)  # fmt: skip
 
 
 class Coefficients(NamedTuple):
@@ -146,12 +155,13 @@ class NoParams(NamedTuple):
 
 class LearningLaw(NamedTuple):
     """A learning law as a controller assembles it: its parameters, its compiled function (the
-    form's ``weights`` or ``rate``), and ``key``: unique per its source (the compiled loop's
-    name)."""
+    form's ``weights`` or ``rate``), ``key``: unique per its source (the compiled loop's
+    name), and the ``form`` its module offers."""
 
     params: tuple
     function: Callable
     key: str
+    form: Form
 
 
 def law_module(name: str) -> ModuleType:
@@ -162,28 +172,12 @@ def law_module(name: str) -> ModuleType:
 
 
 def learning_law(cfg) -> LearningLaw:
-    """The learning law of the module that ``law.module`` names (the book's difference or mixed
-    law, or one's own), of the form its controller needs (checked before a run)."""
+    """The learning law of the module that ``law.module`` names (the book's difference, mixed
+    or σ-modification law, or one's own), of a form its controller takes (checked before a
+    run)."""
     module = law_module(str(cfg.law.module))
     function = getattr(module, module.FORM.compiled[0])  # the form's weights or rate
-    return LearningLaw(made(module, cfg.law), function, source_key(module))
-
-
-@njit(cache=True)
-def _no_weights(prev_S, dt, t, col, q, drive, phi, sig, L) -> float:  # pragma: no cover
-    return 0.0
-
-
-@njit(cache=True)
-def _no_rate(w, prev, gamma, drive, L) -> float:  # pragma: no cover
-    return 0.0
-
-
-def baseline(form: Form) -> LearningLaw:
-    """What a loop whose law is its controller's own time-domain baseline (``adaptive_ch*``:
-    no law module) compiles in the law's place: a function of ``form`` that its rhs never calls
-    (the branch of the law it does not run)."""
-    return LearningLaw(NoParams(), _no_weights if form == FORM_3_26 else _no_rate, "baseline")
+    return LearningLaw(made(module, cfg.law), function, source_key(module), module.FORM)
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:

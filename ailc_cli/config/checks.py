@@ -174,8 +174,8 @@ def accepts(scheme: str) -> dict[str, tuple[tuple[str, ...], str]]:
     return getattr(controller(scheme), "ACCEPTS", {})
 
 
-# The key that names a component's module, by group: every plant's and actuator's YAML names
-# one; a law's names one where it is a learning law along the iterations (not a baseline).
+# The key that names a component's module, by group: every plant's, actuator's, observer's and
+# law's YAML names one (chapter 1's and §1.2.2's laws too, and the time-domain baselines).
 MODULE_KEYS = {"plant": "plant.module", "law": "law.module", "actuator": "actuator.module",
                "observer": "observer.module"}  # fmt: skip
 # Where each family's forms are declared (what a module's FORM must be one of).
@@ -194,7 +194,7 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     where the module is the package's one that its YAML names (``chosen``), else the key."""
     from ailc_cli.components.actuator import FORM_BLACK_BOX
     from ailc_cli.components.extension import guarded, is_own, load
-    from ailc_cli.components.form import form_of
+    from ailc_cli.components.form import form_of, shown
 
     attribute = f"{group.upper()}_FORM"  # PLANT_FORM, LAW_FORM, ACTUATOR_FORM, OBSERVER_FORM
     key = MODULE_KEYS[group]
@@ -219,10 +219,10 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
         article = "an" if group[0] in "aeiou" else "a"
         if getattr(controller(scheme), "CHOSEN_BY_LAW", False) and group != "law":
             raise ConfigError(f"law={law_name(cfg)}: its controller ({scheme}) needs {article} "
-                              f"{group} of the form {needs}, not {text} (of the form "
+                              f"{group} of the form {shown(needs)}, not {text} (of the form "
                               f"{offered})")  # fmt: skip
         raise ConfigError(f"{text}: the module offers {article} {group} of the form {offered}; "
-                          f"{scheme}'s controller needs {needs}")  # fmt: skip
+                          f"{scheme}'s controller needs {shown(needs)}")  # fmt: skip
     if group == "plant" and cfg.get("estimates") == "true_model":  # chapter 6's wiring check
         missing = [f for f in ("f_true", "g_true") if not hasattr(module, f)]
         if missing:

@@ -27,9 +27,13 @@ names its controller with ``scheme:``; a law's YAML may set another (the classic
 5. ``PLANT_FORM``, ``ACTUATOR_FORM`` and ``OBSERVER_FORM`` (and ``LAW_FORM`` where its
    learning law along the iterations is a module): the form
    (:class:`ailc_cli.components.form.Form`) that a plant, actuator, observer or law module must
-   offer (its ``FORM``, or one that extends it) to be used by it. Every plant, actuator and
-   observer is a module, the book's as one's own, and so is every law of the iteration axis
-   (:mod:`ailc_cli.components.laws`); without ``LAW_FORM`` it takes only its own laws.
+   offer (its ``FORM``, or one that extends it) to be used by it, or a tuple of the forms it
+   takes (chapter 2's ``LAW_FORM``: a learning law (3.26) or its baseline's σ-modification).
+   Every plant, actuator, observer and law is a module, the book's as one's own
+   (:mod:`ailc_cli.components.laws`); without ``LAW_FORM`` it takes only its own laws. A
+   branch of the rhs that a component's form decides is chosen by a constant that
+   ``loop_of`` binds (``ADAPTIVE=True``): numba compiles only the branch taken, so the other
+   branch's component need not exist.
 6. ``RULES``: the range of each of its own keys (dotted, from the top of the config), built
    from :mod:`ailc_cli.ranges`; ``LAW_RULES`` (optional): per law, the keys a law ranges its
    own way. A key another controller also declares gets the same rule.

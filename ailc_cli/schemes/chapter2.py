@@ -1,9 +1,10 @@
 """Chapter 2: parametric AILC with dead-zone input and unknown time-varying delays.
 
 Controller (2.23), learning law (2.24) (a law module of the form (3.26): the book's
-:mod:`ailc_cli.components.laws.difference` or one's own), and the σ-modification adaptive
-baseline of §2.5.2,
-closed around plant (2.56) behind the dead zone (2.3). The plant is any plant of the form (3.59)
+:mod:`ailc_cli.components.laws.difference` or one's own), or the σ-modification adaptive
+baseline of §2.5.2 (a law module of the form σ-modification:
+:mod:`ailc_cli.components.laws.sigma_modification` or one's own), closed around plant (2.56)
+behind the dead zone (2.3). The plant is any plant of the form (3.59)
 (:func:`ailc_cli.components.plant.second_order_plant`): the book's (2.56), (3.59), (4.59), the
 linear test plant (plant=linear), or a module of one's own; the loop is compiled once per
 plant's functions.
@@ -20,7 +21,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_2_3, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
-from ailc_cli.components.law import FORM_3_26, baseline, learning_law, sigma_modification_rate
+from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -49,14 +50,12 @@ RULES = {
     "epsilon": null_or_positive,  # null: ε as the chapter defines it
 }
 
-AILC, ADAPTIVE = 0, 1
-
 # The component options this controller is written for (any other is refused before a run).
 ACCEPTS = {
     "law": (
         ("aillc_ch2", "adaptive_ch2"),
         "its learning law (2.24) or the σ-modification baseline of §2.5.2 (or a law of one's own "
-        "of the form (3.26))",
+        "of the form (3.26) or σ-modification)",
     ),
 }
 
@@ -80,7 +79,6 @@ class Gains(NamedTuple):
     eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     h1: float
     h2: float
-    law: int  # AILC (2.24) or ADAPTIVE (§2.5.2)
     q: float
     Gamma: float
     sigma: float
@@ -90,7 +88,9 @@ class Gains(NamedTuple):
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_2_3  # the dead zone (2.3), which its controller (2.23) compensates
 OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
-LAW_FORM = FORM_3_26  # what a law module of β̂ must offer (its FORM): (2.24) is of that form
+# what a law module of β̂ must offer (its FORM): (2.24) is of the form (3.26), §2.5.2's baseline
+# of the form σ-modification
+LAW_FORM = (FORM_3_26, FORM_SIGMA)
 
 
 class Params(NamedTuple):
@@ -104,7 +104,8 @@ class Params(NamedTuple):
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
-    ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
+    ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops
+    the branch not taken) and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
@@ -118,16 +119,16 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[_PHI + 1] = mu + w * g.h1 * g.h1
     sig[_PHI + 2] = s
     sig[_PHI + 3] = w * g.h2 * g.h2
-    if g.law == AILC:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ (or the law module's own)
-        weight_law(prev_S, p.dt, t, _BETA, g.q, s, sig[_PHI : _PHI + 4], sig, p.law)  # noqa: F821
-        for i in range(4):
-            dy[_BETA_Y + i] = 0.0
-    else:  # §2.5.2 σ-modification
+    if ADAPTIVE:  # noqa: F821 - §2.5.2: β̂' = Γ[Φ s − σ β̂] (or the law module's own)
         for i in range(4):
             beta = y[_BETA_Y + i]
             drive = sig[_PHI + i] * s
-            dy[_BETA_Y + i] = sigma_modification_rate(beta, g.Gamma, drive, g.sigma, g.sign)
+            dy[_BETA_Y + i] = adaptive_rate(beta, g.Gamma, drive, g.sigma, g.sign, p.law)  # noqa: F821
             sig[_BETA + i] = beta
+    else:  # (2.24): β̂_k(t) = β̂_{k−1}(t) + q s Φ (or the law module's own)
+        weight_law(prev_S, p.dt, t, _BETA, g.q, s, sig[_PHI : _PHI + 4], sig, p.law)  # noqa: F821
+        for i in range(4):
+            dy[_BETA_Y + i] = 0.0
     v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
     for i in range(4):
         v -= sig[_BETA + i] * sig[_PHI + i]
@@ -149,18 +150,17 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
 def build(cfg) -> ClosedLoop:
     """The chapter 2 closed loop for a validated config."""
     epsilon = cfg.epsilon if cfg.epsilon is not None else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2
-    adaptive = cfg.law.name == "adaptive_ch2"
+    law = learning_law(cfg)
+    adaptive = law.form.offers(FORM_SIGMA)
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), K1=float(cfg.K1), b=float(cfg.b),
         epsilon=float(epsilon), eta_min=eta_floor(cfg), h1=float(cfg.h1), h2=float(cfg.h2),
-        law=ADAPTIVE if adaptive else AILC,
         q=0.0 if adaptive else float(cfg.q),
         Gamma=float(cfg.Gamma) if adaptive else 0.0,
         sigma=float(cfg.sigma) if adaptive else 0.0,
         sign=(1.0 if cfg.sign == "derived" else -1.0) if adaptive else 1.0,
     )  # fmt: skip
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
-    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
         plant=plant.params,
         actuator=actuator.params,
@@ -179,12 +179,12 @@ def build(cfg) -> ClosedLoop:
     info = {"epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K)}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key
-    if not adaptive:
-        info["law_module"] = law.key
+    info["law_module"] = law.key
     return ClosedLoop(
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("chapter2", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
+                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

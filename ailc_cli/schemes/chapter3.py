@@ -1,8 +1,10 @@
 """Chapter 3: RBF-NN AILC of nonparameterized time-delay systems with dead-zone input.
 
 Controller (3.25) with the difference laws (3.26)-(3.27) for the time-varying NN weights and
-the mixed law (3.28) for the robust gain β̂, and the adaptive-NN baseline of §3.5.2 (exp 4),
-closed around plant (3.59) behind the dead zone (2.3) — or behind any actuator
+the mixed law (3.28) for the robust gain β̂ (the weights' law a module of the form (3.26): the
+book's :mod:`ailc_cli.components.laws.difference` or one's own), or the adaptive-NN baseline of
+§3.5.2 (exp 4; its weights' law a module of the form σ-modification), closed around plant
+(3.59) behind the dead zone (2.3) — or behind any actuator
 (:func:`ailc_cli.components.actuator.black_box_actuator`: ``actuator=backlash`` puts chapter 4's
 hysteresis in front, or a module of one's own). The plant is any plant of the form (3.59)
 (:func:`ailc_cli.components.plant.second_order_plant`): the book's, or a module of one's own; the
@@ -20,13 +22,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import (
-    FORM_3_26,
-    baseline,
-    learning_law,
-    mixed_rate,
-    sigma_modification_rate,
-)
+from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law, mixed_rate
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -62,8 +58,6 @@ RULES = {
     "epsilon": null_or_positive,  # null: ε as the chapter defines it
 }
 
-AILC, ADAPTIVE = 0, 1
-
 # Candidate NN inputs, in the order rhs fills them: Z_Ξ = [X, X_d] = [x1, x2, y_d, y_d'] and
 # X_Ψ = X = [x1, x2] by default (3.18)-(3.21); a config may pick others (nn.*.inputs).
 INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
@@ -73,7 +67,7 @@ ACCEPTS = {
     "law": (
         ("aillc_ch3", "adaptive_ch3"),
         "its learning laws (3.26)-(3.28) or the adaptive-NN baseline of §3.5.2 (or a law of "
-        "one's own of the form (3.26))",
+        "one's own of the form (3.26) or σ-modification)",
     ),
 }
 
@@ -91,7 +85,6 @@ class Gains(NamedTuple):
     K: float
     epsilon: float
     eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
-    law: int  # AILC (3.26)-(3.28) or ADAPTIVE (§3.5.2)
     q1: float
     q2: float
     q3: float
@@ -107,7 +100,9 @@ class Gains(NamedTuple):
 
 
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
-LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM)
+# what a weight-law module must offer (its FORM): (3.26) for (3.26)-(3.27), σ-modification for
+# §3.5.2's baseline
+LAW_FORM = (FORM_3_26, FORM_SIGMA)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
 
@@ -125,13 +120,14 @@ class Params(NamedTuple):
     dt: float
 
 
-@njit(cache=True)
-def _adaptive_weights(y, dy, sig, y0, col, phi, drive, Gamma, sigma, sign) -> float:
-    """§3.5.2: Ŵ' = Γ[Φ drive − σ Ŵ] (sign +1) for weights in states y0..; returns ŴᵀΦ."""
+def _adaptive_weights(y, dy, sig, y0, col, phi, drive, Gamma, sigma, sign, L) -> float:
+    """§3.5.2: Ŵ' = Γ[Φ drive − σ Ŵ] (sign +1) for weights in states y0..; returns ŴᵀΦ. A part
+    of the loop (:func:`ailc_cli.engine.loop.loop_of`), with the law's ``rate`` for
+    ``adaptive_rate``."""
     out = 0.0
     for j in range(phi.shape[0]):
         w = y[y0 + j]
-        dy[y0 + j] = sigma_modification_rate(w, Gamma, phi[j] * drive, sigma, sign)
+        dy[y0 + j] = adaptive_rate(w, Gamma, phi[j] * drive, sigma, sign, L)  # noqa: F821
         sig[col + j] = w
         out += w * phi[j]
     return out
@@ -148,7 +144,8 @@ def _norm(sig, col, l) -> float:
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
-    ``weight_law`` and the actuator's ``actuate`` for ``actuate``."""
+    ``weight_law`` (or, where ``ADAPTIVE``, :func:`_adaptive_weights` with its ``rate``: numba
+    drops the branch not taken) and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
@@ -162,7 +159,15 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     phi_xi = evaluate_inputs(p.xi, c)  # Φ_Ξ(X^Ξ) (3.20), X^Ξ = [X, X_d]
     phi_psi = evaluate_inputs(p.psi, c)  # Φ_Ψ(X^Ψ) (3.21), X^Ψ = X
     robust = 1.0 + math.fabs(mu)
-    if g.law == AILC:
+    if ADAPTIVE:  # noqa: F821
+        # §3.5.2: Ŵ_Ξ' = Γ[Φ_Ξ s − σ1 Ŵ_Ξ],  Ŵ_Ψ' = Γ[s μ Φ_Ψ − σ2 Ŵ_Ψ]  (sign: spec decision)
+        xi_out = adaptive_weights(y, dy, sig, g.y_xi, g.col_xi, phi_xi, s, g.Gamma,  # noqa: F821
+                                  g.sigma_1, g.sign, p.law)  # fmt: skip
+        psi_out = adaptive_weights(y, dy, sig, g.y_psi, g.col_psi, phi_psi, s * mu,  # noqa: F821
+                                   g.Gamma, g.sigma_2, g.sign, p.law)  # fmt: skip
+        # §3.5.2: β̂' = −γ β̂ + q3 |s|(1 + |μ|)  (as printed: no (1−γ) factor)
+        dy[_BETA_Y] = -g.gamma * beta + g.q3 * math.fabs(s) * robust
+    else:
         # (3.26): Ŵ_Ξ,k(t) = Ŵ_Ξ,k−1(t) + q1 s_k Φ_Ξ,  Ŵ_Ξ,0 = 0 (or the weight law's own)
         xi_out = weight_law(prev_S, p.dt, t, g.col_xi, g.q1, s, phi_xi, sig, p.law)  # noqa: F821
         # (3.27): Ŵ_Ψ,k(t) = Ŵ_Ψ,k−1(t) + q2 s_k μ_k Φ_Ψ,  Ŵ_Ψ,0 = 0 (or the weight law's own)
@@ -171,14 +176,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
         # (3.28): (1−γ) β̂_k' = −γ β̂_k + γ β̂_{k−1}(t) + q3 |s_k|(1 + |μ_k|),  β̂_0 ≡ 0
         beta_prev = at_time(prev_Y, p.dt, t, _BETA_Y)
         dy[_BETA_Y] = mixed_rate(beta, beta_prev, g.gamma, g.q3 * math.fabs(s) * robust)
-    else:
-        # §3.5.2: Ŵ_Ξ' = Γ[Φ_Ξ s − σ1 Ŵ_Ξ],  Ŵ_Ψ' = Γ[s μ Φ_Ψ − σ2 Ŵ_Ψ]  (sign: spec decision)
-        xi_out = _adaptive_weights(y, dy, sig, g.y_xi, g.col_xi, phi_xi, s, g.Gamma,
-                                   g.sigma_1, g.sign)  # fmt: skip
-        psi_out = _adaptive_weights(y, dy, sig, g.y_psi, g.col_psi, phi_psi, s * mu, g.Gamma,
-                                    g.sigma_2, g.sign)  # fmt: skip
-        # §3.5.2: β̂' = −γ β̂ + q3 |s|(1 + |μ|)  (as printed: no (1−γ) factor)
-        dy[_BETA_Y] = -g.gamma * beta + g.q3 * math.fabs(s) * robust
     # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
     v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
     u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3), the hysteresis (4.3), ...
@@ -210,7 +207,8 @@ def epsilon_of(cfg) -> float:
 def build(cfg) -> ClosedLoop:
     """The chapter 3 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law.name == "adaptive_ch3"
+    law = learning_law(cfg)
+    adaptive = law.form.offers(FORM_SIGMA)
     xi, psi = from_config(cfg.nn.xi, INPUTS), from_config(cfg.nn.psi, INPUTS)
     l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
     w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]
@@ -222,7 +220,6 @@ def build(cfg) -> ClosedLoop:
     signals = SIGNALS + w_xi + w_psi
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=eta_floor(cfg),
-        law=ADAPTIVE if adaptive else AILC,
         q1=0.0 if adaptive else float(cfg.q1), q2=0.0 if adaptive else float(cfg.q2),
         q3=float(cfg.q3), gamma=float(cfg.gamma),
         Gamma=float(cfg.Gamma) if adaptive else 0.0,
@@ -232,7 +229,7 @@ def build(cfg) -> ClosedLoop:
         col_xi=len(SIGNALS), col_psi=len(SIGNALS) + l_xi,
         y_xi=len(STATES), y_psi=len(STATES) + l_xi,
     )  # fmt: skip
-    plant, law = second_order_plant(cfg), baseline(LAW_FORM) if adaptive else learning_law(cfg)
+    plant = second_order_plant(cfg)
     actuator = black_box_actuator(cfg.actuator)
     params = Params(
         plant=plant.params, law=law.params, actuator=actuator.params,
@@ -255,13 +252,14 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["W_xi_norm", "W_psi_norm", "beta_hat"],
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
-    if not adaptive:
-        info["law_module"] = law.key  # which source ran
+    info["law_module"] = law.key  # which source ran
     info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
         integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
+                          parts=(("adaptive_weights", _adaptive_weights),) if adaptive else (),
+                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

@@ -3,8 +3,8 @@
 Controller (4.30) — v = N(ζ) α, ζ' = s α, ζ_k(0) = ζ_{k−1}(T), α = k1 s + Ŵᵀφ(Z) + sat(e_s/η) ε̂
 — with the difference law (4.31) for the time-varying NN weight (a weight-law module of the form
 (3.26): the book's :mod:`ailc_cli.components.laws.difference` or one's own) and the mixed law
-(4.32) for ε̂,
-and the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4), closed around plant (4.59) behind the
+(4.32) for ε̂, or the Nussbaum adaptive-NN baseline of §4.5.2 (exp 4; its weights' law a module
+of the form σ-modification), closed around plant (4.59) behind the
 backlash-like hysteresis (4.3) (or any actuator:
 :func:`ailc_cli.components.actuator.black_box_actuator`,
 the dead zone (2.3) or a module of one's own). ``g_sign``
@@ -24,13 +24,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import (
-    FORM_3_26,
-    baseline,
-    learning_law,
-    mixed_rate,
-    sigma_modification_rate,
-)
+from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law, mixed_rate
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -67,8 +61,6 @@ RULES = {
     "epsilon": null_or_positive,  # null: ε as the chapter defines it
 }
 
-AILC, ADAPTIVE = 0, 1
-
 # Candidate NN inputs, in the order rhs fills them: Z = [X, X_d, y_d^(n)] (4.28) by default.
 INPUTS = ["x1", "x2", "y_d", "y_d1", "y_d2", "e1", "e2"]
 
@@ -77,7 +69,7 @@ ACCEPTS = {
     "law": (
         ("aillc_ch4", "adaptive_ch4"),
         "its learning laws (4.31)-(4.32) or the adaptive-NN baseline of §4.5.2 (or a law of "
-        "one's own of the form (3.26))",
+        "one's own of the form (3.26) or σ-modification)",
     ),
 }
 
@@ -96,7 +88,6 @@ class Gains(NamedTuple):
     epsilon: float
     eta_min: float  # the floor of η(t) (docs/decisions.md); 0: the book's η
     k1: float
-    law: int  # AILC (4.31)-(4.32) or ADAPTIVE (§4.5.2)
     q1: float
     q2: float
     gamma: float
@@ -111,7 +102,9 @@ class Gains(NamedTuple):
 PLANT_FORM = FORM_3_59  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_BLACK_BOX  # what an actuator module must offer (its FORM)
 OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feeds back
-LAW_FORM = FORM_3_26  # what a weight-law module must offer (its FORM): (4.31) is of that form
+# what a weight-law module must offer (its FORM): (4.31) is of the form (3.26), §4.5.2's baseline
+# of the form σ-modification
+LAW_FORM = (FORM_3_26, FORM_SIGMA)
 
 
 class Params(NamedTuple):
@@ -127,7 +120,8 @@ class Params(NamedTuple):
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
-    ``weight_law``, and the actuator's
+    ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
+    branch not taken), and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
@@ -140,22 +134,23 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
     phi = evaluate_inputs(p.net, c)  # φ(Z) (4.28), Z = [X, X_d, y_d^(n)]
     l = phi.shape[0]
-    if g.law == AILC:
+    if ADAPTIVE:  # noqa: F821
+        # §4.5.2: Ŵ' = Γ[φ s − σ_W Ŵ]  (sign: spec decision), Ŵ(0) = 0
+        w_out = 0.0
+        for j in range(l):
+            w = y[g.y_w + j]
+            dy[g.y_w + j] = adaptive_rate(w, g.Gamma, phi[j] * s, g.sigma_W, g.sign,  # noqa: F821
+                                          p.law)  # fmt: skip
+            sig[g.col_w + j] = w
+            w_out += w * phi[j]
+        # §4.5.2: (1−γ) ε̂' = −γ ε̂ + q2 |s|  (the mixed law with no previous iteration)
+        dy[_EPS_Y] = mixed_rate(eps_hat, 0.0, g.gamma, g.q2 * math.fabs(s))
+    else:
         # (4.31): Ŵ_k(t) = Ŵ_{k−1}(t) + q1 s_k φ(Z_k),  Ŵ_0 = 0 (or the weight law's own)
         w_out = weight_law(prev_S, p.dt, t, g.col_w, g.q1, s, phi, sig, p.law)  # noqa: F821
         # (4.32): (1−γ) ε̂_k' = −γ ε̂_k + γ ε̂_{k−1}(t) + q2 |s_k|,  ε̂_k(0) = ε̂_{k−1}(T), ε̂_0 ≡ 0
         eps_prev = at_time(prev_Y, p.dt, t, _EPS_Y)
         dy[_EPS_Y] = mixed_rate(eps_hat, eps_prev, g.gamma, g.q2 * math.fabs(s))
-    else:
-        # §4.5.2: Ŵ' = Γ[φ s − σ_W Ŵ]  (sign: spec decision), Ŵ(0) = 0
-        w_out = 0.0
-        for j in range(l):
-            w = y[g.y_w + j]
-            dy[g.y_w + j] = sigma_modification_rate(w, g.Gamma, phi[j] * s, g.sigma_W, g.sign)
-            sig[g.col_w + j] = w
-            w_out += w * phi[j]
-        # §4.5.2: (1−γ) ε̂' = −γ ε̂ + q2 |s|  (the mixed law with no previous iteration)
-        dy[_EPS_Y] = mixed_rate(eps_hat, 0.0, g.gamma, g.q2 * math.fabs(s))
     # (4.30): α_k = k1 s_k + Ŵ_kᵀ φ(Z_k) + sat(e_s/η) ε̂_k,  v_k = N(ζ_k) α_k,  ζ_k' = s_k α_k
     alpha = g.k1 * s + w_out + sat(e_s / eta_t) * eps_hat
     n_zeta = nussbaum(g.nussbaum, zeta)
@@ -185,7 +180,8 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
 def build(cfg) -> ClosedLoop:
     """The chapter 4 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law.name == "adaptive_ch4"
+    law = learning_law(cfg)
+    adaptive = law.form.offers(FORM_SIGMA)
     net = from_config(cfg.nn.phi, INPUTS)
     l = net.centres.shape[0]
     w_names = [f"W_{j}" for j in range(1, l + 1)]
@@ -195,7 +191,6 @@ def build(cfg) -> ClosedLoop:
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=eta_floor(cfg),
         k1=float(cfg.k1),
-        law=ADAPTIVE if adaptive else AILC,
         q1=0.0 if adaptive else float(cfg.q1), q2=float(cfg.q2), gamma=float(cfg.gamma),
         Gamma=float(cfg.Gamma) if adaptive else 0.0,
         sigma_W=float(cfg.sigma_W) if adaptive else 0.0,
@@ -203,7 +198,6 @@ def build(cfg) -> ClosedLoop:
         nussbaum=kind_of(cfg.nussbaum), col_w=len(SIGNALS), y_w=len(STATES),
     )  # fmt: skip
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
-    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
         plant=plant.params, actuator=actuator.params, law=law.params,
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -231,12 +225,12 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
-    if not adaptive:
-        info["law_module"] = law.key
+    info["law_module"] = law.key
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
         integrate=loop_of("chapter4", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel, weight_law=law.function,
+                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

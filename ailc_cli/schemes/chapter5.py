@@ -2,7 +2,8 @@
 
 Observer (5.12), output-feedback controller (5.35), the mixed NN learning laws (5.36)-(5.37) (a
 law module of the form (3.28): the book's :mod:`ailc_cli.components.laws.mixed` or one's own),
-and the σ-modification adaptive baseline of §5.3.4.2 (exp 3), closed around plant (5.81)
+or the σ-modification adaptive baseline of §5.3.4.2 (exp 3; a law module of the form
+σ-modification), closed around plant (5.81)
 behind the input saturation (5.3).
 
 Only the output y = x1 (and its delayed values, inside the plant) reaches the observer, the
@@ -31,7 +32,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_5_3, saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.components.law import FORM_3_28, baseline, learning_law, sigma_modification_rate
+from ailc_cli.components.law import FORM_3_28, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -80,7 +81,6 @@ RULES = {
     "epsilon": null_or_positive,  # null: ε as the chapter defines it
 }
 
-AILC, ADAPTIVE = 0, 1
 DRIVER_BOOK, DRIVER_EXACT = 0, 1
 
 # Candidate NN inputs, all measured or computed by the controller: φ(X̂) on [x̂1, x̂2] (5.23),
@@ -92,7 +92,7 @@ ACCEPTS = {
     "law": (
         ("aillc_ch5", "adaptive_ch5"),
         "its learning laws (5.36)-(5.37) or the σ-modification baseline of §5.3.4.2 (or a law "
-        "of one's own of the form (3.28))",
+        "of one's own of the form (3.28) or σ-modification)",
     ),
 }
 
@@ -118,7 +118,6 @@ class Gains(NamedTuple):
     P12: float  # P of (5.9)/(5.11): the driver's entries
     P22: float
     delta: float
-    law: int  # AILC (5.36)-(5.37) or ADAPTIVE (§5.3.4.2)
     driver: int  # DRIVER_BOOK or DRIVER_EXACT
     tau_f: float  # τ of ẑ2 = [s/(τs+1) + k1] z1
     q1: float
@@ -147,7 +146,9 @@ class Params(NamedTuple):
 PLANT_FORM = FORM_5_81  # what a plant module must offer (its FORM)
 ACTUATOR_FORM = FORM_5_3  # the saturation (5.3), which its controller compensates
 OBSERVER_FORM = observer.FORM_5_12  # the state observer (5.12), whose K0 and P it uses
-LAW_FORM = FORM_3_28  # what a law module must offer (its FORM): (5.36)-(5.37) are of that form
+# what a law module must offer (its FORM): (5.36)-(5.37) are of the form (3.28), §5.3.4.2's
+# baseline of the form σ-modification
+LAW_FORM = (FORM_3_28, FORM_SIGMA)
 
 
 def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, out):
@@ -194,18 +195,18 @@ def _controller(t, Yd, y_out, xh1, xh2, w_f, W, W2, alpha1, p, prev_Y, dW, dW2, 
     th2 = th * th
     for i in range(g.n_w):
         drive = 2.0 * g.q1 * xi * phi[i]
-        if g.law == AILC:  # (5.36): (1−γ1)Ŵ' = −γ1Ŵ − γ1α1Ŵ + γ1Ŵ_{k−1} + 2q1 ξ φ(X̂)
+        if ADAPTIVE:  # noqa: F821 - §5.3.4.2: Ŵ' = Γ_W(2q1 ξ φ(X̂) − δ_W Ŵ)
+            dW[i] = adaptive_rate(W[i], g.Gamma_W, drive, g.delta_W, 1.0, p.law)  # noqa: F821
+        else:  # (5.36): (1−γ1)Ŵ' = −γ1Ŵ − γ1α1Ŵ + γ1Ŵ_{k−1} + 2q1 ξ φ(X̂)
             prev = at_time(prev_Y, p.dt, t, _W0 + i)
             dW[i] = law_rate(W[i], prev, g.gamma1, drive - g.gamma1 * alpha1 * W[i], p.law)  # noqa: F821
-        else:  # §5.3.4.2: Ŵ' = Γ_W(2q1 ξ φ(X̂) − δ_W Ŵ)
-            dW[i] = sigma_modification_rate(W[i], g.Gamma_W, drive, g.delta_W, 1.0)
     for j in range(g.n_w2):
         phi2 = phi_xi[j] if j < g.n_w2 - 1 else 1.0
-        if g.law == AILC:  # (5.37): (1−γ2)Ŵ2' = −γ2Ŵ2 + γ2Ŵ2_{k−1} + q2 b tanh²(s/η) φ2(y)
+        if ADAPTIVE:  # noqa: F821 - §5.3.4.2: Ŵ2' = q2 s φ2(y) − γ Ŵ2
+            dW2[j] = adaptive_rate(W2[j], 1.0, g.q2 * s * phi2, g.gamma, 1.0, p.law)  # noqa: F821
+        else:  # (5.37): (1−γ2)Ŵ2' = −γ2Ŵ2 + γ2Ŵ2_{k−1} + q2 b tanh²(s/η) φ2(y)
             prev = at_time(prev_Y, p.dt, t, _W0 + g.n_w + j)
             dW2[j] = law_rate(W2[j], prev, g.gamma2, g.q2 * g.b * th2 * phi2, p.law)  # noqa: F821
-        else:  # §5.3.4.2: Ŵ2' = q2 s φ2(y) − γ Ŵ2
-            dW2[j] = sigma_modification_rate(W2[j], 1.0, g.q2 * s * phi2, g.gamma, 1.0)
     out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
     out[SIG.e1], out[SIG.e2], out[SIG.e_s], out[SIG.eta], out[SIG.s] = e1, e2, e_s, eta_t, s
     out[SIG.z1], out[SIG.zhat2], out[SIG.xi], out[SIG.Psi] = z1, zhat2, xi, Psi
@@ -261,7 +262,8 @@ def epsilon_of(cfg) -> float:
 def build(cfg) -> ClosedLoop:
     """The §5.3 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    adaptive = cfg.law.name == "adaptive_ch5"
+    law = learning_law(cfg)
+    adaptive = law.form.offers(FORM_SIGMA)
     phi, xi = from_config(cfg.nn.phi, INPUTS), from_config(cfg.nn.xi, INPUTS)
     n_w, n_w2 = phi.centres.shape[0], xi.centres.shape[0] + 1
     states = (STATES + [f"W_{j}" for j in range(1, n_w + 1)]
@@ -270,7 +272,7 @@ def build(cfg) -> ClosedLoop:
     gains = Gains(
         lam=float(cfg.lam), K=float(cfg.K), epsilon=epsilon, eta_min=float(cfg.eta_min),
         b=float(cfg.b), k1=float(K0[0]), k2=float(K0[1]), P12=float(P[0, 1]),
-        P22=float(P[1, 1]), delta=float(cfg.delta), law=ADAPTIVE if adaptive else AILC,
+        P22=float(P[1, 1]), delta=float(cfg.delta),
         driver=DRIVER_EXACT if cfg.driver == "exact" else DRIVER_BOOK, tau_f=float(cfg.tau_f),
         q1=float(cfg.q1), q2=float(cfg.q2), gamma1=float(cfg.gamma1),
         gamma2=float(cfg.gamma2),
@@ -281,7 +283,6 @@ def build(cfg) -> ClosedLoop:
         n_w=n_w, n_w2=n_w2,
     )  # fmt: skip
     plant, actuator = output_plant(cfg), saturation(cfg.actuator)
-    law = baseline(LAW_FORM) if adaptive else learning_law(cfg)
     params = Params(
         plant=plant.params, law=law.params,
         gains=gains, phi=phi, xi=xi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
@@ -307,8 +308,7 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key
-    if not adaptive:
-        info["law_module"] = law.key
+    info["law_module"] = law.key
     # TR-BDF2's Jacobian block (fast): the plant and the observer (5.8), whose x̂ the boundary-layer
     # error is formed from
     return ClosedLoop(
@@ -316,7 +316,8 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("chapter5", f"{plant.key}_{law.key}_{actuator.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
                           plant_taus=plant.taus, plant_accel=plant.accel,
-                          saturate=actuator.saturate, law_rate=law.function),
+                          saturate=actuator.saturate, ADAPTIVE=adaptive,
+                          **{"adaptive_rate" if adaptive else "law_rate": law.function}),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

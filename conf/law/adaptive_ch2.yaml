@@ -3,6 +3,7 @@
 # the previous iteration's final estimate, spec decision).
 law:
   name: adaptive_ch2
+  module: ailc_cli.components.laws.sigma_modification  # Ŵ' = Γ(drive − σ Ŵ) per weight, form σ-modification
 Gamma: 0.01             # Γ = diag{0.01} (§2.5.2)
 sigma: 0.5              # σ = 0.5 (§2.5.2)
 sign: derived           # book misprint: the print reads β̂' = −Γ[Φ s + σ β̂]; the Lyapunov argument

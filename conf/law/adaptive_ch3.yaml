@@ -4,6 +4,7 @@
 #   Ŵ_Ξ' = Γ[Φ_Ξ s − σ1 Ŵ_Ξ],  Ŵ_Ψ' = Γ[s μ Φ_Ψ − σ2 Ŵ_Ψ],  β̂' = −γ β̂ + q3 |s|(1 + |μ|),  all 0 at t = 0.
 law:
   name: adaptive_ch3
+  module: ailc_cli.components.laws.sigma_modification  # Ŵ' = Γ(drive − σ Ŵ) per weight, form σ-modification
 Gamma: 2.0              # Γ_WΞ = Γ_WΨ = diag{2} (§3.5.2)
 sigma_1: 0.5            # σ1 = σ2 = 0.5
 sigma_2: 0.5

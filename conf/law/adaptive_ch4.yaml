@@ -4,6 +4,7 @@
 #   Ŵ' = Γ[φ s − σ_W Ŵ], Ŵ(0) = 0;  (1−γ) ε̂' = −γ ε̂ + q2 |s|.
 law:
   name: adaptive_ch4
+  module: ailc_cli.components.laws.sigma_modification  # Ŵ' = Γ(drive − σ Ŵ) per weight, form σ-modification
 Gamma: 2.0              # Γ = diag{2} (§4.5.2)
 sigma_W: 0.5            # σ_W = 0.5
 q2: 0.02                # q2 = 0.02

@@ -4,6 +4,7 @@
 # No iteration axis: each iteration starts from the previous iteration's final estimates (spec decision).
 law:
   name: adaptive_ch5
+  module: ailc_cli.components.laws.sigma_modification  # Ŵ' = Γ(drive − σ Ŵ) per weight, form σ-modification
 q1: 0.5                 # "other design parameters keep the same as Experiment 1": q1 = 0.5
 q2: 1.0                 # q2 = 1
 Gamma_W: 0.2            # Γ_W = diag{0.2}
