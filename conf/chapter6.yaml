@@ -6,6 +6,7 @@ defaults:
   - plant: manipulator   # (6.1), §6.5: conf/plant/manipulator.yaml
   - actuator: none       # chapter 6 has no actuator nonlinearity: the torque enters (6.1)
   - observer: manipulator   # (6.8)/(6.29) and the LMI (6.10): conf/observer/manipulator.yaml
+  - law: aillc_ch6        # the mixed laws (6.42)-(6.44): conf/law/aillc_ch6.yaml
   - variant: book        # book (as printed + decisions) or corrected: conf/chapter6/variant/
   - exp: "1"             # §6.5: conf/chapter6/exp/1.yaml
   - hydra: ailc

@@ -171,9 +171,13 @@ OPTIONAL = "\n\n# Optional: the delay"  # an anchor in pendulum.py, near its end
      "law.module=saturated_law: the module offers a law of the form (3.26); scalar's controller "
      "needs (1.8)"),
     (["chapter6", "user=.", "law=saturated_difference"], None,
-     "law: chapter6 has no law to choose"),
+     "law.module=saturated_law: the module offers a law of the form (3.26); chapter6's "
+     "controller needs (3.28)"),
     (["chapter2", "user=.", "law=saturated_difference"], None,
      "q: chapter2's controller reads it, and no YAML of this run sets it"),
+    (["chapter3", "user=.", "law=saturated_difference", "law.mixed_module=saturated_law"], None,
+     "law.mixed_module=saturated_law: the module offers a law of the form (3.26); chapter3's "
+     "mixed laws need (3.28)"),
     (["chapter2", "law=aillc_ch3"], None, "law=aillc_ch3: chapter2's controller needs its "
      "learning law (2.24)"),
     (["chapter5", "user=.", "plant=pendulum"], None,

@@ -1,5 +1,5 @@
 """A learning law of one's own under every controller whose law is a parameter update along
-the iterations (chapters 2, 4, §5.3 and §5.4; chapter 3's is tests/test_extending.py), and a
+the iterations (chapters 2, 4, §5.3, §5.4 and 6; chapter 3's is tests/test_extending.py), and a
 time-domain baseline's σ-modification of one's own (chapters 2 and 3): the book's law written
 again as a module runs bit for bit as the book's, and a law that differs is the one that runs
 (a file of its own, so that the parallel suite runs it beside the others)."""
@@ -104,6 +104,7 @@ CASES = [
     ("chapter4", "aillc_ch4", DIFFERENCE, r"W_\d+", "law.w_max=0.05", "bounded"),
     ("chapter5_error", "aillc_ch5_error", DIFFERENCE, r"Wh_\d+", "law.w_max=0.05", "bounded"),
     ("chapter5", "aillc_ch5", MIXED, r"W2?_\d+", "law.scale=0.0", "zero"),
+    ("chapter6", "aillc_ch6", MIXED, r"(Wf|WXi)_\d+_\d+", "law.scale=0.0", "zero"),
     ("chapter2", "adaptive_ch2", SIGMA, r"beta_hat\d", "law.scale=0.0", "zero"),
     ("chapter3", "adaptive_ch3", SIGMA, r"W_(xi|psi)_\d+", "law.scale=0.0", "zero"),
 ]
@@ -148,3 +149,38 @@ def test_the_books_law_as_a_module_of_ones_own_runs_bit_for_bit(
         assert np.abs(learned_book).max() > 0.05 >= np.abs(learned_changed).max()
     else:
         assert np.abs(learned_book).max() > 0.0 == np.abs(learned_changed).max()
+
+
+def test_a_mixed_law_of_ones_own_beside_the_difference_law(tmp_path):
+    """Chapter 3's β̂ (3.28) learns by the module ``law.mixed_module`` names: the book's mixed
+    law written again runs bit for bit, scaled by 0 it leaves β̂ at 0, and a law's YAML that
+    names none is refused by the key."""
+    folder = own_folder(tmp_path, "law", "aillc_ch3", "my_law", MIXED)
+    own = folder / "law" / "mine.yaml"
+    text = own.read_text().replace("  module: my_law", "  module: ailc_cli.components.laws."
+                                   "difference\n  scale: 1.0")  # fmt: skip
+    own.write_text(text.replace("  mixed_module: ailc_cli.components.laws.mixed",
+                                "  mixed_module: my_law"))  # fmt: skip
+    common = ["user=.", "iterations=2", "T=2", "dt=2e-3"]
+    runs = {"book": ["law=aillc_ch3"], "mine": ["law=mine"], "changed": ["law=mine", "law.scale=0"]}
+    for run, args in runs.items():
+        out = f"hydra.run.dir={tmp_path / f'run_{run}'}"
+        r = _ailc(folder, ["run", "chapter3", *common, *args, out])
+        assert r.returncode == 0, r.stderr
+    info = json.loads((tmp_path / "run_mine" / "run.json").read_text())["info"]
+    assert info["mixed_law_module"] == _key(folder, "my_law")
+    book_tr, mine_tr = (_traces(tmp_path / f"run_{run}" / "traces.h5") for run in ("book", "mine"))
+    assert book_tr.keys() == mine_tr.keys()
+    for key in book_tr:
+        assert np.array_equal(book_tr[key], mine_tr[key]), key
+    beta_book = _columns(tmp_path / "run_book" / "traces.h5", "beta_hat")
+    beta_changed = _columns(tmp_path / "run_changed" / "traces.h5", "beta_hat")
+    assert np.abs(beta_book).max() > 0.0 == np.abs(beta_changed).max()
+    # a law's YAML of one's own that names no mixed module is refused, naming the key
+    lacking = "".join(ln for ln in text.splitlines(keepends=True) if "mixed_module" not in ln)
+    (folder / "law" / "lacking.yaml").write_text(lacking.replace("name: mine", "name: lacking"))
+    r = _ailc(folder, ["run", "chapter3", *common, "law=lacking"])
+    assert r.returncode == 2 and r.stderr.strip().splitlines()[-1] == (
+        "ailc: error: law.mixed_module: chapter3's controller reads it, and no YAML of this run "
+        "sets it (a law of one's own sets its controller's gains: docs/extending.md)"
+    ), r.stderr

@@ -30,8 +30,11 @@ q2, γ, ...); its own keys are in that node (``law.<key>``). The module defines
   Ŵ_k(t) into ``sig[col + j]`` (j < len(phi)) from Ŵ_{k−1}(t) (the previous iteration's trace
   ``prev_S``, same columns, on the grid of step ``dt``: read it with
   :func:`ailc_cli.engine.loop.at_time`), the gain ``q``, the drive (s_k, s_k μ_k, e_a) and φ;
-- of the form (3.28) (:data:`FORM_3_28`, a law of the rate: chapter 5's Ŵ and Ŵ2, ODE states
-  of the closed loop), ``rate(w, prev, gamma, drive, L) -> Ŵ_k'(t)``: ``numba.njit``; the
+- of the form (3.28) (:data:`FORM_3_28`, a law of the rate: chapter 5's Ŵ and Ŵ2, chapter 6's
+  Ŵ_f, Ŵ_g and Ŵ_Ξ, ODE states of the closed loop; also the module ``law.mixed_module`` names
+  beside a law of the form (3.26), for the mixed laws its controller runs too: chapter 3's
+  β̂ (3.28), chapter 4's ε̂ (4.32), §5.4's Ŵ_f (5.98) and β̂ (5.100)),
+  ``rate(w, prev, gamma, drive, L) -> Ŵ_k'(t)``: ``numba.njit``; the
   derivative of one weight from its value Ŵ_k(t), Ŵ_{k−1}(t), the controller's γ and the drive
   (the book's (5.36): 2 q1 ξ φ(X̂) − γ1 α1 Ŵ);
 - of the form (1.8) (:data:`FORM_1_8`, the adaptive learning laws of §1.2.2 on the scalar
@@ -171,11 +174,20 @@ def law_module(name: str) -> ModuleType:
     return module
 
 
-def learning_law(cfg) -> LearningLaw:
-    """The learning law of the module that ``law.module`` names (the book's difference, mixed
-    or σ-modification law, or one's own), of a form its controller takes (checked before a
-    run)."""
-    module = law_module(str(cfg.law.module))
+def learning_law(cfg, key: str = "module") -> LearningLaw:
+    """The learning law of the module that ``law.<key>`` names: ``law.module``, the book's
+    difference, mixed or σ-modification law or one's own, of a form its controller takes
+    (checked before a run); or ``law.mixed_module``, the module of the laws of the form (3.28)
+    that a controller runs beside it (chapter 3's β̂ (3.28), chapter 4's ε̂ (4.32), §5.4's Ŵ_f
+    (5.98) and β̂ (5.100)), refused here, naming the key, unless it offers that form."""
+    name = str(cfg.law[key])
+    try:
+        module = law_module(name)
+    except ValueError as exc:
+        raise ConfigError(f"law.{key}={name}: {exc}") from None
+    if key == "mixed_module" and not module.FORM.offers(FORM_3_28):
+        raise ConfigError(f"law.{key}={name}: the module offers a law of the form {module.FORM}; "
+                          f"{cfg.scheme}'s mixed laws need {FORM_3_28}")  # fmt: skip
     function = getattr(module, module.FORM.compiled[0])  # the form's weights or rate
     return LearningLaw(made(module, cfg.law), function, source_key(module), module.FORM)
 

@@ -34,6 +34,7 @@ package's sources: :mod:`ailc_cli`). Under TR-BDF2 ``Y`` is the history of
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import time
 import types
@@ -600,6 +601,12 @@ def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
     return Loop(name, rhs, update)
 
 
+# The longest combination key a compiled function's name holds whole (a longer one is cut to
+# 80 characters and a sha256 of it): numba names its cache files after the function, and a
+# file name has at most 255 bytes.
+MAX_KEY = 160
+
+
 @functools.cache
 def loop_of(name: str, key: str, rhs: Callable, update: Callable,
             parts: tuple[tuple[str, Callable], ...] = (), **names: object) -> Loop:  # fmt: skip
@@ -612,11 +619,14 @@ def loop_of(name: str, key: str, rhs: Callable, update: Callable,
     ``<part>_<name>_<key>`` and handed to ``rhs`` under its name; ``names`` may also hold
     constants of the compiled code (chapter 6's ``TRUE_MODEL``: numba drops the branch not
     taken). ``rhs`` and ``update`` are compiled as ``rhs_<name>_<key>`` and
-    ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>`` (once per process: a second
+    ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>`` (a ``key`` longer than
+    :data:`MAX_KEY` shortened, still unique per combination; once per process: a second
     build of the same combination gets the same loop). Every compiled function that takes the
     loop's params is compiled per combination: numba's cache index of a function lists the
     types it was compiled for, and a module's parameter type in a shared index would have to
     be imported to read the index in any run."""
+    if len(key) > MAX_KEY:  # numba's cache files are named after the function: keep them short
+        key = f"{key[:80]}_{hashlib.sha256(key.encode()).hexdigest()[:16]}"
     names = {**names, **{part: specialise(func, f"{part}_{name}_{key}", **names)
                          for part, func in parts}}  # fmt: skip
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),

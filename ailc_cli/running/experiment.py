@@ -114,6 +114,8 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
                     f"{key}: {cfg.scheme}'s controller reads it, and no YAML of this run sets "
                     "it (a law of one's own sets its controller's gains: docs/extending.md)"
                 ) from None
+            except ConfigError:  # a module its build refuses by name (law.mixed_module)
+                raise
             except Exception as exc:  # noqa: BLE001 - a config the scheme cannot build
                 raise ConfigError(
                     f"{cfg.scheme}: cannot build the closed loop from this config "

@@ -22,7 +22,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law, mixed_rate
+from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, NoParams, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -110,6 +110,7 @@ OBSERVER_FORM = observer.FORM_NONE  # no observer: it measures the state it feed
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (ailc_cli.components.plant: NNPlant, or a module's own)
     law: tuple  # the weight law's parameters (ailc_cli.components.law)
+    mixed: tuple  # the parameters of β̂'s law (3.28) (law.mixed_module's make)
     actuator: (
         tuple  # the actuator's parameters (ailc_cli.components.actuator: DeadZone, Backlash, ...)
     )
@@ -144,8 +145,9 @@ def _norm(sig, col, l) -> float:
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
-    ``weight_law`` (or, where ``ADAPTIVE``, :func:`_adaptive_weights` with its ``rate``: numba
-    drops the branch not taken) and the actuator's ``actuate`` for ``actuate``."""
+    ``weight_law`` and ``law.mixed_module``'s ``rate`` for ``mixed_law`` (or, where
+    ``ADAPTIVE``, :func:`_adaptive_weights` with the law's ``rate``: numba drops the branch not
+    taken) and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
@@ -175,7 +177,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
                              p.law)  # fmt: skip
         # (3.28): (1−γ) β̂_k' = −γ β̂_k + γ β̂_{k−1}(t) + q3 |s_k|(1 + |μ_k|),  β̂_0 ≡ 0
         beta_prev = at_time(prev_Y, p.dt, t, _BETA_Y)
-        dy[_BETA_Y] = mixed_rate(beta, beta_prev, g.gamma, g.q3 * math.fabs(s) * robust)
+        dy[_BETA_Y] = mixed_law(beta, beta_prev, g.gamma, g.q3 * math.fabs(s) * robust,  # noqa: F821
+                                p.mixed)  # fmt: skip
     # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
     v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
     u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3), the hysteresis (4.3), ...
@@ -209,6 +212,7 @@ def build(cfg) -> ClosedLoop:
     epsilon = epsilon_of(cfg)
     law = learning_law(cfg)
     adaptive = law.form.offers(FORM_SIGMA)
+    mixed = None if adaptive else learning_law(cfg, "mixed_module")  # β̂ (3.28); §3.5.2: its own
     xi, psi = from_config(cfg.nn.xi, INPUTS), from_config(cfg.nn.psi, INPUTS)
     l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
     w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]
@@ -232,7 +236,8 @@ def build(cfg) -> ClosedLoop:
     plant = second_order_plant(cfg)
     actuator = black_box_actuator(cfg.actuator)
     params = Params(
-        plant=plant.params, law=law.params, actuator=actuator.params,
+        plant=plant.params, law=law.params, mixed=NoParams() if adaptive else mixed.params,
+        actuator=actuator.params,
         gains=gains, xi=xi, psi=psi, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
 
@@ -246,6 +251,11 @@ def build(cfg) -> ClosedLoop:
                 y0[len(STATES) :] = last[len(STATES) :]
         return y0, actuator.initial(actuator.params)
 
+    if adaptive:  # the baseline's weights law, in the part that runs it
+        laws, injected = law.key, {"adaptive_rate": law.function}
+    else:
+        laws, injected = f"{law.key}_{mixed.key}", {"weight_law": law.function,
+                                                    "mixed_law": mixed.function}  # fmt: skip
     info = {
         "epsilon": epsilon, "b": float(cfg.b), "K": float(cfg.K),
         "end_values": ["beta_hat", "W_xi_norm", "W_psi_norm"],
@@ -253,13 +263,15 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["law_module"] = law.key  # which source ran
+    if not adaptive:
+        info["mixed_law_module"] = mixed.key
     info["actuator_module"] = actuator.key  # which source ran
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
-        integrate=loop_of("chapter3", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
+        integrate=loop_of("chapter3", f"{plant.key}_{laws}_{actuator.key}", _rhs, _update,
                           parts=(("adaptive_weights", _adaptive_weights),) if adaptive else (),
                           plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
-                          **{"adaptive_rate" if adaptive else "weight_law": law.function},
+                          **injected,
                           actuate=actuator.actuate, actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         info=info,

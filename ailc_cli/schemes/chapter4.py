@@ -24,7 +24,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
-from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law, mixed_rate
+from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -111,6 +111,7 @@ class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: NNPlant, Chapter2Plant, a module's)
     actuator: tuple  # the actuator's parameters (components.actuator: DeadZone, Backlash, ...)
     law: tuple  # the weight law's parameters (its module's make)
+    mixed: tuple  # the parameters of ε̂'s law (4.32) (law.mixed_module's make)
     gains: Gains
     net: RBF  # φ(Z) (4.28)
     cand: np.ndarray  # scratch: the candidate NN inputs (INPUTS)
@@ -121,7 +122,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
-    branch not taken), and the actuator's
+    branch not taken), ``law.mixed_module``'s ``rate`` for ``mixed_law``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, eps_hat, zeta = y[0], y[1], y[_EPS_Y], y[_ZETA_Y]
@@ -144,13 +145,13 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
             sig[g.col_w + j] = w
             w_out += w * phi[j]
         # §4.5.2: (1−γ) ε̂' = −γ ε̂ + q2 |s|  (the mixed law with no previous iteration)
-        dy[_EPS_Y] = mixed_rate(eps_hat, 0.0, g.gamma, g.q2 * math.fabs(s))
+        dy[_EPS_Y] = mixed_law(eps_hat, 0.0, g.gamma, g.q2 * math.fabs(s), p.mixed)  # noqa: F821
     else:
         # (4.31): Ŵ_k(t) = Ŵ_{k−1}(t) + q1 s_k φ(Z_k),  Ŵ_0 = 0 (or the weight law's own)
         w_out = weight_law(prev_S, p.dt, t, g.col_w, g.q1, s, phi, sig, p.law)  # noqa: F821
         # (4.32): (1−γ) ε̂_k' = −γ ε̂_k + γ ε̂_{k−1}(t) + q2 |s_k|,  ε̂_k(0) = ε̂_{k−1}(T), ε̂_0 ≡ 0
         eps_prev = at_time(prev_Y, p.dt, t, _EPS_Y)
-        dy[_EPS_Y] = mixed_rate(eps_hat, eps_prev, g.gamma, g.q2 * math.fabs(s))
+        dy[_EPS_Y] = mixed_law(eps_hat, eps_prev, g.gamma, g.q2 * math.fabs(s), p.mixed)  # noqa: F821
     # (4.30): α_k = k1 s_k + Ŵ_kᵀ φ(Z_k) + sat(e_s/η) ε̂_k,  v_k = N(ζ_k) α_k,  ζ_k' = s_k α_k
     alpha = g.k1 * s + w_out + sat(e_s / eta_t) * eps_hat
     n_zeta = nussbaum(g.nussbaum, zeta)
@@ -180,7 +181,7 @@ def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
 def build(cfg) -> ClosedLoop:
     """The chapter 4 closed loop for a validated config."""
     epsilon = epsilon_of(cfg)
-    law = learning_law(cfg)
+    law, mixed = learning_law(cfg), learning_law(cfg, "mixed_module")  # Ŵ (4.31); ε̂ (4.32)
     adaptive = law.form.offers(FORM_SIGMA)
     net = from_config(cfg.nn.phi, INPUTS)
     l = net.centres.shape[0]
@@ -199,7 +200,7 @@ def build(cfg) -> ClosedLoop:
     )  # fmt: skip
     plant, actuator = second_order_plant(cfg), black_box_actuator(cfg.actuator)
     params = Params(
-        plant=plant.params, actuator=actuator.params, law=law.params,
+        plant=plant.params, actuator=actuator.params, law=law.params, mixed=mixed.params,
         gains=gains, net=net, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
     )  # fmt: skip
     zeta0 = float(cfg.zeta0)
@@ -225,10 +226,11 @@ def build(cfg) -> ClosedLoop:
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
-    info["law_module"] = law.key
+    info["law_module"], info["mixed_law_module"] = law.key, mixed.key
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
-        integrate=loop_of("chapter4", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
+        integrate=loop_of("chapter4", f"{plant.key}_{law.key}_{mixed.key}_{actuator.key}", _rhs,
+                          _update, mixed_law=mixed.function,
                           plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update),

@@ -46,7 +46,7 @@ from numba import njit
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
-from ailc_cli.components.law import FORM_3_26, check_cutoff, learning_law, mixed_rate, q_filter
+from ailc_cli.components.law import FORM_3_26, check_cutoff, learning_law, q_filter
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
@@ -145,6 +145,7 @@ class Gains(NamedTuple):
 class Params(NamedTuple):
     plant: tuple  # the plant's parameters (components.plant: Chapter5Plant, or a module's own)
     law: tuple  # the law of Ŵ_h: its parameters (its module's make)
+    mixed: tuple  # the laws of Ŵ_f (5.98) and β̂ (5.100): law.mixed_module's parameters
     gains: Gains
     phi_f: RBF  # φ_f(X̂) (5.84)
     phi_h: RBF  # φ_h(y_τ) (5.85)
@@ -202,11 +203,11 @@ def _controller(t, Yd, y_out, y_tau1, y_tau2, zh1, zh2, w, r_f, beta, xi_f, xi_h
     for i in range(g.n_f):  # ξ_f = L(s) φ_f: ξ' = −λ ξ + α0 φ
         dxi_f[i] = -g.lam * xi_f[i] + g.alpha0 * phi_f[i]
         prev = at_time(prev_Y, p.dt, t, _XI0 + g.n_f + g.n_h + i)
-        dWf[i] = mixed_rate(Wf[i], prev, g.gamma1, g.q1 * e_a * xi_f[i])  # (5.98)
+        dWf[i] = mixed_law(Wf[i], prev, g.gamma1, g.q1 * e_a * xi_f[i], p.mixed)  # noqa: F821 - (5.98)
     for j in range(g.n_h):
         dxi_h[j] = -g.lam * xi_h[j] + g.alpha0 * phi_h[j]
     prev_b = at_time(prev_Y, p.dt, t, _BETA)
-    dbeta = mixed_rate(beta, prev_b, g.gamma2, g.q3 * math.fabs(e_a))  # (5.100)
+    dbeta = mixed_law(beta, prev_b, g.gamma2, g.q3 * math.fabs(e_a), p.mixed)  # noqa: F821 - (5.100)
     out[SIG.y_d], out[SIG.y_d1], out[SIG.y_d2] = yd, yd1, yd2
     out[SIG.z1], out[SIG.e1], out[SIG.e_a], out[SIG.xh1], out[SIG.xh2] = z1, e1, e_a, xh1, xh2
     out[SIG.r], out[SIG.u_c], out[SIG.u_r], out[SIG.u] = r, u_c, u_r, u
@@ -268,8 +269,9 @@ def build(cfg) -> ClosedLoop:
     reference = ref.from_config(cfg.reference)
     dt = float(cfg.dt)
     plant, law = output_plant(cfg), learning_law(cfg)
+    mixed = learning_law(cfg, "mixed_module")  # Ŵ_f (5.98), β̂ (5.100)
     params = Params(
-        plant=plant.params, law=law.params,
+        plant=plant.params, law=law.params, mixed=mixed.params,
         gains=gains, phi_f=phi_f, phi_h=phi_h,
         cand=np.zeros(len(INPUTS)), dt=dt,
     )  # fmt: skip
@@ -314,14 +316,15 @@ def build(cfg) -> ClosedLoop:
         "peak_values": ["Wf_norm", "Wh_norm", "z1"],
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
-    info["law_module"] = law.key
+    info["law_module"], info["mixed_law_module"] = law.key, mixed.key
     # TR-BDF2's Jacobian block (fast): the plant and the error observer, whose ẑ the boundary-layer
     # error is formed from
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
-        integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}", _rhs, no_update.py_func,
-                          parts=(("controller", _controller),), plant_taus=plant.taus,
-                          plant_accel=plant.accel, weight_law=law.function),
+        integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}_{mixed.key}", _rhs,
+                          no_update.py_func, parts=(("controller", _controller),),
+                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          weight_law=law.function, mixed_law=mixed.function),
         initial=initial,
         n_plant=2,
         fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, info=info, between=between,

@@ -50,7 +50,7 @@ from ailc_cli.components import manipulator as mp
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error
-from ailc_cli.components.law import mixed_rate
+from ailc_cli.components.law import FORM_3_28, learning_law
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
@@ -101,10 +101,16 @@ INPUTS = ["xh1", "xh2", "xh3", "xh4", "xd1", "xd2", "xd3", "xd4", "y1", "y2"]
 
 # plant x = [q, q̇]; observer x̂; driver filters w = ỹ/(τs+1); then Ŵ_f, Ŵ_g, Ŵ_Ξ (flat)
 # The component options this controller is written for (any other is refused before a run).
-ACCEPTS: dict = {}  # no component chosen by name: its laws (6.42)-(6.44) are its own
+ACCEPTS = {
+    "law": (
+        ("aillc_ch6",),
+        "its learning laws (6.42)-(6.44) (or a law of one's own of the form (3.28))",
+    ),
+}
 PLANT_FORM = mp.FORM_6_1  # what a manipulator module must offer (its FORM)
 ACTUATOR_FORM = FORM_NONE  # u = v: the controller's output is the plant's input
 OBSERVER_FORM = observer.FORM_6_8  # the observer (6.8)/(6.29), per joint
+LAW_FORM = FORM_3_28  # what a law module must offer (its FORM): (6.42)-(6.44) are of that form
 
 STATES = ["q_1", "q_2", "dq_1", "dq_2", "qh_1", "qh_2", "dqh_1", "dqh_2", "wf_1", "wf_2"]
 _XH, _WF = STATES.index("qh_1"), STATES.index("wf_1")  # x̂ (4), the driver filters (2)
@@ -143,6 +149,7 @@ class Gains(NamedTuple):
 
 class Params(NamedTuple):
     plant: tuple  # the manipulator's parameters (its ``make``: mp.Manipulator for the book's)
+    law: tuple  # the learning law's parameters (its module's make)
     gains: Gains
     net_f: RBF
     net_g: RBF
@@ -246,9 +253,8 @@ def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg,
             o = p.gl_f.offsets[i, 0] + r
             xi_i = xi1 if i == 0 else xi2
             prev = at_time(prev_Y, dt, t, _W0 + o)
-            dWf[o] = mixed_rate(
-                Wf[o], prev, g.gamma1, 2.0 * g.q1 * xi_i * phi_f[r] - alpha1 * Wf[o]
-            )
+            dWf[o] = law_rate(Wf[o], prev, g.gamma1, 2.0 * g.q1 * xi_i * phi_f[r]  # noqa: F821
+                              - alpha1 * Wf[o], p.law)  # fmt: skip
     # (6.43): (1−γ2) Ŵ_gij' = −(γ2 + α) Ŵ_gij + γ2 Ŵ_gij,k−1 + 2 q2 ξ_i u_j φ̄_g(q)
     nf = p.gl_f.total
     lg = phi_g.shape[0]
@@ -263,7 +269,7 @@ def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg,
                     continue
                 ph = phi_g[r] if r < lg else 1.0
                 prev = p.Wg0[o] if first > 0.5 else at_time(prev_Y, dt, t, _W0 + nf + o)
-                dWg[o] = mixed_rate(Wg[o], prev, g.gamma2, drive * ph - alpha * Wg[o])
+                dWg[o] = law_rate(Wg[o], prev, g.gamma2, drive * ph - alpha * Wg[o], p.law)  # noqa: F821
     # (6.44): (1−γ3) Ŵ_Ξi' = −γ3 Ŵ_Ξi + γ3 Ŵ_Ξi,k−1 + q3 s_i φ̄_Ξ(Z)
     ng = p.gl_g.total
     lx = phi_xi.shape[0]
@@ -274,7 +280,7 @@ def _controller(t, Yd, q, xh, wf, Wf, Wg, WXi, z, p, prev_Y, dxh, dwf, dWf, dWg,
             o = o0 + r
             ph = phi_xi[r] if r < lx else 1.0
             prev = at_time(prev_Y, dt, t, _W0 + nf + ng + o)
-            dWXi[o] = mixed_rate(WXi[o], prev, g.gamma3, g.q3 * si * ph)
+            dWXi[o] = law_rate(WXi[o], prev, g.gamma3, g.q3 * si * ph, p.law)  # noqa: F821
     # smallest singular value and determinant of Ĝ
     det = G11 * G22 - G12 * G21
     fro = G11 * G11 + G12 * G12 + G21 * G21 + G22 * G22
@@ -343,7 +349,7 @@ def build(cfg) -> ClosedLoop:
     """The chapter 6 closed loop for a validated config."""
     eps = float(cfg.epsilon if cfg.epsilon is not None
                 else cfg.lam * cfg.epsilon_1 + cfg.epsilon_2)  # fmt: skip
-    plant = mp.manipulator_plant(cfg)
+    plant, law = mp.manipulator_plant(cfg), learning_law(cfg)
     net_f, net_g = from_config(cfg.nn.f, INPUTS), from_config(cfg.nn.g, INPUTS)
     net_xi = from_config(cfg.nn.xi, INPUTS)
     lf, lg, lx = (net.centres.shape[0] for net in (net_f, net_g, net_xi))
@@ -368,7 +374,7 @@ def build(cfg) -> ClosedLoop:
     )  # fmt: skip
     Wg0 = nominal_g_weights(gl_g, plant, float(cfg.nn.g.init_scale))
     params = Params(
-        plant=plant.params,
+        plant=plant.params, law=law.params,
         gains=gains, net_f=net_f, net_g=net_g, net_xi=net_xi, gl_f=gl_f, gl_g=gl_g,
         gl_xi=gl_xi, Wg0=Wg0, cand=np.zeros(len(INPUTS)), dt=float(cfg.dt),
         zero_history=1 if cfg.plant.get("history") == "zero" else 0,
@@ -399,13 +405,15 @@ def build(cfg) -> ClosedLoop:
         **lmi_info,
     }  # fmt: skip
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
+    info["law_module"] = law.key
     # TR-BDF2's Jacobian block (fast): the arm and the observer, whose estimates the boundary-layer
     # errors are formed from
     true_model = cfg.estimates == "true_model"
     return ClosedLoop(
         name="chapter6", states=states, signals=SIGNALS, params=params,
-        integrate=loop_of("chapter6", _variant(plant.key, true_model), _rhs, no_update.py_func,
-                          parts=(("controller", _controller),), TRUE_MODEL=true_model,
+        integrate=loop_of("chapter6", _variant(f"{plant.key}_{law.key}", true_model), _rhs,
+                          no_update.py_func, parts=(("controller", _controller),),
+                          TRUE_MODEL=true_model, law_rate=law.function,
                           plant_f_true=plant.f_true, plant_g_true=plant.g_true,
                           plant_taus=plant.taus, plant_accel=plant.accel),
         initial=initial, n_plant=4,

@@ -5,6 +5,7 @@
 law:
   name: adaptive_ch4
   module: ailc_cli.components.laws.sigma_modification  # Ŵ' = Γ(drive − σ Ŵ) per weight, form σ-modification
+  mixed_module: ailc_cli.components.laws.mixed  # ε̂ (the mixed law with no previous iteration): the mixed law, form (3.28)
 Gamma: 2.0              # Γ = diag{2} (§4.5.2)
 sigma_W: 0.5            # σ_W = 0.5
 q2: 0.02                # q2 = 0.02

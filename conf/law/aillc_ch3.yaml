@@ -5,6 +5,7 @@
 law:
   name: aillc_ch3
   module: ailc_cli.components.laws.difference  # the difference law, form (3.26)
+  mixed_module: ailc_cli.components.laws.mixed  # β̂ (3.28): the mixed law, form (3.28)
 q1: 1.0                 # §3.5.1 exp 1: q1 = q2 = 1
 q2: 1.0
 q3: 0.01                # q3 = 0.01

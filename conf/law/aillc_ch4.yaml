@@ -5,6 +5,7 @@
 law:
   name: aillc_ch4
   module: ailc_cli.components.laws.difference  # the difference law, form (3.26)
+  mixed_module: ailc_cli.components.laws.mixed  # ε̂ (4.32): the mixed law, form (3.28)
 q1: 0.8                 # §4.5.1 exp 1: q1 = 0.8
 q2: 0.1                 # q2 = 0.1
 gamma: 0.5              # γ = 0.5

@@ -6,6 +6,7 @@
 law:
   name: aillc_ch5_error
   module: ailc_cli.components.laws.difference  # the difference law, form (3.26)
+  mixed_module: ailc_cli.components.laws.mixed  # Ŵ_f (5.98), β̂ (5.100): the mixed law, form (3.28)
 q1: 1.0                 # §5.4.3 exp 1: q1 = 1
 q2: 1.0                 # q2 = 1
 q3: 0.1                 # not given in the book: q3 = 0.1 (spec decision)

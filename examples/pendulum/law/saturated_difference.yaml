@@ -5,6 +5,7 @@
 law:
   name: saturated_difference
   module: saturated_law # the module that computes it, found through `user=DIR`
+  mixed_module: ailc_cli.components.laws.mixed  # β̂'s law (3.28): the book's mixed law
   w_max: 0.1            # w̄: the bound of every weight (it binds: unclipped, some exceed 0.15)
 q1: 1.0                 # as chapter 3's aillc_ch3
 q2: 1.0
