@@ -175,6 +175,9 @@ OPTIONAL = "\n\n# Optional: the delay"  # an anchor in pendulum.py, near its end
      "controller needs (3.28)"),
     (["chapter2", "user=.", "law=saturated_difference"], None,
      "q: chapter2's controller reads it, and no YAML of this run sets it"),
+    (["chapter3", "user=.", "law=saturated_difference"],
+     ("    return Saturated(", "    raise RuntimeError('boom')\n    return Saturated("),
+     "law.module=saturated_law: make(node) failed (RuntimeError: boom), in "),
     (["chapter3", "user=.", "law=saturated_difference", "law.mixed_module=saturated_law"], None,
      "law.mixed_module=saturated_law: the module offers a law of the form (3.26); chapter3's "
      "mixed laws need (3.28)"),

@@ -153,8 +153,8 @@ def test_the_books_law_as_a_module_of_ones_own_runs_bit_for_bit(
 
 def test_a_mixed_law_of_ones_own_beside_the_difference_law(tmp_path):
     """Chapter 3's β̂ (3.28) learns by the module ``law.mixed_module`` names: the book's mixed
-    law written again runs bit for bit, scaled by 0 it leaves β̂ at 0, and a law's YAML that
-    names none is refused by the key."""
+    law written again runs bit for bit, scaled by 0 it leaves β̂ at 0; a law's YAML that names
+    none is refused by the key (by ``ailc compare`` too), and so is a module that raises."""
     folder = own_folder(tmp_path, "law", "aillc_ch3", "my_law", MIXED)
     own = folder / "law" / "mine.yaml"
     text = own.read_text().replace("  module: my_law", "  module: ailc_cli.components.laws."
@@ -182,5 +182,26 @@ def test_a_mixed_law_of_ones_own_beside_the_difference_law(tmp_path):
     r = _ailc(folder, ["run", "chapter3", *common, "law=lacking"])
     assert r.returncode == 2 and r.stderr.strip().splitlines()[-1] == (
         "ailc: error: law.mixed_module: chapter3's controller reads it, and no YAML of this run "
-        "sets it (a law of one's own sets its controller's gains: docs/extending.md)"
+        "sets it (a law of one's own names its controller's law modules: docs/extending.md)"
+    ), r.stderr
+    # so does ailc compare, before it simulates the book's law
+    out = tmp_path / "compare"
+    r = _ailc(folder, ["compare", "chapter3", "laws=[book,lacking]", *common, f"out={out}"])
+    assert r.returncode == 2 and "law.mixed_module: chapter3's controller reads it" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not out.exists(), r.stderr
+    # a mixed module whose code raises in the first step is refused before the run, by its key
+    (folder / "bad_mixed.py").write_text(
+        MIXED.replace(
+            "    return L.scale",
+            "    if gamma > 0.0:\n        raise ValueError('no')\n    return L.scale",
+        )
+    )
+    run = tmp_path / "run_bad"
+    r = _ailc(folder, ["run", "chapter3", *common, "law=mine", "law.mixed_module=bad_mixed",
+                       f"hydra.run.dir={run}"])  # fmt: skip
+    assert r.returncode == 2 and not run.exists(), r.stderr
+    assert (
+        r.stderr.strip()
+        .splitlines()[-1]
+        .startswith("ailc: error: law.mixed_module=bad_mixed: its code raises in the first step")
     ), r.stderr

@@ -69,7 +69,7 @@ import numpy as np
 from numba import njit
 from omegaconf import OmegaConf
 
-from ailc_cli.components.extension import load, made, source_key
+from ailc_cli.components.extension import guarded, load, made, source_key
 from ailc_cli.components.form import Form, form_of
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
@@ -180,16 +180,24 @@ def learning_law(cfg, key: str = "module") -> LearningLaw:
     (checked before a run); or ``law.mixed_module``, the module of the laws of the form (3.28)
     that a controller runs beside it (chapter 3's β̂ (3.28), chapter 4's ε̂ (4.32), §5.4's Ŵ_f
     (5.98) and β̂ (5.100)), refused here, naming the key, unless it offers that form."""
+    if key not in cfg.law:  # a law's YAML of one's own that names no such module
+        raise ConfigError(f"law.{key}: {cfg.scheme}'s controller reads it, and no YAML of this "
+                          "run sets it (a law of one's own names its controller's law modules: "
+                          "docs/extending.md)")  # fmt: skip
     name = str(cfg.law[key])
+    text = f"law.{key}={name}"
     try:
         module = law_module(name)
-    except ValueError as exc:
-        raise ConfigError(f"law.{key}={name}: {exc}") from None
-    if key == "mixed_module" and not module.FORM.offers(FORM_3_28):
-        raise ConfigError(f"law.{key}={name}: the module offers a law of the form {module.FORM}; "
-                          f"{cfg.scheme}'s mixed laws need {FORM_3_28}")  # fmt: skip
+        if key == "mixed_module" and not module.FORM.offers(FORM_3_28):
+            raise ConfigError(f"{text}: the module offers a law of the form {module.FORM}; "
+                              f"{cfg.scheme}'s mixed laws need {FORM_3_28}")  # fmt: skip
+        params = guarded(text, module, "make(node)", lambda: made(module, cfg.law), (ValueError,))
+    except ConfigError:  # already naming the key
+        raise
+    except ValueError as exc:  # not importable, not of its form, or make() reads a missing key
+        raise ConfigError(f"{text}: {exc}") from None
     function = getattr(module, module.FORM.compiled[0])  # the form's weights or rate
-    return LearningLaw(made(module, cfg.law), function, source_key(module), module.FORM)
+    return LearningLaw(params, function, source_key(module), module.FORM)
 
 
 def q_filter(trace: np.ndarray, cutoff: float | None, order: int, dt: float) -> np.ndarray:

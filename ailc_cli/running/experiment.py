@@ -146,13 +146,15 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
 def _compile_own_modules(cfg: DictConfig, loop: ClosedLoop, solver: Solver,
                          job: list[str]) -> None:  # fmt: skip
     """Compile (or load from numba's cache) ``loop`` if it holds a module of one's own
-    (``plant.module``, ``law.module``, ``actuator.module``) and take one step: a module that
+    (``plant.module``, ``law.module``, ``law.mixed_module``, ``actuator.module``, ...) and take
+    one step: a module that
     numba cannot compile, or whose code raises in that step, is refused as bad input, naming
     its key and the job's overrides, before anything is written. (The package's own loops
     compile in the run, under its progress bar.)"""
     from numba.core.errors import NumbaError
 
-    named = {key: OmegaConf.select(cfg, key) for key in MODULE_KEYS.values()}
+    keys = (*MODULE_KEYS.values(), "law.mixed_module")  # and the mixed laws beside a law's
+    named = {key: OmegaConf.select(cfg, key) for key in keys}
     own = [f"{key}={name}" for key, name in named.items() if name is not None
            and is_own(str(name))]  # fmt: skip
     if not own:

@@ -27,6 +27,7 @@ from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
+from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import (
     above_one,
     choice,
@@ -212,7 +213,10 @@ def build(cfg) -> ClosedLoop:
     epsilon = epsilon_of(cfg)
     law = learning_law(cfg)
     adaptive = law.form.offers(FORM_SIGMA)
-    mixed = None if adaptive else learning_law(cfg, "mixed_module")  # β̂ (3.28); §3.5.2: its own
+    if adaptive and "mixed_module" in cfg.law:  # a YAML of one's own: what it names never runs
+        raise ConfigError("law.mixed_module: §3.5.2's baseline runs no mixed law (its β̂' = −γβ̂ "
+                          "+ q3|s|(1+|μ|) is chapter 3's own); remove the key")  # fmt: skip
+    mixed = None if adaptive else learning_law(cfg, "mixed_module")  # β̂ (3.28)
     xi, psi = from_config(cfg.nn.xi, INPUTS), from_config(cfg.nn.psi, INPUTS)
     l_xi, l_psi = xi.centres.shape[0], psi.centres.shape[0]
     w_xi = [f"W_xi_{j}" for j in range(1, l_xi + 1)]

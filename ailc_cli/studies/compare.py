@@ -124,18 +124,29 @@ def main(args: list[str]) -> int:
     if not laws or len(set(laws)) != len(laws):
         return _fail(f"laws: expected a list of distinct law names, got {laws}")
     out = out or Path("outputs") / "compare" / name
-    try:
-        from ailc_cli.running.experiment import compose
+    from ailc_cli.config.jobs import check, quote_exp, with_user
 
-        for law in laws:  # every law's config is checked before anything is simulated
-            compose(name, [*rest, *law_overrides(name, law)])
+    try:  # every law's config is checked before anything is simulated
+        checked = [check(name, quote_exp(with_user(name, [*rest, *law_overrides(name, law)])),
+                         multirun=False) for law in laws]  # fmt: skip
     except (ConfigError, KeyError) as exc:
         return _fail(str(exc).strip("'\""))
-    from ailc_cli.running.folder import COMPARE_MARKS, FolderError, own_output
+    from ailc_cli.running.experiment import check_room
+    from ailc_cli.running.folder import COMPARE_MARKS, FolderError, check_path, own_output
 
     try:  # the outputs' folder is owned before anything is simulated
+        check_path(out, "out")  # before the file system is asked about it
+        existed = out.exists()
         lock = own_output(out, COMPARE_MARKS)
     except FolderError as exc:
+        return _fail(str(exc))
+    try:  # and every law's loop built (a module of one's own compiled, one step taken)
+        for jobs in checked:
+            check_room(jobs, 1, str(out))
+    except ConfigError as exc:
+        lock.release()
+        if not existed:  # made for this comparison, still empty
+            out.rmdir()
         return _fail(str(exc))
     try:
         rows = compare(name, laws, rest, out)
