@@ -42,17 +42,20 @@ def load(name: str) -> ModuleType:
 
 def guarded(key: str, module: ModuleType, what: str, call: Callable[[], T],
             passes: tuple[type[BaseException], ...] = ()) -> T:  # fmt: skip
-    """``call()``, code of a component module: a ConfigError (or one of ``passes``) passes;
-    anything else it raises (an exception, ``sys.exit()``, a KeyboardInterrupt that no signal
-    sent) is a ConfigError of one line naming ``key`` (``plant.module=NAME``), ``what``
+    """``call()``, code of a component module: a ConfigError passes; one of ``passes`` (an
+    error whose message says it all, e.g. :func:`made`'s) is a ConfigError of ``key`` and that
+    message; anything else it raises (an exception, ``sys.exit()``, a KeyboardInterrupt that no
+    signal sent) is a ConfigError of one line naming ``key`` (``plant.module=NAME``), ``what``
     failed, why, and the module's file."""
     from ailc_cli.errors import ConfigError
     from ailc_cli.interrupt import is_signal
 
     try:
         return call()
-    except (ConfigError, *passes):
+    except ConfigError:
         raise
+    except passes as exc:
+        raise ConfigError(f"{key}: {exc}") from None
     except KeyboardInterrupt as exc:
         if is_signal(exc):
             raise

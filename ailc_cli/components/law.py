@@ -188,14 +188,12 @@ def learning_law(cfg, key: str = "module") -> LearningLaw:
     text = f"law.{key}={name}"
     try:
         module = law_module(name)
-        if key == "mixed_module" and not module.FORM.offers(FORM_3_28):
-            raise ConfigError(f"{text}: the module offers a law of the form {module.FORM}; "
-                              f"{cfg.scheme}'s mixed laws need {FORM_3_28}")  # fmt: skip
-        params = guarded(text, module, "make(node)", lambda: made(module, cfg.law), (ValueError,))
-    except ConfigError:  # already naming the key
-        raise
-    except ValueError as exc:  # not importable, not of its form, or make() reads a missing key
+    except ValueError as exc:  # not importable, or not of the form it declares
         raise ConfigError(f"{text}: {exc}") from None
+    if key == "mixed_module" and not module.FORM.offers(FORM_3_28):
+        raise ConfigError(f"{text}: the module offers a law of the form {module.FORM}; "
+                          f"{cfg.scheme}'s mixed laws need {FORM_3_28}")  # fmt: skip
+    params = guarded(text, module, "make(node)", lambda: made(module, cfg.law), (ValueError,))
     function = getattr(module, module.FORM.compiled[0])  # the form's weights or rate
     return LearningLaw(params, function, source_key(module), module.FORM)
 

@@ -164,11 +164,6 @@ def check(cfg: DictConfig, defaults: DictConfig) -> None:
         return
     key = f"plant.module={module.__name__}"
     apply_rules(cfg, module, "plant")
-    try:
-        guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module), (ValueError,))
-    except ConfigError:
-        raise
-    except ValueError as exc:
-        raise ConfigError(f"{key}: {exc}") from None
+    guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module), (ValueError,))
     guarded(key, module, "its DELAYS", lambda: check_delays(cfg, defaults, module))
     run_hook(cfg, defaults, module, "plant")

@@ -231,13 +231,8 @@ def check_module(cfg: DictConfig, scheme: str, group: str, choice: str | None = 
     if group == "actuator" and offered.offers(FORM_BLACK_BOX):  # its memory, as the loop reads it
         from ailc_cli.components.actuator import black_box_actuator
 
-        try:
-            guarded(text, module, "make(node) or initial(A)",
-                    lambda: black_box_actuator(cfg.actuator), (ValueError,))  # fmt: skip
-        except ConfigError:
-            raise
-        except ValueError as exc:
-            raise ConfigError(f"{text}: {exc}") from None
+        guarded(text, module, "make(node) or initial(A)",
+                lambda: black_box_actuator(cfg.actuator), (ValueError,))  # fmt: skip
 
 
 def package_option(group: str, option: str | None) -> bool:
