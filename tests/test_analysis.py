@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -18,16 +17,14 @@ import pandas as pd
 import pytest
 import yaml
 
-from tests.conftest import AILC
+from tests.conftest import run_ailc
 
 KEYS = ["q", "seed", "iterations", "dt"]
 SWEEP = ["q=1,2", "seed=0,1", "iterations=2", "dt=2e-3"]
 
 
 def _ailc(cwd, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, COLUMNS="200")
-    return subprocess.run([str(AILC), *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=300, env=env)  # fmt: skip
+    return run_ailc(list(args), cwd)
 
 
 @pytest.fixture(scope="module")

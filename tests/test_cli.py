@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.conftest import AILC, run_folders
+from tests.conftest import AILC, run_ailc, run_folders
 
 QUICK = ["iterations=2", "dt=2e-3"]
 
@@ -231,9 +231,8 @@ def saved(tmp_path_factory):
     """One 3-iteration run of chapter 2 per save mode of SAVE_RUNS (name -> run folder)."""
     root = tmp_path_factory.mktemp("save")
     for name, args in SAVE_RUNS.items():
-        r = subprocess.run([str(AILC), "run", "chapter2", "iterations=3", "dt=2e-3", *args,
-                            f"hydra.run.dir={name}"], cwd=root, capture_output=True, text=True,
-                           timeout=300)  # fmt: skip
+        r = run_ailc(["run", "chapter2", "iterations=3", "dt=2e-3", *args,
+                      f"hydra.run.dir={name}"], root)  # fmt: skip
         assert r.returncode == 0, (name, r.stderr)
     return {name: root / name for name in SAVE_RUNS}
 

@@ -18,7 +18,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.conftest import AILC
+from tests.conftest import run_ailc
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "pendulum"
@@ -31,8 +31,7 @@ def _example(tmp_path: Path) -> Path:
 
 
 def _ailc(folder: Path, args: list[str]) -> subprocess.CompletedProcess:
-    return subprocess.run([str(AILC), *args], cwd=folder, capture_output=True, text=True,
-                          timeout=600)  # fmt: skip
+    return run_ailc(args, folder, timeout=600)
 
 
 def _metric(run: Path, name: str) -> list[float]:

@@ -179,18 +179,14 @@ def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
     """A 3-job sweep whose job folders are tampered with at random: ``ailc status`` counts the
     tampered as not complete, ``resume=true`` completes every job, and the sweep folder keeps
     its promises (every job folder a run folder's, the summary describing the folders)."""
-    import os
-    import subprocess
     import tempfile
 
-    from tests.conftest import AILC
+    from tests.conftest import run_ailc
     from tests.promises import TAMPERS, check_sweep_folder
 
     args = ["run", "-m", "chapter2", "seed=0,1,2", "iterations=1", "T=0.3", "hydra.sweep.dir=S"]
-    env = dict(os.environ, COLUMNS="200")
     with tempfile.TemporaryDirectory() as tmp:
-        run = lambda *a: subprocess.run([str(AILC), *a], cwd=tmp, capture_output=True,  # noqa: E731
-                                        text=True, env=env, timeout=300)  # fmt: skip
+        run = lambda *a: run_ailc(list(a), Path(tmp))  # noqa: E731
         assert run(*args).returncode == 0
         sweep = Path(tmp) / "S"
         for n, how in enumerate(tampers):

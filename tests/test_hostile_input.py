@@ -10,7 +10,7 @@ import subprocess
 import h5py
 import pytest
 
-from tests.conftest import AILC
+from tests.conftest import run_ailc
 
 FIVE_THOUSAND_DIGITS = "q=" + "1" * 5000
 
@@ -174,8 +174,8 @@ def test_run_help(ailc):
 def run_folder(tmp_path_factory):
     """One short run of chapter 2, to be corrupted by the tests."""
     cwd = tmp_path_factory.mktemp("run")
-    args = [str(AILC), "run", "chapter2", "iterations=2", "T=1", "dt=2e-3"]
-    subprocess.run(args, cwd=cwd, check=True, capture_output=True, timeout=300)
+    r = run_ailc(["run", "chapter2", "iterations=2", "T=1", "dt=2e-3"], cwd)
+    assert r.returncode == 0, r.stderr
     (folder,) = (cwd / "outputs" / "runs").iterdir()
     return folder
 
