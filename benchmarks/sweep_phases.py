@@ -1,10 +1,11 @@
 """Where a sweep's time goes per job, for issue 24 (the sweep overhead): the driver's checks
 before the launch, and in each worker ailc's task function (``ailc_cli.running.app.run_job``:
-build the loop, simulate, write the job's folder) inside Hydra's ``run_job`` (the job's Hydra
-node, its ``.hydra/`` files, logging, the working directory) inside the worker's task
-(:func:`hydra_plugins.ailc_launcher.ailc_launcher._job`, which also sets the handed-over
-config's Hydra node: ``job_config``); the rest of the wall time is the driver's own (forking,
-collecting) and the workers' start and end.
+build the loop, simulate, write the job's folder) inside the launcher's own part of the
+worker's task (:func:`hydra_plugins.ailc_launcher.ailc_launcher._job`: ``job_config`` sets the
+handed-over config's Hydra node, ``run_owned`` does Hydra's ``run_job``: the job's Hydra node,
+its ``.hydra/`` files, logging, the working directory), printed as the whole task less ailc's
+task function, with the job logging's share of it; the rest of the wall time is the driver's
+own (forking, collecting) and the workers' start and end.
 
     .venv/bin/python benchmarks/sweep_phases.py run -m chapter2 'x0=[0.2,1.3]' T=2 iterations=2 \\
         save=metrics solver=rk4 'seed=range(128)' hydra.sweep.dir=/tmp/phases
@@ -52,7 +53,7 @@ def main() -> None:
 
     folder = Path(tempfile.mkdtemp(prefix="ailc-phases-"))
     jobs.check = _timed(jobs.check, "driver: compose and check every job", folder)
-    hydra_utils.run_job = _timed(hydra_utils.run_job, "worker: Hydra's run_job", folder)
+    hydra_utils.configure_log = _timed(hydra_utils.configure_log, "worker: job logging", folder)
     app.run_job = _timed(app.run_job, "worker: ailc's task function", folder)
     serve = pool._serve
 
@@ -81,6 +82,9 @@ def main() -> None:
     print(f"{n} jobs in {wall:.2f} s wall ({len(os.sched_getaffinity(0))} CPUs), "
           f"{1000 * wall / max(n, 1):.1f} ms of wall time per job; per job:",
           file=sys.stderr)  # fmt: skip
+    total["worker: the launcher's own (job_config, run_owned)"] = (
+        total["worker: the whole task"] - total["worker: ailc's task function"]
+    )
     for tag in sorted(total):
         print(f"  {tag}: {1000 * total[tag] / max(n, 1):.1f} ms", file=sys.stderr)
 

@@ -7,6 +7,7 @@ import json
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -89,6 +90,34 @@ def test_sweep_writes_one_folder_per_job_and_a_sweep_table(ailc, launcher):
     # the learning gain matters: a larger q learns faster (∫s² at k = 2)
     s2 = [float(row["int_s2"]) for row in rows]
     assert s2[0] > s2[1] > s2[2]
+
+
+def test_the_ailc_launchers_job_files_are_hydras(ailc):
+    """A job of the ailc launcher (its own run_job, sharing the Hydra node instead of copying
+    it) writes the .hydra/ files Hydra's basic launcher writes for the same sweep (a value and
+    a group choice): config.yaml and overrides.yaml byte for byte, hydra.yaml equal but for
+    what names the launcher and the sweep's folder."""
+    sweep = ["q=0.5,2", "exp='1','2'", "iterations=1", "T=0.5", "save=metrics"]
+    for folder, launcher in (("A", []), ("B", ["hydra/launcher=basic"])):
+        r = ailc("run", "-m", "chapter2", *sweep, f"hydra.sweep.dir={folder}", *launcher)
+        assert r.returncode == 0, r.stderr
+
+    def hydra_node(job: Path) -> dict:
+        node = yaml.safe_load((job / ".hydra" / "hydra.yaml").read_text())["hydra"]
+        del node["launcher"], node["runtime"]["choices"]["hydra/launcher"]
+        del node["sweep"]["dir"], node["runtime"]["output_dir"], node["overrides"]["hydra"]
+        return node
+
+    for job in range(4):
+        ours, basic = ailc.cwd / "A" / str(job), ailc.cwd / "B" / str(job)
+        for name in ("config.yaml", "overrides.yaml"):
+            assert (ours / ".hydra" / name).read_bytes() == (basic / ".hydra" / name).read_bytes()
+        assert hydra_node(ours) == hydra_node(basic)
+        assert hydra_node(ours)["job"]["num"] == job
+        rows = [list(csv.DictReader(open(f / "summary.csv"))) for f in (ours, basic)]
+        for row in (*rows[0], *rows[1]):
+            del row["wall_s"]
+        assert rows[0] == rows[1]
 
 
 def test_table_and_plot_of_a_sweep_and_a_run(ailc):

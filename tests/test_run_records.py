@@ -408,3 +408,37 @@ def test_a_job_folder_a_killed_resume_left_parked_is_matched_again(ailc):
     assert (sweep / "1" / "run.json").read_bytes() == kept
     assert not (sweep / ".resume-1").exists()
     check_sweep_folder(sweep)
+
+
+@pytest.mark.parametrize("name", ["chapter2", "chapter3", "chapter5_error", "chapter6", "scalar"])
+def test_a_configs_yaml_is_omegaconfs_character_for_character(name):
+    """records.yaml_text.to_yaml (libyaml's emitter) writes what OmegaConf.to_yaml writes, for
+    an experiment's config (as composed and resolved) and its Hydra node."""
+    from omegaconf import OmegaConf
+
+    from ailc_cli.records.yaml_text import to_yaml
+
+    (job,) = check(name, [], multirun=False)
+    hydra = OmegaConf.masked_copy(job.with_hydra(), "hydra")
+    for node, resolve in ((job.cfg, False), (job.cfg, True), (hydra, False)):
+        assert to_yaml(node, resolve) == OmegaConf.to_yaml(node, resolve=resolve)
+
+
+def test_any_strings_yaml_is_omegaconfs_character_for_character():
+    """Keys and values that quote, fold, escape or leave the Basic Multilingual Plane: the same
+    text as OmegaConf.to_yaml (through libyaml where both emitters agree, else OmegaConf's)."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+    from omegaconf import OmegaConf
+
+    from ailc_cli.records.yaml_text import to_yaml
+
+    text = st.text(st.characters(blacklist_characters="$\x00"), max_size=200)
+
+    @settings(max_examples=400, deadline=None, derandomize=True)
+    @given(key=text, value=text, number=st.floats(allow_nan=False) | st.integers())
+    def same(key, value, number):
+        cfg = OmegaConf.create({"k": value, key or "e": [value, {"n": number, "z": None}]})
+        assert to_yaml(cfg) == OmegaConf.to_yaml(cfg)
+
+    same()

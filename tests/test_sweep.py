@@ -3,6 +3,7 @@ by ``ailc run``'s check, and that config the one run; one progress bar in a term
 
 from __future__ import annotations
 
+import copy
 import io
 import os
 import pty
@@ -44,7 +45,8 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
             for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
                 assert task_overrides(typed) == job
                 jobs_module.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
-                handed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
+                owned = copy.deepcopy(master)  # a worker's own: job_config moves its node
+                handed = ailc_launcher.job_config(owned, hydra.config_loader, job, idx)
                 jobs_module.hand_over({})
                 composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
                 assert handed is cfg and composed is not cfg  # the two paths were taken

@@ -436,9 +436,9 @@ def _explain(name: str, exc: Exception, user: Path | None = None) -> str | None:
 
 def resolved(cfg: DictConfig) -> str:
     """The resolved YAML that a job of ``cfg`` (a :class:`Job`'s) writes as its config.yaml."""
-    from omegaconf import OmegaConf
+    from ailc_cli.records.yaml_text import to_yaml
 
-    return OmegaConf.to_yaml(cfg, resolve=True)
+    return to_yaml(cfg, resolve=True)
 
 
 def task_overrides(overrides: list[str]) -> list[str]:

@@ -39,6 +39,7 @@ from ailc_cli.records.tables import (
     write_tables,
 )
 from ailc_cli.records.traces import TraceWriter, save_plan
+from ailc_cli.records.yaml_text import to_yaml
 from ailc_cli.running.experiment import build_loop, iterate
 from ailc_cli.running.folder import LOCK, FolderError, lock_alive, own_job
 
@@ -154,7 +155,7 @@ def _simulate(cfg, out, overrides, show_bar):
     try:
         loop = build_loop(cfg)
         record["info"] = json.loads(json.dumps(loop.info, default=_plain))
-        resolved = OmegaConf.to_yaml(cfg, resolve=True)
+        resolved = to_yaml(cfg, resolve=True)
         write_atomic(out / "config.yaml", resolved)
         meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
                 "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip

@@ -26,6 +26,7 @@ import yaml
 
 from ailc_cli.records.manifest import damage
 from ailc_cli.records.tables import write_atomic
+from ailc_cli.records.yaml_text import to_yaml
 from ailc_cli.running.folder import LOCK, FolderError, lock_alive
 
 # the sweep's summary tables, written when its jobs end (ailc_cli.running.app.sweep_summary)
@@ -142,4 +143,4 @@ def _renumber(folder: Path, n: int) -> None:
     if str(job.get("id")) == str(job.get("num")):
         job.id = str(n)
     job.num = n
-    write_atomic(path, OmegaConf.to_yaml(node))
+    write_atomic(path, to_yaml(node))

@@ -19,6 +19,7 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 """
 
 import contextlib
+import copy
 import io
 import logging
 import os
@@ -27,20 +28,25 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from hydra import version
 from hydra._internal.config_loader_impl import get_overrides_dirname
+from hydra._internal.deprecation_warning import deprecation_warning
 from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import (
     JobReturn,
+    JobRuntime,
     JobStatus,
+    _flush_loggers,
     configure_log,
-    run_job,
+    env_override,
     setup_globals,
 )
 from hydra.errors import CompactHydraException
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, OmegaConf, flag_override, open_dict, read_write
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -53,9 +59,16 @@ from rich.progress import (
 from ailc_cli.config.jobs import handed_over
 from ailc_cli.interrupt import record_once
 from ailc_cli.records.tables import PipeConsole
+from ailc_cli.records.yaml_text import to_yaml
 from ailc_cli.running.pool import Lost, Pool
 
 log = logging.getLogger(__name__)
+# what Hydra's run_job warns when a job's hydra.job.chdir is unset under version_base < 1.2
+CHDIR_WARNING = (
+    "Future Hydra versions will no longer change working directory at job runtime by default.\n"
+    "See https://hydra.cc/docs/1.2/upgrades/1.1_to_1.2/changes_to_job_working_dir/ for more "
+    "information."
+)
 
 
 @dataclass
@@ -71,17 +84,25 @@ class WorkerDied(CompactHydraException):
     """A job's worker process ended without returning (killed, or crashed)."""
 
 
+def _put(container: DictConfig, key: str, node: DictConfig) -> None:
+    """``container[key] = node`` without OmegaConf's deep copy of ``node``, which moves."""
+    node._set_parent(None)
+    with flag_override(container, "no_deepcopy_set_nodes", True), open_dict(container):
+        container[key] = node
+
+
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
     """The config of job ``idx``: the one handed over, with the sweep's Hydra node (``master``'s,
     which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it (its
     group choices, its task overrides and their ``override_dirname``); else composed here by
-    ``loader`` as Hydra's own launchers compose it."""
+    ``loader`` as Hydra's own launchers compose it. ``master`` is the worker's own (each job is
+    a process forked for it alone): its Hydra node moves into the job's config, uncopied."""
     if (handed := handed_over(overrides)) is not None:
         config, choices = handed
         job = master.hydra.job.config.override_dirname
         parsed = OverridesParser.create().parse_overrides(list(overrides))
+        _put(config, "hydra", master._get_node("hydra"))
         with open_dict(config):
-            config.hydra = master.hydra
             config.hydra.runtime.choices = choices
             config.hydra.overrides.task = list(overrides)
             config.hydra.job.override_dirname = get_overrides_dirname(
@@ -108,14 +129,80 @@ def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
                 stack.enter_context(contextlib.redirect_stderr(err))
             config = job_config(launcher.config, launcher.hydra_context.config_loader,
                                 overrides, idx)  # fmt: skip
-            ret = run_job(hydra_context=launcher.hydra_context,
-                          task_function=launcher.task_function, config=config,
-                          job_dir_key="hydra.sweep.dir",
-                          job_subdir_key="hydra.sweep.subdir")  # fmt: skip
+            ret = run_owned(launcher.hydra_context, launcher.task_function, config)
     except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
         ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
         ret._return_value = exc
     return ret, out.getvalue(), err.getvalue()
+
+
+def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig
+              ) -> JobReturn:  # fmt: skip
+    """Hydra's ``run_job`` (``hydra.core.utils``, Hydra 1.3) for a job of a sweep, in its folder
+    ``hydra.sweep.dir/hydra.sweep.subdir``, for a ``config`` this worker owns: the same Hydra
+    node (``HydraConfig``), task config, working folder, logging, ``.hydra/`` files,
+    environment and callbacks, without its four copies of the Hydra node (two masked copies, a
+    copy of the whole config and one of the Hydra node: ~45 ms of a short job). The Hydra node
+    is shared, not copied, by ``HydraConfig`` and the JobReturn; only the task part is copied,
+    as the task function's config."""
+    callbacks = hydra_context.callbacks
+    old_cwd = os.getcwd()
+    instance = HydraConfig.instance()
+    orig_hydra_cfg = instance.cfg
+    hydra_node = config._get_node("hydra")
+    OmegaConf.set_readonly(hydra_node, True)
+    view = OmegaConf.create()  # HydraConfig.set_config's masked copy, uncopied
+    _put(view, "hydra", hydra_node)
+    hydra_node._set_parent(config)  # its interpolations see the whole config, as in Hydra
+    instance.cfg = view
+    _chdir = None
+    output_dir = os.path.join(str(OmegaConf.select(config, "hydra.sweep.dir")),
+                              str(OmegaConf.select(config, "hydra.sweep.subdir")))  # fmt: skip
+    with read_write(config.hydra.runtime), open_dict(config.hydra.runtime):
+        config.hydra.runtime.output_dir = os.path.abspath(output_dir)
+    try:
+        ret = JobReturn()
+        with read_write(config), open_dict(config):
+            del config["hydra"]
+        task_cfg = copy.deepcopy(config)  # the task's config: the rest, copied with its flags
+        _put(config, "hydra", hydra_node)
+        ret.cfg = task_cfg
+        ret.hydra_cfg = view
+        ret.overrides = OmegaConf.to_container(config.hydra.overrides.task)
+        Path(output_dir).mkdir(parents=True, exist_ok=True)
+        _chdir = config.hydra.job.chdir
+        if _chdir is None:  # as Hydra decides it
+            _chdir = not version.base_at_least("1.2")
+            if _chdir:
+                deprecation_warning(message=CHDIR_WARNING, stacklevel=2)
+        if _chdir:
+            os.chdir(output_dir)
+            ret.working_dir = output_dir
+        else:
+            ret.working_dir = os.getcwd()
+        configure_log(config.hydra.job_logging, config.hydra.verbose)
+        if config.hydra.output_subdir is not None:
+            folder = Path(config.hydra.runtime.output_dir) / config.hydra.output_subdir
+            folder.mkdir(parents=True, exist_ok=True)
+            for name, node in (("config.yaml", task_cfg), ("hydra.yaml", view),
+                               ("overrides.yaml", config.hydra.overrides.task)):  # fmt: skip
+                (folder / name).write_text(to_yaml(node), encoding="utf-8")
+        with env_override(config.hydra.job.env_set):
+            callbacks.on_job_start(config=config, task_function=task_function)
+            try:
+                ret.return_value = task_function(task_cfg)
+                ret.status = JobStatus.COMPLETED
+            except Exception as e:  # noqa: BLE001 - as Hydra's run_job: the job's failure
+                ret.return_value = e
+                ret.status = JobStatus.FAILED
+        ret.task_name = JobRuntime.instance().get("name")
+        _flush_loggers()
+        callbacks.on_job_end(config=config, job_return=ret)
+        return ret
+    finally:
+        instance.cfg = orig_hydra_cfg
+        if _chdir:
+            os.chdir(old_cwd)
 
 
 def _failed(ret: JobReturn) -> bool:

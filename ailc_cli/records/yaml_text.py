@@ -1,0 +1,52 @@
+"""A config as YAML text: :func:`to_yaml` writes what ``OmegaConf.to_yaml`` writes, emitted by
+libyaml (PyYAML's C emitter) instead of PyYAML's Python one, about 3× faster. A short job
+writes its config four times (``config.yaml``, ``.hydra/``'s three files): ~8 ms of a 60 ms
+job. The text is OmegaConf's, character for character: the same container, dump options and
+string representer; a config with a character the two emitters may escape differently (beyond
+the Basic Multilingual Plane, a control or a line separator) is written by OmegaConf's
+(tests/test_run_records.py checks every experiment's configs and Hydra node, and strings that
+quote, fold or escape)."""
+
+from __future__ import annotations
+
+import re
+
+import yaml
+from omegaconf import OmegaConf
+from omegaconf._utils import OmegaConfDumper
+
+# what both emitters write alike (printable, in the Basic Multilingual Plane); a key on one
+# line and short, which both write as a simple key
+_CHARS = "\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufefe\uff00-\ufffd"
+_PLAIN = re.compile(f"[\t\n\r{_CHARS}]*")
+_KEY = re.compile(f"[{_CHARS}]{{0,100}}")
+
+
+class _Dumper(yaml.CDumper):
+    """PyYAML's C dumper with OmegaConf's representer of strings (quoted where they would read
+    back as a bool, an int or a float)."""
+
+
+_Dumper.add_representer(str, OmegaConfDumper.str_representer)
+
+
+def _plain(data) -> bool:
+    """Whether every string of ``data`` (keys included) is of :data:`_PLAIN`."""
+    if isinstance(data, str):
+        return _PLAIN.fullmatch(data) is not None
+    if isinstance(data, dict):
+        return all((not isinstance(k, str) or _KEY.fullmatch(k)) and _plain(v)
+                   for k, v in data.items())  # fmt: skip
+    if isinstance(data, list):
+        return all(_plain(v) for v in data)
+    return True
+
+
+def to_yaml(cfg, resolve: bool = False) -> str:
+    """``OmegaConf.to_yaml(cfg, resolve=resolve)``."""
+    container = OmegaConf.to_container(OmegaConf.create(cfg) if isinstance(cfg, (dict, list))
+                                       else cfg, resolve=resolve, enum_to_str=True)  # fmt: skip
+    if not _plain(container):
+        return OmegaConf.to_yaml(cfg, resolve=resolve)
+    return yaml.dump(container, default_flow_style=False, allow_unicode=True, sort_keys=False,
+                     Dumper=_Dumper)  # fmt: skip
