@@ -28,7 +28,9 @@ process (one warm-up run first, so the JIT cache is warm), against its batched y
 2 numba threads, each job's iterations through the monolithic chapter 2 kernel), after checking
 that the yardstick's ∫s² equals the monolithic kernel's job by job (bit for bit) and ailc's
 (every job's summary.csv, to ``AGREE``); the same sweep with ``save=full`` is timed for
-information.
+information. The same again for issue 24's 1,024 short jobs (``SHORT``: T = 2, 2 iterations,
+every q × 16 seeds, ``save=metrics``) against the batched loop of the same 1,024 jobs: its
+target (20×) is reported, not yet required.
 
 Then a warm ``ailc run chapter2`` against the imports of the libraries it needs plus its own
 simulation time (``warm_row``).
@@ -71,6 +73,12 @@ MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
 MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
 MAX_SWEEP_RATIO = 10.0  # requirement (issue 11): the sweep within 10x its batched yardstick
 SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10")
+# issue 24, item 1: 1024 short jobs (every q of SWEEP × 16 seeds, which with a fixed x0 change
+# nothing the jobs compute), within 20x their batched yardstick
+SHORT = ("chapter2", "x0=[0.2,1.3]", "T=2", "iterations=2", "solver=rk4",
+         "q=range(0.25,16.25,0.25)", "seed=range(16)")  # fmt: skip
+SHORT_SEEDS, SHORT_T, SHORT_ITERATIONS = 16, 2.0, 2
+MAX_SHORT_RATIO = 20.0  # target (issue 24): 1024 short jobs within 20x their batched yardstick
 MAX_TRBDF2_RATIO = 4.0  # target (issue 21): trbdf2 within 4x rk4 per iteration, chapters 2-4
 TRBDF2_DT = 1e-3  # where trbdf2 is timed beside rk4
 MAX_WARM_RATIO = 2.0  # requirement (issue 10): a warm run within 2x its imports + simulation
@@ -316,31 +324,35 @@ def warm_row(reps: int) -> dict:
             "imports_s": imp, "sim_s": sim, "ratio": run / (imp + sim)}  # fmt: skip
 
 
-def sweep_row(reps: int) -> dict:
-    """Issue 11: wall (and CPU) time of ``ailc run -m`` + ``SWEEP`` (``save=metrics``, and
-    ``save=full`` for information) in a fresh process, median of ``reps`` after one warm-up
-    run, against the batched yardstick warm (compiled first), median of ``reps``; the
-    yardstick, the sweep and ``save=full`` interleaved. Checks first that the yardstick's ∫s²
-    is the monolithic kernel's run job by job, bit for bit, and then ailc's (every job, every
-    iteration, every sweep run) to ``AGREE``."""
+def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
+              iterations: int = bc.SWEEP_ITERATIONS, T: float = bc.T, full: bool = True
+              ) -> dict:  # fmt: skip
+    """Issue 11 (``SWEEP``) or issue 24 (``SHORT``): wall (and CPU) time of ``ailc run -m`` +
+    ``sweep_args`` (``save=metrics``, and with ``full`` ``save=full`` for information) in a
+    fresh process, median of ``reps`` after one warm-up run, against the batched yardstick of
+    the same jobs (``seeds`` copies of every q, ``iterations`` of length ``T``) warm (compiled
+    first), median of ``reps``; the yardstick and the sweeps interleaved. Checks first that the
+    yardstick's ∫s² is the monolithic kernel's run job by job, bit for bit, and then ailc's
+    (every job, every iteration, every sweep run) to ``AGREE``."""
     import numba
 
     numba.set_num_threads(min(SWEEP_THREADS, numba.config.NUMBA_NUM_THREADS))
-    yard = bc.Batched(bc.SWEEP_X0, bc.SWEEP_QS, bc.SWEEP_ITERATIONS)
+    yard = bc.Batched(bc.SWEEP_X0, np.tile(bc.SWEEP_QS, seeds), iterations, T=T)
     yard.run()  # compiles (or loads the cache)
     if (yard.n_valid != yard.n_steps + 1).any():
         raise MismatchError("sweep: the batched yardstick diverged")
     int_s2 = yard.int_s2()
-    mono = bc.monolithic_int_s2(bc.SWEEP_X0, bc.SWEEP_QS, bc.SWEEP_ITERATIONS)
+    mono = bc.monolithic_int_s2(bc.SWEEP_X0, bc.SWEEP_QS, iterations, T=T)
+    mono = np.tile(mono, (seeds, 1))
     if not np.array_equal(int_s2, mono):
         j, k = np.argwhere(int_s2 != mono)[0]
         raise MismatchError(
-            f"sweep: batched ∫s² of q = {bc.SWEEP_QS[j]:g}, k = {k + 1} is {int_s2[j, k]!r}, the "
+            f"sweep: batched ∫s² of q = {yard.qs[j]:g}, k = {k + 1} is {int_s2[j, k]!r}, the "
             f"monolithic kernel's {mono[j, k]!r}: the batched loop no longer runs the same "
             "arithmetic"
         )
 
-    cmd = [sys.executable, "-m", "ailc_cli", "run", "-m", *SWEEP]
+    cmd = [sys.executable, "-m", "ailc_cli", "run", "-m", *sweep_args]
     path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
     env = dict(os.environ, PYTHONPATH=path)
     worst = 0.0
@@ -380,12 +392,12 @@ def sweep_row(reps: int) -> dict:
         for rep in range(reps):
             t_yard.append(yardstick())
             t_metrics.append(sweep(tmp, f"metrics-{rep}", "metrics"))
-            t_full.append(sweep(tmp, f"full-{rep}", "full"))
+            t_full.append(sweep(tmp, f"full-{rep}", "full") if full else (math.nan, math.nan))
     (wy, cy), (wm, cm), (wf, cf) = (np.median(np.array(t), axis=0) for t in
                                     (t_yard, t_metrics, t_full))  # fmt: skip
     return {
-        "command": "ailc run -m " + " ".join(SWEEP), "jobs": len(bc.SWEEP_QS),
-        "iterations": bc.SWEEP_ITERATIONS, "threads": numba.get_num_threads(), "samples": reps,
+        "command": "ailc run -m " + " ".join(sweep_args), "jobs": len(yard.qs),
+        "iterations": iterations, "threads": numba.get_num_threads(), "samples": reps,
         "yard_s": float(wy), "yard_cpu": float(cy), "metrics_s": float(wm),
         "metrics_cpu": float(cm), "full_s": float(wf), "full_cpu": float(cf),
         "ratio": float(wm / wy), "full_ratio": float(wf / wy), "cpu_ratio": float(cm / cy),
@@ -420,6 +432,10 @@ def main(argv=None) -> int:
         sweep = None if args.no_sweep else sweep_row(args.reps)
         if sweep is not None:
             console.print("sweep: measured", style="dim")
+        short = None if args.no_sweep else sweep_row(
+            args.reps, SHORT, SHORT_SEEDS, SHORT_ITERATIONS, SHORT_T, full=False)  # fmt: skip
+        if short is not None:
+            console.print("short jobs: measured", style="dim")
     except MismatchError as exc:
         console.print(f"[bold red]bench: FAILED[/]: {exc}")
         return 2
@@ -483,20 +499,21 @@ def main(argv=None) -> int:
         )
 
     if sweep is not None:
-        sw = Table(title="Sweep (issue 11): ailc run -m vs a batched compiled loop of the same "
-                   "arithmetic")  # fmt: skip
+        sw = Table(title="Sweeps (issues 11, 24): ailc run -m vs a batched compiled loop of the "
+                   "same arithmetic")  # fmt: skip
         for col in ("command", "jobs × its", "yardstick s", "CPU s", "save=metrics s", "CPU s ",
                     "sweep/yardstick", "(CPU time)", "save=full s", "CPU s  ", "full/yardstick",
                     "∫s² agree"):  # fmt: skip
             sw.add_column(col, justify="left" if col == "command" else "right")
-        ok = sweep["ratio"] <= MAX_SWEEP_RATIO
-        sw.add_row(sweep["command"], f"{sweep['jobs']} × {sweep['iterations']}",
-                   f"{sweep['yard_s']:.2f}", f"{sweep['yard_cpu']:.1f}",
-                   f"{sweep['metrics_s']:.1f}", f"{sweep['metrics_cpu']:.1f}",
-                   f"[{'green' if ok else 'red'}]{sweep['ratio']:.1f}×[/]",
-                   f"{sweep['cpu_ratio']:.1f}×",
-                   f"{sweep['full_s']:.1f}", f"{sweep['full_cpu']:.1f}",
-                   f"{sweep['full_ratio']:.1f}×", f"{sweep['agree']:.0e}")  # fmt: skip
+        for row, bar in ((sweep, MAX_SWEEP_RATIO), (short, MAX_SHORT_RATIO)):
+            ok = row["ratio"] <= bar
+            sw.add_row(row["command"], f"{row['jobs']} × {row['iterations']}",
+                       f"{row['yard_s']:.2f}", f"{row['yard_cpu']:.1f}",
+                       f"{row['metrics_s']:.1f}", f"{row['metrics_cpu']:.1f}",
+                       f"[{'green' if ok else 'red'}]{row['ratio']:.1f}×[/]",
+                       f"{row['cpu_ratio']:.1f}×",
+                       f"{row['full_s']:.1f}", f"{row['full_cpu']:.1f}",
+                       f"{row['full_ratio']:.1f}×", f"{row['agree']:.0e}")  # fmt: skip
         console.print(sw)
         console.print(
             f"median of {sweep['samples']} runs each, interleaved, after a warm-up sweep (JIT "
@@ -504,7 +521,9 @@ def main(argv=None) -> int:
             "of the sweep process and its workers, of the yardstick's threads); yardstick: "
             f"benchmarks/batched_chapter2.py on {sweep['threads']} numba threads, compiled first, "
             "its ∫s² bit-identical to the monolithic kernel job by job; ∫s² agree: ailc's "
-            "against it, every job and iteration of every sweep run"
+            "against it, every job and iteration of every sweep run; the first row is issue "
+            f"11's (bar {MAX_SWEEP_RATIO:g}×), the second issue 24's short jobs (target "
+            f"{MAX_SHORT_RATIO:g}×, not yet a requirement)"
         )
 
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows
