@@ -24,7 +24,7 @@ SWEEP = ["q=1,2", "seed=0,1", "iterations=2", "dt=2e-3"]
 
 
 def _ailc(cwd, *args: str) -> subprocess.CompletedProcess:
-    return run_ailc(list(args), cwd)
+    return run_ailc(list(args), cwd, {"COLUMNS": "200"})
 
 
 @pytest.fixture(scope="module")

@@ -120,6 +120,20 @@ def test_the_ailc_launchers_job_files_are_hydras(ailc):
         assert rows[0] == rows[1]
 
 
+def test_both_launchers_resolve_a_jobs_env_set_in_hydras_node_alone(ailc):
+    """hydra.job.env_set is resolved as Hydra's run_job resolves it, in its copy of the Hydra
+    node: ``${hydra:job.num}`` works and a task key (``${q}``) is not found, with the ailc
+    launcher as with the basic one."""
+    for launcher in ([], ["hydra/launcher=basic"]):
+        quick = ["q=0.5,2", "iterations=1", "T=0.5", "save=metrics", *launcher]
+        r = ailc("run", "-m", "chapter2", *quick, "+hydra.job.env_set.NUM=${hydra:job.num}",
+                 f"hydra.sweep.dir=ok{len(launcher)}")  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        r = ailc("run", "-m", "chapter2", *quick, "+hydra.job.env_set.MYQ=${q}",
+                 f"hydra.sweep.dir=bad{len(launcher)}")  # fmt: skip
+        assert r.returncode == 1 and "Interpolation key 'q' not found" in r.stderr, r.stderr
+
+
 def test_table_and_plot_of_a_sweep_and_a_run(ailc):
     assert ailc("run", "-m", "chapter2", "q=1,2", *QUICK).returncode == 0
     (sweep,) = (ailc.cwd / "outputs" / "sweeps").iterdir()

@@ -186,7 +186,7 @@ def test_status_and_resume_after_tampering_keep_the_sweeps_promises(tampers):
 
     args = ["run", "-m", "chapter2", "seed=0,1,2", "iterations=1", "T=0.3", "hydra.sweep.dir=S"]
     with tempfile.TemporaryDirectory() as tmp:
-        run = lambda *a: run_ailc(list(a), Path(tmp))  # noqa: E731
+        run = lambda *a: run_ailc(list(a), Path(tmp), {"COLUMNS": "200"})  # noqa: E731
         assert run(*args).returncode == 0
         sweep = Path(tmp) / "S"
         for n, how in enumerate(tampers):

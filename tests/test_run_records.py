@@ -433,10 +433,13 @@ def test_any_strings_yaml_is_omegaconfs_character_for_character():
 
     from ailc_cli.records.yaml_text import to_yaml
 
-    text = st.text(st.characters(blacklist_characters="$\x00"), max_size=200)
+    text = st.text(st.characters(blacklist_characters="$\x00"), max_size=200) | st.text(
+        " \t\n\r\\:#'\"-abé€", min_size=60, max_size=300
+    )  # fmt: skip  (long: folded)
+    key = text | st.text("abé€ ", min_size=30, max_size=99)  # long keys, multibyte
 
     @settings(max_examples=400, deadline=None, derandomize=True)
-    @given(key=text, value=text, number=st.floats(allow_nan=False) | st.integers())
+    @given(key=key, value=text, number=st.floats(allow_nan=False) | st.integers())
     def same(key, value, number):
         cfg = OmegaConf.create({"k": value, key or "e": [value, {"n": number, "z": None}]})
         assert to_yaml(cfg) == OmegaConf.to_yaml(cfg)

@@ -170,7 +170,7 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
         ret.hydra_cfg = view
         ret.overrides = OmegaConf.to_container(config.hydra.overrides.task)
         Path(output_dir).mkdir(parents=True, exist_ok=True)
-        _chdir = config.hydra.job.chdir
+        _chdir = _alone(hydra_node, view, config, lambda: hydra_node.job.chdir)
         if _chdir is None:  # as Hydra decides it
             _chdir = not version.base_at_least("1.2")
             if _chdir:
@@ -187,7 +187,13 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
             for name, node in (("config.yaml", task_cfg), ("hydra.yaml", view),
                                ("overrides.yaml", config.hydra.overrides.task)):  # fmt: skip
                 (folder / name).write_text(to_yaml(node), encoding="utf-8")
-        with env_override(config.hydra.job.env_set):
+        env_set = _alone(
+            hydra_node,
+            view,
+            config,
+            lambda: OmegaConf.to_container(hydra_node.job.env_set, resolve=True),
+        )
+        with env_override(env_set):
             callbacks.on_job_start(config=config, task_function=task_function)
             try:
                 ret.return_value = task_function(task_cfg)
@@ -203,6 +209,17 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
         instance.cfg = orig_hydra_cfg
         if _chdir:
             os.chdir(old_cwd)
+
+
+def _alone(hydra_node: DictConfig, view: DictConfig, config: DictConfig, read):
+    """``read()`` with the Hydra node's interpolations resolved in the node alone, as Hydra's
+    ``run_job`` reads ``hydra.job.chdir`` and ``env_set`` from its copy of ``HydraConfig``,
+    where the task's keys are not in reach (``${q}`` there fails, as with the basic launcher)."""
+    hydra_node._set_parent(view)
+    try:
+        return read()
+    finally:
+        hydra_node._set_parent(config)
 
 
 def _failed(ret: JobReturn) -> bool:
