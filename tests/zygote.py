@@ -7,8 +7,11 @@ starts: the interpreter, the modules of numpy, numba, scipy and Hydra, and numba
 (about 1.3 s of a 1.5 s refusal). :func:`tests.conftest.run_ailc` uses it where the command's
 environment is the one the zygote started with; any other environment gets a fresh process.
 
-The zygote itself never runs a command, compiles nothing and starts no thread, so a child
-forks from a state every ``ailc`` process passes through. Protocol (lines of JSON): the first
+The zygote itself never runs a command and compiles nothing (its only threads are OpenBLAS's
+pools, which, as for ailc's own forked workers, OpenBLAS's fork handlers take care of), so a
+child forks from a state every ``ailc`` process passes through. The children share the
+zygote's string-hash seed (a fresh process draws its own): two commands compared with each
+other do not vary it. Protocol (lines of JSON): the first
 answer is the zygote's environment once the modules are loaded; each request is ``[args, cwd,
 environ, out, err]`` (``environ``: the variables to set), answered by the child's pid and then
 its wait status.
