@@ -14,7 +14,7 @@ import re
 
 import yaml
 from omegaconf import OmegaConf
-from omegaconf._utils import OmegaConfDumper
+from omegaconf._utils import OmegaConfDumper, get_omega_conf_dumper
 
 # what both emitters write alike: printable, in the Basic Multilingual Plane, no tab or
 # carriage return and no space before a line break (which the two fold differently in a long
@@ -46,10 +46,9 @@ def _plain(data) -> bool:
 
 
 def to_yaml(cfg, resolve: bool = False) -> str:
-    """``OmegaConf.to_yaml(cfg, resolve=resolve)``."""
-    container = OmegaConf.to_container(OmegaConf.create(cfg) if isinstance(cfg, (dict, list))
-                                       else cfg, resolve=resolve, enum_to_str=True)  # fmt: skip
-    if not _plain(container):
-        return OmegaConf.to_yaml(cfg, resolve=resolve)
+    """``OmegaConf.to_yaml(cfg, resolve=resolve)`` of a DictConfig or ListConfig: its body, with
+    libyaml's emitter where the container's strings allow it."""
+    container = OmegaConf.to_container(cfg, resolve=resolve, enum_to_str=True)
+    dumper = _Dumper if _plain(container) else get_omega_conf_dumper()
     return yaml.dump(container, default_flow_style=False, allow_unicode=True, sort_keys=False,
-                     Dumper=_Dumper)  # fmt: skip
+                     Dumper=dumper)  # fmt: skip
