@@ -94,11 +94,12 @@ def test_sweep_writes_one_folder_per_job_and_a_sweep_table(ailc, launcher):
 
 def test_the_ailc_launchers_job_files_are_hydras(ailc):
     """A job of the ailc launcher (its own run_job, sharing the Hydra node instead of copying
-    it) writes the .hydra/ files Hydra's basic launcher writes for the same sweep (a value and
-    a group choice): config.yaml and overrides.yaml byte for byte, hydra.yaml equal but for
-    what names the launcher and the sweep's folder."""
-    sweep = ["q=0.5,2", "exp='1','2'", "iterations=1", "T=0.5", "save=metrics"]
-    for folder, launcher in (("A", []), ("B", ["hydra/launcher=basic"])):
+    it, one worker running job after job) writes the .hydra/ files Hydra's basic launcher
+    writes for the same sweep (a value and a group choice, which changes from job to job):
+    config.yaml and overrides.yaml byte for byte, hydra.yaml equal but for what names the
+    launcher and the sweep's folder."""
+    sweep = ["q=0.5,2,4", "exp='1','2'", "iterations=1", "T=0.5", "save=metrics"]
+    for folder, launcher in (("A", ["hydra.launcher.n_jobs=1"]), ("B", ["hydra/launcher=basic"])):
         r = ailc("run", "-m", "chapter2", *sweep, f"hydra.sweep.dir={folder}", *launcher)
         assert r.returncode == 0, r.stderr
 
@@ -108,7 +109,7 @@ def test_the_ailc_launchers_job_files_are_hydras(ailc):
         del node["sweep"]["dir"], node["runtime"]["output_dir"], node["overrides"]["hydra"]
         return node
 
-    for job in range(4):
+    for job in range(6):
         ours, basic = ailc.cwd / "A" / str(job), ailc.cwd / "B" / str(job)
         for name in ("config.yaml", "overrides.yaml"):
             assert (ours / ".hydra" / name).read_bytes() == (basic / ".hydra" / name).read_bytes()

@@ -92,6 +92,27 @@ def test_reused_workers_run_task_after_task_and_a_dead_one_is_replaced():
     assert multiprocessing.active_children() == []
 
 
+def test_a_reused_worker_keeps_the_function_it_ran_and_is_sent_only_the_next_arguments():
+    """With ``reuse``, a task function that cannot be pickled (it holds a lambda) runs task
+    after task in the worker it was forked with: only the arguments of the next tasks are
+    sent; another function is sent with its arguments."""
+    import functools
+
+    pool = Pool(1, reuse=True)
+    task = functools.partial(_holding, lambda: None)  # pickle refuses it
+    for i in range(2):
+        pool.submit(i, task, i)
+    pool.submit(2, _pid_and, 2)
+    got: dict = {}
+    pool.run(got.__setitem__)
+    assert [got[i][1] for i in range(3)] == [0, 1, 2]
+    assert len({got[i][0] for i in range(3)}) == 1  # one worker ran the three
+
+
+def _holding(unpicklable, value):
+    return os.getpid(), value
+
+
 def test_a_task_that_returns_nothing_is_lost_with_why_and_the_others_run_on():
     """Promise 2: a killed worker, an exception and an unpicklable value each come back as
     Lost saying why; the other tasks' values arrive."""

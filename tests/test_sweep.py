@@ -41,11 +41,11 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         hydra = GlobalHydra.instance().hydra
         master = hydra.compose_config("chapter2", overrides, run_mode=RunMode.MULTIRUN)
+        owned = copy.deepcopy(master)  # a worker's own, lending its node to job after job
         try:
             for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
                 assert task_overrides(typed) == job
                 jobs_module.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
-                owned = copy.deepcopy(master)  # a worker's own: job_config moves its node
                 handed = ailc_launcher.job_config(owned, hydra.config_loader, job, idx)
                 jobs_module.hand_over({})
                 composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)

@@ -43,7 +43,7 @@ def _kind(v) -> str:
 
 
 # keys whose default is null or whose type varies, with their own rule below
-_FREE_TYPE = {"x0", "rand", "epsilon"}
+FREE_TYPE = {"x0", "rand", "epsilon"}
 
 
 def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "") -> None:
@@ -56,7 +56,7 @@ def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "") -> None
         )
     for key, default in defaults.items():
         path = f"{prefix}{key}"
-        if key == "hydra" or path in _FREE_TYPE:
+        if key == "hydra" or path in FREE_TYPE:
             continue
         value = cfg[key]
         if isinstance(default, DictConfig):

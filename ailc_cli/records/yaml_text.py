@@ -45,10 +45,19 @@ def _plain(data) -> bool:
     return True
 
 
-def to_yaml(cfg, resolve: bool = False) -> str:
-    """``OmegaConf.to_yaml(cfg, resolve=resolve)`` of a DictConfig or ListConfig: its body, with
-    libyaml's emitter where the container's strings allow it."""
-    container = OmegaConf.to_container(cfg, resolve=resolve, enum_to_str=True)
-    dumper = _Dumper if _plain(container) else get_omega_conf_dumper()
-    return yaml.dump(container, default_flow_style=False, allow_unicode=True, sort_keys=False,
+def container(cfg, resolve: bool = False):
+    """The container ``OmegaConf.to_yaml`` writes of a DictConfig or ListConfig."""
+    return OmegaConf.to_container(cfg, resolve=resolve, enum_to_str=True)
+
+
+def dump(data) -> str:
+    """The YAML text ``OmegaConf.to_yaml`` writes of a config whose :func:`container` is
+    ``data``: libyaml's emitter where its strings allow it."""
+    dumper = _Dumper if _plain(data) else get_omega_conf_dumper()
+    return yaml.dump(data, default_flow_style=False, allow_unicode=True, sort_keys=False,
                      Dumper=dumper)  # fmt: skip
+
+
+def to_yaml(cfg, resolve: bool = False) -> str:
+    """``OmegaConf.to_yaml(cfg, resolve=resolve)`` of a DictConfig or ListConfig."""
+    return dump(container(cfg, resolve))

@@ -26,6 +26,7 @@ from ailc_cli.config.jobs import (
     quote_exp,
     with_user,
 )
+from ailc_cli.config.schema import FREE_TYPE
 from ailc_cli.engine.loop import (
     COMPLETE,
     RK4,
@@ -39,6 +40,7 @@ from ailc_cli.engine.loop import (
 )
 from ailc_cli.engine.reference import ORDERS
 from ailc_cli.errors import ConfigError
+from ailc_cli.ranges import is_number
 from ailc_cli.records.metrics import iteration_metrics
 from ailc_cli.records.tables import size_text
 from ailc_cli.records.traces import save_plan
@@ -87,6 +89,11 @@ def _available_memory() -> int:
     return int(info["MemAvailable"].split()[0]) * 1024
 
 
+def _top(override: str) -> str:
+    """The top-level key of an override (``plant.a=2``: ``plant``)."""
+    return override.lstrip("+~").split("=", 1)[0].split(".", 1)[0].split("/", 1)[0]
+
+
 def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
     together, estimated from the checked ones, as their save mode keeps them) or in memory
@@ -94,17 +101,19 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     The message names dt, T, iterations and the size. Returns the closed
     loops built for the estimate (one per distinct structure), each with its solver; those
     with a module of one's own are compiled, and one that numba cannot compile is refused."""
-    from omegaconf import ListConfig
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
     from ailc_cli.records.traces import SPARE_BYTES
 
-    loops: dict[str, tuple] = {}  # a loop's signals do not depend on top-level numbers
+    loops: dict[tuple, tuple] = {}  # a loop's signals do not depend on top-level numbers
+    numbers: dict[int, set[str]] = {}  # by base: its top-level numbers (and booleans)
     disk = 0
-    for job, cfg, _ in checked:
-        kept = {k: v for k, v in cfg.items() if not k.startswith("save")
-                and isinstance(v, DictConfig | ListConfig | str)}  # fmt: skip
-        shape = OmegaConf.to_yaml(kept)
+    for job, cfg, base in checked:
+        if id(base) not in numbers:
+            numbers[id(base)] = {k for k, v in base.items() if k not in FREE_TYPE
+                                 and (isinstance(v, bool) or is_number(v))}  # fmt: skip
+        shape = (id(base), *(o for o in job if not _top(o).startswith(("save", "hydra"))
+                             and _top(o) not in numbers[id(base)]))  # fmt: skip
         if shape not in loops:
             try:
                 loops[shape] = (build_loop(cfg), solver_of(cfg))

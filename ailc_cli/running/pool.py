@@ -84,7 +84,8 @@ def _serve(conn, parent: int, started: Callable[[], None] | None, fn: Callable, 
             task = conn.recv()
             if task is None:  # the pool is done with this worker
                 break
-            fn, args = task
+            new_fn, args = task
+            fn = fn if new_fn is None else new_fn  # None: the function it ran last
     except KeyboardInterrupt:  # SIGINT or SIGTERM: the task recorded what it could
         os._exit(130)
     conn.close()
@@ -94,8 +95,10 @@ class Pool:
     """Tasks ``fn(*args)`` in forked processes, ``workers`` at a time (module docstring).
     ``started`` runs first in every worker (its signal handlers, for instance). A task's
     process is its own unless ``reuse``: then a worker, once its task has ended, runs the next
-    one queued (``fn`` and ``args`` pickled to it), so what a task loaded (numba's compiled
-    loops) serves the next too; workers that a first task would have forked anyway."""
+    one queued (its ``args`` pickled to it, and ``fn`` unless it is the function the worker
+    ran last, which it keeps: a function that holds a large object, a launcher with its
+    config, is sent once, by the fork), so what a task loaded (numba's compiled loops) serves
+    the next too; workers that a first task would have forked anyway."""
 
     def __init__(self, workers: int, started: Callable[[], None] | None = None,
                  reuse: bool = False) -> None:  # fmt: skip
@@ -103,8 +106,8 @@ class Pool:
         self.started = started
         self.reuse = reuse
         self._queue: deque[tuple[Hashable, Callable, tuple]] = deque()
-        self._running: dict = {}  # process -> (key, its end of the pipe)
-        self._idle: list = []  # (process, its end of the pipe): reused workers waiting
+        self._running: dict = {}  # process -> (key, its end of the pipe, the fn it runs)
+        self._idle: list = []  # (process, its end of the pipe, its last fn): reused, waiting
         self._context = multiprocessing.get_context("fork")
 
     def submit(self, key: Hashable, fn: Callable, *args) -> None:
@@ -128,8 +131,8 @@ class Pool:
 
     def _start(self, key: Hashable, fn: Callable, args: tuple) -> None:
         if self._idle:
-            process, conn = self._idle.pop()
-            conn.send((fn, args))
+            process, conn, last = self._idle.pop()
+            conn.send((None if fn is last else fn, args))
         else:
             conn, theirs = self._context.Pipe(duplex=self.reuse)
             process = self._context.Process(
@@ -137,21 +140,21 @@ class Pool:
             )
             process.start()
             theirs.close()
-        self._running[process] = key, conn
+        self._running[process] = key, conn, fn
 
     def _collect(self, done: Callable, timeout: float | None) -> None:
         """Give ``done`` the values of the tasks that ended, waiting up to ``timeout`` s."""
         ready = set(wait([p.sentinel for p in self._running]
-                         + [c for _, c in self._running.values()], timeout))  # fmt: skip
-        for process in [p for p, (_, c) in self._running.items()
+                         + [c for _, c, _ in self._running.values()], timeout))  # fmt: skip
+        for process in [p for p, (_, c, _) in self._running.items()
                         if p.sentinel in ready or c in ready]:  # fmt: skip
-            key, conn = self._running.pop(process)
+            key, conn, fn = self._running.pop(process)
             try:
                 value = conn.recv()
             except (EOFError, OSError):
                 value = None
             if self.reuse and value is not None and process.is_alive():
-                self._idle.append((process, conn))
+                self._idle.append((process, conn, fn))
             else:
                 process.join()
                 conn.close()
@@ -160,7 +163,7 @@ class Pool:
     def _close_idle(self) -> None:
         """End the reused workers that wait for a task (told so: a forked worker holds copies
         of the other pipes' ends, so closing this one is no end-of-file to it)."""
-        for process, conn in self._idle:
+        for process, conn, _ in self._idle:
             conn.send(None)
             conn.close()
             process.join()

@@ -20,6 +20,7 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 
 import contextlib
 import copy
+import functools
 import io
 import logging
 import os
@@ -34,6 +35,7 @@ from hydra._internal.deprecation_warning import deprecation_warning
 from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import Override
 from hydra.core.utils import (
     JobReturn,
     JobRuntime,
@@ -59,7 +61,7 @@ from rich.progress import (
 from ailc_cli.config.jobs import handed_over
 from ailc_cli.interrupt import record_once
 from ailc_cli.records.tables import PipeConsole
-from ailc_cli.records.yaml_text import to_yaml
+from ailc_cli.records.yaml_text import container, dump, to_yaml
 from ailc_cli.running.pool import Lost, Pool
 
 log = logging.getLogger(__name__)
@@ -91,23 +93,46 @@ def _put(container: DictConfig, key: str, node: DictConfig) -> None:
         container[key] = node
 
 
+# the overrides this worker's jobs were given, parsed (the jobs of a sweep share most of them)
+_PARSED: dict[str, Override] = {}
+
+
+def _parsed(overrides: Sequence[str]) -> list[Override]:
+    """``overrides`` parsed as Hydra parses them, each text once per worker."""
+    new = [o for o in dict.fromkeys(overrides) if o not in _PARSED]
+    if new:
+        _PARSED.update(zip(new, OverridesParser.create().parse_overrides(new), strict=True))
+    return [_PARSED[o] for o in overrides]
+
+
+# In a worker, what the master's Hydra node (shared by the jobs handed over) holds: the node,
+# the group choices (as handed over) set in it last, and the node as a container once made for
+# them (it differs from job to job only in the keys job_config and run_owned set: the job's
+# number, overrides, override_dirname and folder).
+_SHARED: list = [None, None, None]
+
+
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
     """The config of job ``idx``: the one handed over, with the sweep's Hydra node (``master``'s,
     which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it (its
     group choices, its task overrides and their ``override_dirname``); else composed here by
-    ``loader`` as Hydra's own launchers compose it. ``master`` is the worker's own (each job is
-    a process forked for it alone): its Hydra node moves into the job's config, uncopied."""
+    ``loader`` as Hydra's own launchers compose it. ``master`` is the worker's own (forked
+    with it, and its jobs run one at a time): its Hydra node joins the job's config uncopied,
+    its per-job keys set anew for each job, and goes back to ``master`` when the job ends
+    (:func:`_job`)."""
     if (handed := handed_over(overrides)) is not None:
         config, choices = handed
-        job = master.hydra.job.config.override_dirname
-        parsed = OverridesParser.create().parse_overrides(list(overrides))
-        _put(config, "hydra", master._get_node("hydra"))
-        with open_dict(config):
-            config.hydra.runtime.choices = choices
-            config.hydra.overrides.task = list(overrides)
-            config.hydra.job.override_dirname = get_overrides_dirname(
-                overrides=parsed, kv_sep=job.kv_sep, item_sep=job.item_sep,
-                exclude_keys=job.exclude_keys)  # fmt: skip
+        hydra = master._get_node("hydra")
+        dirname = hydra.job.config.override_dirname
+        with read_write(hydra), open_dict(hydra):
+            if _SHARED[0] is not hydra or _SHARED[1] is not choices:  # not the job before's
+                hydra.runtime.choices = choices
+                _SHARED[:] = [hydra, choices, None]
+            hydra.overrides.task = list(overrides)
+            hydra.job.override_dirname = get_overrides_dirname(
+                overrides=_parsed(overrides), kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
+                exclude_keys=dirname.exclude_keys)  # fmt: skip
+        _put(config, "hydra", hydra)
         OmegaConf.copy_cache(from_config=master, to_config=config)
     else:
         config = loader.load_sweep_config(master, list(overrides))
@@ -119,8 +144,10 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
 
 def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
          ) -> tuple[JobReturn, str, str]:  # fmt: skip
-    """A worker's task (:mod:`ailc_cli.running.pool`): take or compose job ``idx`` and run it;
-    its JobReturn and (``capture``) what it printed on stdout and on stderr."""
+    """A worker's task (:mod:`ailc_cli.running.pool`, whose workers run job after job): take
+    or compose job ``idx`` and run it; its JobReturn and (``capture``) what it printed on
+    stdout and on stderr. The master config's Hydra node, which the job's config borrowed, is
+    the master's again when it returns."""
     out, err = io.StringIO(), io.StringIO()
     try:
         with contextlib.ExitStack() as stack:
@@ -129,27 +156,33 @@ def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
                 stack.enter_context(contextlib.redirect_stderr(err))
             config = job_config(launcher.config, launcher.hydra_context.config_loader,
                                 overrides, idx)  # fmt: skip
-            ret = run_owned(launcher.hydra_context, launcher.task_function, config)
+            ret = run_owned(launcher.hydra_context, launcher.task_function, config,
+                            shared=handed_over(overrides) is not None)  # fmt: skip
     except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
         ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
         ret._return_value = exc
+    finally:
+        launcher.config._get_node("hydra")._set_parent(launcher.config)
     return ret, out.getvalue(), err.getvalue()
 
 
-def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig
-              ) -> JobReturn:  # fmt: skip
+def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig,
+              shared: bool = False) -> JobReturn:  # fmt: skip
     """Hydra's ``run_job`` (``hydra.core.utils``, Hydra 1.3) for a job of a sweep, in its folder
     ``hydra.sweep.dir/hydra.sweep.subdir``, for a ``config`` this worker owns: the same Hydra
     node (``HydraConfig``), task config, working folder, logging, ``.hydra/`` files,
-    environment and callbacks, without its four copies of the Hydra node (two masked copies, a
-    copy of the whole config and one of the Hydra node: ~45 ms of a short job). The Hydra node
-    is shared, not copied, by ``HydraConfig`` and the JobReturn; only the task part is copied,
-    as the task function's config."""
+    environment and callbacks, without its copies (two masked copies of the Hydra node, a copy
+    of the whole config and one of the Hydra node: ~45 ms of a short job). The Hydra node is
+    shared by ``HydraConfig`` and the JobReturn, and the task's config shares the task's nodes
+    (a copy only when callbacks, which get the whole config, run). ``shared``: the Hydra node
+    is the worker's master node, which its jobs handed over share (``hydra.yaml`` is written
+    from its container, made once per group choice: :func:`_hydra_yaml`)."""
     callbacks = hydra_context.callbacks
     old_cwd = os.getcwd()
     instance = HydraConfig.instance()
     orig_hydra_cfg = instance.cfg
     hydra_node = config._get_node("hydra")
+    readonly = hydra_node._get_node_flag("readonly")
     OmegaConf.set_readonly(hydra_node, True)
     view = OmegaConf.create()  # HydraConfig.set_config's masked copy, uncopied
     _put(view, "hydra", hydra_node)
@@ -162,10 +195,7 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
         config.hydra.runtime.output_dir = os.path.abspath(output_dir)
     try:
         ret = JobReturn()
-        with read_write(config), open_dict(config):
-            del config["hydra"]
-        task_cfg = copy.deepcopy(config)  # the task's config: the rest, copied with its flags
-        _put(config, "hydra", hydra_node)
+        task_cfg = _task_part(config) if not callbacks.callbacks else _task_copy(config)
         ret.cfg = task_cfg
         ret.hydra_cfg = view
         ret.overrides = OmegaConf.to_container(config.hydra.overrides.task)
@@ -184,9 +214,11 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
         if config.hydra.output_subdir is not None:
             folder = Path(config.hydra.runtime.output_dir) / config.hydra.output_subdir
             folder.mkdir(parents=True, exist_ok=True)
-            for name, node in (("config.yaml", task_cfg), ("hydra.yaml", view),
-                               ("overrides.yaml", config.hydra.overrides.task)):  # fmt: skip
-                (folder / name).write_text(to_yaml(node), encoding="utf-8")
+            task = config.hydra.overrides.task
+            for name, text in (("config.yaml", to_yaml(task_cfg)),
+                               ("hydra.yaml", _hydra_yaml(view, shared)),
+                               ("overrides.yaml", to_yaml(task))):  # fmt: skip
+                (folder / name).write_text(text, encoding="utf-8")
         env_set = _alone(
             hydra_node,
             view,
@@ -207,8 +239,49 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
         return ret
     finally:
         instance.cfg = orig_hydra_cfg
+        OmegaConf.set_readonly(hydra_node, readonly)  # as given: it may serve the next job
         if _chdir:
             os.chdir(old_cwd)
+
+
+def _hydra_yaml(view: DictConfig, shared: bool) -> str:
+    """``hydra.yaml``: ``to_yaml(view)``; for a job on the master's Hydra node (``shared``), the
+    node's container made once per group choice in this worker, the job's own keys put in."""
+    if not shared:
+        return to_yaml(view)
+    if _SHARED[2] is None:
+        _SHARED[2] = container(view)
+    node, plain = view.hydra, _SHARED[2]["hydra"]
+    plain["job"].update(id=node.job.id, num=node.job.num,
+                        override_dirname=node.job.override_dirname)  # fmt: skip
+    plain["overrides"]["task"] = list(node.overrides.task)
+    plain["runtime"]["output_dir"] = node.runtime.output_dir
+    return dump(_SHARED[2])
+
+
+def _task_part(config: DictConfig) -> DictConfig:
+    """The task's config: ``config`` without its Hydra node, with its flags; its nodes shared,
+    not copied, and their parent the task's config (its interpolations resolve there, as in
+    the copy Hydra's ``run_job`` hands the task)."""
+    task = OmegaConf.create(flags=dict(config._metadata.flags))
+    with flag_override(task, "no_deepcopy_set_nodes", True), open_dict(task):
+        for key in config:
+            if key != "hydra":
+                node = config._get_node(key)
+                node._set_parent(None)
+                task[key] = node
+    return task
+
+
+def _task_copy(config: DictConfig) -> DictConfig:
+    """The task's config as Hydra's ``run_job`` makes it, a copy: callbacks get ``config``, which
+    the task's changes must not reach."""
+    hydra_node = config._get_node("hydra")
+    with read_write(config), open_dict(config):
+        del config["hydra"]
+    task = copy.deepcopy(config)
+    _put(config, "hydra", hydra_node)
+    return task
 
 
 def _alone(hydra_node: DictConfig, view: DictConfig, config: DictConfig, read):
@@ -275,9 +348,10 @@ class AilcLauncher(Launcher):
         """The jobs in the pool, ``n_jobs`` at a time; each one's return as it ends."""
         results: dict[int, JobReturn] = {}
         capture = not bar.disable
-        pool = Pool(self.n_jobs, started=record_once)
+        pool = Pool(self.n_jobs, started=record_once, reuse=True)
+        job = functools.partial(_job, launcher=self, capture=capture)  # forked, not pickled
         for idx, overrides in enumerate(job_overrides, start=initial_job_idx):
-            pool.submit((idx, tuple(overrides)), _job, idx, overrides, self, capture)
+            pool.submit((idx, tuple(overrides)), job, idx, overrides)
 
         def done(key: tuple, value) -> None:
             idx, overrides = key
