@@ -128,6 +128,51 @@ def test_a_job_is_the_hydra_composition_applied_once(monkeypatch):
     assert checked.base.hydra.runtime.choices.variant == "corrected"
 
 
+# sweeps whose jobs pass, and sweeps with a bad job (a range, a type, a non-finite number, a
+# list's length, a pair of keys, a component's key, a law choice beside a value) after good ones
+CHECKED_SWEEPS = [
+    ("chapter2", ["q=0.5,2", "exp='1','2'", "seed=range(3)", "x0=[0.2,1.3]", "T=2"]),
+    ("chapter2", ["q=1,2,-1", "seed=0,1"]),
+    ("chapter2", ["seed=0,1", "iterations=2,abc"]),
+    ("chapter2", ["q=1,2", "x0=[0.2,1.3],[0.2,nan]"]),
+    ("chapter2", ["T=10,9.999", "dt=1e-3,2.5e-3"]),
+    ("chapter2", ["x0=[0.2,1.3],[0.2,1.3,4]", "q=1,2"]),
+    ("chapter2", ["q=1,2", "plant.tau_amp=0.1,-5"]),
+    ("chapter3", ["law=aillc_ch3,adaptive_ch3", "q1=1,2,-3"]),
+    ("chapter5", ["variant=book,corrected", "observer.Q=[1,2],[1,2,3]"]),
+    ("chapter4", ["seed=range(4)", "rand=0.5,uniform,nan"]),
+]
+
+
+@pytest.mark.parametrize(("name", "args"), CHECKED_SWEEPS)
+def test_a_sweeps_checks_of_the_keys_it_changes_are_the_full_checks(monkeypatch, name, args):
+    """check looks at the keys a job's value overrides change alone (where its base passed
+    whole): every sweep gives the same jobs, or the same first refusal, as checking every key
+    of every job."""
+    from omegaconf import OmegaConf
+
+    from ailc_cli.config import jobs
+    from ailc_cli.config.checks import CONF_DIR
+    from ailc_cli.errors import ConfigError
+
+    monkeypatch.setenv("AILC_CONF_DIR", str(CONF_DIR))
+
+    def outcome():
+        try:
+            return [(job.overrides, OmegaConf.to_yaml(job.cfg))
+                    for job in jobs.check(name, args, multirun=True)]  # fmt: skip
+        except ConfigError as exc:
+            return str(exc)
+
+    calls = []
+    passes = jobs._passes
+    monkeypatch.setattr(jobs, "_passes", lambda *a: calls.append(passes(*a)) or calls[-1])
+    restricted = outcome()
+    assert calls and all(calls)  # every base passed whole: the restricted checks ran
+    monkeypatch.setattr(jobs, "_passes", lambda *a: False)
+    assert restricted == outcome()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

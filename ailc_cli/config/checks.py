@@ -100,9 +100,13 @@ def rules_of(cfg: DictConfig) -> dict[str, Rule]:
     return rules  # a component's keys: its module's RULES, once a controller accepted it
 
 
-def check_values(cfg: DictConfig) -> None:
-    """The range rules (:func:`rules_of`), and the rules that tie run keys together."""
-    apply(cfg, rules_of(cfg))
+def check_values(cfg: DictConfig, only: frozenset[str] | None = None) -> None:
+    """The range rules (:func:`rules_of`; ``only``: those of these top-level keys), and the
+    rules that tie run keys together."""
+    rules = rules_of(cfg)
+    if only is not None:
+        rules = {k: rule for k, rule in rules.items() if k.split(".", 1)[0] in only}
+    apply(cfg, rules)
     steps = cfg.T / cfg.dt
     if cfg.dt > cfg.T or abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise ConfigError(f"dt: expected a step that divides T = {cfg.T}, got {cfg.dt!r}")
@@ -303,9 +307,22 @@ EXPERIMENT_KEYS = ("scheme", "experiment.number", "iterations", "T", "x0_interva
                    "reference")  # fmt: skip
 
 
-def validate(cfg: DictConfig, defaults: DictConfig) -> None:
+# The top-level keys whose values decide which rules apply (rules_of) and what the components
+# check (check_components) reads beside them.
+DECIDING = frozenset({"scheme", "estimates", *COMPONENT_GROUPS})
+
+
+def validate(cfg: DictConfig, defaults: DictConfig, only: frozenset[str] | None = None) -> None:
     """Raise :class:`ConfigError` unless ``cfg`` is fit to run (``defaults``: the experiment
-    composed with the same group choices, the schema)."""
+    composed with the same group choices, the schema).
+
+    ``only``: the top-level keys whose values may differ from ``defaults``, which passed these
+    checks itself and holds no interpolation: the checks of one key (finite, typed, in range)
+    run for those keys alone, in the order of the full check, so that the first refusal is the
+    one the full check gives; the checks that tie keys together (the run keys' ties) run
+    whole. (None: every key; keys of :data:`DECIDING` among ``only`` check every key.)"""
+    if only is not None and only & DECIDING:
+        only = None
     for key in EXPERIMENT_KEYS:
         if OmegaConf.select(defaults, key) is None:
             raise ConfigError(f"{key}: every experiment's YAML sets it (see docs/extending.md, "
@@ -313,10 +330,10 @@ def validate(cfg: DictConfig, defaults: DictConfig) -> None:
     if cfg.get("scheme") != defaults.get("scheme"):  # the controller is the experiment's own
         raise ConfigError(f"scheme: set by the experiment and its law ({defaults.get('scheme')!r}"
                           f"), got {cfg.get('scheme')!r}")  # fmt: skip
-    check_finite(cfg)
-    check_types(cfg, defaults)
-    check_lengths(cfg, defaults)
-    check_values(cfg)
+    check_finite(cfg, only=only)
+    check_types(cfg, defaults, only=only)
+    check_lengths(cfg, defaults, only=only)
+    check_values(cfg, only=only)
 
 
 def experiment_file(name: str, args: list[str] = ()) -> Path:

@@ -46,19 +46,22 @@ def _kind(v) -> str:
 FREE_TYPE = {"x0", "rand", "epsilon"}
 
 
-def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "") -> None:
-    """``cfg`` has the keys of ``defaults``, each leaf of the kind of its default."""
-    added = [k for k in cfg if k not in defaults and f"{prefix}{k}" != "hydra"]
+def check_types(cfg: DictConfig, defaults: DictConfig, prefix: str = "",
+                only: frozenset[str] | None = None) -> None:  # fmt: skip
+    """``cfg`` has the keys of ``defaults``, each leaf of the kind of its default (``only``:
+    the top-level keys to check, in their order)."""
+    added = [k for k in cfg if (only is None or k in only) and k not in defaults
+             and f"{prefix}{k}" != "hydra"]  # fmt: skip
     if added:
         raise ConfigError(
             f"{prefix}{added[0]}: unknown key (adding a key is refused: the experiment's "
             "YAML files are its schema; `ailc run EXPERIMENT --help` lists its keys)"
         )
-    for key, default in defaults.items():
+    for key in defaults.keys() if only is None else [k for k in defaults.keys() if k in only]:
         path = f"{prefix}{key}"
         if key == "hydra" or path in FREE_TYPE:
             continue
-        value = cfg[key]
+        default, value = defaults[key], cfg[key]
         if isinstance(default, DictConfig):
             if not isinstance(value, DictConfig):
                 raise ConfigError(f"{path}: expected a mapping, got {value!r}")
@@ -88,11 +91,13 @@ def _show_number(v) -> str:
     return repr(v)
 
 
-def check_finite(node: DictConfig | ListConfig, prefix: str = "") -> None:
+def check_finite(node: DictConfig | ListConfig, prefix: str = "",
+                 only: frozenset[str] | None = None) -> None:  # fmt: skip
     """Every number of ``node`` outside ``hydra``, list elements included, is finite; every
-    interpolation resolves."""
+    interpolation resolves (``only``: the top-level keys to check, in their order)."""
     listed = isinstance(node, ListConfig)
-    for key in range(len(node)) if listed else list(node.keys()):
+    keys = range(len(node)) if listed else [k for k in node.keys() if only is None or k in only]
+    for key in keys:
         path = f"{prefix}[{key}]" if listed else f"{prefix}.{key}" if prefix else str(key)
         if path == "hydra":
             continue
@@ -118,15 +123,21 @@ FIXED_LENGTH = {
 REFERENCE_LISTS = ("amplitude", "omega", "phase", "channel")
 
 
-def check_lengths(cfg: DictConfig, defaults: DictConfig) -> None:
+def check_lengths(cfg: DictConfig, defaults: DictConfig, only: frozenset[str] | None = None
+                  ) -> None:  # fmt: skip
     """The lists of :data:`FIXED_LENGTH` keep their default's length; the reference's lists
-    have one entry per term of y_d; ``reference.channel`` names only the default's outputs."""
+    have one entry per term of y_d; ``reference.channel`` names only the default's outputs
+    (``only``: the top-level keys to check)."""
     for path, why in FIXED_LENGTH.items():
+        if only is not None and path.split(".", 1)[0] not in only:
+            continue
         value, default = OmegaConf.select(cfg, path), OmegaConf.select(defaults, path)
         if isinstance(value, ListConfig) and isinstance(default, ListConfig):
             if len(value) != len(default):
                 raise ConfigError(f"{path}: expected {len(default)} entries ({why}), "
                                   f"got {len(value)}")  # fmt: skip
+    if only is not None and "reference" not in only:
+        return
     ref, ref0 = cfg.get("reference"), defaults.get("reference")
     if not isinstance(ref, DictConfig) or not isinstance(ref0, DictConfig):
         return

@@ -4,8 +4,11 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
 
 - ``n_jobs`` workers at once (default: the CPUs this process may use) in ailc's one worker
   pool (:mod:`ailc_cli.running.pool`, which ``ailc tune`` and ``ailc book`` use too): each
-  job is its own process, forked from the driver, so what the driver has imported and
-  compiled (numba's loops) is there without being loaded again;
+  worker is a process forked from the driver, so what the driver has imported and compiled
+  (numba's loops) is there without being loaded again, and runs job after job (the pool's
+  ``reuse``): a job leaves its worker as Hydra's ``run_job`` leaves a process (the working
+  folder, ``HydraConfig``, the environment restored; the job's logging replaced by the next
+  job's), with the master config's Hydra node given back;
 - each job is composed once: a worker runs the config its caller composed and checked for it
   (:func:`ailc_cli.config.jobs.hand_over`; ``ailc run -m`` does this), or else composes its
   own job, in parallel with the other workers, as Hydra's basic launcher would;
