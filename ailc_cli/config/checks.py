@@ -317,12 +317,10 @@ def validate(cfg: DictConfig, defaults: DictConfig, only: frozenset[str] | None 
     composed with the same group choices, the schema).
 
     ``only``: the top-level keys whose values may differ from ``defaults``, which passed these
-    checks itself and holds no interpolation: the checks of one key (finite, typed, in range)
-    run for those keys alone, in the order of the full check, so that the first refusal is the
-    one the full check gives; the checks that tie keys together (the run keys' ties) run
-    whole. (None: every key; keys of :data:`DECIDING` among ``only`` check every key.)"""
-    if only is not None and only & DECIDING:
-        only = None
+    checks itself and holds no interpolation, none of them a key of :data:`DECIDING`: the
+    checks of one key (finite, typed, in range) run for those keys alone, in the order of the
+    full check, so that the first refusal is the one the full check gives; the checks that tie
+    keys together (the run keys' ties) run whole. (None: every key.)"""
     for key in EXPERIMENT_KEYS:
         if OmegaConf.select(defaults, key) is None:
             raise ConfigError(f"{key}: every experiment's YAML sets it (see docs/extending.md, "

@@ -223,8 +223,9 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
     Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
     every job of a group choice). Where that task part passes the checks itself and holds no
     interpolation, the checks of one key look at the keys a job's overrides change alone
-    (:func:`ailc_cli.config.checks.validate`'s ``only``), and the components are checked again
-    only where a job changes a key they read (:data:`ailc_cli.config.checks.DECIDING`)."""
+    (:func:`ailc_cli.config.checks.validate`'s ``only``), and the components, which read only
+    keys of :data:`ailc_cli.config.checks.DECIDING`, are not checked again unless a job changes
+    one of those (then every key is checked)."""
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from omegaconf import open_dict
@@ -257,7 +258,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
                 only = _changed(values) if passes else None
                 validate(cfg, task, only)
-                if only is None or only & DECIDING:  # else as the base, which passed
+                if only is None:  # else as the base, which passed
                     check_components(cfg, base.hydra.runtime.choices, task)
                 check_physics(cfg, task)  # the components' own, once accepted
                 checked.append(Job(job, cfg, base))
@@ -286,13 +287,15 @@ def _passes(task: DictConfig, choices: DictConfig) -> bool:
 
 def _changed(values: list[Override]) -> frozenset[str] | None:
     """The top-level keys that the value overrides ``values`` change, or None where one is not
-    a plain change (``+key``, ``++key``, a package) or holds an interpolation."""
+    a plain change (``+key``, ``++key``, a package), holds an interpolation or changes a key of
+    :data:`DECIDING` (which decides what the other checks read)."""
     from hydra.core.override_parser.types import OverrideType
 
     if any(o.type != OverrideType.CHANGE or o.package is not None
            or "${" in o.input_line for o in values):  # fmt: skip
         return None
-    return frozenset(o.key_or_group.split(".", 1)[0] for o in values)
+    keys = frozenset(o.key_or_group.split(".", 1)[0] for o in values)
+    return None if keys & DECIDING else keys
 
 
 # The keys of Hydra's config a user may set: what names the run's or sweep's folder, the

@@ -112,8 +112,8 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
         if id(base) not in numbers:
             numbers[id(base)] = {k for k, v in base.items() if k not in FREE_TYPE
                                  and (isinstance(v, bool) or is_number(v))}  # fmt: skip
-        shape = (id(base), *(o for o in job if not _top(o).startswith(("save", "hydra"))
-                             and _top(o) not in numbers[id(base)]))  # fmt: skip
+        shape = (id(base), *(o for o in job if not (top := _top(o)).startswith(("save", "hydra"))
+                             and top not in numbers[id(base)]))  # fmt: skip
         if shape not in loops:
             try:
                 loops[shape] = (build_loop(cfg), solver_of(cfg))

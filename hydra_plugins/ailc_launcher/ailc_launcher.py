@@ -89,11 +89,13 @@ class WorkerDied(CompactHydraException):
     """A job's worker process ended without returning (killed, or crashed)."""
 
 
-def _put(container: DictConfig, key: str, node: DictConfig) -> None:
-    """``container[key] = node`` without OmegaConf's deep copy of ``node``, which moves."""
-    node._set_parent(None)
+def _put(container: DictConfig, nodes: dict) -> None:
+    """``container[key] = node`` for each of ``nodes`` without OmegaConf's deep copy of the
+    node, which moves."""
     with flag_override(container, "no_deepcopy_set_nodes", True), open_dict(container):
-        container[key] = node
+        for key, node in nodes.items():
+            node._set_parent(None)
+            container[key] = node
 
 
 # the overrides this worker's jobs were given, parsed (the jobs of a sweep share most of them)
@@ -108,11 +110,19 @@ def _parsed(overrides: Sequence[str]) -> list[Override]:
     return [_PARSED[o] for o in overrides]
 
 
-# In a worker, what the master's Hydra node (shared by the jobs handed over) holds: the node,
-# the group choices (as handed over) set in it last, and the node as a container once made for
-# them (it differs from job to job only in the keys job_config and run_owned set: the job's
-# number, overrides, override_dirname and folder).
-_SHARED: list = [None, None, None]
+@dataclass
+class _Lent:
+    """In a worker, the master's Hydra node that job_config lends the jobs handed over, the
+    group choices (as handed over) set in it last, and the node as a container, once made for
+    them (it differs from job to job only in the keys job_config and run_owned set: the job's
+    number, overrides, override_dirname and folder)."""
+
+    node: DictConfig | None = None
+    choices: DictConfig | None = None
+    container: dict | None = None
+
+
+_LENT = _Lent()
 
 
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
@@ -128,14 +138,14 @@ def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -
         hydra = master._get_node("hydra")
         dirname = hydra.job.config.override_dirname
         with read_write(hydra), open_dict(hydra):
-            if _SHARED[0] is not hydra or _SHARED[1] is not choices:  # not the job before's
+            if _LENT.node is not hydra or _LENT.choices is not choices:  # not the job before's
                 hydra.runtime.choices = choices
-                _SHARED[:] = [hydra, choices, None]
+                _LENT.node, _LENT.choices, _LENT.container = hydra, choices, None
             hydra.overrides.task = list(overrides)
             hydra.job.override_dirname = get_overrides_dirname(
                 overrides=_parsed(overrides), kv_sep=dirname.kv_sep, item_sep=dirname.item_sep,
                 exclude_keys=dirname.exclude_keys)  # fmt: skip
-        _put(config, "hydra", hydra)
+        _put(config, {"hydra": hydra})
         OmegaConf.copy_cache(from_config=master, to_config=config)
     else:
         config = loader.load_sweep_config(master, list(overrides))
@@ -159,8 +169,7 @@ def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
                 stack.enter_context(contextlib.redirect_stderr(err))
             config = job_config(launcher.config, launcher.hydra_context.config_loader,
                                 overrides, idx)  # fmt: skip
-            ret = run_owned(launcher.hydra_context, launcher.task_function, config,
-                            shared=handed_over(overrides) is not None)  # fmt: skip
+            ret = run_owned(launcher.hydra_context, launcher.task_function, config)
     except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
         ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
         ret._return_value = exc
@@ -169,17 +178,16 @@ def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
     return ret, out.getvalue(), err.getvalue()
 
 
-def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig,
-              shared: bool = False) -> JobReturn:  # fmt: skip
+def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig
+              ) -> JobReturn:  # fmt: skip
     """Hydra's ``run_job`` (``hydra.core.utils``, Hydra 1.3) for a job of a sweep, in its folder
     ``hydra.sweep.dir/hydra.sweep.subdir``, for a ``config`` this worker owns: the same Hydra
     node (``HydraConfig``), task config, working folder, logging, ``.hydra/`` files,
     environment and callbacks, without its copies (two masked copies of the Hydra node, a copy
     of the whole config and one of the Hydra node: ~45 ms of a short job). The Hydra node is
     shared by ``HydraConfig`` and the JobReturn, and the task's config shares the task's nodes
-    (a copy only when callbacks, which get the whole config, run). ``shared``: the Hydra node
-    is the worker's master node, which its jobs handed over share (``hydra.yaml`` is written
-    from its container, made once per group choice: :func:`_hydra_yaml`)."""
+    (a copy only when callbacks, which get the whole config, run); ``hydra.yaml`` of the node
+    job_config lends is written from its container (:func:`_hydra_yaml`)."""
     callbacks = hydra_context.callbacks
     old_cwd = os.getcwd()
     instance = HydraConfig.instance()
@@ -188,7 +196,7 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
     readonly = hydra_node._get_node_flag("readonly")
     OmegaConf.set_readonly(hydra_node, True)
     view = OmegaConf.create()  # HydraConfig.set_config's masked copy, uncopied
-    _put(view, "hydra", hydra_node)
+    _put(view, {"hydra": hydra_node})
     hydra_node._set_parent(config)  # its interpolations see the whole config, as in Hydra
     instance.cfg = view
     _chdir = None
@@ -219,7 +227,7 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
             folder.mkdir(parents=True, exist_ok=True)
             task = config.hydra.overrides.task
             for name, text in (("config.yaml", to_yaml(task_cfg)),
-                               ("hydra.yaml", _hydra_yaml(view, shared)),
+                               ("hydra.yaml", _hydra_yaml(view, hydra_node)),
                                ("overrides.yaml", to_yaml(task))):  # fmt: skip
                 (folder / name).write_text(text, encoding="utf-8")
         env_set = _alone(
@@ -247,19 +255,20 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
             os.chdir(old_cwd)
 
 
-def _hydra_yaml(view: DictConfig, shared: bool) -> str:
-    """``hydra.yaml``: ``to_yaml(view)``; for a job on the master's Hydra node (``shared``), the
-    node's container made once per group choice in this worker, the job's own keys put in."""
-    if not shared:
+def _hydra_yaml(view: DictConfig, node: DictConfig) -> str:
+    """``hydra.yaml``: ``to_yaml(view)`` of the job's Hydra ``node``; for the node job_config
+    lends (:data:`_LENT`), its container made once per group choice in this worker, the job's
+    own keys put in."""
+    if node is not _LENT.node:
         return to_yaml(view)
-    if _SHARED[2] is None:
-        _SHARED[2] = container(view)
-    node, plain = view.hydra, _SHARED[2]["hydra"]
+    if _LENT.container is None:
+        _LENT.container = container(view)
+    plain = _LENT.container["hydra"]
     plain["job"].update(id=node.job.id, num=node.job.num,
                         override_dirname=node.job.override_dirname)  # fmt: skip
     plain["overrides"]["task"] = list(node.overrides.task)
     plain["runtime"]["output_dir"] = node.runtime.output_dir
-    return dump(_SHARED[2])
+    return dump(_LENT.container)
 
 
 def _task_part(config: DictConfig) -> DictConfig:
@@ -267,12 +276,7 @@ def _task_part(config: DictConfig) -> DictConfig:
     not copied, and their parent the task's config (its interpolations resolve there, as in
     the copy Hydra's ``run_job`` hands the task)."""
     task = OmegaConf.create(flags=dict(config._metadata.flags))
-    with flag_override(task, "no_deepcopy_set_nodes", True), open_dict(task):
-        for key in config:
-            if key != "hydra":
-                node = config._get_node(key)
-                node._set_parent(None)
-                task[key] = node
+    _put(task, {key: config._get_node(key) for key in config if key != "hydra"})
     return task
 
 
@@ -283,7 +287,7 @@ def _task_copy(config: DictConfig) -> DictConfig:
     with read_write(config), open_dict(config):
         del config["hydra"]
     task = copy.deepcopy(config)
-    _put(config, "hydra", hydra_node)
+    _put(config, {"hydra": hydra_node})
     return task
 
 
