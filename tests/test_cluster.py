@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 from importlib.util import find_spec
 
 import pytest
@@ -72,4 +73,46 @@ def test_the_ray_launcher_without_its_extra_is_refused_with_the_line_that_instal
     assert r.returncode == 2
     assert r.stderr.startswith("ailc: error: hydra/launcher: no option 'ray' for chapter2")
     assert "pip install -e '.[ray]'" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert not (ailc.cwd / "s").exists()
+
+
+def test_submitit_local_runs_a_chunk_of_jobs_in_each_task(ailc):
+    r = ailc("run", "-m", "chapter2", "q=1,2,4", *QUICK, "hydra.sweep.dir=s",
+             "hydra/launcher=submitit_local", "hydra.launcher.jobs_per_task=2")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    sweep = ailc.cwd / "s"
+    assert [row["status"] for row in _rows(sweep)] == ["complete"] * 3
+    tasks = [p for p in (sweep / ".submitit").iterdir() if p.name != "%j"]
+    assert len(tasks) == 2  # jobs 0 and 1 in one task, job 2 in the other
+    ran = sorted(re.findall(r"^\[job (\d+)\]", (t / f"{t.name}_0_log.out").read_text(), re.M)
+                 for t in tasks)  # fmt: skip
+    assert ran == [["0", "1"], ["2"]]
+
+
+def test_submitit_slurm_runs_its_array_tasks_on_the_stand_in(ailc, tmp_path):
+    from tests.slurm_standin import install
+
+    env = install(tmp_path / "bin")
+    swept = ["q=1,2", "seed=0,1,2", *QUICK]
+    r = ailc("run", "-m", "chapter2", *swept, "hydra.sweep.dir=s",
+             "hydra/launcher=submitit_slurm", "hydra.launcher.jobs_per_task=4",
+             env=env)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    submitit = ailc.cwd / "s" / ".submitit"
+    tasks = sorted(p.name for p in submitit.iterdir() if p.is_dir() and "_" in p.name)
+    assert [t.rsplit("_", 1)[1] for t in tasks] == ["0", "1"]  # 6 jobs: 4 and 2 per task
+    r = ailc("run", "-m", "chapter2", *swept, "hydra.sweep.dir=a")  # hydra/launcher=ailc
+    assert r.returncode == 0, r.stderr
+    slurm, local = _rows(ailc.cwd / "s"), _rows(ailc.cwd / "a")
+    assert [row["status"] for row in slurm] == ["complete"] * 6
+    drop = lambda rows: [{k: v for k, v in row.items() if k != "wall_s"} for row in rows]  # noqa: E731
+    assert drop(slurm) == drop(local)  # the same jobs, the same numbers
+
+
+def test_a_negative_jobs_per_task_is_refused_before_anything_runs(ailc):
+    r = ailc("run", "-m", "chapter2", "q=1,2", "hydra.sweep.dir=s",
+             "hydra/launcher=submitit_local", "hydra.launcher.jobs_per_task=-1")  # fmt: skip
+    assert r.returncode == 2
+    assert r.stderr.strip().startswith("ailc: error: hydra.launcher.jobs_per_task: expected 0")
+    assert len(r.stderr.strip().splitlines()) == 1
     assert not (ailc.cwd / "s").exists()

@@ -15,6 +15,7 @@ import os
 import pickle
 import re
 import sys
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
@@ -35,6 +36,12 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
+# conf/hydra/launcher/submitit_local.yaml and submitit_slurm.yaml have the names of
+# hydra-submitit-launcher's own options, which they extend with ailc's (jobs_per_task): Hydra's
+# deprecated matching of a YAML to the stored config of its name, which it warns of, is what
+# they are for (hydra_plugins/ailc_launcher/ailc_submitit.py)
+warnings.filterwarnings("ignore", message=r"\s*'hydra/launcher/submitit_(local|slurm)' is "
+                        "validated against ConfigStore schema", category=UserWarning)  # fmt: skip
 # Hydra's name of the task of ``hydra.main`` in cli.py (its file's name): the log is cli.log
 JOB_NAME = "cli"
 # choices that an optional extra of the package provides: what to say when it is not installed
@@ -338,6 +345,14 @@ def _check_hydra(name: str, parsed: Iterable[Override]) -> None:
             raise ConfigError(f"hydra.job.name: expected a plain file name (letters, digits, _ . "
                               f"-), got {o.get_value_element_as_str()!r}: it names the job's "
                               "log file in its folder")  # fmt: skip
+        if (
+            key == "hydra.launcher.jobs_per_task"
+            and not o.is_sweep_override()
+            and not (type(o.value()) is int and o.value() >= 0)
+        ):
+            raise ConfigError(f"hydra.launcher.jobs_per_task: expected 0 (as many array tasks as "
+                              f"run at once) or a number of jobs per task, got "
+                              f"{o.get_value_element_as_str()!r}")  # fmt: skip
         if o.is_sweep_override():
             raise ConfigError(f"{key}: one value per run, not a sweep ({typed(o.input_line)}): "
                               "the jobs would differ in nothing the sweep's summary and "

@@ -10,7 +10,6 @@ same numbers), with two differences:
 """
 
 import itertools
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
@@ -21,15 +20,7 @@ from hydra.core.utils import JobStatus
 from omegaconf import OmegaConf
 
 from hydra_plugins.ailc_launcher.ailc_launcher import AilcLauncher
-
-
-@dataclass
-class AilcSweeperConf:
-    _target_: str = "hydra_plugins.ailc_sweeper.ailc_sweeper.AilcSweeper"
-    max_batch_size: Optional[int] = None
-    params: Optional[Dict[str, str]] = None
-    skip: List[int] = field(default_factory=list)  # job numbers not to launch
-
+from hydra_plugins.ailc_sweeper._conf import AilcSweeperConf
 
 ConfigStore.instance().store(group="hydra/sweeper", name="ailc", node=AilcSweeperConf)
 
