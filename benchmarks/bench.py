@@ -32,6 +32,10 @@ information. The same again for issue 24's 1,024 short jobs (``SHORT``: T = 2, 2
 every q × 16 seeds, ``save=metrics``) against the batched loop of the same 1,024 jobs: its
 target (20×) is reported, not yet required.
 
+The short jobs also run under ``hydra/launcher=submitit_local`` and ``submitit_slurm`` (on
+the SLURM stand-in of tests/slurm_standin.py), chunks of jobs per array task, for their cost
+per job beside the default launcher's (issue 24, item 5).
+
 Then a warm ``ailc run chapter2`` against the imports of the libraries it needs plus its own
 simulation time (``warm_row``).
 
@@ -78,6 +82,14 @@ SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10"
 SHORT = ("chapter2", "x0=[0.2,1.3]", "T=2", "iterations=2", "solver=rk4",
          "q=range(0.25,16.25,0.25)", "seed=range(16)")  # fmt: skip
 SHORT_SEEDS, SHORT_T, SHORT_ITERATIONS = 16, 2.0, 2
+# issue 24, item 5: the short jobs under submitit, locally and on the SLURM stand-in (two array
+# tasks at once, one CPU each: this machine's two cores); their tasks' start is paid per chunk
+SHORT_LAUNCHERS = {
+    "hydra/launcher=submitit_local": ("hydra/launcher=submitit_local",),
+    "hydra/launcher=submitit_slurm (stand-in)": ("hydra/launcher=submitit_slurm",
+                                                 "hydra.launcher.array_parallelism=2",
+                                                 "hydra.launcher.cpus_per_task=1"),
+}  # fmt: skip
 MAX_SHORT_RATIO = 20.0  # target (issue 24): 1024 short jobs within 20x their batched yardstick
 MAX_TRBDF2_RATIO = 4.0  # target (issue 21): trbdf2 within 4x rk4 per iteration, chapters 2-4
 TRBDF2_DT = 1e-3  # where trbdf2 is timed beside rk4
@@ -325,14 +337,16 @@ def warm_row(reps: int) -> dict:
 
 
 def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
-              iterations: int = bc.SWEEP_ITERATIONS, T: float = bc.T, full: bool = True
-              ) -> dict:  # fmt: skip
+              iterations: int = bc.SWEEP_ITERATIONS, T: float = bc.T, full: bool = True,
+              launchers: dict[str, tuple[str, ...]] | None = None) -> dict:  # fmt: skip
     """Issue 11 (``SWEEP``) or issue 24 (``SHORT``): wall (and CPU) time of ``ailc run -m`` +
     ``sweep_args`` (``save=metrics``, and with ``full`` ``save=full`` for information) in a
     fresh process, median of ``reps`` after one warm-up run, against the batched yardstick of
     the same jobs (``seeds`` copies of every q, ``iterations`` of length ``T``) warm (compiled
-    first), median of ``reps``; the yardstick and the sweeps interleaved. Checks first that the
-    yardstick's ∫s² is the monolithic kernel's run job by job, bit for bit, and then ailc's
+    first), median of ``reps``; the yardstick and the sweeps interleaved. ``launchers``: the
+    same sweep (``save=metrics``) under other launchers too, by name, their overrides (SLURM's
+    through the stand-in of tests/slurm_standin.py), interleaved with the others. Checks first
+    that the yardstick's ∫s² is the monolithic kernel's run job by job, bit for bit, and then ailc's
     (every job, every iteration, every sweep run) to ``AGREE``."""
     import numba
 
@@ -357,10 +371,10 @@ def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
     env = dict(os.environ, PYTHONPATH=path)
     worst = 0.0
 
-    def sweep(tmp: str, label: str, save: str) -> tuple[float, float]:
+    def sweep(tmp: str, label: str, save: str, *extra: str) -> tuple[float, float]:
         nonlocal worst
         folder = os.path.join(tmp, label)
-        full = [*cmd, f"save={save}", f"hydra.sweep.dir={folder}"]
+        full = [*cmd, f"save={save}", *extra, f"hydra.sweep.dir={folder}"]
         ru = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         proc = subprocess.run(full, env=env, cwd=ROOT, capture_output=True, text=True)
@@ -387,12 +401,20 @@ def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
         return wall, time.process_time() - cpu
 
     t_yard, t_metrics, t_full = [], [], []
+    launchers = launchers or {}
+    t_launchers: dict[str, list] = {name: [] for name in launchers}
     with tempfile.TemporaryDirectory(prefix="ailc-bench-sweep-") as tmp:
+        if launchers:
+            from tests.slurm_standin import install
+
+            env.update(install(Path(tmp) / "bin"))
         sweep(tmp, "warm-up", "metrics")  # the JIT cache warm, every job's numbers checked
         for rep in range(reps):
             t_yard.append(yardstick())
             t_metrics.append(sweep(tmp, f"metrics-{rep}", "metrics"))
             t_full.append(sweep(tmp, f"full-{rep}", "full") if full else (math.nan, math.nan))
+            for n, (name, extra) in enumerate(launchers.items()):
+                t_launchers[name].append(sweep(tmp, f"launcher{n}-{rep}", "metrics", *extra))
     (wy, cy), (wm, cm), (wf, cf) = (np.median(np.array(t), axis=0) for t in
                                     (t_yard, t_metrics, t_full))  # fmt: skip
     return {
@@ -403,6 +425,8 @@ def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
         "ratio": float(wm / wy), "full_ratio": float(wf / wy), "cpu_ratio": float(cm / cy),
         "paired_ratio": float(np.median(np.array(t_metrics)[:, 0] / np.array(t_yard)[:, 0])),
         "agree": worst,
+        "launchers": {name: float(np.median(np.array(t)[:, 0])) for name, t in
+                      t_launchers.items()},
     }  # fmt: skip
 
 
@@ -433,7 +457,8 @@ def main(argv=None) -> int:
         if sweep is not None:
             console.print("sweep: measured", style="dim")
         short = None if args.no_sweep else sweep_row(
-            args.reps, SHORT, SHORT_SEEDS, SHORT_ITERATIONS, SHORT_T, full=False)  # fmt: skip
+            args.reps, SHORT, SHORT_SEEDS, SHORT_ITERATIONS, SHORT_T, full=False,
+            launchers=SHORT_LAUNCHERS)  # fmt: skip
         if short is not None:
             console.print("short jobs: measured", style="dim")
     except MismatchError as exc:
@@ -515,6 +540,18 @@ def main(argv=None) -> int:
                        f"{row['full_s']:.1f}", f"{row['full_cpu']:.1f}",
                        f"{row['full_ratio']:.1f}×", f"{row['agree']:.0e}")  # fmt: skip
         console.print(sw)
+        if short["launchers"]:
+            la = Table(title=f"The {short['jobs']:,} short jobs under other launchers "
+                       "(save=metrics)")  # fmt: skip
+            for col in ("launcher", "wall s", "ms per job", "/ hydra/launcher=ailc",
+                        "/ yardstick"):  # fmt: skip
+                la.add_column(col, justify="left" if col == "launcher" else "right")
+            for name, wall in {"hydra/launcher=ailc": short["metrics_s"],
+                               **short["launchers"]}.items():  # fmt: skip
+                la.add_row(name, f"{wall:.1f}", f"{wall / short['jobs'] * 1e3:.1f}",
+                           f"{wall / short['metrics_s']:.2f}×",
+                           f"{wall / short['yard_s']:.1f}×")  # fmt: skip
+            console.print(la)
         console.print(
             f"median of {sweep['samples']} runs each, interleaved, after a warm-up sweep (JIT "
             f"cache warm; median of the paired ratios: {sweep['paired_ratio']:.1f}×; CPU time: "

@@ -4,11 +4,13 @@ end without a cluster (tests/test_cluster.py, benchmarks/bench.py's SLURM row).
 
 ``sbatch SCRIPT`` prints ``Submitted batch job ID`` and returns; a runner it leaves in the
 background then runs the script once per index of its ``#SBATCH --array=0-N%P`` line, P at a
-time, each with the variables SLURM sets for an array task (submitit's job environment reads
-them), once submitit has put the task's pickle in place. ``srun`` runs its command with the
-``--output``/``--error`` files of the script (``%A``, ``%a``, ``%j``, ``%t`` filled in).
-``sacct`` knows no job (submitit then waits for the tasks' result files); ``scancel`` does
-nothing. What it does not stand in for: queues, nodes, time limits, preemption.
+time, in the folder sbatch was started in (as SLURM does), each with the variables SLURM sets
+for an array task (submitit's job environment reads them) and its output in the file of
+``#SBATCH --output`` (``%A``, ``%a``, ``%j``, ``%x`` filled in), once submitit (if it wrote the
+script) has put the task's pickle in place. ``srun`` runs its command with its ``--output`` and
+``--error`` files (``%A``, ``%a``, ``%j``, ``%t`` filled in). ``sacct`` knows no job (submitit
+then waits for the tasks' result files); ``scancel`` does nothing. What it does not stand in
+for: queues, nodes, time limits, preemption.
 """
 
 from __future__ import annotations
@@ -33,13 +35,16 @@ os.setsid()
 null = os.open(os.devnull, os.O_RDWR)
 for fd in (0, 1, 2):  # sbatch's caller reads its output to the end: not the runner's
     os.dup2(null, fd)
-folder = shlex.split([ln for ln in text.splitlines() if "submitit.core._submit" in ln][0])[-1]
+submitit = [ln for ln in text.splitlines() if "submitit.core._submit" in ln]
+folder = shlex.split(submitit[0])[-1] if submitit else None  # where submitit puts its pickles
+output = re.search(r"^#SBATCH --output=(\S+)$", text, re.M)
+name = re.search(r"^#SBATCH --job-name=(\S+)$", text, re.M)
 cpus = re.search(r"^#SBATCH --cpus-per-task=(\d+)$", text, re.M)
 running = []
 for index in range(first, last + 1):
     task = f"{job}_{index}"
-    pickle = Path(folder.replace("%j", task)) / f"{task}_submitted.pkl"
-    while not pickle.exists():
+    pickle = folder and Path(folder.replace("%j", task)) / f"{task}_submitted.pkl"
+    while pickle and not pickle.exists():
         time.sleep(0.05)
     while len(running) >= at_once:
         running = [p for p in running if p.poll() is None]
@@ -48,8 +53,13 @@ for index in range(first, last + 1):
            "SLURM_ARRAY_TASK_ID": str(index), "SLURM_NTASKS": "1", "SLURM_JOB_NUM_NODES": "1",
            "SLURM_NODEID": "0", "SLURM_PROCID": "0", "SLURM_LOCALID": "0",
            "SLURM_JOB_NODELIST": "localhost", "SLURM_CPUS_PER_TASK": cpus.group(1) if cpus else "1"}
+    log = subprocess.DEVNULL
+    if output:  # sbatch's own --output (submitit's srun line has its own)
+        path = output.group(1).replace("%A", job).replace("%a", str(index))
+        path = path.replace("%x", name.group(1) if name else script.name)
+        log = open(path.replace("%j", env["SLURM_JOB_ID"]), "a")
     running.append(subprocess.Popen(["bash", str(script)], env=env, stdin=subprocess.DEVNULL,
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                                    stdout=log, stderr=subprocess.STDOUT))
 for p in running:
     p.wait()
 """

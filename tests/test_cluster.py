@@ -7,9 +7,16 @@ from __future__ import annotations
 import csv
 import os
 import re
+import subprocess
+import sys
+import time
 from importlib.util import find_spec
+from pathlib import Path
 
 import pytest
+
+from benchmarks.slurm_array import RECIPE, script
+from tests.slurm_standin import install
 
 pytestmark = pytest.mark.serial  # processes raced against each other: run alone (make test)
 
@@ -90,8 +97,6 @@ def test_submitit_local_runs_a_chunk_of_jobs_in_each_task(ailc):
 
 
 def test_submitit_slurm_runs_its_array_tasks_on_the_stand_in(ailc, tmp_path):
-    from tests.slurm_standin import install
-
     env = install(tmp_path / "bin")
     swept = ["q=1,2", "seed=0,1,2", *QUICK]
     r = ailc("run", "-m", "chapter2", *swept, "hydra.sweep.dir=s",
@@ -116,3 +121,26 @@ def test_a_negative_jobs_per_task_is_refused_before_anything_runs(ailc):
     assert r.stderr.strip().startswith("ailc: error: hydra.launcher.jobs_per_task: expected 0")
     assert len(r.stderr.strip().splitlines()) == 1
     assert not (ailc.cwd / "s").exists()
+
+
+def test_the_job_array_recipe_runs_on_the_stand_in_as_docs_cluster_shows_it(ailc, tmp_path):
+    docs = (Path(__file__).parent.parent / "docs" / "cluster.md").read_text()
+    assert f"```bash\n{script(**RECIPE)}```" in docs
+    env = install(tmp_path / "bin")
+    ailc_bin = str(Path(sys.executable).parent / "ailc")
+    (ailc.cwd / "array.sh").write_text(script(2, 1, 2, 1, ailc_bin, str(ailc.cwd / "array")))
+    r = ailc("run", "-m", "chapter2", "q=0.5,1,2,4", "seed=range(2)", "x0=[0.2,1.3]", "T=2",
+             "iterations=2", "save=metrics", "hydra.sweep.dir=one")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    out = subprocess.run(["sbatch", "array.sh"], cwd=ailc.cwd, env={**os.environ, **env},
+                         capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert out.stdout.startswith("Submitted batch job"), out.stderr
+    parts = [ailc.cwd / "array" / f"part_{i}" for i in range(2)]
+    deadline = time.monotonic() + 240
+    while not all((p / "sweep_summary.csv").exists() for p in parts):
+        assert time.monotonic() < deadline, [p.name for p in (ailc.cwd / "array").iterdir()]
+        time.sleep(0.2)
+    by_job = lambda rows: {(r["q"], r["seed"]): r["int_s2"] for r in rows}  # noqa: E731
+    array = {k: v for p in parts for k, v in by_job(_rows(p)).items()}
+    assert array == by_job(_rows(ailc.cwd / "one"))  # 8 jobs, in two parts of 4
+    assert all(row["status"] == "complete" for p in parts for row in _rows(p))

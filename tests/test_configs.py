@@ -22,7 +22,7 @@ from ailc_cli.config.checks import (
     controller,
     experiments,
 )
-from ailc_cli.config.jobs import check, quote_exp
+from ailc_cli.config.jobs import as_hydra, check
 from ailc_cli.errors import ConfigError
 from ailc_cli.running.experiment import check_room
 
@@ -54,7 +54,7 @@ def _conf_dir(monkeypatch):
 @pytest.mark.parametrize(("name", "overrides"), CASES, ids=[" ".join([n, *o]) for n, o in CASES])
 def test_a_choice_builds_as_declared_or_is_refused_by_name(name, overrides, tmp_path) -> None:
     try:
-        (job,) = check(name, quote_exp(overrides), multirun=False)
+        (job,) = check(name, as_hydra(overrides), multirun=False)
         ((loop, _),) = check_room([job], 1, str(tmp_path))
     except ConfigError as exc:
         group, _, option = overrides[0].partition("=")

@@ -21,10 +21,10 @@ from typing import TYPE_CHECKING
 
 from ailc_cli.config.checks import CONF_DIR, experiment_file, experiments
 from ailc_cli.config.jobs import (
+    as_hydra,
     check,
     config_dir,
     first_line,
-    quote_exp,
     resolved,
     run_config,
     sweep_jobs,
@@ -123,7 +123,7 @@ def _run(args: list[str]) -> int:
     rest = [a for a in args if a not in ("-m", "--multirun")]
     if not rest or rest[0].startswith("-") or "=" in rest[0]:
         _fail("ailc run needs an experiment NAME first\n" + USAGE)
-    name, overrides = rest[0], quote_exp(rest[1:])
+    name, overrides = rest[0], as_hydra(rest[1:])
     try:
         experiment_file(name, overrides)
     except ConfigError as exc:

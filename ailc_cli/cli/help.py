@@ -144,9 +144,9 @@ def _offers(path, scheme: str, group: str) -> bool:
 
 def experiment_help(name: str, overrides: list[str]) -> str:
     """The groups and keys of experiment ``name`` (with ``overrides``), defaults and meaning."""
-    from ailc_cli.config.jobs import check, quote_exp, with_user
+    from ailc_cli.config.jobs import as_hydra, check, with_user
 
-    (job,) = check(name, quote_exp(with_user(name, overrides)), multirun=False)
+    (job,) = check(name, as_hydra(with_user(name, overrides)), multirun=False)
     cfg = job.with_hydra()
     choices = {g: o for g, o in cfg.hydra.runtime.choices.items() if not g.startswith("hydra")}
     path = experiment_file(name, overrides)  # the package's, or one of one's own (user=DIR)

@@ -15,7 +15,6 @@ import os
 import pickle
 import re
 import sys
-import warnings
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
@@ -36,12 +35,6 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
-# conf/hydra/launcher/submitit_local.yaml and submitit_slurm.yaml have the names of
-# hydra-submitit-launcher's own options, which they extend with ailc's (jobs_per_task): Hydra's
-# deprecated matching of a YAML to the stored config of its name, which it warns of, is what
-# they are for (hydra_plugins/ailc_launcher/ailc_submitit.py)
-warnings.filterwarnings("ignore", message=r"\s*'hydra/launcher/submitit_(local|slurm)' is "
-                        "validated against ConfigStore schema", category=UserWarning)  # fmt: skip
 # Hydra's name of the task of ``hydra.main`` in cli.py (its file's name): the log is cli.log
 JOB_NAME = "cli"
 # choices that an optional extra of the package provides: what to say when it is not installed
@@ -49,12 +42,21 @@ EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: 
                                 "pip install -e '.[ray]'; docs/cluster.md)"}  # fmt: skip
 
 
-def quote_exp(overrides: list[str]) -> list[str]:
-    """``exp=2`` selects config group ``exp`` option ``2``; Hydra needs a string there."""
+# hydra-submitit-launcher's launchers, run as ailc's (hydra_plugins/ailc_launcher/ailc_submitit.py:
+# a chunk of jobs per array task, hydra.launcher.jobs_per_task)
+LAUNCHERS = {"hydra/launcher=submitit_local": "hydra/launcher=ailc_submitit_local",
+             "hydra/launcher=submitit_slurm": "hydra/launcher=ailc_submitit_slurm"}  # fmt: skip
+
+
+def as_hydra(overrides: list[str]) -> list[str]:
+    """The overrides as typed, in Hydra's words: ``exp=2`` selects config group ``exp`` option
+    ``2``, for which Hydra needs a string (``exp='2'``); ``hydra/launcher=submitit_local`` and
+    ``submitit_slurm`` choose ailc's versions of them (:data:`LAUNCHERS`)."""
     out = []
     for o in overrides:
         m = re.fullmatch(r"exp=([0-9][0-9,]*)", o)
-        out.append("exp=" + ",".join(f"'{v}'" for v in m.group(1).split(",")) if m else o)
+        o = "exp=" + ",".join(f"'{v}'" for v in m.group(1).split(",")) if m else o
+        out.append(LAUNCHERS.get(o, o))
     return out
 
 

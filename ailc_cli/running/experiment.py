@@ -19,11 +19,11 @@ from ailc_cli.components.extension import is_own
 from ailc_cli.config.checks import MODULE_KEYS, controller
 from ailc_cli.config.jobs import (
     Job,
+    as_hydra,
     check,
     config_dir,
     first_line,
     is_hydra,
-    quote_exp,
     with_user,
 )
 from ailc_cli.config.schema import FREE_TYPE
@@ -52,7 +52,7 @@ def compose(name: str, overrides: Sequence[str] = ()) -> DictConfig:
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
 
-    overrides = quote_exp(with_user(name, list(overrides)))
+    overrides = as_hydra(with_user(name, list(overrides)))
     check(name, overrides, multirun=False)
     with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3"):
         return hydra_compose(name, overrides=overrides)

@@ -376,11 +376,11 @@ def _selected(chapters: list[str] | None) -> list[Experiment]:
 def _check_one(exp_id: str, extra: list[str]) -> DictConfig:
     """Experiment ``exp_id`` with the book's overrides and ``extra``, composed and checked as
     ``ailc run`` composes and checks it (without Hydra's node); ConfigError names it."""
-    from ailc_cli.config.jobs import check, quote_exp
+    from ailc_cli.config.jobs import as_hydra, check
 
     e = next(e for e in experiments() if e.id == exp_id)
     try:
-        (job,) = check(e.config, quote_exp(run_overrides(e, extra)), multirun=False)
+        (job,) = check(e.config, as_hydra(run_overrides(e, extra)), multirun=False)
     except ConfigError as exc:
         raise ConfigError(f"{exc} (in experiment {e.id})") from None
     return job.cfg

@@ -124,10 +124,10 @@ def main(args: list[str]) -> int:
     if not laws or len(set(laws)) != len(laws):
         return _fail(f"laws: expected a list of distinct law names, got {laws}")
     out = out or Path("outputs") / "compare" / name
-    from ailc_cli.config.jobs import check, quote_exp, with_user
+    from ailc_cli.config.jobs import as_hydra, check, with_user
 
     try:  # every law's config is checked before anything is simulated
-        checked = [check(name, quote_exp(with_user(name, [*rest, *law_overrides(name, law)])),
+        checked = [check(name, as_hydra(with_user(name, [*rest, *law_overrides(name, law)])),
                          multirun=False) for law in laws]  # fmt: skip
     except (ConfigError, KeyError) as exc:
         return _fail(str(exc).strip("'\""))

@@ -174,11 +174,11 @@ def _split(overrides: list[str]) -> tuple[dict[str, str], list[str], list[Search
 
 def _checked(name: str, fixed: list[str], space: list[Search]) -> list[Job]:
     """Every corner of the search space composed and validated with the fixed overrides."""
-    from ailc_cli.config.jobs import check, quote_exp, with_user
+    from ailc_cli.config.jobs import as_hydra, check, with_user
 
     ends = [f"{s.key}={_text(s.low, s)},{_text(s.high, s)}" for s in space]
     try:
-        return check(name, quote_exp(with_user(name, [*fixed, *ends])), multirun=True)
+        return check(name, as_hydra(with_user(name, [*fixed, *ends])), multirun=True)
     except ConfigError as exc:
         s = next((s for s in space if str(exc).startswith(f"{s.key}:")), None)
         raise ConfigError(f"{exc} (an end of {s.key}={s.spec()})" if s else str(exc)) from None

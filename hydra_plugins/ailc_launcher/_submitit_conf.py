@@ -23,8 +23,8 @@ class AilcSlurmConf(SlurmQueueConf):
 
 def store() -> None:
     """Store the schemas as options ``ailc_submitit_local`` and ``ailc_submitit_slurm`` of
-    ``hydra/launcher``, which conf/hydra/launcher/submitit_local.yaml and submitit_slurm.yaml
-    extend."""
+    ``hydra/launcher``, which ``ailc run`` chooses for ``hydra/launcher=submitit_local`` and
+    ``submitit_slurm`` (:data:`ailc_cli.config.jobs.LAUNCHERS`)."""
     ConfigStore.instance().store(group="hydra/launcher", name="ailc_submitit_local",
                                  node=AilcLocalConf, provider="ailc")  # fmt: skip
     ConfigStore.instance().store(group="hydra/launcher", name="ailc_submitit_slurm",

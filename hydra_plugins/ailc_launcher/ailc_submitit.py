@@ -13,11 +13,13 @@ as run at once (``submitit_local``: one per CPU of the driver, over ``cpus_per_t
 the plugin's one job per task. SLURM's SIGTERM (preemption, time-out) stops a task's jobs as
 Ctrl-C does: their folders record ``interrupted``, and ``resume=true`` runs them again.
 
-The options are found as conf/hydra/launcher/submitit_local.yaml and submitit_slurm.yaml (the
-experiments' config folder is searched before Hydra's store of the plugin's configs), which
-extend the schemas of :mod:`hydra_plugins.ailc_launcher._submitit_conf`
-(``ailc_submitit_local``, ``ailc_submitit_slurm``): the plugin's
-keys and types, ``jobs_per_task``, and ailc's launcher class.
+``ailc run`` chooses these for ``hydra/launcher=submitit_local`` and ``submitit_slurm``
+(:data:`ailc_cli.config.jobs.LAUNCHERS`), as options ``ailc_submitit_local`` and
+``ailc_submitit_slurm`` (:mod:`hydra_plugins.ailc_launcher._submitit_conf`: the plugin's keys and
+types, ``jobs_per_task``, ailc's launcher class). They are options of their own, not the
+plugin's stored again under its names: Hydra's scan of its plugins runs the plugin's config
+module again, after or before this one depending on where each is installed, and a YAML of the
+plugin's name would be matched to the plugin's schema, which has no ``jobs_per_task``.
 """
 
 import math
