@@ -141,6 +141,9 @@ CHECKED_SWEEPS = [
     ("chapter3", ["law=aillc_ch3,adaptive_ch3", "q1=1,2,-3"]),
     ("chapter5", ["variant=book,corrected", "observer.Q=[1,2],[1,2,3]"]),
     ("chapter4", ["seed=range(4)", "rand=0.5,uniform,nan"]),
+    ("chapter2", ["x0=[0.2,1.3]", "T=2", "iterations=2", "q=1,2,-1"]),  # fixed keys, then a bad q
+    ("chapter2", ["T=3", "save=metrics", "dt=0.001,0.7"]),  # a job's dt that does not divide T
+    ("chapter2", ["x0=[0.2,1.3]", "x0.0=0.5,0.7", "seed=1,2"]),  # a fixed key holds a swept one
 ]
 
 

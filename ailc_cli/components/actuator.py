@@ -45,7 +45,7 @@ from numba import njit
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.extension import apply_rules, load, made, run_hook, source_key
-from ailc_cli.components.form import Form, form_of
+from ailc_cli.components.form import Form, checked_form
 
 CONTRACT = "ailc_cli.components.actuator"
 FORMS_IN = CONTRACT  # where the actuator forms are declared
@@ -95,7 +95,7 @@ class Saturation(NamedTuple):
 def actuator_module(name: str) -> ModuleType:
     """The actuator module ``name``, checked against the contract of its form."""
     module = load(name)
-    form_of(module, "actuator", FORMS_IN).check(module)
+    checked_form(module, "actuator", FORMS_IN)
     return module
 
 

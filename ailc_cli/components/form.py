@@ -11,6 +11,7 @@ either of several forms declares them as a tuple (chapter 2's ``LAW_FORM``: its 
 
 from __future__ import annotations
 
+import functools
 import inspect
 from dataclasses import dataclass
 from types import ModuleType
@@ -75,6 +76,15 @@ class Form:
 def shown(needed: Form | tuple[Form, ...]) -> str:
     """What a controller needs, as a refusal names it: ``(3.26) or σ-modification (§2.5.2)``."""
     return " or ".join(map(str, needed)) if isinstance(needed, tuple) else str(needed)
+
+
+@functools.cache
+def checked_form(module: ModuleType, family: str, contract: str) -> Form:
+    """:func:`form_of` the module, whose functions :meth:`Form.check` has checked: once per
+    module (a process imports it once; a sweep's checks ask for it for every job)."""
+    form = form_of(module, family, contract)
+    form.check(module)
+    return form
 
 
 def form_of(module: ModuleType, family: str, contract: str) -> Form:

@@ -70,7 +70,7 @@ from numba import njit
 from omegaconf import OmegaConf
 
 from ailc_cli.components.extension import guarded, load, made, source_key
-from ailc_cli.components.form import Form, form_of
+from ailc_cli.components.form import Form, checked_form
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
 
@@ -170,7 +170,7 @@ class LearningLaw(NamedTuple):
 def law_module(name: str) -> ModuleType:
     """The module of a learning law (``law.module``), checked against the contract of its form."""
     module = load(name)
-    form_of(module, "law", FORMS_IN).check(module)
+    checked_form(module, "law", FORMS_IN)
     return module
 
 

@@ -44,7 +44,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from ailc_cli.components.extension import apply_rules, load, run_hook
-from ailc_cli.components.form import Form, form_of
+from ailc_cli.components.form import Form, checked_form
 from ailc_cli.errors import ConfigError
 
 CONTRACT = "ailc_cli.components.observer"
@@ -62,7 +62,7 @@ FORM_6_8 = Form("(6.8)", "observer", (("gains", 2),), (), CONTRACT)
 def observer_module(cfg) -> ModuleType:
     """The module of the config's observer (``observer.module``), checked against its form."""
     module = load(str(cfg.observer.module))
-    form_of(module, "observer", FORMS_IN).check(module)
+    checked_form(module, "observer", FORMS_IN)
     return module
 
 

@@ -46,7 +46,7 @@ from typing import NamedTuple
 from omegaconf import DictConfig, OmegaConf
 
 from ailc_cli.components.extension import apply_rules, guarded, load, made, run_hook, source_key
-from ailc_cli.components.form import Form, form_of
+from ailc_cli.components.form import Form, checked_form
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
 
@@ -83,7 +83,7 @@ def plant_module(name: str) -> ModuleType:
     """The plant module ``name`` (``plant.module``), checked against the contract of its form
     (a form no controller needs is refused by :func:`ailc_cli.config.checks.check_module`)."""
     module = load(name)
-    form_of(module, "plant", FORMS_IN).check(module)
+    checked_form(module, "plant", FORMS_IN)
     return module
 
 

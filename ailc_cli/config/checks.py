@@ -15,9 +15,11 @@ A violation raises :class:`ConfigError` with one line that names the key (its do
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
+from types import MappingProxyType
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
@@ -85,19 +87,26 @@ SCHEMES = ("chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "ch
            "classical", "scalar")  # fmt: skip
 
 
-def rules_of(cfg: DictConfig) -> dict[str, Rule]:
+def rules_of(cfg: DictConfig) -> MappingProxyType:
     """Every range rule for ``cfg``, each declared by its owner: the run keys'; each
     controller's ``RULES`` (a classical law runs around a chapter's config, whose keys keep
     their chapter's ranges; controllers that share a key declare one rule for it), those of the
     controller that runs last, with its law's own ``LAW_RULES`` (Chien's γ, the high-order
     law's lists); each component module's, under its group."""
+    return _rules(cfg.scheme, OmegaConf.select(cfg, "law.name"))
+
+
+@functools.cache
+def _rules(scheme: str, law: str | None) -> MappingProxyType:
+    """:func:`rules_of` a config of controller ``scheme`` and law ``law`` (read-only: made once
+    per pair, as a sweep checks every job)."""
     rules = dict(RUN_RULES)
     for name in SCHEMES:
         rules.update(controller(name).RULES)
-    running = controller(cfg.scheme)
+    running = controller(scheme)
     rules.update(running.RULES)
-    rules.update(getattr(running, "LAW_RULES", {}).get(OmegaConf.select(cfg, "law.name"), {}))
-    return rules  # a component's keys: its module's RULES, once a controller accepted it
+    rules.update(getattr(running, "LAW_RULES", {}).get(law, {}))
+    return MappingProxyType(rules)  # a component's keys: its module's RULES, once accepted
 
 
 def check_values(cfg: DictConfig, only: frozenset[str] | None = None) -> None:

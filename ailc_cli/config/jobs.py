@@ -230,14 +230,16 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
     ``exp=...``, ``hydra...``): that is also the schema of :func:`validate`. Each job's value
     overrides are then applied to a copy of its task part by Hydra's own override step, as
     Hydra's composition applies them (Hydra's node is left out: it is large, and the same for
-    every job of a group choice). Where that task part passes the checks itself and holds no
-    interpolation, the checks of one key look at the keys a job's overrides change alone
+    every job of a group choice). The value overrides that every job has are applied once
+    (:func:`_fixed`, :func:`_base`); where the task part with them passes the checks itself
+    and holds no interpolation, each job starts from a copy of it, and the checks of one key
+    look at the keys the job's own overrides change alone
     (:func:`ailc_cli.config.checks.validate`'s ``only``), and the components, which read only
     keys of :data:`ailc_cli.config.checks.DECIDING`, are not checked again unless a job changes
-    one of those (then every key is checked)."""
+    one of those (then every key is checked). Else every job starts from the task part, and
+    every key is checked."""
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
-    from omegaconf import open_dict
 
     groups = _groups(name)
     try:
@@ -248,29 +250,29 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         texts = sorted({o for job in jobs for o in job})
         parsed = dict(zip(texts, parse(texts), strict=True))
         _check_mode(parsed.values(), multirun)
-        bases: dict[tuple[str, ...], tuple[DictConfig, DictConfig, bytes, bool]] = {}
+        fixed = _fixed(jobs, parsed, groups)
+        bases: dict[tuple[str, ...], _Base] = {}
         checked = []
         with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3",
                                    job_name=JOB_NAME):  # fmt: skip
             for job in jobs:
                 chosen = tuple(o for o in job if _is_choice(parsed[o], groups))
                 if chosen not in bases:
-                    base = _compose_base(name, list(chosen))
-                    task = copy.deepcopy(base)
-                    with open_dict(task):
-                        del task["hydra"]
-                    bases[chosen] = (base, task, pickle.dumps(task, pickle.HIGHEST_PROTOCOL),
-                                     _passes(task, base.hydra.runtime.choices))  # fmt: skip
-                base, task, frozen, passes = bases[chosen]
-                cfg = pickle.loads(frozen)  # a copy of task, 5x faster than its deepcopy
+                    bases[chosen] = _base(name, chosen, [parsed[o] for o in job if o in fixed])
+                b = bases[chosen]
                 values = [parsed[o] for o in job if o not in chosen]
+                if b.start is not None:  # the base with the overrides every job has, checked
+                    cfg = pickle.loads(b.start)  # a copy, 5x faster than a deepcopy
+                    values = [o for o in values if o.input_line not in fixed]
+                    only = _changed(values)
+                else:
+                    cfg, only = pickle.loads(b.frozen), None
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
-                only = _changed(values) if passes else None
-                validate(cfg, task, only)
+                validate(cfg, b.task, only)
                 if only is None:  # else as the base, which passed
-                    check_components(cfg, base.hydra.runtime.choices, task)
-                check_physics(cfg, task)  # the components' own, once accepted
-                checked.append(Job(job, cfg, base))
+                    check_components(cfg, b.choices, b.task)
+                check_physics(cfg, b.task)  # the components' own, once accepted
+                checked.append(Job(job, cfg, b.base))
         return checked
     except ConfigError:
         raise
@@ -278,17 +280,64 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         raise ConfigError(_explain(name, exc) or first_line(exc)) from None
 
 
-def _passes(task: DictConfig, choices: DictConfig) -> bool:
-    """Whether the experiment composed with its group choices alone (``task``) holds no
-    interpolation and passes :func:`validate` and :func:`check_components` itself: then the
-    checks of a job's value overrides need look at the keys they change alone."""
+class _Base(NamedTuple):
+    """An experiment composed with a job's group choices, as :func:`check` starts its jobs."""
+
+    base: DictConfig  # with Hydra's node
+    task: DictConfig  # without it: the schema and the defaults of the checks
+    choices: DictConfig  # Hydra's hydra.runtime.choices
+    frozen: bytes  # task, pickled
+    start: bytes | None  # task with the overrides every job has, pickled, if it passes whole
+
+
+def _base(name: str, chosen: tuple[str, ...], fixed: list[Override]) -> _Base:
+    """``name`` composed with the group choices ``chosen``, and the start of its jobs' configs:
+    with the value overrides every job has (``fixed``: :func:`_fixed`) applied, where that
+    config passes every check itself (:func:`_passes`)."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from omegaconf import open_dict
+
+    base = _compose_base(name, list(chosen))
+    task = copy.deepcopy(base)
+    with open_dict(task):
+        del task["hydra"]
+    frozen = pickle.dumps(task, pickle.HIGHEST_PROTOCOL)
+    start = pickle.loads(frozen)
+    try:
+        ConfigLoaderImpl._apply_overrides_to_config(fixed, start)
+    except _compose_errors():  # each job's own order of overrides says which is refused
+        return _Base(base, task, base.hydra.runtime.choices, frozen, None)
+    choices = base.hydra.runtime.choices
+    passes = _passes(start, task, choices)
+    return _Base(base, task, choices, frozen,
+                 pickle.dumps(start, pickle.HIGHEST_PROTOCOL) if passes else None)  # fmt: skip
+
+
+def _fixed(jobs: list[list[str]], parsed: dict[str, Override], groups: set[str]) -> set[str]:
+    """The value overrides that every job has, where none of their keys holds or is held by
+    a key another override sets (``x0=[1,2]`` and ``x0.0=3,4``: then the order matters): these
+    are applied once, before each job's own (Hydra applies a job's overrides in its order)."""
+    common = set.intersection(*(set(job) for job in jobs)) if jobs else set()
+    common = {o for o in common if not _is_choice(parsed[o], groups)}
+    others = {parsed[o].key_or_group for job in jobs for o in job if o not in common}
+    keys = [parsed[o].key_or_group for o in common]
+    nested = any(a == b or a.startswith(b + ".") or b.startswith(a + ".")
+                 for a in keys for b in others)  # fmt: skip
+    return set() if nested else common
+
+
+def _passes(cfg: DictConfig, task: DictConfig, choices: DictConfig) -> bool:
+    """Whether ``cfg`` (``task``, the experiment composed with its group choices ``choices``, with
+    the overrides every job has) holds no interpolation and passes :func:`validate` and
+    :func:`check_components` itself: then the checks of a job's own value overrides need look
+    at the keys they change alone."""
     from omegaconf import OmegaConf
 
-    if "${" in OmegaConf.to_yaml(task):
+    if "${" in OmegaConf.to_yaml(cfg):
         return False
     try:
-        validate(task, task)
-        check_components(task, choices, task)
+        validate(cfg, task)
+        check_components(cfg, choices, task)
     except ConfigError:
         return False
     return True

@@ -25,7 +25,6 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from ailc_cli.config.checks import check_values
 from ailc_cli.engine.loop import DIVERGED, FAILED, H_MIN, RK4
 from ailc_cli.interrupt import handled, raise_pending, silence_stdout
 from ailc_cli.records.manifest import damage, written
@@ -81,7 +80,8 @@ def run_job(cfg: DictConfig) -> str:
     job = hc.job.num if multirun else 0
     try:
         status, rows, diverged = run_folder(cfg, out, overrides,
-                                            console.is_terminal and not multirun)  # fmt: skip
+                                            console.is_terminal and not multirun,
+                                            _hydra_config_yaml(out, hc.output_subdir))  # fmt: skip
     except RunFailed as exc:
         FINISHED.append("failed")
         what = " ".join(overrides) or "(defaults)"
@@ -91,6 +91,17 @@ def run_job(cfg: DictConfig) -> str:
     FINISHED.append(status)
     _report(console, out, rows, status, diverged, overrides, multirun, job)
     return status
+
+
+def _hydra_config_yaml(out: Path, subdir: str | None) -> str | None:
+    """The job's ``.hydra/config.yaml`` as Hydra's launcher wrote it before the task began,
+    where it holds no interpolation: then it is also the resolved config's text (one dump of
+    the config fewer per job, ~2 ms of a short one)."""
+    try:
+        text = (out / subdir / "config.yaml").read_text(encoding="utf-8") if subdir else None
+    except OSError:
+        return None
+    return text if text is not None and "${" not in text else None
 
 
 def run_alone(cfg: DictConfig) -> str:
@@ -125,28 +136,33 @@ def _say(line: str, stream) -> None:
 
 
 def run_folder(
-    cfg: DictConfig, out: Path, overrides: list[str], show_bar: bool = False
+    cfg: DictConfig,
+    out: Path,
+    overrides: list[str],
+    show_bar: bool = False,
+    text: str | None = None,
 ) -> tuple[str, list[dict], tuple[int, float] | None]:
-    """Simulate ``cfg.iterations`` iterations into the run folder ``out``.
+    """Simulate ``cfg.iterations`` iterations of ``cfg`` (checked: every caller's config comes
+    from :func:`ailc_cli.config.jobs.check`, or from Hydra composing the same overrides) into
+    the run folder ``out``.
 
-    Writes ``config.yaml``, ``traces.h5`` (unless ``save=metrics``), ``summary.csv``/``.md``
-    and ``run.json``; returns
+    Writes ``config.yaml`` (``text`` if given: the config's resolved YAML), ``traces.h5``
+    (unless ``save=metrics``), ``summary.csv``/``.md`` and ``run.json``; returns
     (status, per-iteration metrics, (k, t) of a divergence or None). An error raises
     :class:`RunFailed` and an interrupt re-raises, each after run.json recorded it.
     """
-    check_values(cfg)
     try:
         out.mkdir(parents=True, exist_ok=True)
         lock = own_job(out)
     except (OSError, FolderError) as exc:
         raise RunFailed(_reason(exc, out) if isinstance(exc, OSError) else str(exc)) from None
     try:
-        return _simulate(cfg, out, overrides, show_bar)
+        return _simulate(cfg, out, overrides, show_bar, text)
     finally:
         lock.release()
 
 
-def _simulate(cfg, out, overrides, show_bar):
+def _simulate(cfg, out, overrides, show_bar, text):
     record = {"status": "running", "iterations_done": 0, "overrides": overrides,
               "scheme": cfg.scheme, "experiment": cfg.experiment.number,
               "save": cfg.save}  # fmt: skip
@@ -155,7 +171,7 @@ def _simulate(cfg, out, overrides, show_bar):
     try:
         loop = build_loop(cfg)
         record["info"] = json.loads(json.dumps(loop.info, default=_plain))
-        resolved = to_yaml(cfg, resolve=True)
+        resolved = text if text is not None else to_yaml(cfg, resolve=True)
         write_atomic(out / "config.yaml", resolved)
         meta = {"config": resolved, "overrides": json.dumps(overrides), "seed": int(cfg.seed),
                 "scheme": cfg.scheme, "bounds": json.dumps(theorem_bounds(loop))}  # fmt: skip

@@ -120,6 +120,7 @@ class _Lent:
     node: DictConfig | None = None
     choices: DictConfig | None = None
     container: dict | None = None
+    texts: dict | None = None  # the lines of hydra.yaml of each entry of the node not PER_JOB
 
 
 _LENT = _Lent()
@@ -262,17 +263,30 @@ def run_owned(hydra_context: HydraContext, task_function: TaskFunction, config: 
 def _hydra_yaml(view: DictConfig, node: DictConfig) -> str:
     """``hydra.yaml``: ``to_yaml(view)`` of the job's Hydra ``node``; for the node job_config
     lends (:data:`_LENT`), its container made once per group choice in this worker, the job's
-    own keys put in."""
+    own keys put in, and the lines of the entries that hold none of them written once too."""
     if node is not _LENT.node:
         return to_yaml(view)
     if _LENT.container is None:
-        _LENT.container = container(view)
-    plain = _LENT.container["hydra"]
+        _LENT.container = container(view)["hydra"]
+        _LENT.texts = {k: None if k in PER_JOB else _entry(k, v)
+                       for k, v in _LENT.container.items()}  # fmt: skip
+    plain = _LENT.container
     plain["job"].update(id=node.job.id, num=node.job.num,
                         override_dirname=node.job.override_dirname)  # fmt: skip
     plain["overrides"]["task"] = list(node.overrides.task)
     plain["runtime"]["output_dir"] = node.runtime.output_dir
-    return dump(_LENT.container)
+    return "hydra:\n" + "".join(_entry(k, plain[k]) if text is None else text
+                                 for k, text in _LENT.texts.items())  # fmt: skip
+
+
+# the entries of the Hydra node in which a job's keys are (job_config's and run_owned's)
+PER_JOB = ("overrides", "job", "runtime")
+
+
+def _entry(key: str, value) -> str:
+    """The lines of ``hydra.yaml`` that the Hydra node's entry ``key`` takes: a block mapping's
+    entries are written each alone, so the file is the concatenation of its entries' lines."""
+    return dump({"hydra": {key: value}}).removeprefix("hydra:\n")
 
 
 def _task_part(config: DictConfig) -> DictConfig:
