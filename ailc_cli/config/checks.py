@@ -109,13 +109,30 @@ def _rules(scheme: str, law: str | None) -> MappingProxyType:
     return MappingProxyType(rules)  # a component's keys: its module's RULES, once accepted
 
 
+# the run keys that check_values' ties read
+TIED = frozenset({"T", "dt", "x0_interval", "x0", "rand", "save_iterations", "iterations"})
+
+
 def check_values(cfg: DictConfig, only: frozenset[str] | None = None) -> None:
-    """The range rules (:func:`rules_of`; ``only``: those of these top-level keys), and the
-    rules that tie run keys together."""
-    rules = rules_of(cfg)
-    if only is not None:
-        rules = {k: rule for k, rule in rules.items() if k.split(".", 1)[0] in only}
-    apply(cfg, rules)
+    """The range rules (:func:`rules_of`; ``only``: those of these top-level keys, the others
+    as in a config that passed), and the rules that tie run keys together (:data:`TIED`;
+    with ``only``, where it holds one of them)."""
+    pair = (cfg.scheme, OmegaConf.select(cfg, "law.name"))
+    apply(cfg, _rules(*pair) if only is None else _only(*pair, only))
+    if only is None or only & TIED:
+        _ties(cfg)
+
+
+@functools.lru_cache(maxsize=256)
+def _only(scheme: str, law: str | None, only: frozenset[str]) -> MappingProxyType:
+    """:func:`_rules` of the top-level keys ``only``, in their order."""
+    return MappingProxyType({k: rule for k, rule in _rules(scheme, law).items()
+                             if k.split(".", 1)[0] in only})  # fmt: skip
+
+
+def _ties(cfg: DictConfig) -> None:
+    """The rules that tie run keys together: dt divides T, x0 and x0_interval, rand,
+    save_iterations against iterations."""
     steps = cfg.T / cfg.dt
     if cfg.dt > cfg.T or abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise ConfigError(f"dt: expected a step that divides T = {cfg.T}, got {cfg.dt!r}")
@@ -329,8 +346,9 @@ def validate(cfg: DictConfig, defaults: DictConfig, only: frozenset[str] | None 
     checks itself and holds no interpolation, none of them a key of :data:`DECIDING`: the
     checks of one key (finite, typed, in range) run for those keys alone, in the order of the
     full check, so that the first refusal is the one the full check gives; the checks that tie
-    keys together (the run keys' ties) run whole. (None: every key.)"""
-    for key in EXPERIMENT_KEYS:
+    keys together (the run keys' ties) run whole where ``only`` holds one of their keys.
+    (None: every key.)"""
+    for key in EXPERIMENT_KEYS if only is None else ():  # else ``defaults`` passed this
         if OmegaConf.select(defaults, key) is None:
             raise ConfigError(f"{key}: every experiment's YAML sets it (see docs/extending.md, "
                               "'A controller of one's own')")  # fmt: skip

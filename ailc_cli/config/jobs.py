@@ -201,6 +201,27 @@ def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
     return [list(job) for job in itertools.product(*by_key.values())]
 
 
+def _elements(overrides: list[str]) -> dict[str, Override]:
+    """The overrides of the jobs of a sweep that set a key to one number of a sweep's
+    (``seed=3`` of ``seed=range(100)``), by their text as :func:`_combinations` words it, made
+    from the sweep's element instead of parsing the text again (~0.3 ms each: a Monte Carlo
+    sweep's jobs each have their own)."""
+    from hydra.core.override_parser.types import Override, ValueType
+
+    made = {}
+    for o in parse(overrides):
+        if not o.is_sweep_override():
+            continue
+        key = o.get_key_element()
+        for text, value in zip(o.sweep_string_iterator(), o.sweep_iterator(), strict=True):
+            if type(value) in (int, float):  # its text parses back to it
+                line = f"{key}={text}"
+                made[line] = Override(type=o.type, key_or_group=o.key_or_group,
+                                      value_type=ValueType.ELEMENT, _value=value,
+                                      package=o.package, input_line=line)  # fmt: skip
+    return made
+
+
 def _is_choice(o: Override, groups: set[str]) -> bool:
     """A group choice (``law=p_type``, ``+exp=2``) or a Hydra override, not a value."""
     return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
@@ -237,7 +258,8 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
     (:func:`ailc_cli.config.checks.validate`'s ``only``), and the components, which read only
     keys of :data:`ailc_cli.config.checks.DECIDING`, are not checked again unless a job changes
     one of those (then every key is checked). Else every job starts from the task part, and
-    every key is checked."""
+    every key is checked. The physics hooks run once for the jobs whose overrides differ only in
+    keys of :data:`RECORDING` (a Monte Carlo sweep's seeds)."""
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
 
@@ -248,10 +270,13 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
             jobs = [list(overrides)]
         texts = sorted({o for job in jobs for o in job})
-        parsed = dict(zip(texts, parse(texts), strict=True))
+        parsed = _elements(overrides) if multirun else {}
+        rest = [o for o in texts if o not in parsed]
+        parsed.update(zip(rest, parse(rest), strict=True))
         _check_mode(parsed.values(), multirun)
         fixed = _fixed(jobs, parsed, groups)
         bases: dict[tuple[str, ...], _Base] = {}
+        hooked: set[tuple] = set()  # the overrides whose physics hooks passed, RECORDING aside
         checked = []
         with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3",
                                    job_name=JOB_NAME):  # fmt: skip
@@ -271,13 +296,29 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 validate(cfg, b.task, only)
                 if only is None:  # else as the base, which passed
                     check_components(cfg, b.choices, b.task)
-                check_physics(cfg, b.task)  # the components' own, once accepted
+                read = (
+                    chosen,
+                    frozenset(
+                        o.input_line
+                        for o in values
+                        if o.key_or_group.split(".")[0] not in RECORDING
+                    ),
+                )
+                if read not in hooked:  # the components' own, once accepted
+                    check_physics(cfg, b.task)
+                    hooked.add(read)
                 checked.append(Job(job, cfg, b.base))
         return checked
     except ConfigError:
         raise
     except _compose_errors() as exc:
         raise ConfigError(_explain(name, exc) or first_line(exc)) from None
+
+
+# The keys that the physics hooks (check_physics: the components' and the controllers' own
+# checks) do not read, by their contract (docs/extending.md): the seed of a run's draws and
+# what it records. A sweep's jobs that differ only in these have their hooks run once.
+RECORDING = frozenset({"seed", "save", "save_every", "save_signals", "save_iterations"})
 
 
 class _Base(NamedTuple):
