@@ -22,7 +22,8 @@ actuator's YAML names by import path (``module: ailc_cli.components.actuators.ba
 
 - of the form (5.3) (:data:`FORM_5_3`), ``saturate(v, u_M) -> u``: ``numba.njit``;
 - optionally ``RULES`` (the ranges of its keys, ``actuator.<key>``) and
-  ``check(cfg, defaults)`` (its own physics, raising ConfigError), run before a run.
+  ``check(cfg, defaults)`` (its own physics, raising ConfigError), run before a run (not
+  reading ``seed`` or ``save*``: :data:`ailc_cli.config.jobs.RECORDING`).
 
 Which form a controller takes is its ``ACTUATOR_FORM``. Those that treat the actuator as a black
 box — chapters 3 and 4 and the classical laws (:data:`FORM_BLACK_BOX`) — close their loops

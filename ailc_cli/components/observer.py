@@ -12,7 +12,8 @@ The module defines
   (6.8)): the gains the controller's loop uses, from the config (the book's modules: the
   printed ones, or the observer's LMI solved and verified);
 - optionally ``RULES`` (the ranges of its keys, ``observer.<key>``) and
-  ``check(cfg, defaults)``, run before a run.
+  ``check(cfg, defaults)``, run before a run (not reading ``seed`` or ``save*``:
+  :data:`ailc_cli.config.jobs.RECORDING`).
 
 The forms:
 

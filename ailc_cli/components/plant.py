@@ -29,7 +29,9 @@ or ``module: my_plant`` found through ``ailc run ... user=DIR``) and that define
 - of the form (1.14), ``theta(t, P) -> θ`` and ``xi(x, P) -> ξ``: two ``numba.njit`` functions;
 - optionally ``DELAYS`` (each delay's keys, formula and coefficients: checked ≥ 0 for all t
   before a run, :func:`check_delays`), ``RULES`` (the ranges of its keys, ``plant.<key>``) and
-  ``check(cfg, defaults)`` (its own physics, raising ConfigError), all run before a run.
+  ``check(cfg, defaults)`` (its own physics, raising ConfigError), all run before a run; a
+  ``check`` does not read ``seed`` or the keys of what a run records (``save*``: a sweep runs
+  it once for jobs that differ only in these, :data:`ailc_cli.config.jobs.RECORDING`).
 
 The controller's loop is compiled with its functions in it, cached under a key made from the
 module's name and a hash of its source files: editing the module compiles again.

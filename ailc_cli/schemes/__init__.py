@@ -39,7 +39,8 @@ names its controller with ``scheme:``; a law's YAML may set another (the classic
    own way. A key another controller also declares gets the same rule.
 7. ``check(cfg)`` (optional): the checks of its own that tie keys together, raising
    :class:`ailc_cli.errors.ConfigError` naming the key; run after its components were
-   accepted.
+   accepted, once for the jobs of a sweep that differ only in ``seed`` and ``save*``
+   (:data:`ailc_cli.config.jobs.RECORDING`), which it does not read.
 8. ``CHOSEN_BY_LAW`` (optional, True): the controller is brought by its law's YAML, so its
    refusals name the law.
 """
