@@ -67,8 +67,10 @@ def main(argv=None) -> int:
         first, peak = start(n)
         print(f"| {n:,} | {first:.1f} s | {first / n * 1e3:.2f} ms | {peak:.0f} MB |")
     load = os.getloadavg()[0]
-    print(f"load average {load:.2f}; targets (issue 24, item 2): 10,000 jobs within 20 s, "
-          "under 1,024 MB")
+    print(
+        f"load average {load:.2f}; targets (issue 24, item 2): 10,000 jobs within 20 s, "
+        "under 1,024 MB"
+    )
     return 0
 
 

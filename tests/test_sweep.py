@@ -138,6 +138,23 @@ def test_a_sweep_in_a_terminal_shows_one_bar_over_its_jobs(tmp_path) -> None:
         assert len(lines) == 1, text
 
 
+def test_a_sweep_outside_a_terminal_prints_its_progress_among_its_jobs_lines(ailc) -> None:
+    """Piped (a log, SLURM's output file), a sweep says every ``progress_every`` seconds how
+    many of its jobs are done and failed; here after every job, one failing (injected)."""
+    path = os.pathsep.join(p for p in (FAULTS, os.environ.get("PYTHONPATH")) if p)
+    r = ailc("run", "-m", "chapter2", "q=0.5,1,2", "iterations=2", "dt=2e-3", "save=metrics",
+             "hydra.launcher.progress_every=0", "hydra.launcher.n_jobs=1", "hydra.sweep.dir=s",
+             env={"PYTHONPATH": path, "AILC_FAULT": "crash:q:1"})  # fmt: skip
+    assert r.returncode == 1, r.stderr
+    told = re.findall(r"^\[sweep\] (\d+)/3 jobs done, (\d+) failed, \d+ s, \S+ s left$",
+                      r.stdout, re.M)  # fmt: skip
+    assert told == [("1", "0"), ("2", "1"), ("3", "1")], r.stdout
+    lines = r.stdout.splitlines()
+    job0 = next(i for i, ln in enumerate(lines) if ln.startswith("[job 0]"))
+    first = next(i for i, ln in enumerate(lines) if ln.startswith("[sweep] 1/3"))
+    assert job0 < first  # the job's own line, then the count that includes it
+
+
 def test_each_job_of_a_sweep_records_what_the_config_run_alone_records(ailc) -> None:
     """The default ``-m`` path, ``save=metrics``: every job's config.yaml and summary.csv (its
     wall times aside) are those of the same overrides run alone."""

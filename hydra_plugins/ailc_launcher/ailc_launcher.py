@@ -13,7 +13,9 @@ It runs any Hydra task function. What it promises beyond Hydra's basic launcher:
   (:func:`ailc_cli.config.jobs.hand_over`; ``ailc run -m`` does this), or else composes its
   own job, in parallel with the other workers, as Hydra's basic launcher would;
 - in an interactive terminal, one progress bar over the sweep's jobs (done/total, failed,
-  ETA); what the jobs print is shown above it as each job ends;
+  ETA); what the jobs print is shown above it as each job ends; elsewhere (a log, SLURM's
+  output file) a line ``[sweep] done/total jobs done, failed, s, s left`` every
+  ``progress_every`` seconds, beside each job's own line;
 - a worker that dies (``kill -9``, out of memory) fails its own job only: the other jobs run to
   the end, and the dead job's return is a :class:`WorkerDied` failure;
 - workers end when the driver dies (``PR_SET_PDEATHSIG``: they get SIGTERM); an interrupt of
@@ -28,6 +30,7 @@ import io
 import logging
 import os
 import sys
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,6 +83,9 @@ CHDIR_WARNING = (
 class AilcLauncherConf:
     _target_: str = "hydra_plugins.ailc_launcher.ailc_launcher.AilcLauncher"
     n_jobs: int = 0  # 0: one worker per CPU this process may use
+    progress_every: float = (
+        10.0  # s: outside a terminal, a line of the sweep's progress (≤ 0: every job)
+    )
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="ailc", node=AilcLauncherConf)
@@ -328,9 +334,19 @@ def _failed(ret: JobReturn) -> bool:
     )
 
 
+def _progress(done: int, total: int, failed: int, here: int, elapsed: float) -> str:
+    """A sweep's progress as one line (outside a terminal, where the bar is not drawn): its
+    jobs done of all, failed, and the time left at the pace of the ``here`` done in
+    ``elapsed`` seconds by this launch."""
+    left = (total - done) * elapsed / here if here else float("nan")
+    return (f"[sweep] {done}/{total} jobs done, {failed} failed, {elapsed:.0f} s, "
+            f"{left:.0f} s left")  # fmt: skip
+
+
 class AilcLauncher(Launcher):
-    def __init__(self, n_jobs: int = 0) -> None:
+    def __init__(self, n_jobs: int = 0, progress_every: float = 10.0) -> None:
         self.n_jobs = n_jobs if n_jobs > 0 else len(os.sched_getaffinity(0))
+        self.progress_every = progress_every
         self.config: DictConfig | None = None
         self.task_function: TaskFunction | None = None
         self.hydra_context: HydraContext | None = None
@@ -377,6 +393,7 @@ class AilcLauncher(Launcher):
         job = functools.partial(_job, launcher=self, capture=capture)  # forked, not pickled
         for idx, overrides in enumerate(job_overrides, start=initial_job_idx):
             pool.submit((idx, tuple(overrides)), job, idx, overrides)
+        started, first, told = time.monotonic(), self.done, [time.monotonic()]
 
         def done(key: tuple, value) -> None:
             idx, overrides = key
@@ -398,6 +415,11 @@ class AilcLauncher(Launcher):
             elif errors:
                 sys.stderr.write(errors)
             bar.update(task, completed=self.done, failed=self.failed)
+            if bar.disable and time.monotonic() - told[0] >= self.progress_every:
+                told[0] = time.monotonic()
+                bar.console.print(_progress(self.done, self.total, self.failed,
+                                            self.done - first, told[0] - started),
+                                  markup=False, highlight=False)  # fmt: skip
 
         pool.run(done)
         return results
