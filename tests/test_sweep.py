@@ -43,13 +43,15 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
         master = hydra.compose_config("chapter2", overrides, run_mode=RunMode.MULTIRUN)
         owned = copy.deepcopy(master)  # a worker's own, lending its node to job after job
         try:
-            for idx, (job, (typed, cfg, base)) in enumerate(zip(jobs, checked, strict=True)):
-                assert task_overrides(typed) == job
-                jobs_module.hand_over({tuple(job): (cfg, base.hydra.runtime.choices)})
+            for idx, (job, one) in enumerate(zip(jobs, checked, strict=True)):
+                assert task_overrides(one.overrides) == job
+                jobs_module.hand_over({tuple(job): (one.recipe, one.base.hydra.runtime.choices)})
                 handed = ailc_launcher.job_config(owned, hydra.config_loader, job, idx)
                 jobs_module.hand_over({})
                 composed = ailc_launcher.job_config(master, hydra.config_loader, job, idx)
-                assert handed is cfg and composed is not cfg  # the two paths were taken
+                lent = owned._get_node("hydra")  # the two paths were taken:
+                assert handed._get_node("hydra") is lent  # the master's node lent to the job
+                assert composed._get_node("hydra") is not master._get_node("hydra")
                 assert OmegaConf.to_container(handed) == OmegaConf.to_container(composed)
                 assert handed.hydra.overrides.task == job
         finally:

@@ -204,7 +204,7 @@ def _sweep_main(name: str, overrides: list[str], loops: list, checked: list) -> 
     sys.argv = ["ailc", "--multirun", *overrides]
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
     _prepare_workers(loops)
-    hand_over({tuple(task_overrides(job.overrides)): (job.cfg, job.base.hydra.runtime.choices)
+    hand_over({tuple(task_overrides(job.overrides)): (job.recipe, job.base.hydra.runtime.choices)
                for job in checked})  # fmt: skip
     return hydra_main
 

@@ -227,12 +227,24 @@ def _is_choice(o: Override, groups: set[str]) -> bool:
     return o.key_or_group.split("/")[0] in groups or is_hydra(o.key_or_group)
 
 
-class Job(NamedTuple):
-    """A job of a run, composed and checked."""
+class Job:
+    """A job of a run, composed and checked. A single run keeps its config; a sweep's job keeps
+    how it is made instead (its recipe: the pickled config its base's jobs start from, and its
+    own overrides), ~1 KB against ~70 KB, and makes it anew each time it is asked for."""
 
-    overrides: list[str]  # as typed, Hydra's own included
-    cfg: DictConfig  # its config, without Hydra's node: what it runs and writes as config.yaml
-    base: DictConfig  # the experiment composed with its group choices (shared), Hydra's node in
+    __slots__ = ("overrides", "base", "_cfg", "recipe")
+
+    def __init__(self, overrides: list[str], base: DictConfig, cfg: DictConfig | None,
+                 recipe: Recipe) -> None:  # fmt: skip
+        self.overrides = overrides  # as typed, Hydra's own included
+        self.base = base  # the experiment composed with its group choices (shared), Hydra's node in
+        self._cfg = cfg
+        self.recipe = recipe
+
+    @property
+    def cfg(self) -> DictConfig:
+        """Its config, without Hydra's node: what it runs and writes as config.yaml."""
+        return self._cfg if self._cfg is not None else made(self.recipe)
 
     def with_hydra(self) -> DictConfig:
         """``cfg`` with Hydra's node (which may interpolate its values: ``hydra.run.dir``)."""
@@ -242,6 +254,17 @@ class Job(NamedTuple):
         with open_dict(cfg):
             cfg.hydra = self.base.hydra
         return cfg
+
+
+def made(recipe: Recipe) -> DictConfig:
+    """A job's config from its recipe: a copy of the config it starts from (unpickled: 5x faster
+    than OmegaConf's deepcopy) with its overrides applied by Hydra's own override step."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+
+    start, values = recipe
+    cfg = pickle.loads(start)
+    ConfigLoaderImpl._apply_overrides_to_config(list(values), cfg)
+    return cfg
 
 
 def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
@@ -277,6 +300,7 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
         fixed = _fixed(jobs, parsed, groups)
         bases: dict[tuple[str, ...], _Base] = {}
         hooked: set[tuple] = set()  # the overrides whose physics hooks passed, RECORDING aside
+        scratch: dict[tuple[str, ...], tuple[DictConfig, frozenset[str], bytes]] = {}
         checked = []
         with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3",
                                    job_name=JOB_NAME):  # fmt: skip
@@ -287,11 +311,14 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 b = bases[chosen]
                 values = [parsed[o] for o in job if o not in chosen]
                 if b.start is not None:  # the base with the overrides every job has, checked
-                    cfg = pickle.loads(b.start)  # a copy, 5x faster than a deepcopy
                     values = [o for o in values if o.input_line not in fixed]
                     only = _changed(values)
+                    start = b.start
                 else:
-                    cfg, only = pickle.loads(b.frozen), None
+                    only, start = None, b.frozen
+                cfg = _scratch(scratch, chosen, start, values) if multirun else None
+                if cfg is None:
+                    cfg = pickle.loads(start)  # a copy, 5x faster than a deepcopy
                 ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
                 validate(cfg, b.task, only)
                 if only is None:  # else as the base, which passed
@@ -307,7 +334,8 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
                 if read not in hooked:  # the components' own, once accepted
                     check_physics(cfg, b.task)
                     hooked.add(read)
-                checked.append(Job(job, cfg, b.base))
+                checked.append(Job(job, b.base, None if multirun else cfg,
+                                   (start, tuple(values))))  # fmt: skip
         return checked
     except ConfigError:
         raise
@@ -365,6 +393,24 @@ def _fixed(jobs: list[list[str]], parsed: dict[str, Override], groups: set[str])
     nested = any(a == b or a.startswith(b + ".") or b.startswith(a + ".")
                  for a in keys for b in others)  # fmt: skip
     return set() if nested else common
+
+
+def _scratch(scratch: dict, chosen: tuple[str, ...], start: bytes,
+             values: list[Override]) -> DictConfig | None:  # fmt: skip
+    """The one config a sweep checks the jobs of a group choice on, that each job's overrides
+    then set (``values``: changes of the same keys, to values that replace the key's, as a
+    product sweep's jobs' are); it is then the job's own config, as made from ``start``. None
+    where a job's overrides are not such (a copy of ``start`` is checked instead)."""
+    from hydra.core.override_parser.types import OverrideType
+
+    keys = frozenset(o.key_or_group for o in values)
+    if not all(o.type == OverrideType.CHANGE and o.package is None
+               and not isinstance(o.value(), dict) for o in values):  # fmt: skip
+        return None
+    if chosen not in scratch:
+        scratch[chosen] = (pickle.loads(start), keys, start)
+    cfg, first, made_from = scratch[chosen]
+    return cfg if keys == first and made_from is start else None
 
 
 def _passes(cfg: DictConfig, task: DictConfig, choices: DictConfig) -> bool:
@@ -597,19 +643,20 @@ def sweep_jobs(overrides: list[str]) -> list[list[str]]:
     return [task_overrides(job) for job in _combinations(overrides, multirun=True)]
 
 
-# The jobs of a sweep as ``ailc run -m`` composed and checked them, by the job's overrides.
-_COMPOSED: dict[tuple[str, ...], tuple[DictConfig, DictConfig]] = {}
+# The jobs of a sweep as ``ailc run -m`` checked them, by the job's overrides: their recipes.
+Recipe = tuple[bytes, tuple["Override", ...]]
+_COMPOSED: dict[tuple[str, ...], tuple[Recipe, DictConfig]] = {}
 
 
-def hand_over(jobs: dict[tuple[str, ...], tuple[DictConfig, DictConfig]]) -> None:
-    """Give a launcher a sweep's jobs already composed: by the job's overrides as the sweeper
-    words them, its config without Hydra's node and its group choices (Hydra's
-    ``hydra.runtime.choices``). The worker of such a job runs this config instead of composing
-    it again (``hydra/launcher=ailc``: :func:`handed_over`)."""
+def hand_over(jobs: dict[tuple[str, ...], tuple[Recipe, DictConfig]]) -> None:
+    """Give a launcher a sweep's jobs as checked: by the job's overrides as the sweeper words
+    them, how its config without Hydra's node is made (:attr:`Job.recipe`, :func:`made`) and
+    its group choices (Hydra's ``hydra.runtime.choices``). The worker of such a job makes this
+    config instead of composing it again (``hydra/launcher=ailc``: :func:`handed_over`)."""
     _COMPOSED.clear()
     _COMPOSED.update(jobs)
 
 
-def handed_over(overrides: Iterable[str]) -> tuple[DictConfig, DictConfig] | None:
-    """The config and group choices handed over for the job of ``overrides``, if any."""
+def handed_over(overrides: Iterable[str]) -> tuple[Recipe, DictConfig] | None:
+    """The recipe and group choices handed over for the job of ``overrides``, if any."""
     return _COMPOSED.get(tuple(overrides))

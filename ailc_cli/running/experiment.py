@@ -94,6 +94,11 @@ def _top(override: str) -> str:
     return override.lstrip("+~").split("=", 1)[0].split(".", 1)[0].split("/", 1)[0]
 
 
+# the keys that footprint reads beside the loop's structure
+FOOTPRINT = frozenset({"T", "dt", "iterations", "solver", "save", "save_every", "save_signals",
+                       "save_iterations"})  # fmt: skip
+
+
 def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
     """Refuse a run whose traces cannot fit on the disk under ``folder`` (all ``n_jobs`` jobs
     together, estimated from the checked ones, as their save mode keeps them) or in memory
@@ -107,13 +112,17 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
 
     loops: dict[tuple, tuple] = {}  # a loop's signals do not depend on top-level numbers
     numbers: dict[int, set[str]] = {}  # by base: its top-level numbers (and booleans)
+    sizes: dict[tuple, tuple[int, int, str]] = {}  # by shape and the keys footprint reads
     disk = 0
-    for job, cfg, base in checked:
+    for one in checked:
+        job, base = one.overrides, one.base
         if id(base) not in numbers:
             numbers[id(base)] = {k for k, v in base.items() if k not in FREE_TYPE
                                  and (isinstance(v, bool) or is_number(v))}  # fmt: skip
         shape = (id(base), *(o for o in job if not (top := _top(o)).startswith(("save", "hydra"))
                              and top not in numbers[id(base)]))  # fmt: skip
+        size = (shape, *(o for o in job if _top(o) in FOOTPRINT))
+        cfg = one.cfg if shape not in loops or size not in sizes else None  # made once each
         if shape not in loops:
             try:
                 loops[shape] = (build_loop(cfg), solver_of(cfg))
@@ -131,15 +140,17 @@ def check_room(checked: list[Job], n_jobs: int, folder: str) -> list:
                     f"({type(exc).__name__}: {first_line(exc)})"
                 ) from None
             _compile_own_modules(cfg, *loops[shape], job)
-        on_disk, in_memory = footprint(cfg, loops[shape][0])
-        disk += on_disk
-        what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
         key = next((k for k in ("dt", "T", "iterations")
                     if any(o.startswith(f"{k}=") for o in job)), "dt")  # fmt: skip
-        if in_memory > _available_memory():
-            raise ConfigError(f"{key}: one iteration of {what} needs {size_text(in_memory)} of "
-                              f"memory, more than the {size_text(_available_memory())} "
-                              "available")  # fmt: skip
+        if size not in sizes:
+            what = f"dt = {cfg.dt}, T = {cfg.T} and {cfg.iterations} iterations"
+            sizes[size] = (*footprint(cfg, loops[shape][0]), what)
+            if sizes[size][1] > _available_memory():
+                raise ConfigError(f"{key}: one iteration of {what} needs "
+                                  f"{size_text(sizes[size][1])} of memory, more than the "
+                                  f"{size_text(_available_memory())} available")  # fmt: skip
+        on_disk, _, what = sizes[size]
+        disk += on_disk
     disk = disk * n_jobs // len(checked)
     place = Path(os.path.abspath(folder))
     while not place.exists():

@@ -64,7 +64,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from ailc_cli.config.jobs import handed_over
+from ailc_cli.config.jobs import handed_over, made
 from ailc_cli.interrupt import record_once
 from ailc_cli.records.tables import PipeConsole
 from ailc_cli.records.yaml_text import container, dump, to_yaml
@@ -133,15 +133,17 @@ _LENT = _Lent()
 
 
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
-    """The config of job ``idx``: the one handed over, with the sweep's Hydra node (``master``'s,
-    which Hydra's ``load_sweep_config`` starts from too) set for this job as Hydra sets it (its
+    """The config of job ``idx``: the one handed over (made from its recipe), with the sweep's
+    Hydra node (``master``'s, which Hydra's ``load_sweep_config`` starts from too) set for this
+    job as Hydra sets it (its
     group choices, its task overrides and their ``override_dirname``); else composed here by
     ``loader`` as Hydra's own launchers compose it. ``master`` is the worker's own (forked
     with it, and its jobs run one at a time): its Hydra node joins the job's config uncopied,
     its per-job keys set anew for each job, and goes back to ``master`` when the job ends
     (:func:`_job`)."""
     if (handed := handed_over(overrides)) is not None:
-        config, choices = handed
+        recipe, choices = handed
+        config = made(recipe)
         hydra = master._get_node("hydra")
         dirname = hydra.job.config.override_dirname
         with read_write(hydra), open_dict(hydra):

@@ -33,14 +33,14 @@ from hydra_plugins.hydra_submitit_launcher.config import BaseQueueConf
 from hydra_plugins.hydra_submitit_launcher.submitit_launcher import BaseSubmititLauncher
 from omegaconf import DictConfig, OmegaConf
 
-from ailc_cli.config.jobs import hand_over, handed_over
+from ailc_cli.config.jobs import Recipe, hand_over, handed_over
 from ailc_cli.interrupt import catch_signals
 from hydra_plugins.ailc_launcher._submitit_conf import store
 from hydra_plugins.ailc_launcher.ailc_launcher import AilcLauncher, log
 
 store()
 
-Handed = Dict[Tuple[str, ...], Tuple[DictConfig, DictConfig]]
+Handed = Dict[Tuple[str, ...], Tuple[Recipe, DictConfig]]
 
 
 class _ChunkLauncher(BaseSubmititLauncher):
@@ -106,7 +106,9 @@ class _ChunkLauncher(BaseSubmititLauncher):
 
 
 def _handed(chunk: List[List[str]]) -> Handed:
-    """The configs ``ailc run -m`` composed and checked for the jobs of ``chunk``."""
+    """How the configs ``ailc run -m`` checked for the jobs of ``chunk`` are made (their
+    recipes: the pickle a group choice's jobs start from, once per task, and each job's own
+    overrides)."""
     return {tuple(o): h for o in chunk if (h := handed_over(o)) is not None}
 
 
