@@ -32,6 +32,9 @@ information. The same again for issue 24's 1,024 short jobs (``SHORT``: T = 2, 2
 every q × 16 seeds, ``save=metrics``) against the batched loop of the same 1,024 jobs: its
 target (20×) is reported, not yet required.
 
+A sweep of 10,000 short jobs is started and stopped for the time to its first complete job
+and the driver's peak memory by then (``large_sweep.py``; issue 24, item 2).
+
 The short jobs also run under ``hydra/launcher=submitit_local`` and ``submitit_slurm`` (on
 the SLURM stand-in of tests/slurm_standin.py), chunks of jobs per array task, for their cost
 per job beside the default launcher's (issue 24, item 5).
@@ -90,6 +93,9 @@ SHORT_LAUNCHERS = {
                                                  "hydra.launcher.array_parallelism=2",
                                                  "hydra.launcher.cpus_per_task=1"),
 }  # fmt: skip
+# issue 24, item 2: a sweep of this many short jobs simulates within this time, its driver
+# under this memory
+LARGE_JOBS, LARGE_START_S, LARGE_PEAK_MB = 10_000, 20.0, 1024.0
 MAX_SHORT_RATIO = 20.0  # target (issue 24): 1024 short jobs within 20x their batched yardstick
 MAX_TRBDF2_RATIO = 4.0  # target (issue 21): trbdf2 within 4x rk4 per iteration, chapters 2-4
 TRBDF2_DT = 1e-3  # where trbdf2 is timed beside rk4
@@ -430,6 +436,13 @@ def sweep_row(reps: int, sweep_args: tuple[str, ...] = SWEEP, seeds: int = 1,
     }  # fmt: skip
 
 
+def large_row() -> tuple[float, float]:
+    """Issue 24, item 2: how a sweep of ``LARGE_JOBS`` short jobs starts (large_sweep.py)."""
+    import large_sweep
+
+    return large_sweep.start(LARGE_JOBS)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--dts", type=float, nargs="+", default=[1e-3, 1e-4])
@@ -461,6 +474,7 @@ def main(argv=None) -> int:
             launchers=SHORT_LAUNCHERS)  # fmt: skip
         if short is not None:
             console.print("short jobs: measured", style="dim")
+        large = None if args.no_sweep else large_row()
     except MismatchError as exc:
         console.print(f"[bold red]bench: FAILED[/]: {exc}")
         return 2
@@ -561,6 +575,16 @@ def main(argv=None) -> int:
             "against it, every job and iteration of every sweep run; the first row is issue "
             f"11's (bar {MAX_SWEEP_RATIO:g}×), the second issue 24's short jobs (target "
             f"{MAX_SHORT_RATIO:g}×, not yet a requirement)"
+        )
+
+    if large is not None:
+        first, peak = large
+        ok = first <= LARGE_START_S and peak <= LARGE_PEAK_MB
+        console.print(
+            f"a sweep of {LARGE_JOBS:,} short jobs (benchmarks/large_sweep.py): its first job "
+            f"complete after [{'green' if ok else 'red'}]{first:.1f} s[/] (target "
+            f"{LARGE_START_S:g} s), the driver's peak memory by then {peak:.0f} MB (target "
+            f"{LARGE_PEAK_MB:g} MB)"
         )
 
     failed = [f"{r['case']} dt={r['dt']:g}: {r['ratio']:.2f}× > {MAX_RATIO}×" for r in rows

@@ -250,7 +250,7 @@ class Job:
         """``cfg`` with Hydra's node (which may interpolate its values: ``hydra.run.dir``)."""
         from omegaconf import open_dict
 
-        cfg = copy.deepcopy(self.cfg)
+        cfg = made(self.recipe) if self._cfg is None else copy.deepcopy(self._cfg)
         with open_dict(cfg):
             cfg.hydra = self.base.hydra
         return cfg
