@@ -282,7 +282,9 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
     keys of :data:`ailc_cli.config.checks.DECIDING`, are not checked again unless a job changes
     one of those (then every key is checked). Else every job starts from the task part, and
     every key is checked. The physics hooks run once for the jobs whose overrides differ only in
-    keys of :data:`RECORDING` (a Monte Carlo sweep's seeds)."""
+    keys of :data:`RECORDING` (a Monte Carlo sweep's seeds). A sweep's jobs are checked on one
+    scratch config per group choice (:func:`_scratch`) and keep their recipes, not their
+    configs (:class:`Job`)."""
     from hydra import initialize_config_dir
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
 
