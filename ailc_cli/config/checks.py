@@ -87,19 +87,14 @@ SCHEMES = ("chapter2", "chapter3", "chapter4", "chapter5", "chapter5_error", "ch
            "classical", "scalar")  # fmt: skip
 
 
-def rules_of(cfg: DictConfig) -> MappingProxyType:
-    """Every range rule for ``cfg``, each declared by its owner: the run keys'; each
-    controller's ``RULES`` (a classical law runs around a chapter's config, whose keys keep
-    their chapter's ranges; controllers that share a key declare one rule for it), those of the
-    controller that runs last, with its law's own ``LAW_RULES`` (Chien's γ, the high-order
-    law's lists); each component module's, under its group."""
-    return _rules(cfg.scheme, OmegaConf.select(cfg, "law.name"))
-
-
 @functools.cache
-def _rules(scheme: str, law: str | None) -> MappingProxyType:
-    """:func:`rules_of` a config of controller ``scheme`` and law ``law`` (read-only: made once
-    per pair, as a sweep checks every job)."""
+def rules_of(scheme: str, law: str | None) -> MappingProxyType:
+    """Every range rule for a config of controller ``scheme`` and law ``law``, each declared by
+    its owner: the run keys'; each controller's ``RULES`` (a classical law runs around a
+    chapter's config, whose keys keep their chapter's ranges; controllers that share a key
+    declare one rule for it), those of the controller that runs last, with its law's own
+    ``LAW_RULES`` (Chien's γ, the high-order law's lists); each component module's, under its
+    group. Read-only: made once per pair, as a sweep checks every job."""
     rules = dict(RUN_RULES)
     for name in SCHEMES:
         rules.update(controller(name).RULES)
@@ -118,15 +113,15 @@ def check_values(cfg: DictConfig, only: frozenset[str] | None = None) -> None:
     as in a config that passed), and the rules that tie run keys together (:data:`TIED`;
     with ``only``, where it holds one of them)."""
     pair = (cfg.scheme, OmegaConf.select(cfg, "law.name"))
-    apply(cfg, _rules(*pair) if only is None else _only(*pair, only))
+    apply(cfg, rules_of(*pair) if only is None else _only(*pair, only))
     if only is None or only & TIED:
         _ties(cfg)
 
 
 @functools.lru_cache(maxsize=256)
 def _only(scheme: str, law: str | None, only: frozenset[str]) -> MappingProxyType:
-    """:func:`_rules` of the top-level keys ``only``, in their order."""
-    return MappingProxyType({k: rule for k, rule in _rules(scheme, law).items()
+    """:func:`rules_of` of the top-level keys ``only``, in their order."""
+    return MappingProxyType({k: rule for k, rule in rules_of(scheme, law).items()
                              if k.split(".", 1)[0] in only})  # fmt: skip
 
 

@@ -185,11 +185,12 @@ def is_hydra(text: str) -> bool:
     return key == "hydra" or key.startswith(("hydra.", "hydra/"))
 
 
-def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
-    """The override lists of the jobs of a run, as Hydra's basic sweeper expands a sweep (one
-    entry per key: a key given twice keeps its first place and its last value)."""
+def _combinations(parsed: list[Override], multirun: bool) -> list[list[str]]:
+    """The override lists of the jobs of a run (``parsed``: its overrides, :func:`parse`), as
+    Hydra's basic sweeper expands a sweep (one entry per key: a key given twice keeps its first
+    place and its last value)."""
     by_key: dict[str, list[str]] = {}
-    for o in parse(overrides):
+    for o in parsed:
         key = o.get_key_element()
         if o.is_sweep_override():
             if not multirun:
@@ -201,7 +202,7 @@ def _combinations(overrides: list[str], multirun: bool) -> list[list[str]]:
     return [list(job) for job in itertools.product(*by_key.values())]
 
 
-def _elements(overrides: list[str]) -> dict[str, Override]:
+def _elements(parsed: list[Override]) -> dict[str, Override]:
     """The overrides of the jobs of a sweep that set a key to one number of a sweep's
     (``seed=3`` of ``seed=range(100)``), by their text as :func:`_combinations` words it, made
     from the sweep's element instead of parsing the text again (~0.3 ms each: a Monte Carlo
@@ -209,7 +210,7 @@ def _elements(overrides: list[str]) -> dict[str, Override]:
     from hydra.core.override_parser.types import Override, ValueType
 
     made = {}
-    for o in parse(overrides):
+    for o in parsed:
         if not o.is_sweep_override():
             continue
         key = o.get_key_element()
@@ -290,19 +291,20 @@ def check(name: str, overrides: list[str], multirun: bool) -> list[Job]:
 
     groups = _groups(name)
     try:
-        _check_hydra(name, parse(overrides))
-        jobs = _combinations(overrides, multirun)
+        given = parse(overrides)
+        _check_hydra(name, given)
+        jobs = _combinations(given, multirun)
         if not multirun:  # one job: its overrides as typed (Hydra re-escapes the values)
             jobs = [list(overrides)]
         texts = sorted({o for job in jobs for o in job})
-        parsed = _elements(overrides) if multirun else {}
+        parsed = _elements(given) if multirun else {}
         rest = [o for o in texts if o not in parsed]
         parsed.update(zip(rest, parse(rest), strict=True))
         _check_mode(parsed.values(), multirun)
         fixed = _fixed(jobs, parsed, groups)
         bases: dict[tuple[str, ...], _Base] = {}
         hooked: set[tuple] = set()  # the overrides whose physics hooks passed, RECORDING aside
-        scratch: dict[tuple[str, ...], tuple[DictConfig, frozenset[str], bytes]] = {}
+        scratch: dict[tuple[str, ...], tuple[DictConfig, frozenset[str]]] = {}
         checked = []
         with initialize_config_dir(config_dir=config_dir(name, overrides), version_base="1.3",
                                    job_name=JOB_NAME):  # fmt: skip
@@ -369,6 +371,7 @@ def _base(name: str, chosen: tuple[str, ...], fixed: list[Override]) -> _Base:
     from omegaconf import open_dict
 
     base = _compose_base(name, list(chosen))
+    choices = base.hydra.runtime.choices
     task = copy.deepcopy(base)
     with open_dict(task):
         del task["hydra"]
@@ -377,8 +380,7 @@ def _base(name: str, chosen: tuple[str, ...], fixed: list[Override]) -> _Base:
     try:
         ConfigLoaderImpl._apply_overrides_to_config(fixed, start)
     except _compose_errors():  # each job's own order of overrides says which is refused
-        return _Base(base, task, base.hydra.runtime.choices, frozen, None)
-    choices = base.hydra.runtime.choices
+        return _Base(base, task, choices, frozen, None)
     passes = _passes(start, task, choices)
     return _Base(base, task, choices, frozen,
                  pickle.dumps(start, pickle.HIGHEST_PROTOCOL) if passes else None)  # fmt: skip
@@ -409,10 +411,10 @@ def _scratch(scratch: dict, chosen: tuple[str, ...], start: bytes,
     if not all(o.type == OverrideType.CHANGE and o.package is None
                and not isinstance(o.value(), dict) for o in values):  # fmt: skip
         return None
-    if chosen not in scratch:
-        scratch[chosen] = (pickle.loads(start), keys, start)
-    cfg, first, made_from = scratch[chosen]
-    return cfg if keys == first and made_from is start else None
+    if chosen not in scratch:  # a group choice's jobs all start from the same config
+        scratch[chosen] = (pickle.loads(start), keys)
+    cfg, first = scratch[chosen]
+    return cfg if keys == first else None
 
 
 def _passes(cfg: DictConfig, task: DictConfig, choices: DictConfig) -> bool:
@@ -642,7 +644,7 @@ def task_overrides(overrides: list[str]) -> list[str]:
 def sweep_jobs(overrides: list[str]) -> list[list[str]]:
     """The task overrides of every job of a sweep, in the order and the words of Hydra's basic
     sweeper (``hydra`` overrides left out)."""
-    return [task_overrides(job) for job in _combinations(overrides, multirun=True)]
+    return [task_overrides(job) for job in _combinations(parse(overrides), multirun=True)]
 
 
 # The jobs of a sweep as ``ailc run -m`` checked them, by the job's overrides: their recipes.

@@ -83,9 +83,8 @@ CHDIR_WARNING = (
 class AilcLauncherConf:
     _target_: str = "hydra_plugins.ailc_launcher.ailc_launcher.AilcLauncher"
     n_jobs: int = 0  # 0: one worker per CPU this process may use
-    progress_every: float = (
-        10.0  # s: outside a terminal, a line of the sweep's progress (≤ 0: every job)
-    )
+    # seconds between the lines of the sweep's progress outside a terminal (≤ 0: every job)
+    progress_every: float = 10.0
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="ailc", node=AilcLauncherConf)
@@ -135,8 +134,8 @@ _LENT = _Lent()
 def job_config(master: DictConfig, loader, overrides: Sequence[str], idx: int) -> DictConfig:
     """The config of job ``idx``: the one handed over (made from its recipe), with the sweep's
     Hydra node (``master``'s, which Hydra's ``load_sweep_config`` starts from too) set for this
-    job as Hydra sets it (its
-    group choices, its task overrides and their ``override_dirname``); else composed here by
+    job as Hydra sets it (its group choices, its task overrides and their
+    ``override_dirname``); else composed here by
     ``loader`` as Hydra's own launchers compose it. ``master`` is the worker's own (forked
     with it, and its jobs run one at a time): its Hydra node joins the job's config uncopied,
     its per-job keys set anew for each job, and goes back to ``master`` when the job ends
@@ -184,8 +183,7 @@ def _job(idx: int, overrides: Sequence[str], launcher, capture: bool
         if handed_over(overrides) is not None:  # the driver has its configs: not sent back
             ret.cfg = ret.hydra_cfg = None
     except Exception as exc:  # noqa: BLE001 - a job whose config does not compose fails alone
-        ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
-        ret._return_value = exc
+        ret = failed_return(overrides, exc)
     finally:
         launcher.config._get_node("hydra")._set_parent(launcher.config)
     return ret, out.getvalue(), err.getvalue()
@@ -328,6 +326,13 @@ def _alone(hydra_node: DictConfig, view: DictConfig, config: DictConfig, read):
         hydra_node._set_parent(config)
 
 
+def failed_return(overrides: Sequence[str], error: BaseException) -> JobReturn:
+    """The JobReturn of a job that failed with ``error`` before it could return one."""
+    ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED)
+    ret._return_value = error
+    return ret
+
+
 def _failed(ret: JobReturn) -> bool:
     """A job that raised, or an ailc job that recorded a failure (its task returns the status)."""
     value = ret._return_value
@@ -395,16 +400,15 @@ class AilcLauncher(Launcher):
         job = functools.partial(_job, launcher=self, capture=capture)  # forked, not pickled
         for idx, overrides in enumerate(job_overrides, start=initial_job_idx):
             pool.submit((idx, tuple(overrides)), job, idx, overrides)
-        started, first, told = time.monotonic(), self.done, [time.monotonic()]
+        started = told = time.monotonic()
+        first = self.done
 
         def done(key: tuple, value) -> None:
+            nonlocal told
             idx, overrides = key
             if isinstance(value, Lost):
-                ret, printed, errors = JobReturn(overrides=list(overrides),
-                                                 status=JobStatus.FAILED), "", ""  # fmt: skip
-                ret._return_value = WorkerDied(
-                    f"job {idx} ({' '.join(overrides)}): its worker {value.why}"
-                )
+                died = WorkerDied(f"job {idx} ({' '.join(overrides)}): its worker {value.why}")
+                ret, printed, errors = failed_return(overrides, died), "", ""
             else:
                 ret, printed, errors = value
             results[idx] = ret
@@ -417,10 +421,10 @@ class AilcLauncher(Launcher):
             elif errors:
                 sys.stderr.write(errors)
             bar.update(task, completed=self.done, failed=self.failed)
-            if bar.disable and time.monotonic() - told[0] >= self.progress_every:
-                told[0] = time.monotonic()
+            if bar.disable and time.monotonic() - told >= self.progress_every:
+                told = time.monotonic()
                 bar.console.print(_progress(self.done, self.total, self.failed,
-                                            self.done - first, told[0] - started),
+                                            self.done - first, told - started),
                                   markup=False, highlight=False)  # fmt: skip
 
         pool.run(done)

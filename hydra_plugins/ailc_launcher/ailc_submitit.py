@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Sequence, Tuple
 
 from hydra.core.singleton import Singleton
-from hydra.core.utils import JobReturn, JobStatus, setup_globals
+from hydra.core.utils import JobReturn, setup_globals
 from hydra_plugins.hydra_submitit_launcher.config import BaseQueueConf
 from hydra_plugins.hydra_submitit_launcher.submitit_launcher import BaseSubmititLauncher
 from omegaconf import DictConfig, OmegaConf
@@ -36,7 +36,7 @@ from omegaconf import DictConfig, OmegaConf
 from ailc_cli.config.jobs import Recipe, hand_over, handed_over
 from ailc_cli.interrupt import catch_signals
 from hydra_plugins.ailc_launcher._submitit_conf import store
-from hydra_plugins.ailc_launcher.ailc_launcher import AilcLauncher, log
+from hydra_plugins.ailc_launcher.ailc_launcher import AilcLauncher, failed_return, log
 
 store()
 
@@ -93,8 +93,8 @@ class _ChunkLauncher(BaseSubmititLauncher):
 
     def __call__(self, jobs: List[List[str]], first: int, handed: Handed,
                  singleton_state: Dict[type, Singleton]) -> List[JobReturn]:  # fmt: skip
-        """An array task: its jobs (numbers ``first``, ``first + 1``, ...), each from the config
-        handed over, in ailc's launcher with ``cpus_per_task`` workers."""
+        """An array task: its jobs (numbers ``first``, ``first + 1``, ...), each made from the
+        recipe handed over, in ailc's launcher with ``cpus_per_task`` workers."""
         Singleton.set_state(singleton_state)
         setup_globals()
         catch_signals()  # SIGTERM stops the jobs as Ctrl-C does (submitit's handler ignores it)
@@ -120,12 +120,7 @@ def _returns(task, chunk: List[List[str]]) -> List[JobReturn]:
     try:
         return task.results()[0]
     except (FailedJobError, UncompletedJobError) as exc:
-        returns = []
-        for overrides in chunk:
-            ret = JobReturn(overrides=overrides, status=JobStatus.FAILED)
-            ret._return_value = exc
-            returns.append(ret)
-        return returns
+        return [failed_return(overrides, exc) for overrides in chunk]
 
 
 class AilcLocalLauncher(_ChunkLauncher):
