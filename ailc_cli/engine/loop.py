@@ -45,8 +45,12 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils
+from numba.core import types as nbtypes
+from numba.core.registry import CPUDispatcher
+from numba.extending import intrinsic
 
-from ailc_cli.engine.reference import Reference, tabulate
+from ailc_cli.engine.reference import ORDERS, Reference, tabulate
 
 COMPLETE = 0
 DIVERGED = 1
@@ -128,56 +132,87 @@ def _healthy(v: np.ndarray, bound: float) -> bool:
     return True
 
 
+def _unown(context, builder, ty, value):
+    """``value`` of numba type ``ty`` with every array in it (nested in tuples) unowned."""
+    if isinstance(ty, nbtypes.Array):
+        ary = context.make_array(ty)(context, builder, value=value)
+        ary.meminfo = cgutils.get_null_value(ary.meminfo.type)
+        return ary._getvalue()
+    if isinstance(ty, nbtypes.BaseTuple):
+        for i, member in enumerate(ty.types):
+            item = _unown(context, builder, member, builder.extract_value(value, i))
+            value = builder.insert_value(value, item, i)
+    return value
+
+
+@intrinsic
+def unowned(typingctx, value):
+    """``value`` — an array, or a tuple holding arrays (named, nested) — with each array's owner
+    (its meminfo) NULL: numba's reference counting of the copy is a null test, not an atomic
+    update. The loops below take their arrays so, from a caller that holds them for the whole
+    call: measured, the atomic updates that numba's pruning leaves where the ``rhs`` and its
+    components are inlined (five pairs per stage in chapter 2) were a third of an iteration."""
+
+    def codegen(context, builder, signature, args):
+        return _unown(context, builder, value, args[0])
+
+    return value(value), codegen
+
+
 def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S):  # pragma: no cover
     """Classical fixed-step RK4 over one iteration; fills ``Y`` and ``S`` on the grid.
 
     ``R`` is the reference on the stage times (:func:`ailc_cli.engine.reference.tabulate`). Returns
     ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first grid
     index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows before
-    ``n`` are valid. The four stages of a step (and the signals at t = T) are one call site of
-    ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined once (compiled
-    once), not five times.
+    ``n`` are valid. Compiled per model and :class:`Shape` (``NY`` states, ``N_SIG`` signals,
+    ``N_NOISE`` noise columns, ``N_OUT`` outputs: constants, so that the copies between the
+    work arrays are unrolled); this allocates the work arrays that :func:`_rk4_steps` (the
+    steps) takes unowned.
     """
-    ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
-    n_out, n_order = R.shape[1], R.shape[2]
-    z = z0.copy()
-    k = np.empty((4, ny))  # the stages' derivatives
-    ys, dy = np.empty(ny), np.empty(ny)  # the stage's state and its derivative
-    sig = np.empty(n_sig)
-    w = np.empty(n_noise)
-    Yd = np.empty((n_out, n_order))
-    for i in range(ny):  # element by element: a slice assignment compiles numba's shape-error text
-        Y[0, i] = y0[i]
+    work = (z0.copy(), np.empty((4, NY)), np.empty(NY), np.empty(NY), np.empty(N_SIG),  # noqa: F821
+            np.empty(N_NOISE), np.empty((N_OUT, ORDERS)))  # noqa: F821  # fmt: skip
+    return rk4_steps(y0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S, work)  # noqa: F821
+
+
+def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S, work):  # pragma: no cover
+    """The steps of :func:`_integrate`. The four stages of a step (and the signals at t = T) are
+    one call site of ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined
+    once (compiled once), not five times."""
+    p, prev_Y, prev_S, noise, R, Y, S = unowned((p, prev_Y, prev_S, noise, R, Y, S))
+    z, k, ys, dy, sig, w, Yd = unowned(work)  # the stages' derivatives k; their state ys
+    for i in range(NY):  # noqa: F821 - element by element: a slice assignment compiles
+        Y[0, i] = y0[i]  # numba's shape-error text
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt
-        for i in range(n_noise):
+        for i in range(N_NOISE):  # noqa: F821
             w[i] = noise[n, i]
         for stage in range(4):
             if stage == 0:  # at the grid point: its signals are the row S[n]
                 ts, row = t, 3 * n
-                for i in range(ny):
+                for i in range(NY):  # noqa: F821
                     ys[i] = Y[n, i]
             else:  # y + h k1 at t + h, y + h k2 at t + h, y + dt k3 at t + dt
                 step = dt if stage == 3 else h
                 ts, row = t + step, 3 * n + (2 if stage == 3 else 1)
-                for i in range(ny):
+                for i in range(NY):  # noqa: F821
                     ys[i] = Y[n, i] + step * k[stage - 1, i]
-            for c in range(n_out):
-                for r in range(n_order):
+            for c in range(N_OUT):  # noqa: F821
+                for r in range(ORDERS):
                     Yd[c, r] = R[row, c, r]
             rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
-            for i in range(ny):
+            for i in range(NY):  # noqa: F821
                 k[stage, i] = dy[i]
             if stage == 0:
-                for j in range(n_sig):
+                for j in range(N_SIG):  # noqa: F821
                     S[n, j] = sig[j]
                 if not _healthy(sig, bound):
                     return DIVERGED, n
                 if n == n_steps:  # the signals at t = T: no step after them
                     return COMPLETE, n_steps
                 update(z, sig, p)  # noqa: F821
-        for i in range(ny):
+        for i in range(NY):  # noqa: F821
             ys[i] = Y[n, i] + dt / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
             Y[n + 1, i] = ys[i]
         if not _healthy(ys, bound):
@@ -318,7 +353,40 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     traces read linearly, actuator memory rolled per grid point), hence no step crosses a grid
     point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step,
     stages whose Newton iterations failed].
+    This allocates the work arrays that :func:`_trbdf2_steps` (the steps) takes unowned
+    (:func:`unowned`).
     """
+    ny, m = y0.shape[0], fast.shape[0]
+    work = (z0.copy(),
+            np.empty((n_steps + 1, ny)),  # D: f at t_n, starting grid step n
+            np.empty((n_steps + 1, ny)),  # E: f at t_n+1, ending grid step n
+            np.empty((2, ny)),  # A: the last accepted substep's state and derivative
+            np.zeros(1),  # ta: its time
+            np.empty(ny), np.empty(ny),  # ys, dy: a stage's state and derivative
+            np.empty((3, ny)),  # F: f0, f(z), f(y1) of the substep
+            np.empty((2, ny)),  # X: the stages' values z and y1
+            np.empty(ny), np.empty(ny), np.empty(ny),  # cst, delta, est
+            np.empty((ny, m)),  # B: the fast block's columns of the Jacobian
+            np.empty((m, m)),  # M: the factors of I − d h Pᵀ B, for gh_factored
+            np.empty(m, dtype=np.int64),  # piv
+            np.empty(m),  # c
+            np.empty(S.shape[1]),  # sig
+            np.empty(noise.shape[1]),  # w
+            np.empty((outputs, 3)),  # Yd: the reference at each stage time
+            np.empty((2, ny)),  # Pr: the state and derivative at the last step's start, at tp
+            )  # fmt: skip
+    return trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, fast,  # noqa: F821
+                        rtol, atol, stats, work)  # fmt: skip
+
+
+def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, fast, rtol, atol,
+                  stats, work):  # pragma: no cover  # fmt: skip
+    """The steps of :func:`_trbdf2`."""
+    p, prev_Y, prev_S, noise, Y, S, fast, stats = unowned((p, prev_Y, prev_S, noise, Y, S, fast,
+                                                          stats))  # fmt: skip
+    z, D, E, A, ta, ys, dy, F, X, cst, delta, est, B, M, piv, c, sig, w, Yd, Pr = unowned(work)
+    H = (Y, D, E, A, ta)
+    gh_factored = -1.0  # none yet
     ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
     m = fast.shape[0]
     gam = 2.0 - math.sqrt(2.0)
@@ -328,29 +396,10 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     # Newton stops at this estimated error in units of the local tolerance (Radau5's rule): a
     # looser stop (3e-4 at rtol 1e-9) let chapter 2's slide along the layer diverge
     kappa = max(10.0 * 2.2e-16 / rtol, min(0.03, math.sqrt(rtol)))
-    z = z0.copy()
-    D = np.empty((n_steps + 1, ny))  # f at t_n, starting grid step n
-    E = np.empty((n_steps + 1, ny))  # f at t_n+1, ending grid step n
-    A = np.empty((2, ny))  # the last accepted substep's state and derivative
-    ta = np.zeros(1)
-    H = (Y, D, E, A, ta)
-    ys, dy = np.empty(ny), np.empty(ny)
-    F = np.empty((3, ny))  # f0, f(z), f(y1) of the substep
-    X = np.empty((2, ny))  # the stages' values z and y1
-    cst, delta, est = np.empty(ny), np.empty(ny), np.empty(ny)
-    B = np.empty((ny, m))  # the fast block's columns of the Jacobian
-    M = np.empty((m, m))  # the factors of I − d h Pᵀ B, for gh_factored
-    piv = np.empty(m, dtype=np.int64)
-    gh_factored = -1.0  # none yet
-    c = np.empty(m)
-    sig = np.empty(n_sig)
-    w = np.empty(n_noise)
-    Yd = np.empty((outputs, 3))  # the reference at each stage time
     n_acc, n_rej, n_f = 0, 0, 0
     h_small = dt
     eta_k = 1.0  # θ/(1 − θ) of the last Newton solve: how far one iteration is from converged
     keep_jac = False  # whether B is kept from the last step
-    Pr = np.empty((2, ny))  # the state and derivative at the last accepted step's start, at tp
     tp = 0.0
     for i in range(ny):
         Y[0, i] = y0[i]
@@ -559,41 +608,71 @@ def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
 def specialise(func: Callable, name: str, **names: Callable) -> Callable:
     """``func`` (a plain Python function) compiled with ``names`` in place of the globals of
     those names, as a function of its own: ``name`` must be unique per choice of ``names``,
-    for it names the copy's entry in numba's on-disk cache."""
+    for it names the copy's entry in numba's on-disk cache. Compiled with numpy's error model:
+    a division by zero gives inf or nan, which the loop records as a divergence, where Python's
+    model raised out of the loop (and tested for it at every division)."""
     scope = dict(func.__globals__, **names)
     copy = types.FunctionType(func.__code__, scope, name)
     copy.__qualname__ = name
     copy.__doc__ = func.__doc__
-    return njit(cache=True)(copy)
+    return njit(cache=True, error_model="numpy")(copy)
+
+
+def inlined(func: Callable) -> Callable:
+    """A compiled function (a numba dispatcher) as numba inlines it into its caller; anything
+    else as it is. The components a loop calls at every stage are inlined: a call to a
+    compiled function that takes arrays costs two atomic updates of each array's reference
+    count."""
+    if isinstance(func, CPUDispatcher):
+        return njit(inline="always", error_model="numpy")(func.py_func)
+    return func
+
+
+class Shape(NamedTuple):
+    """The sizes a loop is compiled for: its states, signals, noise columns and outputs."""
+
+    states: int
+    signals: int
+    noise: int
+    outputs: int
 
 
 class Loop:
-    """A model's compiled loops, one per solver, each compiled (or loaded from numba's cache)
-    the first time it is asked for: :attr:`rk4` (:func:`_integrate`) and :attr:`trbdf2`
-    (:func:`_trbdf2`), with the model's ``rhs`` inlined at each call site (numba
-    ``inline="always"``: no call per stage, and no reference counting of the arrays it is
-    passed; measured 1.04-2.1× faster per iteration than a call). TR-BDF2's copy of
-    ``rhs`` reads delayed states with :func:`delayed_dense`, from the history it is handed in
-    place of ``Y``. ``name`` must be unique per (rhs, update) pair: the loops are cached under
-    it."""
+    """A model's compiled loops, one per solver and :class:`Shape`, each compiled (or loaded
+    from numba's cache) the first time it is asked for (:meth:`compiled`): the RK4 loop
+    :func:`_integrate` and the TR-BDF2 loop :func:`_trbdf2`, with the model's ``rhs`` and
+    ``update`` inlined (numba ``inline="always"``: no call per stage; measured 1.04-2.1×
+    faster per iteration than a call). TR-BDF2's copy of ``rhs`` reads delayed states with
+    :func:`delayed_dense`, from the history it is handed in place of ``Y``. ``name`` must be
+    unique per (rhs, update) pair: the loops are cached under it and the shape."""
 
     def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
         self.name, self._rhs, self._update = name, rhs.py_func, update
         self.rhs = rhs  # compiled on its own: what a test calls at one (t, y)
+        self._compiled: dict[tuple[str, Shape], Callable] = {}
 
-    @functools.cached_property
-    def rk4(self) -> Callable:
-        stage = njit(inline="always")(self._rhs)
-        return specialise(_integrate, self.name, rhs=stage, update=self._update)
+    def compiled(self, solver: str, shape: Shape) -> Callable:
+        """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape``."""
+        key = (solver, shape)
+        if key not in self._compiled:
+            self._compiled[key] = self._compile(solver, shape)
+        return self._compiled[key]
 
-    @functools.cached_property
-    def trbdf2(self) -> Callable:
+    def _compile(self, solver: str, shape: Shape) -> Callable:
+        sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise,
+                 "N_OUT": shape.outputs}  # fmt: skip
+        name = f"{self.name}_{'_'.join(str(v) for v in shape)}"
+        update = inlined(self._update)
+        if solver == RK4:
+            stage = njit(inline="always", error_model="numpy")(self._rhs)
+            steps = specialise(_rk4_steps, f"{name}_steps", rhs=stage, update=update, **sizes)
+            return specialise(_integrate, name, rk4_steps=steps, **sizes)
         f = self._rhs
         copy = types.FunctionType(f.__code__, dict(f.__globals__, delayed=delayed_dense),
                                   f"{f.__name__}_dense")  # fmt: skip
-        stage = njit(inline="always")(copy)
-        return specialise(_trbdf2, f"{self.name}_trbdf2", rhs=stage,
-                          update=self._update)  # fmt: skip
+        stage = njit(inline="always", error_model="numpy")(copy)
+        steps = specialise(_trbdf2_steps, f"{name}_trbdf2_steps", rhs=stage, update=update)
+        return specialise(_trbdf2, f"{name}_trbdf2", trbdf2_steps=steps)
 
 
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
@@ -627,8 +706,9 @@ def loop_of(name: str, key: str, rhs: Callable, update: Callable,
     be imported to read the index in any run."""
     if len(key) > MAX_KEY:  # numba's cache files are named after the function: keep them short
         key = f"{key[:80]}_{hashlib.sha256(key.encode()).hexdigest()[:16]}"
-    names = {**names, **{part: specialise(func, f"{part}_{name}_{key}", **names)
-                         for part, func in parts}}  # fmt: skip
+    names = {part: inlined(func) for part, func in names.items()}
+    names.update({part: inlined(specialise(func, f"{part}_{name}_{key}", **names))
+                  for part, func in parts})  # fmt: skip
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
                 specialise(update, f"update_{name}_{key}", **names))  # fmt: skip
 
@@ -730,12 +810,18 @@ def _reference(loop: ClosedLoop, solver: Solver, dt: float, n_steps: int):
     return loop.reference_table(dt, n_steps) if solver.name == RK4 else loop.reference
 
 
+def shape_of(loop: ClosedLoop) -> Shape:
+    """The sizes ``loop``'s compiled loops are made for."""
+    return Shape(len(loop.states), len(loop.signals), loop.n_noise, loop.outputs)
+
+
 def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
           stats) -> tuple[int, int]:  # fmt: skip
+    compiled = loop.integrate.compiled(solver.name, shape_of(loop))
     if solver.name == RK4:
-        return loop.integrate.rk4(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps,
-                                  bound, Y, S)  # fmt: skip
-    return loop.integrate.trbdf2(
+        return compiled(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y,
+                        S)  # fmt: skip
+    return compiled(
         y0, z0, loop.params, prev_Y, prev_S, noise, ref, loop.outputs, dt, n_steps, bound, Y, S,
         fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
 
