@@ -8,17 +8,21 @@ For every case (one row group per chapter experiment, ``CASES``) and step size i
 
 1. runs the experiment through ``ailc_cli.running.experiment.iterate`` (the path
    ``ailc run`` takes),
-2. runs the case's *monolithic* loop — one @njit function in ``benchmarks/`` that hard-codes the
-   same experiment with the same arithmetic, no call through the engine — over the same
-   iterations (same x0), each learning from its own previous iteration, and fails loudly unless
-   both give the same ∫s² per iteration to ``AGREE`` relative,
+2. runs the case's *natural* loop — one @njit function in ``benchmarks/`` that hard-codes the
+   same experiment as a researcher would write it (scalars, y_d in closed form, signals where
+   RK4 needs them and the traces on the grid only), no call through the engine — over the same
+   iterations (same x0 and noise), each learning from the engine's previous iteration, and
+   fails loudly unless both give the same ∫s² over [0, ``AGREE_T``] s per iteration to
+   ``AGREE`` relative (the same discretised equations, rounded differently: later, the
+   chattering loop amplifies one-ulp differences, and chapter 4 carries its end values into the
+   next iteration, so a chain of iterations learning from their own drifts apart),
 3. times both, interleaved, on every iteration ``--reps`` times (JIT warm), and prints the
-   median per-iteration wall time, steps per second and the ratio engine/monolithic;
+   median per-iteration wall time, steps per second and the ratio engine/natural;
 
 and, per case, the wall time of a fresh ``ailc run ... iterations=1`` process with an empty
 ``NUMBA_CACHE_DIR`` (cold: it compiles) and of the same command again (warm).
 
-Chapters 2, 3 and 4 (exp 1) have a monolithic yardstick (``monolithic_chapter*.py``); chapters
+Chapters 2, 3 and 4 (exp 1) have a natural yardstick (``natural_chapter*.py``); chapters
 5 (§5.3 and §5.4, exp 1) and 6 are timed through the engine alone (steps 1 and 2 skipped), and
 run at dt = 1e-3 only, as chapters 3 and 4 do; chapter 2 runs at every ``--dts``.
 
@@ -42,7 +46,7 @@ per job beside the default launcher's (issue 24, item 5).
 Then a warm ``ailc run chapter2`` against the imports of the libraries it needs plus its own
 simulation time (``warm_row``).
 
-Requirements (issues 2, 3, 10 and 11): engine ≤ 1.5× the monolithic loop; cold first run < 15 s;
+Requirements (issues 2, 3, 10, 11 and 24): engine ≤ 1.3× the natural loop; cold first run < 15 s;
 a warm run ≤ 2× its imports + simulation; the sweep ≤ 10× its batched yardstick. The machine
 has 2 cores shared with other work, so single timings are noisy: only ratios measured in the
 same run, from medians, are meaningful; the load average is printed with them.
@@ -71,12 +75,13 @@ ROOT = HERE.parent
 sys.path[:0] = [str(ROOT), str(HERE)]
 
 import batched_chapter2 as bc  # noqa: E402
-from monolithic_chapter2 import Chapter2Exp1  # noqa: E402
-from monolithic_chapter3 import Chapter3Exp1  # noqa: E402
-from monolithic_chapter4 import Chapter4Exp1  # noqa: E402
+from natural_chapter2 import Chapter2Exp1  # noqa: E402
+from natural_chapter3 import Chapter3Exp1  # noqa: E402
+from natural_chapter4 import Chapter4Exp1  # noqa: E402
 
-AGREE = 1e-9  # same arithmetic: ∫s² per iteration agrees to this, relative
-MAX_RATIO = 1.5  # requirement: engine within 1.5x of the monolithic loop
+AGREE = 1e-9  # the same equations: ∫s² agrees to this, relative
+AGREE_T = 3.5  # the engine and a natural loop: ∫s² over [0, AGREE_T] s (issue 24)
+MAX_RATIO = 1.3  # requirement (issue 24): engine within 1.3x of the natural loop
 MAX_COLD_S = 15.0  # requirement: a first (compiling) run under 15 s
 MAX_SWEEP_RATIO = 10.0  # requirement (issue 11): the sweep within 10x its batched yardstick
 SWEEP = ("chapter2", "x0=[0.2,1.3]", "q=range(0.25,16.25,0.25)", "iterations=10")
@@ -109,16 +114,18 @@ SWEEP_THREADS = 2  # numba threads of the batched yardstick (the machine's 2 cor
 class Case:
     """One row group of the benchmark: an experiment and its hand-written yardstick.
 
-    ``monolithic(cfg)`` (or None: engine only) returns an object with ``run(x0, noise,
-    previous)`` (a result, learning from the previous result or None), ``time(x0, noise,
-    previous)`` (seconds of the compiled call alone) and ``int_s2(result)``. ``cli`` is the
-    ``ailc run`` argument list timed cold and warm; ``dts`` the step sizes (None: ``--dts``).
+    ``natural(cfg)`` (or None: engine only) returns an object with ``run(x0, noise,
+    previous)`` (a result, learning from ``previous`` or None), ``time(x0, noise, previous)``
+    (seconds of the compiled call alone), ``s(result)`` (the s trace on the grid) and
+    ``previous_of(loop, it)`` (what it learns from, from the engine's iteration ``it``).
+    ``cli`` is the ``ailc run`` argument list timed cold and warm; ``dts`` the step sizes (None:
+    ``--dts``).
     """
 
     label: str
     config: str
     overrides: tuple[str, ...]
-    monolithic: Callable | None
+    natural: Callable | None
     cli: tuple[str, ...]
     dts: tuple[float, ...] | None = None
 
@@ -162,7 +169,7 @@ def engine_iterations(cfg, loop):
 
 
 def measure(case: Case, dt: float, reps: int) -> dict:
-    """rk4 through the engine against the monolithic loop (or the engine alone) and, at
+    """rk4 through the engine against the natural loop (or the engine alone) and, at
     dt = 1e-3, trbdf2 beside it."""
     row = _measure_rk4(case, dt, reps)
     if dt == TRBDF2_DT:
@@ -196,42 +203,43 @@ def _measure_rk4(case: Case, dt: float, reps: int) -> dict:
     if any(it.status != 0 for it in its):
         raise MismatchError(f"{case.label}, dt={dt:g}: the engine's run diverged")
 
-    if case.monolithic is None:
+    if case.natural is None:
         return measure_engine(case, cfg, loop, runs, reps)
 
-    # 1. the same arithmetic: the monolithic chain reproduces ∫s² of every iteration
-    mono = case.monolithic(cfg)
-    results, previous = [], None
-    for it, _, noise, _ in runs:
-        previous = mono.run(it.x0, noise, previous)
-        results.append(previous)
+    # 1. the same equations: the natural loop, from the engine's previous iteration, gives the
+    # same ∫s² over [0, AGREE_T] s
+    nat = case.natural(cfg)
+    t = its[0].t
+    head = t <= AGREE_T + 0.5 * dt
+    col = loop.signals.index("s")
+    prevs = [None if learned is None else nat.previous_of(loop, learned)
+             for _, _, _, learned in runs]  # fmt: skip
     worst = 0.0
-    for (it, metrics, _, _), res in zip(runs, results, strict=True):
-        a, b = metrics["int_s2"], mono.int_s2(res)
+    for (it, _, noise, _), prev in zip(runs, prevs, strict=True):
+        a = float(np.trapezoid(it.S[head, col] ** 2, t[head]))
+        b = float(np.trapezoid(nat.s(nat.run(it.x0, noise, prev))[head] ** 2, t[head]))
         rel = abs(a - b) / max(abs(a), 1e-300)
         worst = max(worst, rel)
         if not rel <= AGREE:
             raise MismatchError(
-                f"{case.label}, dt={dt:g}, k={it.k}: engine ∫s² = {a!r}, monolithic "
-                f"{b!r} (relative difference {rel:.2e} > {AGREE:g}). The two loops no longer do "
-                "the same arithmetic: the closed loop chatters, so even a last-bit change in one "
-                "expression (e.g. cos t for sin(t + π/2)) moves ∫s² by ~1%. Update the "
-                "monolithic loop in benchmarks/ to the engine's current expressions."
+                f"{case.label}, dt={dt:g}, k={it.k}: ∫s² over [0, {AGREE_T:g}] s is {a!r} by "
+                f"the engine, {b!r} by the natural loop (relative difference {rel:.2e} > "
+                f"{AGREE:g}): they no longer solve the same equations. Update the natural "
+                "loop in benchmarks/ to the experiment's equations."
             )
 
-    # 2. timings, interleaved (engine, monolithic, alternating which goes first)
+    # 2. timings, interleaved (engine, natural, alternating which goes first)
     t_engine: list[tuple[float, float]] = []  # (wall, CPU) of each timed iteration
     t_mono: list[tuple[float, float]] = []
     for rep in range(reps):
         for j, (it, _, noise, prev_it) in enumerate(runs):
-            prev_res = results[j - 1] if j else None
 
             def engine_once(it=it, noise=noise, prev_it=prev_it):
                 return rerun(case, cfg, loop, it, noise, prev_it)
 
-            def mono_once(it=it, noise=noise, prev_res=prev_res):
+            def mono_once(it=it, noise=noise, prev=prevs[j]):
                 cpu = time.thread_time()
-                wall = mono.time(it.x0, noise, prev_res)
+                wall = nat.time(it.x0, noise, prev)
                 return wall, time.thread_time() - cpu
 
             first, second = (
@@ -480,9 +488,9 @@ def main(argv=None) -> int:
         return 2
     load1 = os.getloadavg()
 
-    table = Table(title="Compiled core: engine vs a monolithic numba loop of the same arithmetic")
-    for col in ("case", "dt", "steps", "engine ms/it", "engine steps/s", "monolithic ms/it",
-                "monolithic steps/s", "engine/mono", "(CPU time)", "∫s² agree"):  # fmt: skip
+    table = Table(title="Compiled core: engine vs a natural hand-written numba loop")
+    for col in ("case", "dt", "steps", "engine ms/it", "engine steps/s", "natural ms/it",
+                "natural steps/s", "engine/natural", "(CPU time)", "∫s² agree"):  # fmt: skip
         table.add_column(col, justify="left" if col == "case" else "right")
     for r in rows:
         engine = [f"{r['engine_s'] * 1e3:.2f}", f"{r['n_steps'] / r['engine_s']:.3g}"]
@@ -512,7 +520,7 @@ def main(argv=None) -> int:
     paired = ", ".join(f"{r['paired_ratio']:.2f}×" for r in rows if not math.isnan(r["ratio"]))
     console.print(
         f"median over {rows[0]['samples']} timed iterations per row ({args.reps} passes over "
-        f"{rows[0]['iterations']} iterations, engine and monolithic interleaved; median of the "
+        f"{rows[0]['iterations']} iterations, engine and natural interleaved; median of the "
         f"paired ratios: {paired}; CPU time: thread time around the same calls, less "
         f"sensitive to other load); "
         f"load average {load0[0]:.2f} → {load1[0]:.2f} on {os.cpu_count()} CPUs; "
