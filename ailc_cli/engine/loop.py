@@ -750,19 +750,22 @@ class ClosedLoop:
     fast: tuple[str, ...] = ()  # TR-BDF2's Jacobian columns; () = the plant's states
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
-    _tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def reference_table(self, dt: float, n_steps: int) -> np.ndarray:
         """The reference on the grid's stage times (:func:`ailc_cli.engine.reference.tabulate`),
-        computed once per grid and reference: every iteration of a run reads the same table."""
+        computed once per grid and reference in a process (:func:`_reference_table`): every
+        iteration of a run, and every job of a sweep in the same worker, reads the same table."""
         last = max(self.reference.channel, default=0)
         if last >= self.outputs:  # an rhs reads Yd[c] unchecked
             raise ValueError(f"{self.name}: the reference names output {last}, the plant has "
                              f"{self.outputs}")  # fmt: skip
-        key = (dt, n_steps, self.reference, self.outputs)
-        if key not in self._tables:
-            self._tables[key] = tabulate(self.reference, dt, n_steps, self.outputs)
-        return self._tables[key]
+        return _reference_table(self.reference, dt, n_steps, self.outputs)
+
+
+@functools.lru_cache(maxsize=8)
+def _reference_table(reference: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarray:
+    """:func:`ailc_cli.engine.reference.tabulate`, kept: the loops only read it."""
+    return tabulate(reference, dt, n_steps, outputs)
 
 
 @dataclass
