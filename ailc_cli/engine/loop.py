@@ -859,7 +859,7 @@ def run_iteration(
     Y = np.zeros((n_steps + 1, y0.size))
     S = np.zeros((n_steps + 1, len(loop.signals)))
     if previous is None:  # every estimate of iteration 0 is zero, e.g. β̂_0 ≡ 0 (2.24)
-        prev_Y, prev_S = np.zeros_like(Y), np.zeros_like(S)
+        prev_Y, prev_S = np.zeros(Y.shape), np.zeros(S.shape)  # calloc: no pages written
     else:
         prev_Y, prev_S = previous.Y, previous.S
     ref = _reference(loop, solver, dt, n_steps)
