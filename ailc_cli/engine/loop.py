@@ -133,7 +133,9 @@ def _healthy(v: np.ndarray, bound: float) -> bool:
 
 
 def _unown(context, builder, ty, value):
-    """``value`` of numba type ``ty`` with every array in it (nested in tuples) unowned."""
+    """``value`` of numba type ``ty`` with every array in it (nested in tuples) unowned; any
+    other member that numba reference-counts (a string, a list, ...) keeps its owner and is
+    counted once more, as the new reference an intrinsic returns must be."""
     if isinstance(ty, nbtypes.Array):
         ary = context.make_array(ty)(context, builder, value=value)
         ary.meminfo = cgutils.get_null_value(ary.meminfo.type)
@@ -142,6 +144,8 @@ def _unown(context, builder, ty, value):
         for i, member in enumerate(ty.types):
             item = _unown(context, builder, member, builder.extract_value(value, i))
             value = builder.insert_value(value, item, i)
+    elif context.enable_nrt and context.data_model_manager[ty].contains_nrt_meminfo():
+        context.nrt.incref(builder, ty, value)
     return value
 
 
@@ -608,23 +612,23 @@ def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
 def specialise(func: Callable, name: str, **names: Callable) -> Callable:
     """``func`` (a plain Python function) compiled with ``names`` in place of the globals of
     those names, as a function of its own: ``name`` must be unique per choice of ``names``,
-    for it names the copy's entry in numba's on-disk cache. Compiled with numpy's error model:
-    a division by zero gives inf or nan, which the loop records as a divergence, where Python's
-    model raised out of the loop (and tested for it at every division)."""
+    for it names the copy's entry in numba's on-disk cache."""
     scope = dict(func.__globals__, **names)
     copy = types.FunctionType(func.__code__, scope, name)
     copy.__qualname__ = name
     copy.__doc__ = func.__doc__
-    return njit(cache=True, error_model="numpy")(copy)
+    return njit(cache=True)(copy)
 
 
 def inlined(func: Callable) -> Callable:
-    """A compiled function (a numba dispatcher) as numba inlines it into its caller; anything
-    else as it is. The components a loop calls at every stage are inlined: a call to a
-    compiled function that takes arrays costs two atomic updates of each array's reference
-    count."""
-    if isinstance(func, CPUDispatcher):
-        return njit(inline="always", error_model="numpy")(func.py_func)
+    """One of the package's compiled functions (a numba dispatcher of a module under
+    ``ailc_cli``) as numba inlines it into its caller; anything else as it is. The book's
+    components, which a loop calls at every stage, are inlined: a call to a compiled function
+    that takes arrays cost two atomic updates of each array's reference count. A module of
+    one's own is called as it was compiled, with its own decorator's options (a signature,
+    ``boundscheck``, ``objmode`` inside, ...), which inlining would drop or refuse."""
+    if isinstance(func, CPUDispatcher) and func.py_func.__module__.startswith("ailc_cli."):
+        return njit(inline="always")(func.py_func)
     return func
 
 
@@ -652,27 +656,28 @@ class Loop:
         self._compiled: dict[tuple[str, Shape], Callable] = {}
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
-        """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape``."""
-        key = (solver, shape)
+        """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape`` (RK4's only:
+        TR-BDF2's reads its sizes from its arrays)."""
+        key = (solver, shape if solver == RK4 else None)
         if key not in self._compiled:
             self._compiled[key] = self._compile(solver, shape)
         return self._compiled[key]
 
     def _compile(self, solver: str, shape: Shape) -> Callable:
-        sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise,
-                 "N_OUT": shape.outputs}  # fmt: skip
-        name = f"{self.name}_{'_'.join(str(v) for v in shape)}"
         update = inlined(self._update)
         if solver == RK4:
-            stage = njit(inline="always", error_model="numpy")(self._rhs)
+            sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise,
+                     "N_OUT": shape.outputs}  # fmt: skip
+            name = f"{self.name}_{'_'.join(str(v) for v in shape)}"
+            stage = njit(inline="always")(self._rhs)
             steps = specialise(_rk4_steps, f"{name}_steps", rhs=stage, update=update, **sizes)
             return specialise(_integrate, name, rk4_steps=steps, **sizes)
         f = self._rhs
         copy = types.FunctionType(f.__code__, dict(f.__globals__, delayed=delayed_dense),
                                   f"{f.__name__}_dense")  # fmt: skip
-        stage = njit(inline="always", error_model="numpy")(copy)
-        steps = specialise(_trbdf2_steps, f"{name}_trbdf2_steps", rhs=stage, update=update)
-        return specialise(_trbdf2, f"{name}_trbdf2", trbdf2_steps=steps)
+        stage = njit(inline="always")(copy)
+        steps = specialise(_trbdf2_steps, f"{self.name}_trbdf2_steps", rhs=stage, update=update)
+        return specialise(_trbdf2, f"{self.name}_trbdf2", trbdf2_steps=steps)
 
 
 def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
@@ -762,7 +767,7 @@ class ClosedLoop:
         return _reference_table(self.reference, dt, n_steps, self.outputs)
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=2)  # the run's grid and warm_up's one step
 def _reference_table(reference: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarray:
     """:func:`ailc_cli.engine.reference.tabulate`, kept: the loops only read it."""
     return tabulate(reference, dt, n_steps, outputs)
@@ -820,7 +825,17 @@ def shape_of(loop: ClosedLoop) -> Shape:
 
 def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
           stats) -> tuple[int, int]:  # fmt: skip
-    compiled = loop.integrate.compiled(solver.name, shape_of(loop))
+    shape = shape_of(loop)
+    states, signals = (n_steps + 1, shape.states), (n_steps + 1, shape.signals)
+    fits = (y0.shape == (shape.states,) and Y.shape == prev_Y.shape == states
+            and S.shape == prev_S.shape == signals and noise.shape[0] == n_steps + 1
+            and noise.shape[1] >= shape.noise)  # fmt: skip
+    if not fits:  # the loop reads and writes by these sizes, unchecked
+        raise ValueError(f"{loop.name}: the arrays handed to the loop do not fit its states "
+                         f"({shape.states}), signals ({shape.signals}) and noise columns "
+                         f"({shape.noise}): y0 {y0.shape}, Y {Y.shape}, S {S.shape}, noise "
+                         f"{noise.shape}")  # fmt: skip
+    compiled = loop.integrate.compiled(solver.name, shape)
     if solver.name == RK4:
         return compiled(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y,
                         S)  # fmt: skip
