@@ -12,6 +12,7 @@ A closed loop (a *model*) is two compiled functions with fixed signatures:
     of seeded random numbers held over the current step. ``Yd[c, r]`` is y_d^{(r)}(t) of
     output ``c``, r = 0, 1, 2 (:func:`ailc_cli.engine.reference.tabulate`). ``z`` is a small
     discrete state (actuator memory such as backlash-like hysteresis), constant inside a step.
+Signals that only the record reads may be formed where :func:`at_grid` holds alone.
 ``update(z, sig, p)``
     advances ``z`` from the signals at a grid point; called once per step, after the signals at
     ``t_n`` have been computed.
@@ -122,6 +123,15 @@ def at_time(trace: np.ndarray, dt: float, t: float, j: int) -> float:
         return trace[last, j]
     w = pos - i
     return (1.0 - w) * trace[i, j] + w * trace[i + 1, j]
+
+
+@njit(cache=True, inline="always")
+def at_grid(t: float, n: int, dt: float) -> bool:
+    """Whether ``rhs`` is evaluated at the grid point t_n = n dt, where the loops record the
+    signals it writes (RK4's first stage; TR-BDF2's first evaluation of a grid step, and its
+    Jacobian's there): a signal that only the record reads, not the dynamics (a weight vector's
+    norm), may be formed there alone. ``t`` is n·dt to the bit there, as the loops form it."""
+    return t == n * dt
 
 
 @njit(cache=True, inline="always")

@@ -26,7 +26,15 @@ from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, NoParams, learning_la
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
-from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
+from ailc_cli.engine.loop import (
+    ClosedLoop,
+    Iteration,
+    at_grid,
+    at_time,
+    columns,
+    delayed,
+    loop_of,
+)
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import (
     above_one,
@@ -192,8 +200,9 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.beta_hat] = mu, v, u, beta
     sig[SIG.xi_out], sig[SIG.psi_out] = xi_out, psi_out
-    sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
-    sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
+    if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
+        sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
+        sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 

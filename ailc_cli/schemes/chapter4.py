@@ -29,7 +29,15 @@ from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
 from ailc_cli.engine import reference as ref
-from ailc_cli.engine.loop import ClosedLoop, Iteration, at_time, columns, delayed, loop_of
+from ailc_cli.engine.loop import (
+    ClosedLoop,
+    Iteration,
+    at_grid,
+    at_time,
+    columns,
+    delayed,
+    loop_of,
+)
 from ailc_cli.ranges import (
     above_one,
     choice,
@@ -163,14 +171,16 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (4.59)
     dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
-    norm = 0.0
-    for j in range(l):
-        norm += sig[g.col_w + j] * sig[g.col_w + j]
+    if at_grid(t, n, p.dt):  # Ŵ's norm: recorded, never read by the loop
+        norm = 0.0
+        for j in range(l):
+            norm += sig[g.col_w + j] * sig[g.col_w + j]
+        sig[SIG.W_norm] = math.sqrt(norm)
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.alpha], sig[SIG.zeta], sig[SIG.N_zeta], sig[SIG.v], sig[SIG.u] = (
         alpha, zeta, n_zeta, v, u)  # fmt: skip
-    sig[SIG.eps_hat], sig[SIG.W_out], sig[SIG.W_norm] = eps_hat, w_out, math.sqrt(norm)
+    sig[SIG.eps_hat], sig[SIG.W_out] = eps_hat, w_out
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
 
 

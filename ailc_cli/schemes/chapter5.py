@@ -39,6 +39,7 @@ from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
+    at_grid,
     at_time,
     columns,
     delayed,
@@ -248,8 +249,9 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.saturated] = 1.0 if math.fabs(v) >= g.u_M else 0.0
     sig[SIG.y_err] = x1 - sig[SIG.y_d]  # y − y_d: the true tracking error
     sig[SIG.y_tau1], sig[SIG.y_tau2], sig[SIG.alpha1] = y_tau1, y_tau2, z[0]
-    sig[SIG.W_norm] = _norm(W)
-    sig[SIG.W2_norm] = _norm(W2)
+    if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
+        sig[SIG.W_norm] = _norm(W)
+        sig[SIG.W2_norm] = _norm(W2)
 
 
 def epsilon_of(cfg) -> float:

@@ -53,6 +53,7 @@ from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
+    at_grid,
     at_time,
     columns,
     delayed,
@@ -245,8 +246,9 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     sig[SIG.z2] = x2 - sig[SIG.y_d1]  # z2: true, unmeasured (traces only)
     sig[SIG.e2] = sig[SIG.z2] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
     sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
-    sig[SIG.Wf_norm] = _norm(y[c : c + nf])
-    sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
+    if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
+        sig[SIG.Wf_norm] = _norm(y[c : c + nf])
+        sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
     sig[SIG.beta_hat] = y[_BETA]
 
 

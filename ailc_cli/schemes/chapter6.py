@@ -56,6 +56,7 @@ from ailc_cli.engine import reference as ref
 from ailc_cli.engine.loop import (
     ClosedLoop,
     Iteration,
+    at_grid,
     at_time,
     columns,
     delayed,
@@ -326,7 +327,8 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
     # what follows is for traces and metrics only
     sig[SIG.z2_1], sig[SIG.z2_2] = y[2] - y[_XH + 2], y[3] - y[_XH + 3]  # z2: unmeasured
     sig[SIG.y_tau1], sig[SIG.y_tau2] = y_tau1, y_tau2
-    sig[SIG.Wf_norm], sig[SIG.Wg_norm], sig[SIG.WXi_norm] = _norm(Wf), _norm(Wg), _norm(WXi)
+    if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
+        sig[SIG.Wf_norm], sig[SIG.Wg_norm], sig[SIG.WXi_norm] = _norm(Wf), _norm(Wg), _norm(WXi)
 
 
 def _variant(key: str, true_model: bool) -> str:
