@@ -12,7 +12,7 @@ A closed loop (a *model*) is two compiled functions with fixed signatures:
     of seeded random numbers held over the current step. ``Yd[c, r]`` is y_d^{(r)}(t) of
     output ``c``, r = 0, 1, 2 (:func:`ailc_cli.engine.reference.tabulate`). ``z`` is a small
     discrete state (actuator memory such as backlash-like hysteresis), constant inside a step.
-Signals that only the record reads may be formed where :func:`at_grid` holds alone.
+    A signal that only the record reads may be formed where :func:`at_grid` holds alone.
 ``update(z, sig, p)``
     advances ``z`` from the signals at a grid point; called once per step, after the signals at
     ``t_n`` have been computed.
