@@ -230,35 +230,35 @@ def _measure_rk4(case: Case, dt: float, reps: int) -> dict:
 
     # 2. timings, interleaved (engine, natural, alternating which goes first)
     t_engine: list[tuple[float, float]] = []  # (wall, CPU) of each timed iteration
-    t_mono: list[tuple[float, float]] = []
+    t_natural: list[tuple[float, float]] = []
     for rep in range(reps):
         for j, (it, _, noise, prev_it) in enumerate(runs):
 
             def engine_once(it=it, noise=noise, prev_it=prev_it):
                 return rerun(case, cfg, loop, it, noise, prev_it)
 
-            def mono_once(it=it, noise=noise, prev=prevs[j]):
+            def natural_once(it=it, noise=noise, prev=prevs[j]):
                 cpu = time.thread_time()
                 wall = nat.time(it.x0, noise, prev)
                 return wall, time.thread_time() - cpu
 
             first, second = (
-                (engine_once, mono_once) if (rep + j) % 2 == 0 else (mono_once, engine_once)
+                (engine_once, natural_once) if (rep + j) % 2 == 0 else (natural_once, engine_once)
             )
             a, b = first(), second()
-            te, tm = (a, b) if first is engine_once else (b, a)
+            te, tn = (a, b) if first is engine_once else (b, a)
             t_engine.append(te)
-            t_mono.append(tm)
+            t_natural.append(tn)
 
     n_steps = its[0].t.size - 1
     we, ce = np.array(t_engine).T
-    wm, cm = np.array(t_mono).T
-    me, mm = float(np.median(we)), float(np.median(wm))
+    wn, cn = np.array(t_natural).T
+    me, mn = float(np.median(we)), float(np.median(wn))
     return {
         "case": case.label, "dt": dt, "n_steps": n_steps, "iterations": len(its),
-        "samples": len(we), "engine_s": me, "mono_s": mm, "ratio": me / mm,
-        "paired_ratio": float(np.median(we / wm)),
-        "cpu_ratio": float(np.median(ce) / np.median(cm)),
+        "samples": len(we), "engine_s": me, "natural_s": mn, "ratio": me / mn,
+        "paired_ratio": float(np.median(we / wn)),
+        "cpu_ratio": float(np.median(ce) / np.median(cn)),
         "agree": worst,
     }  # fmt: skip
 
@@ -287,7 +287,7 @@ def measure_engine(case: Case, cfg, loop, runs, reps: int) -> dict:
     return {
         "case": case.label, "dt": float(cfg.dt), "n_steps": its[0].t.size - 1,
         "iterations": len(its), "samples": len(walls), "engine_s": float(np.median(walls)),
-        "mono_s": nan, "ratio": nan, "paired_ratio": nan, "cpu_ratio": nan, "agree": nan,
+        "natural_s": nan, "ratio": nan, "paired_ratio": nan, "cpu_ratio": nan, "agree": nan,
     }  # fmt: skip
 
 
@@ -495,13 +495,13 @@ def main(argv=None) -> int:
     for r in rows:
         engine = [f"{r['engine_s'] * 1e3:.2f}", f"{r['n_steps'] / r['engine_s']:.3g}"]
         if math.isnan(r["ratio"]):
-            mono = ["—", "—", "—", "—", "—"]
+            natural = ["—", "—", "—", "—", "—"]
         else:
             ok = r["ratio"] <= MAX_RATIO
-            mono = [f"{r['mono_s'] * 1e3:.2f}", f"{r['n_steps'] / r['mono_s']:.3g}",
+            natural = [f"{r['natural_s'] * 1e3:.2f}", f"{r['n_steps'] / r['natural_s']:.3g}",
                     f"[{'green' if ok else 'red'}]{r['ratio']:.2f}×[/]",
                     f"{r['cpu_ratio']:.2f}×", f"{r['agree']:.0e}"]  # fmt: skip
-        table.add_row(r["case"], f"{r['dt']:g}", f"{r['n_steps']}", *engine, *mono)
+        table.add_row(r["case"], f"{r['dt']:g}", f"{r['n_steps']}", *engine, *natural)
     console.print(table)
     tb = Table(title="solver=trbdf2 (error-controlled, default tolerances) beside rk4, per "
                  "iteration")  # fmt: skip

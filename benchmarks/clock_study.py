@@ -45,12 +45,14 @@ from ailc_cli.schemes import chapter2 as C  # noqa: E402
 # ruff: noqa: F821
 
 
-def _rhs_clocked(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs_study(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+    """Chapter 2's rhs with τ and η from the table; with ``ALL`` (a constant of the compiled
+    copy) θ, g, d and the dead zone's m too, else the plant's ``accel`` and the actuator's
+    ``actuate`` as they are."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]
-    tau, theta, m = Yd[1, 0], Yd[1, 1], Yd[1, 2]
-    gt, dist, eta_t = Yd[2, 0], Yd[2, 1], Yd[2, 2]
+    tau, eta_t = Yd[1, 0], Yd[2, 2]
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2
     s = s_error(e_s, eta_t)
@@ -66,48 +68,25 @@ def _rhs_clocked(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragm
     v = -g.K1 * s
     for i in range(4):
         v -= sig[_BETA + i] * sig[_PHI + i]
-    a = p.actuator
-    if v >= a.b_r:
-        u = m * (v - a.b_r)
-    elif v <= a.b_l:
-        u = m * (v - a.b_l)
+    if ALL:
+        a, m = p.actuator, Yd[1, 2]
+        if v >= a.b_r:
+            u = m * (v - a.b_r)
+        elif v <= a.b_l:
+            u = m * (v - a.b_l)
+        else:
+            u = 0.0
     else:
-        u = 0.0
+        u = actuate(v, t, z, p.actuator)
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau, 1)
     dy[0] = x2
-    f = -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
-    dy[1] = f + gt * u + dist
-    sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
-    sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
-    sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
-
-
-def _rhs_partly_clocked(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
-    g = p.gains
-    x1, x2 = y[0], y[1]
-    yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]
-    tau, eta_t = Yd[1, 0], Yd[2, 2]  # the rest from the components, as they are
-    e1, e2 = x1 - yd, x2 - yd1
-    e_s = g.lam * e1 + e2
-    s = s_error(e_s, eta_t)
-    mu = g.lam * e2 + g.K * e_s - yd2
-    w = 0.5 * g.b * tanh2_over_s(s, eta_t) * (e1 * e1 + e2 * e2)
-    sig[_PHI] = 1.0
-    sig[_PHI + 1] = mu + w * g.h1 * g.h1
-    sig[_PHI + 2] = s
-    sig[_PHI + 3] = w * g.h2 * g.h2
-    weight_law(prev_S, p.dt, t, _BETA, g.q, s, sig[_PHI : _PHI + 4], sig, p.law)
-    for i in range(4):
-        dy[_BETA_Y + i] = 0.0
-    v = -g.K1 * s
-    for i in range(4):
-        v -= sig[_BETA + i] * sig[_PHI + i]
-    u = actuate(v, t, z, p.actuator)
-    x1_tau = delayed(Y, n, p.dt, t, y, t - tau, 0)
-    x2_tau = delayed(Y, n, p.dt, t, y, t - tau, 1)
-    dy[0] = x2
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
+    if ALL:
+        theta = Yd[1, 1]
+        f = -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
+        dy[1] = f + Yd[2, 0] * u + Yd[2, 1]
+    else:
+        dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
@@ -132,11 +111,12 @@ def _table(loop, dt: float, n_steps: int) -> np.ndarray:
     return out
 
 
-def _compiled(loop, rhs, name: str):
+def _compiled(loop, every: bool, name: str):
+    """The RK4 loop around :func:`_rhs_study` (``ALL`` = ``every``)."""
     scope = dict(loop.integrate._rhs.__globals__, s_error=L.inlined(s_error),
                  tanh2_over_s=L.inlined(tanh2_over_s), _PHI=C._PHI, _BETA=C._BETA,
-                 _BETA_Y=C._BETA_Y, SIG=C.SIG, math=math)  # fmt: skip
-    copy = njit(types.FunctionType(rhs.__code__, scope, f"rhs_{name}"))
+                 _BETA_Y=C._BETA_Y, SIG=C.SIG, math=math, ALL=every)  # fmt: skip
+    copy = njit(types.FunctionType(_rhs_study.__code__, scope, f"rhs_{name}"))
     shape = L.Shape(len(loop.states), len(loop.signals), loop.n_noise, 3)
     return L.Loop(f"integrate_{name}", copy, loop.integrate._update).compiled(L.RK4, shape)
 
@@ -152,8 +132,8 @@ def main(reps: int = 300) -> None:
     it2 = L.run_iteration(loop, 2, x0, noise, it1, cfg.T, dt, 1e8, rk4)
     it3 = L.run_iteration(loop, 3, x0, noise, it2, cfg.T, dt, 1e8, rk4)
     loops = {
-        "clocked": _compiled(loop, _rhs_clocked, "clock_study"),
-        "partly clocked": _compiled(loop, _rhs_partly_clocked, "clock_study_partly"),
+        "clocked": _compiled(loop, True, "clock_study"),
+        "partly clocked": _compiled(loop, False, "clock_study_partly"),
     }
 
     def scratch(f):

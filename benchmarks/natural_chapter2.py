@@ -18,9 +18,9 @@ closed loop chatters, and fixed-step RK4 amplifies one-ulp differences in the tr
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
+from natural_pieces import NaturalLoop, dead_zone, history, layer_s
 from numba import njit
 
 # §2.5 experiment 1 (the learning gain q of (2.24) is an argument: bench.py reads it from cfg)
@@ -37,12 +37,7 @@ def _control(t, x1, x2, p0, p1, p2, p3, q):  # pragma: no cover
     e1, e2 = x1 - st, x2 - ct
     es = LAM * e1 + e2
     eta = EPSILON * math.exp(-K * t)  # (2.7)
-    if es > eta:  # (2.6), (2.8)
-        s = es - eta
-    elif es < -eta:
-        s = es + eta
-    else:
-        s = 0.0
+    s = layer_s(es, eta)  # (2.6), (2.8)
     mu = LAM * e2 + K * es + st  # (2.12), ÿ_d = −sin t
     r = s / eta  # tanh²(s/η)/s, 0 at s = 0 (Lemma 2.1)
     if math.fabs(r) < 1e-6:
@@ -57,29 +52,8 @@ def _control(t, x1, x2, p0, p1, p2, p3, q):  # pragma: no cover
     b2 = p2 + q * s * s
     b3 = p3 + q * s * w
     v = -K1 * s - b0 - b1 * phi1 - b2 * s - b3 * w  # (2.23)
-    m = 1.0 + 0.2 * st  # (2.3)
-    if v >= B_R:
-        u = m * (v - B_R)
-    elif v <= B_L:
-        u = m * (v - B_L)
-    else:
-        u = 0.0
+    u = dead_zone(v, 1.0 + 0.2 * st, B_R, B_L)  # (2.3)
     return u, s, b0, b1, b2, b3, st, ct
-
-
-@njit(inline="always")
-def _history(X, n, dt, t, x, td, j):  # pragma: no cover
-    """x_j(td) from the grid rows 0..n and the stage value ``x`` at ``t``."""
-    if td <= 0.0:
-        return X[0, j]
-    tn = n * dt
-    if td >= tn:
-        a = (td - tn) / (t - tn)
-        return (1.0 - a) * X[n, j] + a * x
-    pos = td / dt
-    i = min(int(pos), n - 1)
-    a = pos - i
-    return (1.0 - a) * X[i, j] + a * X[i + 1, j]
 
 
 @njit(inline="always")
@@ -87,14 +61,14 @@ def _f(t, x1, x2, X, n, dt, p0, p1, p2, p3, q):  # pragma: no cover
     """ẋ of (2.56) under (2.23), and s and β̂_k at t."""
     u, s, b0, b1, b2, b3, st, ct = _control(t, x1, x2, p0, p1, p2, p3, q)
     td = t - 0.5 * (1.0 + st)  # τ(t) = 0.5(1 + sin t)
-    x1d = _history(X, n, dt, t, x1, td, 0)
-    x2d = _history(X, n, dt, t, x2, td, 1)
+    x1d = history(X, n, dt, t, x1, td, 0)
+    x2d = history(X, n, dt, t, x2, td, 1)
     theta = math.fabs(ct)
     f = -(x1 + x2) * theta + math.exp(-theta * (x1d * x1d + x2d * x2d))
     return x2, f + (2.0 + 0.5 * st) * u + 0.1 * st, s, b0, b1, b2, b3
 
 
-@njit(cache=True)
+@njit
 def chapter2_exp1(x0, q, P, dt, n_steps, X, beta, s_out):  # pragma: no cover
     """One iteration on t_n = n dt, n = 0..n_steps, from x(0) = ``x0``, learning gain ``q``,
     β̂_{k−1} = ``P`` on the grid (zeros for k = 1). Fills ``X``, ``beta`` (β̂_k) and ``s_out``;
@@ -122,40 +96,25 @@ def chapter2_exp1(x0, q, P, dt, n_steps, X, beta, s_out):  # pragma: no cover
     return n_steps + 1
 
 
-class Chapter2Exp1:
-    """The yardstick as bench.py uses it: run an iteration, time one, and its s trace."""
+class Chapter2Exp1(NaturalLoop):
+    """The yardstick as bench.py uses it (:class:`natural_pieces.NaturalLoop`)."""
+
+    kernel = staticmethod(chapter2_exp1)
 
     def __init__(self, cfg):
-        self.dt = float(cfg.dt)
+        super().__init__(cfg)
         self.q = float(cfg.q)
-        self.n_steps = int(round(float(cfg.T) / self.dt))
-        self.t = np.arange(self.n_steps + 1) * self.dt
 
     def _arrays(self):
         n = self.n_steps + 1
         return np.zeros((n, 2)), np.zeros((n, 4)), np.zeros(n)
 
-    def _prev(self, previous):
-        return np.zeros((self.n_steps + 1, 4)) if previous is None else previous["beta"]
+    def _args(self, x0, noise, previous, arrays):
+        prev = np.zeros((self.n_steps + 1, 4)) if previous is None else previous["beta"]
+        return (x0, self.q, prev, self.dt, self.n_steps, *arrays)
 
-    def run(self, x0, noise, previous):
-        """Iteration from ``x0`` learning from ``previous`` (a result of this method, or None)."""
-        X, beta, s = self._arrays()
-        x0 = np.asarray(x0, dtype=np.float64)
-        n_valid = chapter2_exp1(x0, self.q, self._prev(previous), self.dt, self.n_steps, X, beta, s)
-        return {"X": X, "beta": beta, "s": s, "n_valid": n_valid}
-
-    def time(self, x0, noise, previous) -> float:
-        """Wall time of the compiled call alone (arrays allocated before the clock starts)."""
-        X, beta, s = self._arrays()
-        x0 = np.asarray(x0, dtype=np.float64)
-        prev = self._prev(previous)
-        start = time.perf_counter()
-        chapter2_exp1(x0, self.q, prev, self.dt, self.n_steps, X, beta, s)
-        return time.perf_counter() - start
-
-    def s(self, result) -> np.ndarray:
-        return result["s"]
+    def _result(self, arrays) -> dict:
+        return dict(zip(("X", "beta", "s"), arrays, strict=True))
 
     def previous_of(self, loop, it) -> dict:
         """What an iteration learns from, from the engine's iteration ``it``: its β̂ trace."""

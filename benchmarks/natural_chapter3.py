@@ -21,9 +21,9 @@ chapter 2's, this loop does not amplify one-ulp differences by its chattering.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
+from natural_pieces import NaturalLoop, dead_zone, history, layer_s
 from numba import njit
 
 # §3.5.1 experiment 1
@@ -43,21 +43,6 @@ C_PSI = ((2.0 * _J_PSI - L_PSI) / L_PSI)[:, None] * np.array([2.0, 3.0])[None, :
 
 
 @njit(inline="always")
-def _history(X, n, dt, t, x, td, j):  # pragma: no cover
-    """x_j(td) from the grid rows 0..n and the stage value ``x`` at ``t``."""
-    if td <= 0.0:
-        return X[0, j]
-    tn = n * dt
-    if td > tn:  # inside the step: t > td > t_n
-        a = (td - tn) / (t - tn)
-        return (1.0 - a) * X[n, j] + a * x
-    pos = td / dt
-    i = min(int(pos), n - 1)
-    a = pos - i
-    return (1.0 - a) * X[i, j] + a * X[i + 1, j]
-
-
-@njit(inline="always")
 def _f(t, x1, x2, beta, X, n, dt, pxi, ppsi, pbeta, rand, wxi, wpsi,
        ph_xi, ph_psi):  # fmt: skip  # pragma: no cover
     """ẋ1, ẋ2 of (3.59) under (3.25) and β̂' of (3.28), and s at t, from iteration k−1's
@@ -67,12 +52,7 @@ def _f(t, x1, x2, beta, X, n, dt, pxi, ppsi, pbeta, rand, wxi, wpsi,
     e1, e2 = x1 - st, x2 - ct
     es = LAM * e1 + e2
     eta = EPSILON * math.exp(-K * t)  # (2.7)
-    if es > eta:  # (2.6), (2.8)
-        s = es - eta
-    elif es < -eta:
-        s = es + eta
-    else:
-        s = 0.0
+    s = layer_s(es, eta)  # (2.6), (2.8)
     mu = LAM * e2 + K * es + st  # μ (3.8), as (2.12); ÿ_d = −sin t
     for j in range(L_XI):  # Φ_Ξ([x1, x2, y_d, ẏ_d]) (3.3), (3.20)
         r0, r1 = x1 - C_XI[j, 0], x2 - C_XI[j, 1]
@@ -94,15 +74,9 @@ def _f(t, x1, x2, beta, X, n, dt, pxi, ppsi, pbeta, rand, wxi, wpsi,
     r = es / eta
     sat = 1.0 if r >= 1.0 else (-1.0 if r <= -1.0 else r)  # sat(e_s/η) (2.8)
     v = -xi - psi * mu - sat * beta * robust  # (3.25)
-    m = 1.0 + 0.2 * st  # (2.3)
-    if v >= B_R:
-        u = m * (v - B_R)
-    elif v <= B_L:
-        u = m * (v - B_L)
-    else:
-        u = 0.0
-    x1d = _history(X, n, dt, t, x1, t - 0.5 * (1.0 + st), 0)  # τ1 = 0.5(1 + sin t)
-    x2d = _history(X, n, dt, t, x2, t - (1.0 - 0.5 * ct), 1)  # τ2 = 1 − 0.5 cos t
+    u = dead_zone(v, 1.0 + 0.2 * st, B_R, B_L)  # (2.3)
+    x1d = history(X, n, dt, t, x1, t - 0.5 * (1.0 + st), 0)  # τ1 = 0.5(1 + sin t)
+    x2d = history(X, n, dt, t, x2, t - (1.0 - 0.5 * ct), 1)  # τ2 = 1 − 0.5 cos t
     cos2 = ct * ct - st * st  # cos 2t
     p = x1 * x2  # (3.59)
     sp = math.sin(p)
@@ -113,7 +87,7 @@ def _f(t, x1, x2, beta, X, n, dt, pxi, ppsi, pbeta, rand, wxi, wpsi,
     return x2, f + h + g * u + d, db, s
 
 
-@njit(cache=True)
+@njit
 def chapter3_exp1(x0, beta0, Pxi, Ppsi, Pbeta, noise, dt, n_steps, X, Wxi, Wpsi, beta,
                   s_out):  # fmt: skip  # pragma: no cover
     """One iteration on t_n = n dt, n = 0..n_steps, from x(0) = ``x0``, β̂(0) = ``beta0``, with
@@ -156,47 +130,27 @@ def chapter3_exp1(x0, beta0, Pxi, Ppsi, Pbeta, noise, dt, n_steps, X, Wxi, Wpsi,
     return n_steps + 1
 
 
-class Chapter3Exp1:
-    """The yardstick as bench.py uses it: run an iteration, time one, and its s trace."""
+class Chapter3Exp1(NaturalLoop):
+    """The yardstick as bench.py uses it (:class:`natural_pieces.NaturalLoop`)."""
 
-    def __init__(self, cfg):
-        self.dt = float(cfg.dt)
-        self.n_steps = int(round(float(cfg.T) / self.dt))
-        self.t = np.arange(self.n_steps + 1) * self.dt
+    kernel = staticmethod(chapter3_exp1)
 
     def _arrays(self):
         n = self.n_steps + 1
         return np.zeros((n, 2)), np.zeros((n, L_XI)), np.zeros((n, L_PSI)), np.zeros(n), np.zeros(n)
 
-    def _prev(self, previous):
+    def _args(self, x0, noise, previous, arrays):
         """Iteration k−1's Ŵ_Ξ, Ŵ_Ψ, β̂ and β̂_k(0) = β̂_k−1(T) (3.28); Ŵ_0 = 0, β̂_0 ≡ 0."""
         n = self.n_steps + 1
         if previous is None:
-            return np.zeros((n, L_XI)), np.zeros((n, L_PSI)), np.zeros(n), 0.0
-        beta = previous["beta"]
-        return previous["Wxi"], previous["Wpsi"], beta, beta[previous["n_valid"] - 1]
-
-    def _args(self, x0, noise, previous, arrays):
-        Pxi, Ppsi, Pbeta, beta0 = self._prev(previous)
-        x0 = np.asarray(x0, dtype=np.float64)
+            Pxi, Ppsi, Pbeta, beta0 = np.zeros((n, L_XI)), np.zeros((n, L_PSI)), np.zeros(n), 0.0
+        else:
+            Pxi, Ppsi, Pbeta = previous["Wxi"], previous["Wpsi"], previous["beta"]
+            beta0 = Pbeta[previous["n_valid"] - 1]
         return (x0, beta0, Pxi, Ppsi, Pbeta, noise, self.dt, self.n_steps, *arrays)
 
-    def run(self, x0, noise, previous):
-        """Iteration from ``x0`` learning from ``previous`` (a result of this method, or None)."""
-        arrays = self._arrays()
-        n_valid = chapter3_exp1(*self._args(x0, noise, previous, arrays))
-        X, Wxi, Wpsi, beta, s = arrays
-        return {"X": X, "Wxi": Wxi, "Wpsi": Wpsi, "beta": beta, "s": s, "n_valid": n_valid}
-
-    def time(self, x0, noise, previous) -> float:
-        """Wall time of the compiled call alone (arrays allocated before the clock starts)."""
-        args = self._args(x0, noise, previous, self._arrays())
-        start = time.perf_counter()
-        chapter3_exp1(*args)
-        return time.perf_counter() - start
-
-    def s(self, result) -> np.ndarray:
-        return result["s"]
+    def _result(self, arrays) -> dict:
+        return dict(zip(("X", "Wxi", "Wpsi", "beta", "s"), arrays, strict=True))
 
     def previous_of(self, loop, it) -> dict:
         """What an iteration learns from, from the engine's iteration ``it``: its Ŵ_Ξ, Ŵ_Ψ and

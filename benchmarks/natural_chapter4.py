@@ -23,9 +23,9 @@ closed loop chatters, and fixed-step RK4 amplifies one-ulp differences in the tr
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
+from natural_pieces import NaturalLoop, history, layer_s
 from numba import njit
 
 # §4.5.1 experiment 1
@@ -49,23 +49,6 @@ def _backlash(u_n, v_n, v):  # pragma: no cover
 
 
 @njit(inline="always")
-def _history(X, n, dt, t, x, td, j):  # pragma: no cover
-    """x_j(td) from the grid rows 0..n and the stage value ``x`` at ``t``."""
-    if td <= 0.0:
-        return X[0, j]
-    tn = n * dt
-    if td >= tn:
-        if t <= tn:  # τ = 0 at t_n
-            return X[n, j]
-        a = (td - tn) / (t - tn)
-        return (1.0 - a) * X[n, j] + a * x
-    pos = td / dt
-    i = min(int(pos), n - 1)
-    a = pos - i
-    return (1.0 - a) * X[i, j] + a * X[i + 1, j]
-
-
-@njit(inline="always")
 def _f(t, x1, x2, eps, zeta, X, n, dt, pw, peps, rand, u_n, v_n, started, centres,
        w):  # fmt: skip  # pragma: no cover
     """ẋ1, ẋ2 of (4.59) behind (4.3) under (4.30), ε̂' (4.32) and ζ' at t, from Ŵ_{k−1}(t) = ``pw``
@@ -74,12 +57,7 @@ def _f(t, x1, x2, eps, zeta, X, n, dt, pw, peps, rand, u_n, v_n, started, centre
     e1, e2 = x1 - st, x2 - ct
     es = LAM * e1 + e2
     eta = EPSILON * math.exp(-K * t)  # (2.7)
-    if es > eta:  # (2.6), (2.8)
-        s = es - eta
-    elif es < -eta:
-        s = es + eta
-    else:
-        s = 0.0
+    s = layer_s(es, eta)  # (2.6), (2.8)
     w_out = 0.0
     for j in range(L):  # φ_j(Z) (3.3), Z = [x1, x2, y_d, ẏ_d, ÿ_d] (4.28)
         r0, r1 = x1 - centres[j, 0], x2 - centres[j, 1]
@@ -94,8 +72,8 @@ def _f(t, x1, x2, eps, zeta, X, n, dt, pw, peps, rand, u_n, v_n, started, centre
     deps = (GAMMA * (peps - eps) + Q2 * math.fabs(s)) / (1.0 - GAMMA)  # (4.32)
     tau1 = 0.5 * (1.0 + math.sin(0.3 * t))  # τ1 = 0.5(1 + sin 0.3t), τ2 = 0.8(1 + sin 0.5t)
     tau2 = 0.8 * (1.0 + math.sin(0.5 * t))
-    x1d = _history(X, n, dt, t, x1, t - tau1, 0)
-    x2d = _history(X, n, dt, t, x2, t - tau2, 1)
+    x1d = history(X, n, dt, t, x1, t - tau1, 0)
+    x2d = history(X, n, dt, t, x2, t - tau2, 1)
     p = x1 * x2  # (4.59)
     sp = math.sin(p)
     cg = math.cos(0.5 * t)
@@ -105,7 +83,7 @@ def _f(t, x1, x2, eps, zeta, X, n, dt, pw, peps, rand, u_n, v_n, started, centre
     return x2, -p * sp + hx + g * u + 0.5 * rand * st, deps, s * alpha, s, u, v
 
 
-@njit(cache=True)
+@njit
 def chapter4_exp1(x0, eps0, zeta0, PW, PX, noise, dt, n_steps, centres, X, W,
                   s_out):  # fmt: skip  # pragma: no cover
     """One iteration on t_n = n dt, n = 0..n_steps, from x(0) = ``x0``, ε̂(0) = ``eps0``,
@@ -147,13 +125,13 @@ def chapter4_exp1(x0, eps0, zeta0, PW, PX, noise, dt, n_steps, centres, X, W,
     return n_steps + 1
 
 
-class Chapter4Exp1:
-    """The yardstick as bench.py uses it: run an iteration, time one, and its s trace."""
+class Chapter4Exp1(NaturalLoop):
+    """The yardstick as bench.py uses it (:class:`natural_pieces.NaturalLoop`)."""
+
+    kernel = staticmethod(chapter4_exp1)
 
     def __init__(self, cfg):
-        self.dt = float(cfg.dt)
-        self.n_steps = int(round(float(cfg.T) / self.dt))
-        self.t = np.arange(self.n_steps + 1) * self.dt
+        super().__init__(cfg)
         self.zeta0 = float(cfg.zeta0)
 
     def _arrays(self):
@@ -167,26 +145,10 @@ class Chapter4Exp1:
         else:  # ε̂_k(0) = ε̂_{k−1}(T) (4.32), ζ_k(0) = ζ_{k−1}(T) (4.30)
             PW, PX = previous["W"], previous["X"]
             eps0, zeta0 = PX[previous["n_valid"] - 1, 2], PX[previous["n_valid"] - 1, 3]
-        X, W, s = arrays
-        x0 = np.asarray(x0, dtype=np.float64)
-        return x0, eps0, zeta0, PW, PX, noise, self.dt, self.n_steps, CENTRES, X, W, s
+        return (x0, eps0, zeta0, PW, PX, noise, self.dt, self.n_steps, CENTRES, *arrays)
 
-    def run(self, x0, noise, previous):
-        """Iteration from ``x0`` learning from ``previous`` (a result of this method, or None)."""
-        arrays = self._arrays()
-        n_valid = chapter4_exp1(*self._args(x0, noise, previous, arrays))
-        X, W, s = arrays
-        return {"X": X, "W": W, "s": s, "n_valid": n_valid}
-
-    def time(self, x0, noise, previous) -> float:
-        """Wall time of the compiled call alone (arrays allocated before the clock starts)."""
-        args = self._args(x0, noise, previous, self._arrays())
-        start = time.perf_counter()
-        chapter4_exp1(*args)
-        return time.perf_counter() - start
-
-    def s(self, result) -> np.ndarray:
-        return result["s"]
+    def _result(self, arrays) -> dict:
+        return dict(zip(("X", "W", "s"), arrays, strict=True))
 
     def previous_of(self, loop, it) -> dict:
         """What an iteration learns from, from the engine's iteration ``it``: its states (ε̂ and

@@ -663,7 +663,7 @@ class Loop:
     def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
         self.name, self._rhs, self._update = name, rhs.py_func, update
         self.rhs = rhs  # compiled on its own: what a test calls at one (t, y)
-        self._compiled: dict[tuple[str, Shape], Callable] = {}
+        self._compiled: dict[tuple[str, Shape | None], Callable] = {}
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
         """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape`` (RK4's only:
