@@ -19,6 +19,10 @@ actuator's YAML names by import path (``module: ailc_cli.components.actuators.ba
     that point (the engine's ``update``): the memory rolls to the point just computed; a
     memoryless actuator leaves ``z`` alone (:func:`no_memory`);
   - ``initial(A) -> z``: the memory at the start of each iteration, a float64 array;
+  - optionally ``clock(t, A) -> tuple of floats``: ``numba.njit``; the functions of t alone
+    that ``actuate`` uses (the dead zone's slope m(t)), formed once per run; ``actuate`` then
+    receives ``c``, a float64 array of those values at the stage time, in place of t
+    (:mod:`ailc_cli.components.clock`);
 
 - of the form (5.3) (:data:`FORM_5_3`), ``saturate(v, u_M) -> u``: ``numba.njit``;
 - optionally ``RULES`` (the ranges of its keys, ``actuator.<key>``) and
@@ -37,6 +41,7 @@ under the module's name and a hash of its source files, as a plant's
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from types import ModuleType
 from typing import NamedTuple
@@ -45,20 +50,24 @@ import numpy as np
 from numba import njit
 from omegaconf import DictConfig, OmegaConf
 
+from ailc_cli.components.clock import clock_size
 from ailc_cli.components.extension import apply_rules, load, made, run_hook, source_key
 from ailc_cli.components.form import Form, checked_form
+from ailc_cli.engine.loop import inlined, specialise
 
 CONTRACT = "ailc_cli.components.actuator"
 FORMS_IN = CONTRACT  # where the actuator forms are declared
 _BLACK_BOX = (("make", 1), ("actuate", 4), ("update", 4), ("initial", 1))
+_CLOCK = (("clock", 2),)  # optional: the functions of t alone that actuate takes
 # what a controller that takes any actuator needs
-FORM_BLACK_BOX = Form("u = A(v, t, z)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT)
+FORM_BLACK_BOX = Form("u = A(v, t, z)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT,
+                      optional=_CLOCK)  # fmt: skip
 # the dead zone (2.3): its parameters m0, m_amp, m_omega, b_r, b_l, which (2.23) compensates
 FORM_2_3 = Form("(2.3)", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT,
-                (FORM_BLACK_BOX,))  # fmt: skip
+                (FORM_BLACK_BOX,), _CLOCK)  # fmt: skip
 # no nonlinearity: the plant's input is the controller's output
 FORM_NONE = Form("u = v", "actuator", _BLACK_BOX, ("actuate", "update"), CONTRACT,
-                 (FORM_BLACK_BOX,))  # fmt: skip
+                 (FORM_BLACK_BOX,), _CLOCK)  # fmt: skip
 # the saturation (5.3) at the experiment's bound u_M, which chapter 5's controller compensates
 FORM_5_3 = Form("(5.3)", "actuator", (("make", 1), ("saturate", 2)), ("saturate",), CONTRACT)
 
@@ -75,13 +84,23 @@ def no_memory_initial(a) -> np.ndarray:
 
 class BlackBoxActuator(NamedTuple):
     """An actuator as a black-box controller closes its loop around it: its parameters, its
-    ``actuate``, ``update`` and ``initial`` (the contract above), and ``key``, which names the
-    compiled loop (unique per source)."""
+    module's functions as the loop calls them whatever its clock
+    (:mod:`ailc_cli.components.clock`) —
+
+    - ``clock(t, A, C, at)`` writes the module's ``clock`` values into ``C[at:at + n_clock]``
+      (none without one): the actuator's block of the loop's clock;
+    - ``actuate(v, t, C, at, z, A)`` is the module's ``actuate``, handed its clock values in
+      place of t where it has a ``clock``;
+
+    its ``update`` and ``initial`` (the contract above), ``n_clock``, and ``key``, which names
+    the compiled loop (unique per source)."""
 
     params: tuple
+    clock: Callable
     actuate: Callable
     update: Callable
     initial: Callable
+    n_clock: int
     key: str
 
 
@@ -110,8 +129,44 @@ def black_box_actuator(node) -> BlackBoxActuator:
         got = f"{z.dtype} of shape {z.shape}" if isinstance(z, np.ndarray) else type(z).__name__
         raise ValueError(f"initial() must return the memory z as a 1-D float64 array of at "
                          f"least one entry, got {got}")  # fmt: skip
-    return BlackBoxActuator(params, module.actuate, module.update, module.initial,
-                            source_key(module))  # fmt: skip
+    n, key = clock_size(module, params, CONTRACT), source_key(module)
+    clock, actuate = _loop_functions(key, module.actuate, getattr(module, "clock", None), n)
+    return BlackBoxActuator(params, clock, actuate, module.update, module.initial, n, key)
+
+
+def _no_clock(t, A, C, at):  # pragma: no cover - compiled per actuator module
+    """The block of an actuator without ``clock``: none."""
+
+
+def _clock(t, A, C, at):  # pragma: no cover - compiled per actuator module
+    """The block of an actuator with ``clock``: its values."""
+    c = module_clock(t, A)  # noqa: F821
+    for i in range(N):  # noqa: F821
+        C[at + i] = c[i]
+
+
+def _actuate_of_t(v, t, C, at, z, A):  # pragma: no cover - compiled per actuator module
+    return module_actuate(v, t, z, A)  # noqa: F821
+
+
+def _actuate_of_clock(v, t, C, at, z, A):  # pragma: no cover - compiled per actuator module
+    return module_actuate(v, C[at : at + N], z, A)  # noqa: F821
+
+
+@functools.cache
+def _loop_functions(key: str, actuate: Callable, module_clock: Callable | None,
+                    n: int) -> tuple[Callable, Callable]:  # fmt: skip
+    """:attr:`BlackBoxActuator.clock` and ``actuate`` from a module's ``actuate`` and ``clock``
+    of ``n`` values (None: no ``clock``), ``key`` its source's: made once per module's
+    functions, so that a loop built again is the same loop."""
+    key = f"{key}_{n}"
+    names = {"module_actuate": inlined(actuate), "N": n}
+    if module_clock is not None:
+        names["module_clock"] = inlined(module_clock)
+    clock = _no_clock if module_clock is None else _clock
+    actuate = _actuate_of_t if module_clock is None else _actuate_of_clock
+    return (specialise(clock, f"actuator_clock_{key}", **names),
+            specialise(actuate, f"actuator_actuate_{key}", **names))  # fmt: skip
 
 
 def saturation(node) -> Saturation:

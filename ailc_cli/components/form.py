@@ -22,8 +22,9 @@ class Form:
     """A form: ``equation`` as the book numbers it, the ``family`` it belongs to, the
     ``functions`` a module of it defines by name and number of arguments, which of them are
     ``compiled`` (``numba.njit``: called inside the closed loop), the forms it ``extends`` (a
-    module of it is one of those too), and ``contract``: the module whose docstring writes it
-    down."""
+    module of it is one of those too), ``contract``: the module whose docstring writes it
+    down, and the ``optional`` functions a module may define (compiled, checked as the others
+    where it does: a plant's or actuator's ``clock``)."""
 
     equation: str
     family: str
@@ -31,6 +32,7 @@ class Form:
     compiled: tuple[str, ...]
     contract: str
     extends: tuple[Form, ...] = ()
+    optional: tuple[tuple[str, int], ...] = ()
 
     def __str__(self) -> str:
         return self.equation
@@ -54,7 +56,8 @@ class Form:
         if missing:
             raise ValueError(f"module {module.__name__!r} lacks {', '.join(missing)} (form "
                              f"{self}: see {self.contract}), in {where}")  # fmt: skip
-        for name, arity in self.functions:
+        present = [(name, arity) for name, arity in self.optional if hasattr(module, name)]
+        for name, arity in (*self.functions, *present):
             function = getattr(module, name)
             try:
                 got = len(inspect.signature(getattr(function, "py_func", function)).parameters)
@@ -66,7 +69,8 @@ class Form:
                 raise ValueError(f"module {module.__name__!r}: {name} takes {got} arguments, "
                                  f"form {self} passes {arity} (see {self.contract}), in "
                                  f"{where}")  # fmt: skip
-        plain = [name for name in self.compiled if not hasattr(getattr(module, name), "py_func")]
+        compiled = (*self.compiled, *(name for name, _ in present))
+        plain = [name for name in compiled if not hasattr(getattr(module, name), "py_func")]
         if plain:  # the closed loop calls it from compiled code: a plain function is not found
             raise ValueError(f"{where}: {', '.join(plain)} must be compiled: decorate "
                              f"{'it' if len(plain) == 1 else 'them'} with @njit (see "

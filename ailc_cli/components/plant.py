@@ -25,7 +25,10 @@ or ``module: my_plant`` found through ``ailc run ... user=DIR``) and that define
 - of the forms (3.59) and (5.81), ``taus(t, P) -> (τ1, τ2)`` and ``accel(t, x1, x2, x_tau1,
   x_tau2, u, rand, P) -> F``: two ``numba.njit`` functions; ``rand`` is the step's random
   number on [0, 1] (seeded), for a disturbance. The delays must stay in [0, t_max]: the history
-  before t = 0 is x(0);
+  before t = 0 is x(0). Optionally ``clock(t, P) -> tuple of floats`` (``numba.njit``): the
+  functions of t alone that ``accel`` uses (g(t), d(t), ...), formed once per run; ``accel``
+  then receives ``c``, a float64 array of those values at the stage time, in place of t
+  (:mod:`ailc_cli.components.clock`);
 - of the form (1.14), ``theta(t, P) -> θ`` and ``xi(x, P) -> ξ``: two ``numba.njit`` functions;
 - optionally ``DELAYS`` (each delay's keys, formula and coefficients: checked ≥ 0 for all t
   before a run, :func:`check_delays`), ``RULES`` (the ranges of its keys, ``plant.<key>``) and
@@ -39,6 +42,7 @@ module's name and a hash of its source files: editing the module compiles again.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 from collections.abc import Callable
@@ -47,28 +51,42 @@ from typing import NamedTuple
 
 from omegaconf import DictConfig, OmegaConf
 
+from ailc_cli.components.clock import clock_size
 from ailc_cli.components.extension import apply_rules, guarded, load, made, run_hook, source_key
 from ailc_cli.components.form import Form, checked_form
+from ailc_cli.engine.loop import inlined, specialise
 from ailc_cli.errors import ConfigError
 from ailc_cli.ranges import is_number
 
 CONTRACT = "ailc_cli.components.plant"
 FORMS_IN = "ailc_cli.components.plant (or ailc_cli.components.manipulator)"  # the plant forms
 _SECOND_ORDER = (("make", 2), ("taus", 2), ("accel", 8))
-FORM_3_59 = Form("(3.59)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT)  # x(t − τ)
-FORM_5_81 = Form("(5.81)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT)  # y(t − τ)
+_CLOCK = (("clock", 2),)  # optional: the functions of t alone that accel takes
+FORM_3_59 = Form("(3.59)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT,
+                 optional=_CLOCK)  # x(t − τ)  # fmt: skip
+FORM_5_81 = Form("(5.81)", "plant", _SECOND_ORDER, ("taus", "accel"), CONTRACT,
+                 optional=_CLOCK)  # y(t − τ)  # fmt: skip
 FORM_1_14 = Form("(1.14)", "plant", (("make", 2), ("theta", 2), ("xi", 2)), ("theta", "xi"),
                  CONTRACT)  # fmt: skip
 
 
 class SecondOrderPlant(NamedTuple):
-    """A plant of the form (3.59) or (5.81) as a controller assembles it: its parameters, its
-    two compiled functions, and ``key``: unique per source of those (the compiled loop's
-    name)."""
+    """A plant of the form (3.59) or (5.81) as a controller assembles it: its parameters, and
+    its module's functions as the controller's loop calls them, whatever the module's clock
+    (:mod:`ailc_cli.components.clock`):
+
+    - ``clock(t, P, C, at)`` writes τ1(t), τ2(t) and the module's ``clock`` values into
+      ``C[at:at + n_clock]``: the plant's block of the loop's clock;
+    - ``accel(t, C, at, x1, x2, x_tau1, x_tau2, u, rand, P)`` is the module's ``accel``, handed
+      its clock values ``C[at + 2:at + n_clock]`` in place of t where it has a ``clock``;
+
+    ``n_clock`` (2 + the module's clock values) and ``key``: unique per source of those (the
+    compiled loop's name)."""
 
     params: tuple
-    taus: Callable
+    clock: Callable
     accel: Callable
+    n_clock: int
     key: str
 
 
@@ -89,13 +107,53 @@ def plant_module(name: str) -> ModuleType:
     return module
 
 
-def _chosen(cfg, form: Form, shape: type) -> tuple:
-    """The plant of ``form`` that ``cfg`` chooses (the module its node names, ``plant.module``)
-    as a ``shape``: its parameters, the form's compiled functions, its key. ``g_sign``: the
-    experiment's top-level key where it has one (chapters 3 and 4), else +1."""
+def _taus(t, P, C, at):  # pragma: no cover - compiled per plant module
+    """The block of a plant without ``clock``: its delays."""
+    C[at], C[at + 1] = module_taus(t, P)  # noqa: F821
+
+
+def _taus_and_clock(t, P, C, at):  # pragma: no cover - compiled per plant module
+    """The block of a plant with ``clock``: its delays, then its clock's values."""
+    C[at], C[at + 1] = module_taus(t, P)  # noqa: F821
+    c = module_clock(t, P)  # noqa: F821
+    for i in range(N):  # noqa: F821
+        C[at + 2 + i] = c[i]
+
+
+def _accel_of_t(t, C, at, x1, x2, x_tau1, x_tau2, u, rand, P):  # pragma: no cover
+    return module_accel(t, x1, x2, x_tau1, x_tau2, u, rand, P)  # noqa: F821
+
+
+def _accel_of_clock(t, C, at, x1, x2, x_tau1, x_tau2, u, rand, P):  # pragma: no cover
+    return module_accel(C[at + 2 : at + 2 + N], x1, x2, x_tau1, x_tau2, u, rand, P)  # noqa: F821
+
+
+@functools.cache
+def _loop_functions(key: str, taus: Callable, accel: Callable, module_clock: Callable | None,
+                    n: int) -> tuple[Callable, Callable]:  # fmt: skip
+    """:attr:`SecondOrderPlant.clock` and ``accel`` from a module's ``taus``, ``accel`` and
+    ``clock`` of ``n`` values (None: no ``clock``), ``key`` its source's: made once per
+    module's functions, so that a loop built again is the same loop."""
+    key = f"{key}_{n}"
+    names = {"module_taus": inlined(taus), "module_accel": inlined(accel), "N": n}
+    if module_clock is not None:
+        names["module_clock"] = inlined(module_clock)
+    clock = _taus if module_clock is None else _taus_and_clock
+    accel = _accel_of_t if module_clock is None else _accel_of_clock
+    return (specialise(clock, f"plant_clock_{key}", **names),
+            specialise(accel, f"plant_accel_{key}", **names))  # fmt: skip
+
+
+def _second_order(cfg) -> SecondOrderPlant:
+    """The plant of the form (3.59) or (5.81) that ``cfg`` chooses (the module its node names,
+    ``plant.module``). ``g_sign``: the experiment's top-level key where it has one (chapters 3
+    and 4), else +1."""
     module = plant_module(str(cfg.plant.module))
     params = made_params(cfg, module)
-    return shape(params, *(getattr(module, name) for name in form.compiled), source_key(module))
+    n, key = clock_size(module, params, CONTRACT), source_key(module)
+    clock, accel = _loop_functions(key, module.taus, module.accel, getattr(module, "clock", None),
+                                   n)  # fmt: skip
+    return SecondOrderPlant(params, clock, accel, 2 + n, key)
 
 
 def made_params(cfg, module: ModuleType) -> tuple:
@@ -113,17 +171,19 @@ def made_params(cfg, module: ModuleType) -> tuple:
 
 def second_order_plant(cfg) -> SecondOrderPlant:
     """The plant of the form (3.59) that ``cfg`` chooses."""
-    return _chosen(cfg, FORM_3_59, SecondOrderPlant)
+    return _second_order(cfg)
 
 
 def output_plant(cfg) -> SecondOrderPlant:
     """The plant of the form (5.81) that ``cfg`` chooses."""
-    return _chosen(cfg, FORM_5_81, SecondOrderPlant)
+    return _second_order(cfg)
 
 
 def scalar_plant(cfg) -> ScalarPlant:
-    """The plant of the form (1.14) that ``cfg`` chooses."""
-    return _chosen(cfg, FORM_1_14, ScalarPlant)
+    """The plant of the form (1.14) that ``cfg`` chooses: its parameters, ``theta`` and ``xi``,
+    its key."""
+    module = plant_module(str(cfg.plant.module))
+    return ScalarPlant(made_params(cfg, module), module.theta, module.xi, source_key(module))
 
 
 def chosen_module(cfg: DictConfig) -> ModuleType | None:

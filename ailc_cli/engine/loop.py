@@ -2,7 +2,7 @@
 
 A closed loop (a *model*) is two compiled functions with fixed signatures:
 
-``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig)``
+``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig)``
     writes the time derivative of the continuous state ``y`` into ``dy`` and every algebraic
     signal (controller output, actuator output, errors, difference-type estimates, ...) into
     ``sig``. ``Y`` is this iteration's state trajectory so far (rows ``0..n`` are valid): the
@@ -10,14 +10,23 @@ A closed loop (a *model*) is two compiled functions with fixed signatures:
     are the previous iteration's state and signal traces on the same grid, read with
     :func:`at_time`: what difference- and mixed-type learning laws need. ``noise`` is the row
     of seeded random numbers held over the current step. ``Yd[c, r]`` is y_d^{(r)}(t) of
-    output ``c``, r = 0, 1, 2 (:func:`ailc_cli.engine.reference.tabulate`). ``z`` is a small
-    discrete state (actuator memory such as backlash-like hysteresis), constant inside a step.
+    output ``c``, r = 0, 1, 2 (:func:`ailc_cli.engine.reference.tabulate`). ``C`` is the loop's
+    *clock* at the stage time: the values of its functions of t alone (the delays τ(t), the
+    layer's width η(t), a plant's or actuator's ``clock``) as ``clock`` writes them. ``z`` is a
+    small discrete state (actuator memory such as backlash-like hysteresis), constant inside a
+    step.
     A signal that only the record reads may be formed where :func:`at_grid` holds alone.
+``clock(t, p, C)``
+    writes the clock's values at ``t`` into ``C`` (:func:`no_clock`: none). An ILC trial repeats,
+    so these are the same in every iteration: RK4 reads them from a table made once per run at
+    its stage times (:meth:`ClosedLoop.clock_table`), as it reads y_d; TR-BDF2 calls ``clock``
+    at each stage time. Measured in chapter 2, the sines, cosines and exponentials of t were
+    40 % of an RK4 iteration.
 ``update(z, sig, p)``
     advances ``z`` from the signals at a grid point; called once per step, after the signals at
     ``t_n`` have been computed.
 
-``y``, ``noise``, ``Yd``, ``dy`` and ``sig`` are the loop's own work arrays, never views of
+``y``, ``noise``, ``Yd``, ``C``, ``dy`` and ``sig`` are the loop's own work arrays, never views of
 its traces: the loop copies into and out of them. A view made per stage costs two atomic
 reference-count updates of its parent; measured, the views of the stage contract and the
 reference's three sines per stage were together a fifth of chapter 2's iteration time.
@@ -173,28 +182,32 @@ def unowned(typingctx, value):
     return value(value), codegen
 
 
-def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S):  # pragma: no cover
+def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y,
+               S):  # pragma: no cover  # fmt: skip
     """Classical fixed-step RK4 over one iteration; fills ``Y`` and ``S`` on the grid.
 
-    ``R`` is the reference on the stage times (:func:`ailc_cli.engine.reference.tabulate`). Returns
+    ``R`` is the reference on the stage times (:func:`ailc_cli.engine.reference.tabulate`), ``Ck``
+    the clock there (:meth:`ClosedLoop.clock_table`). Returns
     ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first grid
     index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows before
     ``n`` are valid. Compiled per model and :class:`Shape` (``NY`` states, ``N_SIG`` signals,
-    ``N_NOISE`` noise columns, ``N_OUT`` outputs: constants, so that the copies between the
+    ``N_NOISE`` noise columns, ``N_OUT`` outputs, ``N_CLK`` clock values: constants, so that the
+    copies between the
     work arrays are unrolled); this allocates the work arrays that :func:`_rk4_steps` (the
     steps) takes unowned.
     """
     work = (z0.copy(), np.empty((4, NY)), np.empty(NY), np.empty(NY), np.empty(N_SIG),  # noqa: F821
-            np.empty(N_NOISE), np.empty((N_OUT, ORDERS)))  # noqa: F821  # fmt: skip
-    return rk4_steps(y0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S, work)  # noqa: F821
+            np.empty(N_NOISE), np.empty((N_OUT, ORDERS)), np.empty(N_CLK))  # noqa: F821  # fmt: skip
+    return rk4_steps(y0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y, S, work)  # noqa: F821
 
 
-def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S, work):  # pragma: no cover
+def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y, S,
+               work):  # pragma: no cover  # fmt: skip
     """The steps of :func:`_integrate`. The four stages of a step (and the signals at t = T) are
     one call site of ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined
     once (compiled once), not five times."""
-    p, prev_Y, prev_S, noise, R, Y, S = unowned((p, prev_Y, prev_S, noise, R, Y, S))
-    z, k, ys, dy, sig, w, Yd = unowned(work)  # the stages' derivatives k; their state ys
+    p, prev_Y, prev_S, noise, R, Ck, Y, S = unowned((p, prev_Y, prev_S, noise, R, Ck, Y, S))
+    z, k, ys, dy, sig, w, Yd, C = unowned(work)  # the stages' derivatives k; their state ys
     for i in range(NY):  # noqa: F821 - element by element: a slice assignment compiles
         Y[0, i] = y0[i]  # numba's shape-error text
     h = 0.5 * dt
@@ -215,7 +228,9 @@ def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, dt, n_steps, bound, Y, S, work):
             for c in range(N_OUT):  # noqa: F821
                 for r in range(ORDERS):
                     Yd[c, r] = R[row, c, r]
-            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+            for i in range(N_CLK):  # noqa: F821
+                C[i] = Ck[row, i]
+            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, C, dy, sig)  # noqa: F821
             for i in range(NY):  # noqa: F821
                 k[stage, i] = dy[i]
             if stage == 0:
@@ -343,8 +358,8 @@ def _tally(stats: np.ndarray, accepted: int, rejected: int, calls: int, h_min: f
     stats[0], stats[1], stats[2], stats[3] = accepted, rejected, calls, h_min
 
 
-def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, Y, S, fast, rtol,
-            atol, stats):  # pragma: no cover  # fmt: skip
+def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, n_clock, dt, n_steps, bound, Y, S,
+            fast, rtol, atol, stats):  # pragma: no cover  # fmt: skip
     """One iteration by TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996: MATLAB's ode23tb,
     DifferentialEquations.jl's TRBDF2), an L-stable, stiffly accurate singly diagonally
     implicit Runge-Kutta method of order 2 with an error estimate of order 3, error-controlled,
@@ -365,7 +380,8 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
     by W⁻¹ for stiff components) is held to ``rtol`` and ``atol`` per state. The right-hand side
     is smooth inside a grid step only (noise held over the step, the previous iteration's
     traces read linearly, actuator memory rolled per grid point), hence no step crosses a grid
-    point. ``stats`` receives [accepted steps, rejected steps, rhs evaluations, smallest step,
+    point. The reference and the clock are evaluated at each stage time. ``stats`` receives
+    [accepted steps, rejected steps, rhs evaluations, smallest step,
     stages whose Newton iterations failed].
     This allocates the work arrays that :func:`_trbdf2_steps` (the steps) takes unowned
     (:func:`unowned`).
@@ -388,6 +404,7 @@ def _trbdf2(y0, z0, p, prev_Y, prev_S, noise, ref, outputs, dt, n_steps, bound, 
             np.empty(noise.shape[1]),  # w
             np.empty((outputs, 3)),  # Yd: the reference at each stage time
             np.empty((2, ny)),  # Pr: the state and derivative at the last step's start, at tp
+            np.empty(n_clock),  # C: the clock at each stage time
             )  # fmt: skip
     return trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, fast,  # noqa: F821
                         rtol, atol, stats, work)  # fmt: skip
@@ -398,7 +415,7 @@ def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, f
     """The steps of :func:`_trbdf2`."""
     p, prev_Y, prev_S, noise, Y, S, fast, stats = unowned((p, prev_Y, prev_S, noise, Y, S, fast,
                                                           stats))  # fmt: skip
-    z, D, E, A, ta, ys, dy, F, X, cst, delta, est, B, M, piv, c, sig, w, Yd, Pr = unowned(work)
+    z, D, E, A, ta, ys, dy, F, X, cst, delta, est, B, M, piv, c, sig, w, Yd, Pr, C = unowned(work)
     H = (Y, D, E, A, ta)
     gh_factored = -1.0  # none yet
     ny, n_sig, n_noise = y0.shape[0], S.shape[1], noise.shape[1]
@@ -427,7 +444,8 @@ def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, f
             ys[i] = Y[n, i]
             A[0, i] = ys[i]
         _fill_reference(ref, t, Yd)
-        rhs(t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+        clock(t, p, C)  # noqa: F821
+        rhs(t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, C, dy, sig)  # noqa: F821
         n_f += 1
         for j in range(n_sig):
             S[n, j] = sig[j]
@@ -477,12 +495,13 @@ def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, f
                 while True:
                     if jac_from >= 0:  # forward differences of the fast columns
                         _fill_reference(ref, jac_t, Yd)
+                        clock(jac_t, p, C)  # noqa: F821
                         for i in range(ny):  # the base point and f there (est: work array)
                             cst_y = A[0, i] if jac_from == 0 else X[stage, i]
                             ys[i] = cst_y
                             est[i] = F[0, i]
                         if jac_from == 1:
-                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, C, dy,  # noqa: F821
                                 sig)  # fmt: skip
                             n_f += 1
                             for i in range(ny):
@@ -491,7 +510,7 @@ def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, f
                             col = fast[q]
                             base = ys[col]
                             ys[col] = base + FD_STEP * max(math.fabs(base), 1.0)
-                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy,  # noqa: F821
+                            rhs(jac_t, ys, z, p, H, n, prev_Y, prev_S, w, Yd, C, dy,  # noqa: F821
                                 sig)  # fmt: skip
                             step = ys[col] - base  # the increment as represented
                             ys[col] = base
@@ -503,10 +522,11 @@ def _trbdf2_steps(y0, p, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S, f
                         at_ts = False
                     for i in range(ny):
                         ys[i] = X[stage, i]
-                    if not at_ts:  # the reference at the stage time, once per stage
+                    if not at_ts:  # the reference and the clock at the stage time, once per stage
                         _fill_reference(ref, ts, Yd)
+                        clock(ts, p, C)  # noqa: F821
                         at_ts = True
-                    rhs(ts, ys, z, p, H, n, prev_Y, prev_S, w, Yd, dy, sig)  # noqa: F821
+                    rhs(ts, ys, z, p, H, n, prev_Y, prev_S, w, Yd, C, dy, sig)  # noqa: F821
                     n_f += 1
                     for i in range(ny):
                         delta[i] = cst[i] + d * hs * dy[i] - X[stage, i]
@@ -619,6 +639,25 @@ def no_update(z: np.ndarray, sig: np.ndarray, p) -> None:
     """The ``update`` of a model without discrete state."""
 
 
+def no_clock(t: float, p, C: np.ndarray) -> None:  # pragma: no cover - compiled per model
+    """The ``clock`` of a model without functions of t alone in its clock."""
+
+
+def _clock_table(p, dt, n_steps):  # pragma: no cover - compiled per model
+    """The model's ``clock`` at RK4's stage times, formed as :func:`_rk4_steps` forms them: row
+    3n at t_n = n dt, 3n + 1 at t_n + dt/2, 3n + 2 at t_n + dt (as
+    :func:`ailc_cli.engine.reference.tabulate`)."""
+    out = np.empty((3 * n_steps + 1, N_CLK))  # noqa: F821
+    h = 0.5 * dt
+    for n in range(n_steps + 1):
+        t = n * dt
+        clock(t, p, out[3 * n])  # noqa: F821
+        if n < n_steps:
+            clock(t + h, p, out[3 * n + 1])  # noqa: F821
+            clock(t + dt, p, out[3 * n + 2])  # noqa: F821
+    return out
+
+
 def specialise(func: Callable, name: str, **names: Callable) -> Callable:
     """``func`` (a plain Python function) compiled with ``names`` in place of the globals of
     those names, as a function of its own: ``name`` must be unique per choice of ``names``,
@@ -643,27 +682,40 @@ def inlined(func: Callable) -> Callable:
 
 
 class Shape(NamedTuple):
-    """The sizes a loop is compiled for: its states, signals, noise columns and outputs."""
+    """The sizes a loop is compiled for: its states, signals, noise columns, outputs and clock
+    values."""
 
     states: int
     signals: int
     noise: int
     outputs: int
+    clock: int
 
 
 class Loop:
     """A model's compiled loops, one per solver and :class:`Shape`, each compiled (or loaded
     from numba's cache) the first time it is asked for (:meth:`compiled`): the RK4 loop
     :func:`_integrate` and the TR-BDF2 loop :func:`_trbdf2`, with the model's ``rhs`` and
-    ``update`` inlined (numba ``inline="always"``: no call per stage; measured 1.04-2.1×
-    faster per iteration than a call). TR-BDF2's copy of ``rhs`` reads delayed states with
+    ``update`` (and TR-BDF2's ``clock``) inlined (numba ``inline="always"``: no call per stage;
+    measured 1.04-2.1× faster per iteration than a call), and the table of ``clock`` that RK4
+    reads (:meth:`table`). TR-BDF2's copy of ``rhs`` reads delayed states with
     :func:`delayed_dense`, from the history it is handed in place of ``Y``. ``name`` must be
-    unique per (rhs, update) pair: the loops are cached under it and the shape."""
+    unique per (rhs, update, clock): the loops are cached under it and the shape."""
 
-    def __init__(self, name: str, rhs: Callable, update: Callable) -> None:
-        self.name, self._rhs, self._update = name, rhs.py_func, update
-        self.rhs = rhs  # compiled on its own: what a test calls at one (t, y)
+    def __init__(self, name: str, rhs: Callable, update: Callable, clock: Callable) -> None:
+        self.name, self._rhs, self._update, self._clock = name, rhs.py_func, update, clock.py_func
+        self.rhs, self.clock = rhs, clock  # compiled on their own: what a test calls at one t
         self._compiled: dict[tuple[str, Shape | None], Callable] = {}
+        self._tables: dict[int, Callable] = {}
+
+    def table(self, p: tuple, dt: float, n_steps: int, n_clock: int) -> np.ndarray:
+        """The clock of params ``p`` at RK4's stage times (:func:`_clock_table`), shape
+        (3 n_steps + 1, n_clock)."""
+        if n_clock not in self._tables:
+            self._tables[n_clock] = specialise(
+                _clock_table, f"{self.name}_{n_clock}_clock", N_CLK=n_clock,
+                clock=njit(inline="always")(self._clock))  # fmt: skip
+        return self._tables[n_clock](p, dt, n_steps)
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
         """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape`` (RK4's only:
@@ -677,7 +729,7 @@ class Loop:
         update = inlined(self._update)
         if solver == RK4:
             sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise,
-                     "N_OUT": shape.outputs}  # fmt: skip
+                     "N_OUT": shape.outputs, "N_CLK": shape.clock}  # fmt: skip
             name = f"{self.name}_{'_'.join(str(v) for v in shape)}"
             stage = njit(inline="always")(self._rhs)
             steps = specialise(_rk4_steps, f"{name}_steps", rhs=stage, update=update, **sizes)
@@ -686,13 +738,15 @@ class Loop:
         copy = types.FunctionType(f.__code__, dict(f.__globals__, delayed=delayed_dense),
                                   f"{f.__name__}_dense")  # fmt: skip
         stage = njit(inline="always")(copy)
-        steps = specialise(_trbdf2_steps, f"{self.name}_trbdf2_steps", rhs=stage, update=update)
+        steps = specialise(_trbdf2_steps, f"{self.name}_trbdf2_steps", rhs=stage, update=update,
+                           clock=njit(inline="always")(self._clock))  # fmt: skip
         return specialise(_trbdf2, f"{self.name}_trbdf2", trbdf2_steps=steps)
 
 
-def bind(name: str, rhs: Callable, update: Callable = no_update) -> Loop:
-    """The loops of one model (:class:`Loop`)."""
-    return Loop(name, rhs, update)
+def bind(name: str, rhs: Callable, update: Callable = no_update,
+         clock: Callable | None = None) -> Loop:  # fmt: skip
+    """The loops of one model (:class:`Loop`); ``clock`` None: :func:`no_clock`."""
+    return Loop(name, rhs, update, clock or specialise(no_clock, f"clock_{name}"))
 
 
 # The longest combination key a compiled function's name holds whole (a longer one is cut to
@@ -703,17 +757,20 @@ MAX_KEY = 160
 
 @functools.cache
 def loop_of(name: str, key: str, rhs: Callable, update: Callable,
-            parts: tuple[tuple[str, Callable], ...] = (), **names: object) -> Loop:  # fmt: skip
+            parts: tuple[tuple[str, Callable], ...] = (), clock: Callable = no_clock,
+            **names: object) -> Loop:  # fmt: skip
     """The loop of controller ``name`` around the components whose compiled functions are
     ``names`` (``key``: unique per their sources) — the one way a controller's loop is
-    assembled and its components injected. Its ``rhs`` and ``update`` are plain Python
-    functions that call the components by those global names; ``parts`` are (name, plain
+    assembled and its components injected. Its ``rhs``, ``update`` and ``clock`` (the model's
+    functions of t alone, :func:`no_clock` by default) are plain Python functions that call the
+    components by those global names; ``parts`` are (name, plain
     function) pairs of the controller's own pieces that call them too (§5.3's observer,
     controller and laws, which see only y), each compiled with ``names`` as
     ``<part>_<name>_<key>`` and handed to ``rhs`` under its name; ``names`` may also hold
     constants of the compiled code (chapter 6's ``TRUE_MODEL``: numba drops the branch not
-    taken). ``rhs`` and ``update`` are compiled as ``rhs_<name>_<key>`` and
-    ``update_<name>_<key>`` and bound as ``integrate_<name>_<key>`` (a ``key`` longer than
+    taken). ``rhs``, ``update`` and ``clock`` are compiled as ``rhs_<name>_<key>``,
+    ``update_<name>_<key>`` and ``clock_<name>_<key>`` and bound as ``integrate_<name>_<key>``
+    (a ``key`` longer than
     :data:`MAX_KEY` shortened, still unique per combination; once per process: a second
     build of the same combination gets the same loop). Every compiled function that takes the
     loop's params is compiled per combination: numba's cache index of a function lists the
@@ -725,7 +782,8 @@ def loop_of(name: str, key: str, rhs: Callable, update: Callable,
     names.update({part: inlined(specialise(func, f"{part}_{name}_{key}", **names))
                   for part, func in parts})  # fmt: skip
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
-                specialise(update, f"update_{name}_{key}", **names))  # fmt: skip
+                specialise(update, f"update_{name}_{key}", **names),
+                specialise(clock, f"clock_{name}_{key}", **names))  # fmt: skip
 
 
 def passes(ended: Iteration, learned: Iteration | None) -> Iteration:
@@ -746,7 +804,8 @@ class ClosedLoop:
     traces and ``initial``'s ``previous``). It returns a new :class:`Iteration` and never edits
     ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
     traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
-    ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``.
+    ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``;
+    ``n_clock`` the number of values the loop's ``clock`` writes, handed to ``rhs`` as ``C``.
     ``fast`` names the states whose columns of the Jacobian TR-BDF2 computes: those the
     boundary layer's error is formed from (the stiff mode, docs/decisions.md); the plant's
     states unless a loop says otherwise.
@@ -762,9 +821,28 @@ class ClosedLoop:
     reference: Reference
     outputs: int = 1
     n_noise: int = 0
+    n_clock: int = 0
     fast: tuple[str, ...] = ()  # TR-BDF2's Jacobian columns; () = the plant's states
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
+    _clock_tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def clock_at(self, t: float) -> np.ndarray:
+        """The loop's clock at ``t``: what ``rhs`` is handed as ``C`` there."""
+        C = np.empty(self.n_clock)
+        self.integrate.clock(t, self.params, C)
+        return C
+
+    def clock_table(self, dt: float, n_steps: int) -> np.ndarray:
+        """The clock at RK4's stage times (:meth:`Loop.table`), made once per grid for this
+        loop's params: every iteration of a run reads the same table."""
+        key = (dt, n_steps)
+        if key not in self._clock_tables:
+            if len(self._clock_tables) > 1:  # the run's grid and warm_up's one step
+                self._clock_tables.clear()
+            self._clock_tables[key] = self.integrate.table(self.params, dt, n_steps,
+                                                           self.n_clock)  # fmt: skip
+        return self._clock_tables[key]
 
     def reference_table(self, dt: float, n_steps: int) -> np.ndarray:
         """The reference on the grid's stage times (:func:`ailc_cli.engine.reference.tabulate`),
@@ -830,7 +908,7 @@ def _reference(loop: ClosedLoop, solver: Solver, dt: float, n_steps: int):
 
 def shape_of(loop: ClosedLoop) -> Shape:
     """The sizes ``loop``'s compiled loops are made for."""
-    return Shape(len(loop.states), len(loop.signals), loop.n_noise, loop.outputs)
+    return Shape(len(loop.states), len(loop.signals), loop.n_noise, loop.outputs, loop.n_clock)
 
 
 def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y, S,
@@ -847,11 +925,12 @@ def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, ref, dt, n_steps,
                          f"{noise.shape}")  # fmt: skip
     compiled = loop.integrate.compiled(solver.name, shape)
     if solver.name == RK4:
-        return compiled(y0, z0, loop.params, prev_Y, prev_S, noise, ref, dt, n_steps, bound, Y,
-                        S)  # fmt: skip
+        clock = loop.clock_table(dt, n_steps)
+        return compiled(y0, z0, loop.params, prev_Y, prev_S, noise, ref, clock, dt, n_steps,
+                        bound, Y, S)  # fmt: skip
     return compiled(
-        y0, z0, loop.params, prev_Y, prev_S, noise, ref, loop.outputs, dt, n_steps, bound, Y, S,
-        fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
+        y0, z0, loop.params, prev_Y, prev_S, noise, ref, loop.outputs, loop.n_clock, dt, n_steps,
+        bound, Y, S, fast_columns(loop), solver.rtol, solver.atol, stats)  # fmt: skip
 
 
 def warm_up(loop: ClosedLoop, solver: Solver) -> None:

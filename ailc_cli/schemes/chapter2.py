@@ -21,6 +21,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_2_3, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
@@ -66,6 +67,7 @@ SIGNALS = [
     "v", "u", "x1_tau", "x2_tau",
 ]  # fmt: skip
 SIG = columns(SIGNALS)
+_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _PHI, _BETA = SIG.Phi1, SIG.beta_hat1  # the first of four
 _BETA_Y = STATES.index("beta_ode1")  # the baseline's β̂ (four ODE states)
 
@@ -101,7 +103,7 @@ class Params(NamedTuple):
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops
@@ -111,7 +113,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ (2.12)
     w = 0.5 * g.b * tanh2_over_s(s, eta_t) * (e1 * e1 + e2 * e2)  # (b/2s) tanh²(s/η) ‖e‖²
@@ -132,15 +134,24 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     v = -g.K1 * s  # (2.23): v = −β̂ᵀΦ − K1 s
     for i in range(4):
         v -= sig[_BETA + i] * sig[_PHI + i]
-    u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3)
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821 - (2.56): τ1 = τ2 = τ(t)
+    u = actuate(v, t, C, AT.actuator, z, p.actuator)  # noqa: F821 - u = D(v) (2.3)
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays - (2.56): τ1 = τ2 = τ(t)
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (2.56)
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
+    delays and clock) and the actuator's."""
+    g = p.gains
+    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -180,12 +191,15 @@ def build(cfg) -> ClosedLoop:
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key
     info["law_module"] = law.key
+    at = blocks(1, plant.n_clock, actuator.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="chapter2", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("chapter2", f"{plant.key}_{law.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
-                          actuate=actuator.actuate, actuator_update=actuator.update),
+                          actuate=actuator.actuate, actuator_update=actuator.update,
+                          actuator_clock=actuator.clock, clock=_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        n_clock=at.size,
         info=info,
     )  # fmt: skip

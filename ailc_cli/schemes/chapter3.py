@@ -22,6 +22,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, NoParams, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -86,6 +87,7 @@ SIGNALS = [
     "beta_hat", "xi_out", "psi_out", "W_xi_norm", "W_psi_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_xi_1..l_Ξ, W_psi_1..l_Ψ (the weights on the grid, for the next iteration)
 SIG = columns(SIGNALS)
+_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _BETA_Y = STATES.index("beta_ode")  # β̂, an ODE state in both laws
 
 
@@ -151,7 +153,7 @@ def _norm(sig, col, l) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` and ``law.mixed_module``'s ``rate`` for ``mixed_law`` (or, where
@@ -162,7 +164,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ_k (3.8), as (2.12)
     c = p.cand
@@ -190,12 +192,12 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
                                 p.mixed)  # fmt: skip
     # (3.25): v = −Ŵ_Ξᵀ Φ_Ξ − Ŵ_Ψᵀ Φ_Ψ μ − sat(e_s/η) β̂ (1 + |μ|)
     v = -xi_out - psi_out * mu - sat(e_s / eta_t) * beta * robust
-    u = actuate(v, t, z, p.actuator)  # noqa: F821 - u = D(v) (2.3), the hysteresis (4.3), ...
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    u = actuate(v, t, C, AT.actuator, z, p.actuator)  # noqa: F821 - u = D(v) (2.3), the hysteresis (4.3), ...
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (3.59)
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.beta_hat] = mu, v, u, beta
@@ -204,6 +206,15 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
         sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
         sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
+    delays and clock) and the actuator's."""
+    g = p.gains
+    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -279,13 +290,16 @@ def build(cfg) -> ClosedLoop:
     if not adaptive:
         info["mixed_law_module"] = mixed.key
     info["actuator_module"] = actuator.key  # which source ran
+    at = blocks(1, plant.n_clock, actuator.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="chapter3", states=states, signals=signals, params=params,
         integrate=loop_of("chapter3", f"{plant.key}_{laws}_{actuator.key}", _rhs, _update,
                           parts=(("adaptive_weights", _adaptive_weights),) if adaptive else (),
-                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **injected,
-                          actuate=actuator.actuate, actuator_update=actuator.update),
+                          actuate=actuator.actuate, actuator_update=actuator.update,
+                          actuator_clock=actuator.clock, clock=_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        n_clock=at.size,
         info=info,
     )  # fmt: skip

@@ -24,6 +24,7 @@ import numpy as np
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
 from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
@@ -87,6 +88,7 @@ SIGNALS = [
     "eps_hat", "W_out", "W_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_1..l (the weights on the grid, for the next iteration)
 SIG = columns(SIGNALS)
+_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _EPS_Y, _ZETA_Y = STATES.index("eps_ode"), STATES.index("zeta_ode")  # ε̂, ζ: ODE states
 
 
@@ -126,7 +128,7 @@ class Params(NamedTuple):
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
@@ -137,7 +139,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     c = p.cand
     c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
@@ -165,12 +167,12 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     n_zeta = nussbaum(g.nussbaum, zeta)
     v = n_zeta * alpha
     dy[_ZETA_Y] = s * alpha
-    u = actuate(v, t, z, p.actuator)  # noqa: F821 - the hysteresis (4.3), the dead zone (2.3), ...
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    u = actuate(v, t, C, AT.actuator, z, p.actuator)  # noqa: F821 - the hysteresis (4.3), the dead zone (2.3), ...
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (4.59)
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     if at_grid(t, n, p.dt):  # Ŵ's norm: recorded, never read by the loop
         norm = 0.0
         for j in range(l):
@@ -182,6 +184,15 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
         alpha, zeta, n_zeta, v, u)  # fmt: skip
     sig[SIG.eps_hat], sig[SIG.W_out] = eps_hat, w_out
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
+    delays and clock) and the actuator's."""
+    g = p.gains
+    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -237,13 +248,16 @@ def build(cfg) -> ClosedLoop:
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
     info["law_module"], info["mixed_law_module"] = law.key, mixed.key
+    at = blocks(1, plant.n_clock, actuator.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="chapter4", states=states, signals=signals, params=params,
         integrate=loop_of("chapter4", f"{plant.key}_{law.key}_{mixed.key}_{actuator.key}", _rhs,
                           _update, mixed_law=mixed.function,
-                          plant_taus=plant.taus, plant_accel=plant.accel, ADAPTIVE=adaptive,
+                          plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
-                          actuate=actuator.actuate, actuator_update=actuator.update),
+                          actuate=actuator.actuate, actuator_update=actuator.update,
+                          actuator_clock=actuator.clock, clock=_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        n_clock=at.size,
         info=info,
     )  # fmt: skip

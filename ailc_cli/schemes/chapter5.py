@@ -32,6 +32,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_5_3, saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_28, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -223,7 +224,7 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
     ``taus`` and ``accel`` for ``plant_taus`` and ``plant_accel``, the saturation's ``saturate``
     and the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller` (a part)."""
@@ -238,11 +239,11 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
                                     z[0], p, prev_Y, dW, dW2, sig)  # fmt: skip
     dy[_XH1], dy[_XH1 + 1], dy[_WF] = dxh1, dxh2, dwf
     u = saturate(v, g.u_M)  # noqa: F821 - (5.3)
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
     y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
     dy[0] = x2  # (5.81)
-    dy[1] = plant_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
     # y_d .. W2phi2 were written by the controller; what follows is for traces and metrics
     sig[SIG.z2] = x2 - y[_XH1 + 1]  # z2: true, unmeasured (traces only)
     sig[SIG.v], sig[SIG.u] = v, u
@@ -252,6 +253,12 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
         sig[SIG.W_norm] = _norm(W)
         sig[SIG.W2_norm] = _norm(W2)
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
+    clock)."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
 
 
 def epsilon_of(cfg) -> float:
@@ -313,14 +320,16 @@ def build(cfg) -> ClosedLoop:
     info["law_module"] = law.key
     # TR-BDF2's Jacobian block (fast): the plant and the observer (5.8), whose x̂ the boundary-layer
     # error is formed from
+    at = blocks(0, plant.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="chapter5", states=states, signals=SIGNALS, params=params,
         integrate=loop_of("chapter5", f"{plant.key}_{law.key}_{actuator.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          plant_clock=plant.clock, plant_accel=plant.accel, clock=_clock, AT=at,
                           saturate=actuator.saturate, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "law_rate": law.function}),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
+        n_clock=at.size,
         info=info,
     )  # fmt: skip

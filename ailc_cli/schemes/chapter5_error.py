@@ -46,6 +46,7 @@ from numba import njit
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, check_cutoff, learning_law, q_filter
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -224,7 +225,7 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
     ``taus`` and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
     ``weight_law``, and :func:`_controller` (a part)."""
@@ -232,7 +233,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nf, nh = g.n_f, g.n_h
     a, b, c = _XI0, _XI0 + nf, _XI0 + nf + nh
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     y_tau1 = delayed(Y, n, p.dt, t, y, t - tau1, 0)  # y(t − τ1(t))
     y_tau2 = delayed(Y, n, p.dt, t, y, t - tau2, 0)  # y(t − τ2(t))
     u, dzh1, dzh2, dw, drf, dbeta = controller(  # noqa: F821
@@ -241,7 +242,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     )  # fmt: skip
     dy[_ZH1], dy[_ZH1 + 1], dy[_W], dy[_RF], dy[_BETA] = dzh1, dzh2, dw, drf, dbeta
     dy[0] = x2  # (5.81), no saturation in §5.4
-    dy[1] = plant_accel(t, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, y_tau1, y_tau2, u, noise[0], p.plant)  # noqa: F821
     # y_d .. Delta and the Ŵ_h columns were written by the controller; the rest: traces, metrics
     sig[SIG.z2] = x2 - sig[SIG.y_d1]  # z2: true, unmeasured (traces only)
     sig[SIG.e2] = sig[SIG.z2] - y[_ZH1 + 1]  # e2 = z2 − ẑ2: unmeasured (traces only)
@@ -250,6 +251,12 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
         sig[SIG.Wf_norm] = _norm(y[c : c + nf])
         sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
     sig[SIG.beta_hat] = y[_BETA]
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
+    clock)."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
 
 
 def build(cfg) -> ClosedLoop:
@@ -321,13 +328,15 @@ def build(cfg) -> ClosedLoop:
     info["law_module"], info["mixed_law_module"] = law.key, mixed.key
     # TR-BDF2's Jacobian block (fast): the plant and the error observer, whose ẑ the boundary-layer
     # error is formed from
+    at = blocks(0, plant.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="chapter5_error", states=states, signals=signals, params=params,
         integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}_{mixed.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          plant_taus=plant.taus, plant_accel=plant.accel,
+                          plant_clock=plant.clock, plant_accel=plant.accel, clock=_clock, AT=at,
                           weight_law=law.function, mixed_law=mixed.function),
         initial=initial,
         n_plant=2,
-        fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, info=info, between=between,
+        fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, n_clock=at.size,
+        info=info, between=between,
     )  # fmt: skip

@@ -307,7 +307,7 @@ def _norm(w) -> float:
     return math.sqrt(total)
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):
     nf, ng = p.gl_f.total, p.gl_g.total
     nx = p.gl_xi.total
     a, b, c = _W0 + nf, _W0 + nf + ng, _W0 + nf + ng + nx

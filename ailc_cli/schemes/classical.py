@@ -49,6 +49,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_1_5, Coefficients, check_cutoff, law_module, q_filter
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
@@ -178,7 +179,7 @@ class Params(NamedTuple):
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
     and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
@@ -194,17 +195,24 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     ff = at_time(p.ff, p.dt, t, 0)
     fb = g.direction * (g.c_p * e + g.c_d * de + g.c_i * ie)
     v = ff + fb
-    u = actuate(v, t, z, p.actuator)  # noqa: F821
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    u = actuate(v, t, C, AT.actuator, z, p.actuator)  # noqa: F821
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2  # (2.56), (3.59), (4.59), the linear plant
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     dy[2] = de  # w' = (e − w)/τ_d
     dy[3] = e  # ∫ e
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2], sig[SIG.e1], sig[SIG.e2] = yd, yd1, yd2, e1, e2
     sig[SIG.e], sig[SIG.de], sig[SIG.ie], sig[SIG.ff], sig[SIG.fb] = e, de, ie, ff, fb
     sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
+
+
+def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
+    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
+    clock), then the actuator's."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -278,11 +286,13 @@ def build(cfg) -> ClosedLoop:
     info = {"law": str(cfg.law.name), "end_values": [], "peak_values": ["ff"]}
     info["plant_module"] = plant.key  # which source ran: its module's name and a sha256
     info["actuator_module"] = actuator.key  # which source ran
+    at = blocks(0, plant.n_clock, actuator.n_clock)  # the loop's clock: where each block starts
     return ClosedLoop(
         name="classical", states=STATES, signals=SIGNALS, params=params,
         integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,
-                          plant_taus=plant.taus, plant_accel=plant.accel,
-                          actuate=actuator.actuate, actuator_update=actuator.update),
-        initial=initial, n_plant=2, reference=reference, n_noise=1, info=info,
+                          plant_clock=plant.clock, plant_accel=plant.accel,
+                          actuate=actuator.actuate, actuator_update=actuator.update,
+                          actuator_clock=actuator.clock, clock=_clock, AT=at),
+        initial=initial, n_plant=2, reference=reference, n_noise=1, n_clock=at.size, info=info,
         between=between,
     )  # fmt: skip

@@ -71,7 +71,7 @@ class Params(NamedTuple):
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per plant and law by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
     ``theta`` and ``xi`` for ``plant_theta`` and ``plant_xi`` and the law's ``estimate`` for
     ``law_estimate``."""

@@ -19,6 +19,7 @@ import numpy as np
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
+from ailc_cli.components.clock import blocks
 from ailc_cli.components.extension import source_key
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
@@ -57,9 +58,10 @@ class Params(NamedTuple):
     dt: float
 
 
-def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no cover
+def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Rule 3: the delayed states through ``delayed``, the previous iteration through
-    ``at_time``, y_d through ``Yd``; the components by the names loop_of binds."""
+    ``at_time``, y_d through ``Yd``, the functions of t alone through the loop's clock ``C``
+    (:func:`_clock`); the components by the names loop_of binds."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd, yd1 = Yd[0, 0], Yd[0, 1]
@@ -67,15 +69,22 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):  # pragma: no co
     e_s = g.lam * e1 + e2
     u_ff = at_time(prev_S, p.dt, t, SIG.u_ff) - g.q_ff * at_time(prev_S, p.dt, t, SIG.e_s)
     v = u_ff - g.kp * e1 - g.kd * e2
-    u = actuate(v, t, z, p.actuator)  # noqa: F821
-    tau1, tau2 = plant_taus(t, p.plant)  # noqa: F821
+    u = actuate(v, t, C, AT.actuator, z, p.actuator)  # noqa: F821
+    tau1, tau2 = C[AT.plant], C[AT.plant + 1]  # noqa: F821 - the plant's delays
     x1_tau = delayed(Y, n, p.dt, t, y, t - tau1, 0)
     x2_tau = delayed(Y, n, p.dt, t, y, t - tau2, 1)
     dy[0] = x2
-    dy[1] = plant_accel(t, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
+    dy[1] = plant_accel(t, C, AT.plant, x1, x2, x1_tau, x2_tau, u, noise[0], p.plant)  # noqa: F821
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s] = yd, yd1, e1, e2, e_s
     sig[SIG.u_ff], sig[SIG.v], sig[SIG.u] = u_ff, v, u
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
+
+
+def _clock(t, p, C):  # pragma: no cover - rule 3: the functions of t alone, once per run
+    """The loop's clock (ailc_cli/components/clock.py): the plant's block (its delays and
+    clock), then the actuator's."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - rule 3: the actuator's memory, at grid points
@@ -93,11 +102,14 @@ def build(cfg) -> ClosedLoop:
         return np.array(x0, dtype=float), actuator.initial(actuator.params)
 
     key = f"{plant.key}_{actuator.key}_{source_key(sys.modules[__name__])}"
+    at = blocks(0, plant.n_clock, actuator.n_clock)  # where each block of the clock starts
     return ClosedLoop(
         name="pd_feedforward", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("pd_feedforward", key, _rhs, _update, plant_taus=plant.taus,
-                          plant_accel=plant.accel, actuate=actuator.actuate,
+        integrate=loop_of("pd_feedforward", key, _rhs, _update, clock=_clock, AT=at,
+                          plant_clock=plant.clock, plant_accel=plant.accel,
+                          actuate=actuator.actuate, actuator_clock=actuator.clock,
                           actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
+        n_clock=at.size,
         info={"law": "pd_feedforward", "end_values": [], "peak_values": ["u_ff"]},
     )  # fmt: skip

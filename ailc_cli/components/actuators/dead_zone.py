@@ -30,9 +30,21 @@ class DeadZone(NamedTuple):
 
 
 @njit(cache=True)
+def clock(t: float, a: DeadZone) -> tuple[float]:
+    """The slope m(t) = m0 + m_amp sin(m_omega t)  (2.3): the function of t alone that
+    ``actuate`` takes."""
+    return (a.m0 + a.m_amp * math.sin(a.m_omega * t),)
+
+
+@njit(cache=True)
 def dead_zone(v: float, t: float, a: DeadZone) -> float:
-    """u = D(v)  (2.3)."""
-    m = a.m0 + a.m_amp * math.sin(a.m_omega * t)
+    """u = D(v)  (2.3) at time t."""
+    return breaks(v, clock(t, a)[0], a)
+
+
+@njit(cache=True)
+def breaks(v: float, m: float, a: DeadZone) -> float:
+    """u = D(v)  (2.3) of slope m: m (v − b_r) right of b_r, m (v − b_l) left of b_l, else 0."""
     if v >= a.b_r:
         return m * (v - a.b_r)
     if v <= a.b_l:
@@ -47,9 +59,9 @@ def make(node) -> DeadZone:
 
 
 @njit(cache=True)
-def actuate(v: float, t: float, z: np.ndarray, a: DeadZone) -> float:
-    """u = D(v)  (2.3): memoryless."""
-    return dead_zone(v, t, a)
+def actuate(v: float, c: np.ndarray, z: np.ndarray, a: DeadZone) -> float:
+    """u = D(v)  (2.3): memoryless; ``c`` holds :func:`clock`'s m(t) at the stage time."""
+    return breaks(v, c[0], a)
 
 
 # The ranges of its keys (``actuator.<key>``).

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from ailc_cli.components.plant import FORM_3_59
@@ -40,17 +41,23 @@ def taus(t: float, P: Chapter2Plant) -> tuple[float, float]:
 
 
 @njit(cache=True)
+def clock(t: float, P: Chapter2Plant) -> tuple[float, float, float]:
+    """The functions of t alone in (2.56): θ = |cos t|, g(t) = g0 + g_amp sin t (times
+    ``g_sign``), d(t) = d_amp sin t."""
+    return (math.fabs(math.cos(t)), P.g_sign * (P.g0 + P.g_amp * math.sin(t)),
+            P.d_amp * math.sin(t))  # fmt: skip
+
+
+@njit(cache=True)
 def accel(
-    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
+    c: np.ndarray, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
     P: Chapter2Plant,
 ) -> float:  # fmt: skip
     """ẋ2 = f(X, X_τ, θ) + g(t) u + d(t)  (2.56),
-    f = −(x1 + x2) θ + exp(−θ (x1τ² + x2τ²)), θ = |cos t|; d has no random factor
-    (``rand`` unused)."""
-    theta = math.fabs(math.cos(t))
+    f = −(x1 + x2) θ + exp(−θ (x1τ² + x2τ²)); ``c`` holds :func:`clock`'s θ, g, d at the stage
+    time; d has no random factor (``rand`` unused)."""
+    theta, g, d = c[0], c[1], c[2]
     f = -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
-    g = P.g_sign * (P.g0 + P.g_amp * math.sin(t))
-    d = P.d_amp * math.sin(t)
     return f + g * u + d
 
 

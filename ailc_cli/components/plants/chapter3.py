@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from ailc_cli.components.plant import FORM_3_59
@@ -63,24 +64,27 @@ def taus(t: float, P: NNPlant) -> tuple[float, float]:
 
 
 @njit(cache=True)
+def clock(t: float, P: NNPlant) -> tuple[float, float, float]:
+    """The functions of t alone in (3.59), (4.59): cos(g_omega t) of g(X, t), the factor
+    h_amp sin t e^{−|cos(h_omega t)|} of h(X_τ, t), and sin t of d(t)."""
+    return (math.cos(P.g_omega * t), P.h_amp * math.sin(t) * math.exp(-math.fabs(math.cos(
+        P.h_omega * t))), math.sin(t))  # fmt: skip
+
+
+@njit(cache=True)
 def accel(
-    t: float, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
+    c: np.ndarray, x1: float, x2: float, x1_tau: float, x2_tau: float, u: float, rand: float,
     P: NNPlant,
 ) -> float:  # fmt: skip
-    """ẋ2 = f(X) + h(X_τ, t) + g(X, t) u + d(t)  (3.59), (4.59); ``rand`` is the random factor
-    of d(t) = 0.5 · rand · sin t."""
+    """ẋ2 = f(X) + h(X_τ, t) + g(X, t) u + d(t)  (3.59), (4.59); ``c`` holds :func:`clock`'s
+    values at the stage time; ``rand`` is the random factor of d(t) = 0.5 · rand · sin t."""
     p = x1 * x2
     f = -p * math.sin(p)
     sp = math.sin(p)
-    cg = math.cos(P.g_omega * t)
+    cg = c[0]
     g = P.g_sign * (P.g0 + P.g_amp * cg * cg * sp * sp)
-    h = (
-        P.h_amp
-        * math.sin(t)
-        * math.exp(-math.fabs(math.cos(P.h_omega * t)))
-        * (x1_tau * math.sin(x1_tau) + x2_tau * math.sin(x2_tau))
-    )
-    d = P.d_amp * rand * math.sin(t)
+    h = c[1] * (x1_tau * math.sin(x1_tau) + x2_tau * math.sin(x2_tau))
+    d = P.d_amp * rand * c[2]
     return f + h + g * u + d
 
 

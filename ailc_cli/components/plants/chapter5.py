@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from ailc_cli.components.plant import FORM_5_81
@@ -58,19 +59,15 @@ def f(x1: float, x2: float) -> float:
 
 
 @njit(cache=True)
-def h(t: float, y_tau1: float, y_tau2: float, P: Chapter5Plant) -> float:
-    """h(y_τ, t) = 0.5 sin t e^{−|cos 0.5t|} (y_τ1 sin y_τ1 + y_τ2 sin y_τ2)  (5.81)."""
-    return (
-        P.h_amp
-        * math.sin(t)
-        * math.exp(-math.fabs(math.cos(0.5 * t)))
-        * (y_tau1 * math.sin(y_tau1) + y_tau2 * math.sin(y_tau2))
-    )
+def clock(t: float, P: Chapter5Plant) -> tuple[float, float]:
+    """The functions of t alone in (5.81): the factor 0.5 sin t e^{−|cos 0.5t|} of h(y_τ, t),
+    and sin t of d(t)."""
+    return P.h_amp * math.sin(t) * math.exp(-math.fabs(math.cos(0.5 * t))), math.sin(t)
 
 
 @njit(cache=True)
 def accel(
-    t: float,
+    c: np.ndarray,
     x1: float,
     x2: float,
     y_tau1: float,
@@ -79,10 +76,11 @@ def accel(
     rand: float,
     P: Chapter5Plant,
 ) -> float:
-    """ẋ2 = f(X) + h(y_τ, t) + u + d(t)  (5.81), d = 0.5 · rand · sin t; ``u`` is the
-    saturated input (5.3) and ``rand`` the random factor held over the step."""
-    d = P.d_amp * rand * math.sin(t)
-    return f(x1, x2) + h(t, y_tau1, y_tau2, P) + u + d
+    """ẋ2 = f(X) + h(y_τ, t) + u + d(t)  (5.81), d = 0.5 · rand · sin t; ``c`` holds
+    :func:`clock`'s values at the stage time, ``u`` is the saturated input (5.3) and ``rand``
+    the random factor held over the step."""
+    d = P.d_amp * rand * c[1]
+    return f(x1, x2) + c[0] * (y_tau1 * math.sin(y_tau1) + y_tau2 * math.sin(y_tau2)) + u + d
 
 
 # The delays τ1, τ2 ≥ 0 for all t (ailc_cli.components.plant.check_delays), as chapter2.DELAYS.

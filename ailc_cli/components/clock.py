@@ -1,0 +1,52 @@
+"""The clock of a component: its functions of t alone, formed once per run.
+
+An ILC trial repeats on [0, T], so a component's functions of t alone — a plant's g(t) and d(t)
+of (2.56), the dead zone's slope m(t) of (2.3) — take the same values in every iteration. A
+plant or actuator module may gather them in an optional ``clock(t, P) -> tuple of floats``
+(``numba.njit``); the function of its that uses them (a plant's ``accel``, an actuator's
+``actuate``) then receives, in place of t, ``c``: a float64 array holding those values at the
+same time, ``c[i]`` the i-th. A module without ``clock`` receives t, as before.
+
+The engine (:mod:`ailc_cli.engine.loop`) forms a loop's clock — the controller's own functions
+of t (the layer's width η(t) (2.7)), the plant's delays τ1(t), τ2(t) and the components'
+clocks — once per run at RK4's stage times, as it forms y_d, and hands it to the loop's ``rhs``
+as ``C``; TR-BDF2 forms it at each stage time. Each component's values are a block of ``C``,
+at the offset :func:`blocks` gives. Measured in chapter 2 (benchmarks/clock_study.py at
+6dccb5f): the loop ran 1.14-1.22× the natural hand loop with every function of t tabulated,
+1.97× with none.
+"""
+
+from __future__ import annotations
+
+import inspect
+from types import ModuleType
+from typing import NamedTuple
+
+
+class Blocks(NamedTuple):
+    """Where each component's values start in a loop's clock ``C`` (the controller's own
+    values first, at 0, 1, ...), and ``size``: how many values ``C`` holds. A namedtuple of
+    ints: numba compiles it in as constants."""
+
+    plant: int
+    actuator: int
+    size: int
+
+
+def blocks(own: int, plant: int, actuator: int = 0) -> Blocks:
+    """The blocks of a clock of ``own`` values of the controller's, then ``plant`` values of
+    the plant's, then ``actuator`` values of the actuator's."""
+    return Blocks(own, own + plant, own + plant + actuator)
+
+
+def clock_size(module: ModuleType, params: tuple, contract: str) -> int:
+    """How many values ``module.clock(t, P)`` gives (0 for a module without ``clock``), from
+    its Python function at t = 0; ValueError, naming the file, unless it returns a tuple of
+    floats (the loop reads it by position, unchecked)."""
+    if not hasattr(module, "clock"):
+        return 0
+    got = module.clock.py_func(0.0, params)
+    if not (isinstance(got, tuple) and all(isinstance(v, float) for v in got)):
+        raise ValueError(f"{inspect.getsourcefile(module)}: clock(t, P) must return a tuple of "
+                         f"floats, got {got!r} (see {contract})")  # fmt: skip
+    return len(got)
