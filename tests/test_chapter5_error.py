@@ -181,7 +181,7 @@ def test_only_y_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, x2
         Y[:, 1] = x2  # the unmeasured history differs too
         dy, sig = np.zeros(ny), np.zeros(ns)
-        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, Yd, dy, sig)
+        rhs(2.5, y, z, loop.params, Y, 40, prev_Y, prev_S, noise, Yd, loop.clock_at(2.5), dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     u = loop.signals.index("u")

@@ -90,7 +90,7 @@ def test_chapter2_well_posed_quantities_agree_across_dt(study, key):
 
 
 @njit
-def _rhs_const_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
+def _rhs_const_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):
     """x' = −x(t − 0.5) + sin t."""
     xd = delayed(Y, n, p[0], t, y, t - 0.5, 0)
     dy[0] = -xd + math.sin(t)
@@ -103,7 +103,7 @@ def _history_cos(s):
 
 
 @njit
-def _rhs_vanishing_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, dy, sig):
+def _rhs_vanishing_delay(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):
     """x' = −x(t − τ(t)) + f(t), τ(t) = 0.5(1 + sin t) as in chapter 2 (zero at t = 3π/2),
     f manufactured so that x(t) = cos t for t ≥ 0 (and 1 before)."""
     td = t - 0.5 * (1.0 + math.sin(t))

@@ -16,6 +16,7 @@ from ailc_cli.components.actuators.backlash import Backlash
 from ailc_cli.components.actuators.backlash import advance as backlash_advance
 from ailc_cli.components.actuators.dead_zone import DeadZone, dead_zone
 from ailc_cli.components.actuators.dead_zone import actuate as dead_zone_actuate
+from ailc_cli.components.actuators.dead_zone import clock as dead_zone_clock
 from ailc_cli.components.nussbaum import EXP_ZETA2_COS, ZETA2_COS, ZETA2_SIN, nussbaum
 
 BOOK = Backlash(alpha=1.0, c=1.1635, B1=0.345, u0=0.0)  # §4.5.1 / Fig. 4.1
@@ -146,10 +147,13 @@ def test_the_backlash_memory_starts_at_u0_and_rolls():
 
 @pytest.mark.parametrize("v", [-1.0, -0.25, -0.1, 0.0, 0.2, 0.25, 3.0])
 def test_the_memoryless_actuators_leave_their_memory_alone(v):
-    """Dead zone (2.3) and none through the contract: u = D(v) and u = v, memory untouched."""
+    """Dead zone (2.3) and none through the contract: u = D(v) and u = v, memory untouched; the
+    dead zone's ``actuate`` takes its clock's m(t) in place of t."""
     dz = DeadZone(1.0, 0.2, 1.0, 0.25, -0.25)
     z = np.zeros(1)
-    assert dead_zone_actuate(v, 0.7, z, dz) == dead_zone(v, 0.7, dz)
+    c = np.array(dead_zone_clock(0.7, dz))
+    assert c[0] == 1.0 + 0.2 * math.sin(0.7)
+    assert dead_zone_actuate(v, c, z, dz) == dead_zone(v, 0.7, dz)
     assert none.actuate(v, 0.7, z, none.make(None)) == v
     no_memory(z, 1.0, v, dz)
     assert list(z) == [0.0]

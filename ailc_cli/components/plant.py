@@ -157,15 +157,17 @@ def _second_order(cfg) -> SecondOrderPlant:
 
 
 def made_params(cfg, module: ModuleType) -> tuple:
-    """The plant's parameters, ``module.make(node, g_sign)``, and its delays at t = 0 a pair
-    (checked in Python: numba says only "failed to unpack float64"); ValueError naming the
-    file otherwise."""
+    """The plant's parameters, ``module.make(node, g_sign)``, its delays at t = 0 a pair
+    (checked in Python: numba says only "failed to unpack float64") and its clock's values a
+    tuple of floats (:func:`ailc_cli.components.clock.clock_size`); ValueError naming the file
+    otherwise."""
     params = made(module, cfg.plant, float(cfg.get("g_sign", 1.0)))
     if hasattr(module, "taus"):
         got = module.taus.py_func(0.0, params)
         if not (isinstance(got, tuple) and len(got) == 2):
             raise ValueError(f"{inspect.getsourcefile(module)}: taus(t, P) must return the two "
                              f"delays (tau1, tau2), got {got!r} (see {CONTRACT})")  # fmt: skip
+    clock_size(module, params, CONTRACT)
     return params
 
 

@@ -72,13 +72,14 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     save mode keeps (:func:`traces.save_plan`, which refuses an unknown ``save_signals`` name;
     none for ``save=metrics``); in memory, whatever is saved, this and the previous
     iteration's full traces (t, states, signals on the grid), the noise, the copies that
-    the metrics and the trace file make of one, and the reference on the stage times."""
+    the metrics and the trace file make of one, and the reference and the clock on the stage
+    times."""
     n_steps = steps(cfg.T, cfg.dt)
     row = 8 * (n_steps + 1)
     one = row * (1 + len(loop.states) + len(loop.signals))
     plan = save_plan(cfg, loop)
     disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
-    table = 3 * row * loop.outputs * ORDERS  # ClosedLoop.reference_table
+    table = 3 * row * (loop.outputs * ORDERS + loop.n_clock)  # reference_table, clock_table
     dense = 2 * row * len(loop.states) if cfg.get("solver") == TRBDF2 else 0  # its D and E
     return disk, 4 * one + row * max(loop.n_noise, 1) + table + dense
 

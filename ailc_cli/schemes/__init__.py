@@ -18,8 +18,10 @@ names its controller with ``scheme:``; a law's YAML may set another (the classic
    between grid points): it reads a delayed state only with ``delayed`` (any t, from the
    history the engine hands it), the previous iteration only with ``at_time`` (any t, from the
    previous traces), y_d and its derivatives only from ``Yd`` (the engine's, at the stage
-   time), and noise only from the row it is given (held over a step); a value it keeps between
-   steps is a discrete state ``z``, advanced by ``update`` at grid points only.
+   time), its functions of t alone (delays, η(t), the components' clocks) only from ``C``,
+   which its ``clock`` writes (:mod:`ailc_cli.components.clock`), and noise only from the row
+   it is given (held over a step); a value it keeps between steps is a discrete state ``z``,
+   advanced by ``update`` at grid points only.
 4. ``ACCEPTS``: per component group chosen by name (the law), the package's options its
    loop is written for and a sentence saying what it needs; any other choice is refused before
    a run (``config.checks.check_components``), except a law of one's own, checked by the form

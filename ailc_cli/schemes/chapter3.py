@@ -154,11 +154,11 @@ def _norm(sig, col, l) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
-    ``weight_law`` and ``law.mixed_module``'s ``rate`` for ``mixed_law`` (or, where
-    ``ADAPTIVE``, :func:`_adaptive_weights` with the law's ``rate``: numba drops the branch not
-    taken) and the actuator's ``actuate`` for ``actuate``."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
+    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
+    ``weight_law`` and ``law.mixed_module``'s ``rate`` for ``mixed_law`` (or, where ``ADAPTIVE``,
+    :func:`_adaptive_weights` with the law's ``rate``: numba drops the branch not taken) and the
+    actuator's ``actuate`` for ``actuate``."""
     g = p.gains
     x1, x2, beta = y[0], y[1], y[_BETA_Y]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t

@@ -129,8 +129,8 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel``, the law's ``weights`` for
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
+    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
     branch not taken), ``law.mixed_module``'s ``rate`` for ``mixed_law``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""

@@ -225,9 +225,10 @@ def _norm(w) -> float:
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's
-    ``taus`` and ``accel`` for ``plant_taus`` and ``plant_accel``, the saturation's ``saturate``
-    and the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller` (a part)."""
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
+    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the saturation's
+    ``saturate`` and the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller`
+    (a part)."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nw, nw2 = g.n_w, g.n_w2

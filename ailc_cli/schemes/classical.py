@@ -180,8 +180,8 @@ class Params(NamedTuple):
 
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
-    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``taus``
-    and ``accel`` for ``plant_taus`` and ``plant_accel``, and the actuator's
+    """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
+    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, w, ie = y[0], y[1], y[2], y[3]

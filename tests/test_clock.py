@@ -1,0 +1,179 @@
+"""The clock (ailc_cli/components/clock.py): a loop's functions of t alone, formed once per run at
+RK4's stage times, and the optional ``clock`` of a plant or actuator module."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ailc_cli.engine.loop import steps
+from ailc_cli.running.experiment import build_loop, compose
+from tests.test_extending import _ailc, _example, _metric, own_folder
+
+
+def test_the_clock_table_holds_the_clock_at_each_stage_time():
+    """Rows 3n, 3n + 1, 3n + 2 of chapter 2's table are its clock at t_n, t_n + dt/2, t_n + dt
+    to the bit, and the clock holds η(t) (2.7), τ(t) twice, then (2.56)'s |cos t|, g(t), d(t)
+    and the dead zone's m(t) (2.3), each against its formula."""
+    cfg = compose("chapter2", ["exp=1", "dt=0.01", "T=2"])
+    loop = build_loop(cfg)
+    dt, n_steps = float(cfg.dt), steps(cfg.T, cfg.dt)
+    table = loop.clock_table(dt, n_steps)
+    assert table.shape == (3 * n_steps + 1, loop.n_clock) == (3 * n_steps + 1, 7)
+    assert loop.clock_table(dt, n_steps) is table  # once per run
+    plant, dz = cfg.plant, cfg.actuator
+    eps = loop.info["epsilon"]
+    for n in (0, 1, 57, n_steps - 1):
+        t = n * dt
+        for row, ts in ((3 * n, t), (3 * n + 1, t + 0.5 * dt), (3 * n + 2, t + dt)):
+            assert np.array_equal(table[row], loop.clock_at(ts))
+            expected = [max(eps * math.exp(-cfg.K * ts), loop.info["eta_min"]),
+                        plant.tau_amp * (1 + math.sin(ts)), plant.tau_amp * (1 + math.sin(ts)),
+                        abs(math.cos(ts)), plant.g0 + plant.g_amp * math.sin(ts),
+                        plant.d_amp * math.sin(ts),
+                        dz.m0 + dz.m_amp * math.sin(dz.m_omega * ts)]  # fmt: skip
+            assert table[row] == pytest.approx(expected, rel=1e-15, abs=1e-17)
+    assert np.array_equal(table[-1], loop.clock_at(n_steps * dt))
+
+
+# Plant (2.56) written again as a module of one's own: with CLOCK its functions of t alone from
+# a clock, without it from t; the book's arithmetic either way, so all three routes (the book's
+# module, these two) must run bit for bit alike.
+PLANT_256 = """
+import math
+from typing import NamedTuple
+from numba import njit
+
+from ailc_cli.components.plant import FORM_3_59
+
+FORM = FORM_3_59
+
+
+class P256(NamedTuple):
+    g0: float
+    g_amp: float
+    d_amp: float
+    tau_amp: float
+
+
+def make(node, g_sign):
+    return P256(node.g0, node.g_amp, node.d_amp, node.tau_amp)
+
+
+@njit(cache=True)
+def taus(t, P):
+    tau = P.tau_amp * (1.0 + math.sin(t))
+    return tau, tau
+
+
+@njit(cache=True)
+def f(theta, x1, x2, x1_tau, x2_tau):
+    return -(x1 + x2) * theta + math.exp(-theta * (x1_tau * x1_tau + x2_tau * x2_tau))
+"""
+WITH_T = """
+
+@njit(cache=True)
+def accel(t, x1, x2, x1_tau, x2_tau, u, rand, P):
+    g = P.g0 + P.g_amp * math.sin(t)
+    return f(math.fabs(math.cos(t)), x1, x2, x1_tau, x2_tau) + g * u + P.d_amp * math.sin(t)
+"""
+WITH_CLOCK = """
+
+@njit(cache=True)
+def clock(t, P):
+    return math.fabs(math.cos(t)), P.g0 + P.g_amp * math.sin(t), P.d_amp * math.sin(t)
+
+
+@njit(cache=True)
+def accel(c, x1, x2, x1_tau, x2_tau, u, rand, P):
+    return f(c[0], x1, x2, x1_tau, x2_tau) + c[1] * u + c[2]
+"""
+# The dead zone (2.3) of one's own, of t (no clock): the book's module has one.
+DEAD_ZONE_T = """
+import math
+from typing import NamedTuple
+import numpy as np
+from numba import njit
+
+from ailc_cli.components.actuator import FORM_BLACK_BOX, no_memory, no_memory_initial
+
+FORM = FORM_BLACK_BOX
+update = no_memory
+initial = no_memory_initial
+
+
+class DZ(NamedTuple):
+    m0: float
+    m_amp: float
+    m_omega: float
+    b_r: float
+    b_l: float
+
+
+def make(node):
+    return DZ(node.m0, node.m_amp, node.m_omega, node.b_r, node.b_l)
+
+
+@njit(cache=True)
+def actuate(v, t, z, A):
+    m = A.m0 + A.m_amp * math.sin(A.m_omega * t)
+    if v >= A.b_r:
+        return m * (v - A.b_r)
+    if v <= A.b_l:
+        return m * (v - A.b_l)
+    return 0.0
+"""
+
+
+@pytest.mark.parametrize("scheme", ["chapter2", "classical"])
+def test_a_plant_with_or_without_a_clock_runs_as_the_books(tmp_path, scheme):
+    """(2.56) as the book's module (with a clock, inlined), as a module of one's own with a
+    clock and as one of t (both called, not inlined): the same ∫s², ∫e1² to the bit, under
+    chapter 2's controller and the classical P-type law."""
+    law = ["law=p_type"] if scheme == "classical" else []
+    common = ["exp=1", "iterations=2", "T=3", "x0=[0.2,1.3]", "solver=rk4", *law]
+    runs = {}
+    for name, source in (("t", WITH_T), ("clock", WITH_CLOCK)):
+        folder = own_folder(tmp_path / name, "plant", "chapter2", f"p256_{name}",
+                            PLANT_256 + source)  # fmt: skip
+        for plant in (["plant=chapter2"] if name == "t" else []) + ["plant=mine"]:
+            run = tmp_path / f"run_{name}_{plant.removeprefix('plant=')}"
+            r = _ailc(folder, ["run", "chapter2", "user=.", plant, *common,
+                               f"hydra.run.dir={run}"])  # fmt: skip
+            assert r.returncode == 0, r.stderr
+            runs[f"{name} {plant}"] = run
+    metric = "int_e1_sq" if scheme == "classical" else "int_s2"
+    values = {k: _metric(run, metric) for k, run in runs.items()}
+    book = values.pop("t plant=chapter2")
+    assert len(book) == 2 and book[1] != book[0]
+    assert values == {"t plant=mine": book, "clock plant=mine": book}
+
+
+def test_an_actuator_without_a_clock_runs_as_the_books_with_one(tmp_path):
+    """The dead zone (2.3) of one's own, of t, in front of chapter 3's plant: bit for bit the
+    book's dead zone, whose ``actuate`` takes its clock's m(t)."""
+    folder = own_folder(tmp_path, "actuator", "dead_zone", "dz_t", DEAD_ZONE_T)
+    common = ["exp=1", "iterations=2", "T=3", "solver=rk4"]
+    out = []
+    for actuator in ("dead_zone", "mine"):
+        run = tmp_path / f"run_{actuator}"
+        r = _ailc(folder, ["run", "chapter3", "user=.", f"actuator={actuator}", *common,
+                           f"hydra.run.dir={run}"])  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        out.append(_metric(run, "int_s2"))
+    assert out[0] == out[1] and len(out[0]) == 2
+
+
+def test_a_clock_that_is_not_a_tuple_of_floats_is_refused(tmp_path):
+    """The loop reads a clock's values by position, unchecked: a clock returning one float is
+    refused before anything runs, naming the file and the contract."""
+    folder = _example(tmp_path)
+    source = folder / "pendulum.py"
+    source.write_text(source.read_text() + "\n\n@njit(cache=True)\ndef clock(t, P):\n"
+                      "    return math.sin(t)\n")  # fmt: skip
+    r = _ailc(folder, ["run", "chapter3", "user=.", "plant=pendulum", "iterations=1"])
+    assert r.returncode == 2, r.stderr
+    assert "clock(t, P) must return a tuple of floats, got " in r.stderr
+    assert str(source) in r.stderr and len(r.stderr.strip().splitlines()) == 1
