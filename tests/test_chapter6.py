@@ -209,8 +209,8 @@ def test_only_q_reaches_observer_controller_and_laws():
         y[0], y[1] = 0.4, 0.9
         y[2], y[3] = dq
         dy, sig = np.zeros(ny), np.zeros(ns)
-        rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, Yd, loop.clock_at(0.035), dy,
-            sig)
+        C = loop.clock_at(0.035)
+        rhs(0.035, y, z, loop.params, Y, 35, prev_Y, prev_S, noise, Yd, C, dy, sig)
         out.append((dy.copy(), sig.copy()))
     (dy_a, sig_a), (dy_b, sig_b) = out
     for name in ("u_1", "u_2", "ur_1", "ur_2"):
