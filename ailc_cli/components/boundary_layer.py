@@ -40,6 +40,20 @@ def eta(epsilon: float, K: float, t: float, eta_min: float = 0.0) -> float:
 ETA_MIN = 9e-7
 
 
+# η(t)'s place in the clock of a loop around the layer (ailc_cli.components.clock): the first
+ETA = 0
+
+
+def layer_clock(t, p, C):  # pragma: no cover - compiled per loop by engine.loop.loop_of
+    """The clock of a controller of chapters 2-4 (its ``clock`` for ``loop_of``): η(t) (2.7),
+    floored at ``eta_min``, at ``C[ETA]``, then the plant's block and the actuator's at the
+    offsets ``AT`` (:func:`ailc_cli.components.clock.blocks`)."""
+    g = p.gains
+    C[ETA] = eta(g.epsilon, g.K, t, g.eta_min)
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
+
+
 def eta_floor(cfg) -> float:
     """The floor of η(t) that ``cfg`` asks for: its ``eta_min``, or where that is null the
     solver's default — :data:`ETA_MIN` under TR-BDF2, none (the book's η) under ``rk4``."""

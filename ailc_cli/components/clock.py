@@ -39,6 +39,20 @@ def blocks(own: int, plant: int, actuator: int = 0) -> Blocks:
     return Blocks(own, own + plant, own + plant + actuator)
 
 
+def plant_and_actuator(t, p, C):  # pragma: no cover - compiled per loop by engine.loop.loop_of
+    """A loop's clock of the plant's block, then the actuator's, at the offsets ``AT`` (the
+    classical laws' ``clock`` for ``loop_of``; the controllers of chapters 2-4 add η(t):
+    :func:`ailc_cli.components.boundary_layer.layer_clock`)."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
+
+
+def plant_block(t, p, C):  # pragma: no cover - compiled per loop by engine.loop.loop_of
+    """A loop's clock of the plant's block alone (chapter 5's controllers: their saturation has
+    no clock, their η(t) is the observer-controller's own)."""
+    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
+
+
 def clock_size(module: ModuleType, params: tuple, contract: str) -> int:
     """How many values ``module.clock(t, P)`` gives (0 for a module without ``clock``), from
     its Python function at t = 0; ValueError, naming the file, unless it returns a tuple of

@@ -20,7 +20,13 @@ import numpy as np
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_2_3, black_box_actuator
-from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, tanh2_over_s
+from ailc_cli.components.boundary_layer import (
+    ETA,
+    eta_floor,
+    layer_clock,
+    s_error,
+    tanh2_over_s,
+)
 from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
@@ -67,7 +73,6 @@ SIGNALS = [
     "v", "u", "x1_tau", "x2_tau",
 ]  # fmt: skip
 SIG = columns(SIGNALS)
-_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _PHI, _BETA = SIG.Phi1, SIG.beta_hat1  # the first of four
 _BETA_Y = STATES.index("beta_ode1")  # the baseline's β̂ (four ODE states)
 
@@ -105,7 +110,7 @@ class Params(NamedTuple):
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
+    for ``plant_accel`` (its delays from the loop's clock ``C``), the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
     branch not taken) and the actuator's ``actuate`` for ``actuate``."""
     g = p.gains
@@ -113,7 +118,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
+    eta_t = C[ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ (2.12)
     w = 0.5 * g.b * tanh2_over_s(s, eta_t) * (e1 * e1 + e2 * e2)  # (b/2s) tanh²(s/η) ‖e‖²
@@ -143,15 +148,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2] = yd, yd1, yd2
     sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s], sig[SIG.eta], sig[SIG.s] = e1, e2, e_s, eta_t, s
     sig[SIG.mu], sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau], sig[SIG.x2_tau] = mu, v, u, x1_tau, x2_tau
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
-    delays and clock) and the actuator's."""
-    g = p.gains
-    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
-    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -198,7 +194,7 @@ def build(cfg) -> ClosedLoop:
                           plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=_clock, AT=at),
+                          actuator_clock=actuator.clock, clock=layer_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         n_clock=at.size,
         info=info,

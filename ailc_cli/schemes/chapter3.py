@@ -21,7 +21,7 @@ from numba import njit
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.boundary_layer import ETA, eta_floor, layer_clock, s_error, sat
 from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, NoParams, learning_law
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
@@ -87,7 +87,6 @@ SIGNALS = [
     "beta_hat", "xi_out", "psi_out", "W_xi_norm", "W_psi_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_xi_1..l_Ξ, W_psi_1..l_Ψ (the weights on the grid, for the next iteration)
 SIG = columns(SIGNALS)
-_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _BETA_Y = STATES.index("beta_ode")  # β̂, an ODE state in both laws
 
 
@@ -155,7 +154,7 @@ def _norm(sig, col, l) -> float:
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
+    for ``plant_accel`` (its delays from the loop's clock ``C``), the law's ``weights`` for
     ``weight_law`` and ``law.mixed_module``'s ``rate`` for ``mixed_law`` (or, where ``ADAPTIVE``,
     :func:`_adaptive_weights` with the law's ``rate``: numba drops the branch not taken) and the
     actuator's ``actuate`` for ``actuate``."""
@@ -164,7 +163,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
+    eta_t = C[ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     mu = g.lam * e2 + g.K * e_s - yd2  # μ_k (3.8), as (2.12)
     c = p.cand
@@ -206,15 +205,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
         sig[SIG.W_xi_norm] = _norm(sig, g.col_xi, phi_xi.shape[0])
         sig[SIG.W_psi_norm] = _norm(sig, g.col_psi, phi_psi.shape[0])
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
-    delays and clock) and the actuator's."""
-    g = p.gains
-    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
-    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -298,7 +288,7 @@ def build(cfg) -> ClosedLoop:
                           plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **injected,
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=_clock, AT=at),
+                          actuator_clock=actuator.clock, clock=layer_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         n_clock=at.size,
         info=info,

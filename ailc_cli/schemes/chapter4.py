@@ -23,7 +23,7 @@ import numpy as np
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.boundary_layer import eta, eta_floor, s_error, sat
+from ailc_cli.components.boundary_layer import ETA, eta_floor, layer_clock, s_error, sat
 from ailc_cli.components.clock import blocks
 from ailc_cli.components.law import FORM_3_26, FORM_SIGMA, learning_law
 from ailc_cli.components.nussbaum import kind_of, nussbaum, nussbaum_kind
@@ -88,7 +88,6 @@ SIGNALS = [
     "eps_hat", "W_out", "W_norm", "x1_tau1", "x2_tau2",
 ]  # fmt: skip  # + W_1..l (the weights on the grid, for the next iteration)
 SIG = columns(SIGNALS)
-_ETA = 0  # η(t) (2.7): the controller's own value in the loop's clock (components.clock)
 _EPS_Y, _ZETA_Y = STATES.index("eps_ode"), STATES.index("zeta_ode")  # ε̂, ζ: ODE states
 
 
@@ -130,7 +129,7 @@ class Params(NamedTuple):
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
+    for ``plant_accel`` (its delays from the loop's clock ``C``), the law's ``weights`` for
     ``weight_law`` (or, where ``ADAPTIVE``, its ``rate`` for ``adaptive_rate``: numba drops the
     branch not taken), ``law.mixed_module``'s ``rate`` for ``mixed_law``, and the actuator's
     ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
@@ -139,7 +138,7 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
     e1, e2 = x1 - yd, x2 - yd1
     e_s = g.lam * e1 + e2  # e_s = [Λᵀ 1] e
-    eta_t = C[_ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
+    eta_t = C[ETA]  # η(t) (2.7), floored at eta_min: from the loop's clock
     s = s_error(e_s, eta_t)  # (2.6)
     c = p.cand
     c[0], c[1], c[2], c[3], c[4], c[5], c[6] = x1, x2, yd, yd1, yd2, e1, e2
@@ -184,15 +183,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
         alpha, zeta, n_zeta, v, u)  # fmt: skip
     sig[SIG.eps_hat], sig[SIG.W_out] = eps_hat, w_out
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): η(t), then the plant's block (its
-    delays and clock) and the actuator's."""
-    g = p.gains
-    C[_ETA] = eta(g.epsilon, g.K, t, g.eta_min)  # (2.7), floored at eta_min
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
-    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -256,7 +246,7 @@ def build(cfg) -> ClosedLoop:
                           plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=_clock, AT=at),
+                          actuator_clock=actuator.clock, clock=layer_clock, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
         n_clock=at.size,
         info=info,

@@ -32,7 +32,7 @@ from numba import njit
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_5_3, saturation
 from ailc_cli.components.boundary_layer import eta, s_error, tanh2_over_s
-from ailc_cli.components.clock import blocks
+from ailc_cli.components.clock import blocks, plant_block
 from ailc_cli.components.law import FORM_3_28, FORM_SIGMA, learning_law
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -226,9 +226,8 @@ def _norm(w) -> float:
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the saturation's
-    ``saturate`` and the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller`
-    (a part)."""
+    for ``plant_accel`` (its delays from the loop's clock ``C``), the saturation's ``saturate`` and
+    the law's ``rate`` for ``saturate`` and ``law_rate``, and :func:`_controller` (a part)."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
     nw, nw2 = g.n_w, g.n_w2
@@ -254,12 +253,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     if at_grid(t, n, p.dt):  # the weights' norms: recorded, never read by the loop
         sig[SIG.W_norm] = _norm(W)
         sig[SIG.W2_norm] = _norm(W2)
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
-    clock)."""
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
 
 
 def epsilon_of(cfg) -> float:
@@ -326,7 +319,8 @@ def build(cfg) -> ClosedLoop:
         name="chapter5", states=states, signals=SIGNALS, params=params,
         integrate=loop_of("chapter5", f"{plant.key}_{law.key}_{actuator.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          plant_clock=plant.clock, plant_accel=plant.accel, clock=_clock, AT=at,
+                          clock=plant_block, AT=at, plant_clock=plant.clock,
+                          plant_accel=plant.accel,
                           saturate=actuator.saturate, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "law_rate": law.function}),
         initial=initial, n_plant=2,

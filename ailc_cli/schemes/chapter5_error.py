@@ -46,7 +46,7 @@ from numba import njit
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_NONE
-from ailc_cli.components.clock import blocks
+from ailc_cli.components.clock import blocks, plant_block
 from ailc_cli.components.law import FORM_3_26, check_cutoff, learning_law, q_filter
 from ailc_cli.components.plant import FORM_5_81, output_plant
 from ailc_cli.components.rbf import RBF, evaluate_inputs, from_config, rbf_net
@@ -227,7 +227,7 @@ def _norm(w) -> float:
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), the law's ``weights`` for
+    for ``plant_accel`` (its delays from the loop's clock ``C``), the law's ``weights`` for
     ``weight_law``, and :func:`_controller` (a part)."""
     g = p.gains
     x1, x2 = y[0], y[1]  # the plant's state; only y = x1 is passed on
@@ -251,12 +251,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
         sig[SIG.Wf_norm] = _norm(y[c : c + nf])
         sig[SIG.Wh_norm] = _norm(sig[_N_SIG : _N_SIG + nh])
     sig[SIG.beta_hat] = y[_BETA]
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
-    clock)."""
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
 
 
 def build(cfg) -> ClosedLoop:
@@ -333,7 +327,8 @@ def build(cfg) -> ClosedLoop:
         name="chapter5_error", states=states, signals=signals, params=params,
         integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}_{mixed.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          plant_clock=plant.clock, plant_accel=plant.accel, clock=_clock, AT=at,
+                          clock=plant_block, AT=at, plant_clock=plant.clock,
+                          plant_accel=plant.accel,
                           weight_law=law.function, mixed_law=mixed.function),
         initial=initial,
         n_plant=2,

@@ -49,7 +49,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.clock import blocks
+from ailc_cli.components.clock import blocks, plant_and_actuator
 from ailc_cli.components.law import FORM_1_5, Coefficients, check_cutoff, law_module, q_filter
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
@@ -181,8 +181,8 @@ class Params(NamedTuple):
 
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Compiled per combination by :func:`ailc_cli.engine.loop.loop_of`, with the plant's ``accel``
-    for ``plant_accel`` (its delays from the clock ``C``, :func:`_clock`), and the actuator's
-    ``actuate`` and ``update`` for ``actuate`` and ``actuator_update``."""
+    for ``plant_accel`` (its delays from the loop's clock ``C``), and the actuator's ``actuate`` and
+    ``update`` for ``actuate`` and ``actuator_update``."""
     g = p.gains
     x1, x2, w, ie = y[0], y[1], y[2], y[3]
     yd, yd1, yd2 = Yd[0, 0], Yd[0, 1], Yd[0, 2]  # y_d, ẏ_d, ÿ_d at t
@@ -206,13 +206,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.y_d2], sig[SIG.e1], sig[SIG.e2] = yd, yd1, yd2, e1, e2
     sig[SIG.e], sig[SIG.de], sig[SIG.ie], sig[SIG.ff], sig[SIG.fb] = e, de, ie, ff, fb
     sig[SIG.v], sig[SIG.u], sig[SIG.x1_tau1], sig[SIG.x2_tau2] = v, u, x1_tau, x2_tau
-
-
-def _clock(t, p, C):  # pragma: no cover - compiled per combination by loop_of
-    """The loop's clock (:mod:`ailc_cli.components.clock`): the plant's block (its delays and
-    clock), then the actuator's."""
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
-    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - compiled per actuator by loop_of
@@ -292,7 +285,7 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,
                           plant_clock=plant.clock, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=_clock, AT=at),
+                          actuator_clock=actuator.clock, clock=plant_and_actuator, AT=at),
         initial=initial, n_plant=2, reference=reference, n_noise=1, n_clock=at.size, info=info,
         between=between,
     )  # fmt: skip

@@ -19,7 +19,7 @@ import numpy as np
 
 from ailc_cli.components import observer
 from ailc_cli.components.actuator import FORM_BLACK_BOX, black_box_actuator
-from ailc_cli.components.clock import blocks
+from ailc_cli.components.clock import blocks, plant_and_actuator
 from ailc_cli.components.extension import source_key
 from ailc_cli.components.plant import FORM_3_59, second_order_plant
 from ailc_cli.engine import reference as ref
@@ -61,7 +61,7 @@ class Params(NamedTuple):
 def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no cover
     """Rule 3: the delayed states through ``delayed``, the previous iteration through
     ``at_time``, y_d through ``Yd``, the functions of t alone through the loop's clock ``C``
-    (:func:`_clock`); the components by the names loop_of binds."""
+    (``plant_and_actuator``); the components by the names loop_of binds."""
     g = p.gains
     x1, x2 = y[0], y[1]
     yd, yd1 = Yd[0, 0], Yd[0, 1]
@@ -78,13 +78,6 @@ def _rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig):  # pragma: no
     sig[SIG.y_d], sig[SIG.y_d1], sig[SIG.e1], sig[SIG.e2], sig[SIG.e_s] = yd, yd1, e1, e2, e_s
     sig[SIG.u_ff], sig[SIG.v], sig[SIG.u] = u_ff, v, u
     sig[SIG.x1_tau1], sig[SIG.x2_tau2] = x1_tau, x2_tau
-
-
-def _clock(t, p, C):  # pragma: no cover - rule 3: the functions of t alone, once per run
-    """The loop's clock (ailc_cli/components/clock.py): the plant's block (its delays and
-    clock), then the actuator's."""
-    plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
-    actuator_clock(t, p.actuator, C, AT.actuator)  # noqa: F821
 
 
 def _update(z, sig, p):  # pragma: no cover - rule 3: the actuator's memory, at grid points
@@ -105,7 +98,7 @@ def build(cfg) -> ClosedLoop:
     at = blocks(0, plant.n_clock, actuator.n_clock)  # where each block of the clock starts
     return ClosedLoop(
         name="pd_feedforward", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("pd_feedforward", key, _rhs, _update, clock=_clock, AT=at,
+        integrate=loop_of("pd_feedforward", key, _rhs, _update, clock=plant_and_actuator, AT=at,
                           plant_clock=plant.clock, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_clock=actuator.clock,
                           actuator_update=actuator.update),
