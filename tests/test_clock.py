@@ -166,14 +166,32 @@ def test_an_actuator_without_a_clock_runs_as_the_books_with_one(tmp_path):
     assert out[0] == out[1] and len(out[0]) == 2
 
 
-def test_a_clock_that_is_not_a_tuple_of_floats_is_refused(tmp_path):
-    """The loop reads a clock's values by position, unchecked: a clock returning one float is
-    refused before anything runs, naming the file and the contract."""
+@pytest.mark.parametrize(("returns", "told"), [
+    ("math.sin(t)", "clock(t, P) must return a non-empty tuple of floats, got 0.0"),
+    ("()", "clock(t, P) must return a non-empty tuple of floats, got ()"),  # numba: getitem
+    ("(math.sin(t), math.log(t))", "clock(t, P) raised ValueError at t = 0 (math domain error)"),
+])  # fmt: skip
+def test_a_clock_that_is_not_a_tuple_of_floats_is_refused(tmp_path, returns, told):
+    """The loop reads a clock's values by position, unchecked: a clock returning one float or
+    nothing, or raising at t = 0, is refused before anything runs, naming the file and the
+    function."""
     folder = _example(tmp_path)
     source = folder / "pendulum.py"
     source.write_text(source.read_text() + "\n\n@njit(cache=True)\ndef clock(t, P):\n"
-                      "    return math.sin(t)\n")  # fmt: skip
+                      f"    return {returns}\n")  # fmt: skip
     r = _ailc(folder, ["run", "chapter3", "user=.", "plant=pendulum", "iterations=1"])
     assert r.returncode == 2, r.stderr
-    assert "clock(t, P) must return a tuple of floats, got " in r.stderr
+    assert told in r.stderr, r.stderr
     assert str(source) in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_clock_without_its_size_is_refused():
+    """``loop_of`` refuses a clock without ``clock_size``: its ``C`` would have no columns, and
+    the compiled loop writes and reads it unchecked (a red-team finding: the run went on, its
+    numbers wrong)."""
+    from ailc_cli.components.clock import plant_block
+    from ailc_cli.engine.loop import loop_of, no_update
+    from ailc_cli.schemes import chapter5
+
+    with pytest.raises(ValueError, match="a clock needs the number of values it writes"):
+        loop_of("t", "k", chapter5._rhs, no_update.py_func, clock=plant_block)

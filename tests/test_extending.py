@@ -374,16 +374,16 @@ def _group(help_text: str, group: str) -> str:
 
 @pytest.mark.parametrize(("edit", "told"), [
     (("@njit(cache=True)\ndef taus", "def taus"),
-     "pendulum.py: taus must be compiled: decorate it with @njit"),  # NameError: plant_taus
+     "pendulum.py: taus must be compiled: decorate it with @njit"),  # numba: untyped global
     (("    return tau, tau\n", "    return tau\n"),
      "pendulum.py: taus(t, P) must return the two delays (tau1, tau2), got "),  # unpack float64
     (("float(node.damping)", "float(node.c)"),
      "pendulum.py: make() reads plant.c, which the component's YAML does not set"),
 ])  # fmt: skip
 def test_an_extension_error_names_the_file_the_function_and_the_contract(tmp_path, edit, told):
-    """What numba or OmegaConf say about a module of one's own ("name 'plant_taus' is not
-    defined", "failed to unpack float64", "Key 'c' is not in struct") names neither the file
-    nor what the contract wants: ailc's check does, before anything runs."""
+    """What numba or OmegaConf say about a module of one's own ("Untyped global name 'taus'",
+    "failed to unpack float64", "Key 'c' is not in struct") names neither the file nor what
+    the contract wants: ailc's check does, before anything runs."""
     folder = _example(tmp_path)
     source = folder / "pendulum.py"
     assert edit[0] in source.read_text()

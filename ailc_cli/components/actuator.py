@@ -129,7 +129,7 @@ def black_box_actuator(node) -> BlackBoxActuator:
         got = f"{z.dtype} of shape {z.shape}" if isinstance(z, np.ndarray) else type(z).__name__
         raise ValueError(f"initial() must return the memory z as a 1-D float64 array of at "
                          f"least one entry, got {got}")  # fmt: skip
-    n, key = clock_size(module, params, CONTRACT), source_key(module)
+    n, key = clock_size(module, params, CONTRACT, "A"), source_key(module)
     clock, actuate = _loop_functions(key, module.actuate, getattr(module, "clock", None), n)
     return BlackBoxActuator(params, clock, actuate, module.update, module.initial, n, key)
 

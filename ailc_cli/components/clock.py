@@ -22,6 +22,8 @@ import inspect
 from types import ModuleType
 from typing import NamedTuple
 
+import numpy as np
+
 
 class Blocks(NamedTuple):
     """Where each component's values start in a loop's clock ``C`` (the controller's own
@@ -53,14 +55,21 @@ def plant_block(t, p, C):  # pragma: no cover - compiled per loop by engine.loop
     plant_clock(t, p.plant, C, AT.plant)  # noqa: F821
 
 
-def clock_size(module: ModuleType, params: tuple, contract: str) -> int:
+def clock_size(module: ModuleType, params: tuple, contract: str, letter: str = "P") -> int:
     """How many values ``module.clock(t, P)`` gives (0 for a module without ``clock``), from
-    its Python function at t = 0; ValueError, naming the file, unless it returns a tuple of
-    floats (the loop reads it by position, unchecked)."""
+    its Python function at t = 0; ValueError, naming the file and ``clock(t, <letter>)``, where
+    it raises there or does not return a non-empty tuple of floats (the loop reads it by
+    position, unchecked)."""
     if not hasattr(module, "clock"):
         return 0
-    got = module.clock.py_func(0.0, params)
-    if not (isinstance(got, tuple) and all(isinstance(v, float) for v in got)):
-        raise ValueError(f"{inspect.getsourcefile(module)}: clock(t, P) must return a tuple of "
-                         f"floats, got {got!r} (see {contract})")  # fmt: skip
+    where, what = inspect.getsourcefile(module), f"clock(t, {letter})"
+    try:
+        got = module.clock.py_func(0.0, params)
+    except Exception as exc:  # noqa: BLE001 - the module's own code: any error is a bad input
+        raise ValueError(f"{where}: {what} raised {type(exc).__name__} at t = 0 ({exc}) (see "
+                         f"{contract})") from None  # fmt: skip
+    floats = all(isinstance(v, float | np.floating) for v in got) if isinstance(got, tuple) else 0
+    if not (floats and got):
+        raise ValueError(f"{where}: {what} must return a non-empty tuple of floats, got "
+                         f"{got!r} (see {contract})")  # fmt: skip
     return len(got)

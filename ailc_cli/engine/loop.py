@@ -1,6 +1,6 @@
 """The simulation engine: one iteration of a closed loop on [0, T], and the iteration axis.
 
-A closed loop (a *model*) is two compiled functions with fixed signatures:
+A closed loop (a *model*) is three compiled functions with fixed signatures:
 
 ``rhs(t, y, z, p, Y, n, prev_Y, prev_S, noise, Yd, C, dy, sig)``
     writes the time derivative of the continuous state ``y`` into ``dy`` and every algebraic
@@ -702,20 +702,22 @@ class Loop:
     :func:`delayed_dense`, from the history it is handed in place of ``Y``. ``name`` must be
     unique per (rhs, update, clock): the loops are cached under it and the shape."""
 
-    def __init__(self, name: str, rhs: Callable, update: Callable, clock: Callable) -> None:
+    def __init__(self, name: str, rhs: Callable, update: Callable, clock: Callable,
+                 n_clock: int = 0) -> None:  # fmt: skip
         self.name, self._rhs, self._update, self._clock = name, rhs.py_func, update, clock.py_func
         self.rhs, self.clock = rhs, clock  # compiled on their own: what a test calls at one t
+        self.n_clock = n_clock  # how many values clock writes: the size of rhs's C
         self._compiled: dict[tuple[str, Shape | None], Callable] = {}
-        self._tables: dict[int, Callable] = {}
+        self._table: Callable | None = None
 
-    def table(self, p: tuple, dt: float, n_steps: int, n_clock: int) -> np.ndarray:
+    def table(self, p: tuple, dt: float, n_steps: int) -> np.ndarray:
         """The clock of params ``p`` at RK4's stage times (:func:`_clock_table`), shape
         (3 n_steps + 1, n_clock)."""
-        if n_clock not in self._tables:
-            self._tables[n_clock] = specialise(
-                _clock_table, f"{self.name}_{n_clock}_clock", N_CLK=n_clock,
-                clock=njit(inline="always")(self._clock))  # fmt: skip
-        return self._tables[n_clock](p, dt, n_steps)
+        if self._table is None:
+            clock = njit(inline="always")(self._clock)
+            self._table = specialise(_clock_table, f"{self.name}_{self.n_clock}_clock",
+                                     N_CLK=self.n_clock, clock=clock)  # fmt: skip
+        return self._table(p, dt, n_steps)
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
         """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape`` (RK4's only:
@@ -743,10 +745,10 @@ class Loop:
         return specialise(_trbdf2, f"{self.name}_trbdf2", trbdf2_steps=steps)
 
 
-def bind(name: str, rhs: Callable, update: Callable = no_update,
-         clock: Callable | None = None) -> Loop:  # fmt: skip
+def bind(name: str, rhs: Callable, update: Callable = no_update, clock: Callable | None = None,
+         n_clock: int = 0) -> Loop:  # fmt: skip
     """The loops of one model (:class:`Loop`); ``clock`` None: :func:`no_clock`."""
-    return Loop(name, rhs, update, clock or specialise(no_clock, f"clock_{name}"))
+    return Loop(name, rhs, update, clock or specialise(no_clock, f"clock_{name}"), n_clock)
 
 
 # The longest combination key a compiled function's name holds whole (a longer one is cut to
@@ -758,11 +760,12 @@ MAX_KEY = 160
 @functools.cache
 def loop_of(name: str, key: str, rhs: Callable, update: Callable,
             parts: tuple[tuple[str, Callable], ...] = (), clock: Callable = no_clock,
-            **names: object) -> Loop:  # fmt: skip
+            clock_size: int = 0, **names: object) -> Loop:  # fmt: skip
     """The loop of controller ``name`` around the components whose compiled functions are
     ``names`` (``key``: unique per their sources) — the one way a controller's loop is
     assembled and its components injected. Its ``rhs``, ``update`` and ``clock`` (the model's
-    functions of t alone, :func:`no_clock` by default) are plain Python functions that call the
+    functions of t alone, :func:`no_clock` by default, writing ``clock_size`` values: the size
+    of ``rhs``'s ``C``, required with a clock) are plain Python functions that call the
     components by those global names; ``parts`` are (name, plain
     function) pairs of the controller's own pieces that call them too (§5.3's observer,
     controller and laws, which see only y), each compiled with ``names`` as
@@ -776,6 +779,9 @@ def loop_of(name: str, key: str, rhs: Callable, update: Callable,
     loop's params is compiled per combination: numba's cache index of a function lists the
     types it was compiled for, and a module's parameter type in a shared index would have to
     be imported to read the index in any run."""
+    if (clock is no_clock) != (clock_size == 0):  # a C too small is read and written unchecked
+        raise ValueError(f"loop_of({name!r}): a clock needs the number of values it writes "
+                         f"(clock_size, > 0), and only a clock does; got {clock_size}")  # fmt: skip
     if len(key) > MAX_KEY:  # numba's cache files are named after the function: keep them short
         key = f"{key[:80]}_{hashlib.sha256(key.encode()).hexdigest()[:16]}"
     names = {part: inlined(func) for part, func in names.items()}
@@ -783,7 +789,7 @@ def loop_of(name: str, key: str, rhs: Callable, update: Callable,
                   for part, func in parts})  # fmt: skip
     return bind(f"integrate_{name}_{key}", specialise(rhs, f"rhs_{name}_{key}", **names),
                 specialise(update, f"update_{name}_{key}", **names),
-                specialise(clock, f"clock_{name}_{key}", **names))  # fmt: skip
+                specialise(clock, f"clock_{name}_{key}", **names), clock_size)  # fmt: skip
 
 
 def passes(ended: Iteration, learned: Iteration | None) -> Iteration:
@@ -805,7 +811,8 @@ class ClosedLoop:
     ``ended``, which is what was recorded: §5.4's Q-filter filters a copy of the weights'
     traces; the classical laws carry their last n iterations in :attr:`Iteration.learned`.
     ``reference`` is y_d of each of the plant's ``outputs``, handed to ``rhs`` as ``Yd``;
-    ``n_clock`` the number of values the loop's ``clock`` writes, handed to ``rhs`` as ``C``.
+    :attr:`n_clock` the number of values the loop's ``clock`` writes, handed to ``rhs`` as ``C``
+    (``loop_of``'s ``clock_size``).
     ``fast`` names the states whose columns of the Jacobian TR-BDF2 computes: those the
     boundary layer's error is formed from (the stiff mode, docs/decisions.md); the plant's
     states unless a loop says otherwise.
@@ -821,11 +828,15 @@ class ClosedLoop:
     reference: Reference
     outputs: int = 1
     n_noise: int = 0
-    n_clock: int = 0
     fast: tuple[str, ...] = ()  # TR-BDF2's Jacobian columns; () = the plant's states
     info: dict = field(default_factory=dict)
     between: Callable[[Iteration, Iteration | None], Iteration] = passes
     _clock_tables: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @property
+    def n_clock(self) -> int:
+        """How many values the loop's ``clock`` writes (:attr:`Loop.n_clock`)."""
+        return self.integrate.n_clock
 
     def clock_at(self, t: float) -> np.ndarray:
         """The loop's clock at ``t``: what ``rhs`` is handed as ``C`` there."""
@@ -840,8 +851,7 @@ class ClosedLoop:
         if key not in self._clock_tables:
             if len(self._clock_tables) > 1:  # the run's grid and warm_up's one step
                 self._clock_tables.clear()
-            self._clock_tables[key] = self.integrate.table(self.params, dt, n_steps,
-                                                           self.n_clock)  # fmt: skip
+            self._clock_tables[key] = self.integrate.table(self.params, dt, n_steps)
         return self._clock_tables[key]
 
     def reference_table(self, dt: float, n_steps: int) -> np.ndarray:

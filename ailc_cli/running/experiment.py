@@ -79,8 +79,9 @@ def footprint(cfg: DictConfig, loop: ClosedLoop) -> tuple[int, int]:
     one = row * (1 + len(loop.states) + len(loop.signals))
     plan = save_plan(cfg, loop)
     disk = plan.n_iterations() * plan.iteration_bytes(n_steps + 1)
-    table = 3 * row * (loop.outputs * ORDERS + loop.n_clock)  # reference_table, clock_table
-    dense = 2 * row * len(loop.states) if cfg.get("solver") == TRBDF2 else 0  # its D and E
+    trbdf2 = cfg.get("solver") == TRBDF2  # no tables: it evaluates y_d and the clock per stage
+    table = 0 if trbdf2 else 3 * row * (loop.outputs * ORDERS + loop.n_clock)  # the tables
+    dense = 2 * row * len(loop.states) if trbdf2 else 0  # its D and E
     return disk, 4 * one + row * max(loop.n_noise, 1) + table + dense
 
 

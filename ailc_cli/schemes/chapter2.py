@@ -194,8 +194,8 @@ def build(cfg) -> ClosedLoop:
                           plant_clock=plant.clock, plant_accel=plant.accel, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "weight_law": law.function},
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=layer_clock, AT=at),
+                          actuator_clock=actuator.clock, clock=layer_clock,
+                          clock_size=at.size, AT=at),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
-        n_clock=at.size,
         info=info,
     )  # fmt: skip

@@ -319,12 +319,11 @@ def build(cfg) -> ClosedLoop:
         name="chapter5", states=states, signals=SIGNALS, params=params,
         integrate=loop_of("chapter5", f"{plant.key}_{law.key}_{actuator.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          clock=plant_block, AT=at, plant_clock=plant.clock,
+                          clock=plant_block, clock_size=at.size, AT=at, plant_clock=plant.clock,
                           plant_accel=plant.accel,
                           saturate=actuator.saturate, ADAPTIVE=adaptive,
                           **{"adaptive_rate" if adaptive else "law_rate": law.function}),
         initial=initial, n_plant=2,
         fast=("x1", "x2", "xh1", "xh2"), reference=ref.from_config(cfg.reference), n_noise=1,
-        n_clock=at.size,
         info=info,
     )  # fmt: skip

@@ -327,11 +327,11 @@ def build(cfg) -> ClosedLoop:
         name="chapter5_error", states=states, signals=signals, params=params,
         integrate=loop_of("chapter5_error", f"{plant.key}_{law.key}_{mixed.key}", _rhs,
                           no_update.py_func, parts=(("controller", _controller),),
-                          clock=plant_block, AT=at, plant_clock=plant.clock,
+                          clock=plant_block, clock_size=at.size, AT=at, plant_clock=plant.clock,
                           plant_accel=plant.accel,
                           weight_law=law.function, mixed_law=mixed.function),
         initial=initial,
         n_plant=2,
-        fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1, n_clock=at.size,
+        fast=("x1", "x2", "zh1", "zh2"), reference=reference, n_noise=1,
         info=info, between=between,
     )  # fmt: skip

@@ -285,7 +285,8 @@ def build(cfg) -> ClosedLoop:
         integrate=loop_of("classical", f"{plant.key}_{actuator.key}", _rhs, _update,
                           plant_clock=plant.clock, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_update=actuator.update,
-                          actuator_clock=actuator.clock, clock=plant_and_actuator, AT=at),
-        initial=initial, n_plant=2, reference=reference, n_noise=1, n_clock=at.size, info=info,
+                          actuator_clock=actuator.clock, clock=plant_and_actuator,
+                          clock_size=at.size, AT=at),
+        initial=initial, n_plant=2, reference=reference, n_noise=1, info=info,
         between=between,
     )  # fmt: skip

@@ -98,11 +98,11 @@ def build(cfg) -> ClosedLoop:
     at = blocks(0, plant.n_clock, actuator.n_clock)  # where each block of the clock starts
     return ClosedLoop(
         name="pd_feedforward", states=STATES, signals=SIGNALS, params=params,
-        integrate=loop_of("pd_feedforward", key, _rhs, _update, clock=plant_and_actuator, AT=at,
+        integrate=loop_of("pd_feedforward", key, _rhs, _update, clock=plant_and_actuator,
+                          clock_size=at.size, AT=at,
                           plant_clock=plant.clock, plant_accel=plant.accel,
                           actuate=actuator.actuate, actuator_clock=actuator.clock,
                           actuator_update=actuator.update),
         initial=initial, n_plant=2, reference=ref.from_config(cfg.reference), n_noise=1,
-        n_clock=at.size,
         info={"law": "pd_feedforward", "end_values": [], "peak_values": ["u_ff"]},
     )  # fmt: skip
