@@ -712,7 +712,9 @@ class Loop:
 
     def table(self, p: tuple, dt: float, n_steps: int) -> np.ndarray:
         """The clock of params ``p`` at RK4's stage times (:func:`_clock_table`), shape
-        (3 n_steps + 1, n_clock)."""
+        (3 n_steps + 1, n_clock): without a clock, no columns, and nothing to compile."""
+        if self.n_clock == 0:
+            return np.empty((3 * n_steps + 1, 0))
         if self._table is None:
             clock = njit(inline="always")(self._clock)
             self._table = specialise(_clock_table, f"{self.name}_{self.n_clock}_clock",
