@@ -90,6 +90,10 @@ def clock(t, P):
 def accel(c, x1, x2, x1_tau, x2_tau, u, rand, P):
     return f(c[0], x1, x2, x1_tau, x2_tau) + c[1] * u + c[2]
 """
+# The same clock giving numpy floats (accepted: numba stores them as it stores floats).
+WITH_NUMPY_CLOCK = WITH_CLOCK.replace(
+    "return math.fabs(math.cos(t)),", "return np.float64(math.fabs(math.cos(t))),"
+).replace("@njit(cache=True)\ndef clock", "import numpy as np\n\n\n@njit(cache=True)\ndef clock")
 # The dead zone (2.3) of one's own, of t (no clock): the book's module has one.
 DEAD_ZONE_T = """
 import math
@@ -130,12 +134,12 @@ def actuate(v, t, z, A):
 @pytest.mark.parametrize("scheme", ["chapter2", "classical"])
 def test_a_plant_with_or_without_a_clock_runs_as_the_books(tmp_path, scheme):
     """(2.56) as the book's module (with a clock, inlined), as a module of one's own with a
-    clock and as one of t (both called, not inlined): the same ∫s², ∫e1² to the bit, under
-    chapter 2's controller and the classical P-type law."""
+    clock (of floats, or of numpy floats) and as one of t (called, not inlined): the same ∫s²,
+    ∫e1² to the bit, under chapter 2's controller and the classical P-type law."""
     law = ["law=p_type"] if scheme == "classical" else []
     common = ["exp=1", "iterations=2", "T=3", "x0=[0.2,1.3]", "solver=rk4", *law]
     runs = {}
-    for name, source in (("t", WITH_T), ("clock", WITH_CLOCK)):
+    for name, source in (("t", WITH_T), ("clock", WITH_CLOCK), ("numpy", WITH_NUMPY_CLOCK)):
         folder = own_folder(tmp_path / name, "plant", "chapter2", f"p256_{name}",
                             PLANT_256 + source)  # fmt: skip
         for plant in (["plant=chapter2"] if name == "t" else []) + ["plant=mine"]:
@@ -148,7 +152,7 @@ def test_a_plant_with_or_without_a_clock_runs_as_the_books(tmp_path, scheme):
     values = {k: _metric(run, metric) for k, run in runs.items()}
     book = values.pop("t plant=chapter2")
     assert len(book) == 2 and book[1] != book[0]
-    assert values == {"t plant=mine": book, "clock plant=mine": book}
+    assert values == {"t plant=mine": book, "clock plant=mine": book, "numpy plant=mine": book}
 
 
 def test_an_actuator_without_a_clock_runs_as_the_books_with_one(tmp_path):
