@@ -163,10 +163,10 @@ def _loop_functions(key: str, actuate: Callable, module_clock: Callable | None,
     names = {"module_actuate": inlined(actuate), "N": n}
     if module_clock is not None:
         names["module_clock"] = inlined(module_clock)
-    clock = _no_clock if module_clock is None else _clock
-    actuate = _actuate_of_t if module_clock is None else _actuate_of_clock
-    return (specialise(clock, f"actuator_clock_{key}", **names),
-            specialise(actuate, f"actuator_actuate_{key}", **names))  # fmt: skip
+    clocked = module_clock is not None
+    return (specialise(_clock if clocked else _no_clock, f"actuator_clock_{key}", **names),
+            specialise(_actuate_of_clock if clocked else _actuate_of_t,
+                       f"actuator_actuate_{key}", **names))  # fmt: skip
 
 
 def saturation(node) -> Saturation:

@@ -138,14 +138,14 @@ def _loop_functions(key: str, taus: Callable, accel: Callable, module_clock: Cal
     names = {"module_taus": inlined(taus), "module_accel": inlined(accel), "N": n}
     if module_clock is not None:
         names["module_clock"] = inlined(module_clock)
-    clock = _taus if module_clock is None else _taus_and_clock
-    accel = _accel_of_t if module_clock is None else _accel_of_clock
-    return (specialise(clock, f"plant_clock_{key}", **names),
-            specialise(accel, f"plant_accel_{key}", **names))  # fmt: skip
+    clocked = module_clock is not None
+    return (specialise(_taus_and_clock if clocked else _taus, f"plant_clock_{key}", **names),
+            specialise(_accel_of_clock if clocked else _accel_of_t, f"plant_accel_{key}",
+                       **names))  # fmt: skip
 
 
-def _second_order(cfg) -> SecondOrderPlant:
-    """The plant of the form (3.59) or (5.81) that ``cfg`` chooses (the module its node names,
+def second_order_plant(cfg) -> SecondOrderPlant:
+    """The plant of the form (3.59) that ``cfg`` chooses (the module its node names,
     ``plant.module``). ``g_sign``: the experiment's top-level key where it has one (chapters 3
     and 4), else +1."""
     module = plant_module(str(cfg.plant.module))
@@ -157,28 +157,22 @@ def _second_order(cfg) -> SecondOrderPlant:
 
 
 def made_params(cfg, module: ModuleType) -> tuple:
-    """The plant's parameters, ``module.make(node, g_sign)``, its delays at t = 0 a pair
-    (checked in Python: numba says only "failed to unpack float64") and its clock's values a
-    tuple of floats (:func:`ailc_cli.components.clock.clock_size`); ValueError naming the file
-    otherwise."""
+    """The plant's parameters, ``module.make(node, g_sign)``, and its delays at t = 0 a pair
+    (checked in Python: numba says only "failed to unpack float64"); ValueError naming the
+    file otherwise."""
     params = made(module, cfg.plant, float(cfg.get("g_sign", 1.0)))
     if hasattr(module, "taus"):
         got = module.taus.py_func(0.0, params)
         if not (isinstance(got, tuple) and len(got) == 2):
             raise ValueError(f"{inspect.getsourcefile(module)}: taus(t, P) must return the two "
                              f"delays (tau1, tau2), got {got!r} (see {CONTRACT})")  # fmt: skip
-    clock_size(module, params, CONTRACT)
     return params
 
 
-def second_order_plant(cfg) -> SecondOrderPlant:
-    """The plant of the form (3.59) that ``cfg`` chooses."""
-    return _second_order(cfg)
-
-
 def output_plant(cfg) -> SecondOrderPlant:
-    """The plant of the form (5.81) that ``cfg`` chooses."""
-    return _second_order(cfg)
+    """The plant of the form (5.81) that ``cfg`` chooses: assembled as one of (3.59) is (the
+    two forms differ in what ``accel`` is handed, not in its functions)."""
+    return second_order_plant(cfg)
 
 
 def scalar_plant(cfg) -> ScalarPlant:
@@ -222,12 +216,17 @@ def check_delays(cfg: DictConfig, defaults: DictConfig, module: ModuleType) -> N
 def check(cfg: DictConfig, defaults: DictConfig) -> None:
     """What the plant's module declares of itself, once a controller accepted it: the ranges
     of its keys (its ``RULES``, ``plant.<key>``), its ``make`` (what it raises is refused, naming
-    the module), every delay ≥ 0 for all t (:func:`check_delays`), then its ``check`` hook."""
+    the module), its clock's values a tuple of floats
+    (:func:`ailc_cli.components.clock.clock_size`), every delay ≥ 0 for all t
+    (:func:`check_delays`), then its ``check`` hook."""
     module = chosen_module(cfg)
     if module is None:
         return
     key = f"plant.module={module.__name__}"
     apply_rules(cfg, module, "plant")
-    guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module), (ValueError,))
+    params = guarded(key, module, "make(node, g_sign)", lambda: made_params(cfg, module),
+                     (ValueError,))  # fmt: skip
+    guarded(key, module, "clock(t, P)", lambda: clock_size(module, params, CONTRACT),
+            (ValueError,))  # fmt: skip
     guarded(key, module, "its DELAYS", lambda: check_delays(cfg, defaults, module))
     run_hook(cfg, defaults, module, "plant")
