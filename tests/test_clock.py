@@ -1,5 +1,6 @@
 """The clock (ailc_cli/components/clock.py): a loop's functions of t alone, formed once per run at
-RK4's stage times, and the optional ``clock`` of a plant or actuator module."""
+RK4's stage times, and the optional ``clock`` of a plant or actuator module (the book's dead
+zone, which has one, against one of t: tests/test_own_actuators.py)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import pytest
 from ailc_cli.engine.loop import steps
 from ailc_cli.running.experiment import build_loop, compose
 from tests.test_extending import _ailc, _example, _metric, own_folder
+from tests.test_own_actuators import _traces
 
 
 def test_the_clock_table_holds_the_clock_at_each_stage_time():
@@ -94,48 +96,13 @@ def accel(c, x1, x2, x1_tau, x2_tau, u, rand, P):
 WITH_NUMPY_CLOCK = WITH_CLOCK.replace(
     "return math.fabs(math.cos(t)),", "return np.float64(math.fabs(math.cos(t))),"
 ).replace("@njit(cache=True)\ndef clock", "import numpy as np\n\n\n@njit(cache=True)\ndef clock")
-# The dead zone (2.3) of one's own, of t (no clock): the book's module has one.
-DEAD_ZONE_T = """
-import math
-from typing import NamedTuple
-import numpy as np
-from numba import njit
-
-from ailc_cli.components.actuator import FORM_BLACK_BOX, no_memory, no_memory_initial
-
-FORM = FORM_BLACK_BOX
-update = no_memory
-initial = no_memory_initial
-
-
-class DZ(NamedTuple):
-    m0: float
-    m_amp: float
-    m_omega: float
-    b_r: float
-    b_l: float
-
-
-def make(node):
-    return DZ(node.m0, node.m_amp, node.m_omega, node.b_r, node.b_l)
-
-
-@njit(cache=True)
-def actuate(v, t, z, A):
-    m = A.m0 + A.m_amp * math.sin(A.m_omega * t)
-    if v >= A.b_r:
-        return m * (v - A.b_r)
-    if v <= A.b_l:
-        return m * (v - A.b_l)
-    return 0.0
-"""
 
 
 @pytest.mark.parametrize("scheme", ["chapter2", "classical"])
 def test_a_plant_with_or_without_a_clock_runs_as_the_books(tmp_path, scheme):
     """(2.56) as the book's module (with a clock, inlined), as a module of one's own with a
-    clock (of floats, or of numpy floats) and as one of t (called, not inlined): the same ∫s²,
-    ∫e1² to the bit, under chapter 2's controller and the classical P-type law."""
+    clock (of floats, or of numpy floats) and as one of t (called, not inlined): the same
+    traces to the bit, under chapter 2's controller and the classical P-type law."""
     law = ["law=p_type"] if scheme == "classical" else []
     common = ["exp=1", "iterations=2", "T=3", "x0=[0.2,1.3]", "solver=rk4", *law]
     runs = {}
@@ -149,25 +116,15 @@ def test_a_plant_with_or_without_a_clock_runs_as_the_books(tmp_path, scheme):
             assert r.returncode == 0, r.stderr
             runs[f"{name} {plant}"] = run
     metric = "int_e1_sq" if scheme == "classical" else "int_s2"
-    values = {k: _metric(run, metric) for k, run in runs.items()}
-    book = values.pop("t plant=chapter2")
-    assert len(book) == 2 and book[1] != book[0]
-    assert values == {"t plant=mine": book, "clock plant=mine": book, "numpy plant=mine": book}
-
-
-def test_an_actuator_without_a_clock_runs_as_the_books_with_one(tmp_path):
-    """The dead zone (2.3) of one's own, of t, in front of chapter 3's plant: bit for bit the
-    book's dead zone, whose ``actuate`` takes its clock's m(t)."""
-    folder = own_folder(tmp_path, "actuator", "dead_zone", "dz_t", DEAD_ZONE_T)
-    common = ["exp=1", "iterations=2", "T=3", "solver=rk4"]
-    out = []
-    for actuator in ("dead_zone", "mine"):
-        run = tmp_path / f"run_{actuator}"
-        r = _ailc(folder, ["run", "chapter3", "user=.", f"actuator={actuator}", *common,
-                           f"hydra.run.dir={run}"])  # fmt: skip
-        assert r.returncode == 0, r.stderr
-        out.append(_metric(run, "int_s2"))
-    assert out[0] == out[1] and len(out[0]) == 2
+    learned = _metric(runs["t plant=chapter2"], metric)
+    assert len(learned) == 2 and learned[1] != learned[0]
+    book = _traces(runs.pop("t plant=chapter2") / "traces.h5")
+    assert any(k.endswith("/x1") for k in book)
+    for name, run in runs.items():
+        mine = _traces(run / "traces.h5")
+        assert mine.keys() == book.keys(), name
+        for key in book:
+            assert np.array_equal(mine[key], book[key]), (name, key)
 
 
 @pytest.mark.parametrize(("returns", "told"), [

@@ -12,8 +12,9 @@ import pytest
 
 from tests.test_extending import _ailc, _key, own_folder
 
-# Dead zone (2.3) written again from the book's equation, with the same arithmetic as
-# ailc_cli.components.actuator.dead_zone: the two routes must agree bit for bit.
+# Dead zone (2.3) written again from the book's equation, of t, with the same arithmetic as
+# ailc_cli.components.actuators.dead_zone (whose actuate takes its clock's m(t)): the two routes
+# must agree bit for bit.
 DEAD_ZONE = """
 import math
 from typing import NamedTuple
