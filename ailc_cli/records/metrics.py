@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 import re
 
 import numpy as np
+from numba import njit
 
 from ailc_cli.components.boundary_layer import m_of_b
 from ailc_cli.engine.loop import ClosedLoop, Iteration
 
 NAN = float("nan")
+# numpy's pairwise summation (numpy/_core/src/umath/loops_utils.h.src): blocks of this many
+# terms are summed in 8 running sums, longer runs split in two
+PW_BLOCKSIZE = 128
 
 
 def integral(t: np.ndarray, f: np.ndarray) -> float:
@@ -23,6 +28,95 @@ def peak(f: np.ndarray) -> float:
     return float(np.max(np.abs(f))) if f.size else NAN
 
 
+@njit(cache=True)
+def _block(a: np.ndarray, lo: int, n: int) -> float:  # pragma: no cover - compiled
+    """a[lo:lo + n].sum() for n ≤ :data:`PW_BLOCKSIZE`, as numpy sums such a block."""
+    if n < 8:
+        res = -0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = lo + 8
+    end = lo + n - n % 8
+    while i < end:
+        r0, r1, r2, r3 = r0 + a[i], r1 + a[i + 1], r2 + a[i + 2], r3 + a[i + 3]
+        r4, r5, r6, r7 = r4 + a[i + 4], r5 + a[i + 5], r6 + a[i + 6], r7 + a[i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < lo + n:
+        res += a[i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def _pairwise(a: np.ndarray) -> float:  # pragma: no cover - compiled
+    """a.sum() as numpy sums a contiguous float64 array, to the bit: a run longer than a
+    block is split at n2 = n/2 less n/2 mod 8 and its halves' sums added. numpy recurses; a
+    recursive function loaded from numba's cache crashes (numba issue 6061), so the
+    recursion's order is kept here by a stack: (lo, n, halves pushed) and the sums made."""
+    los, ns, stage = np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64, np.int64)
+    sums = np.empty(64)
+    top, done = 0, 0
+    los[0], ns[0], stage[0] = 0, a.size, 0
+    while top >= 0:
+        lo, n = los[top], ns[top]
+        if n <= PW_BLOCKSIZE:
+            sums[done] = _block(a, lo, n)
+            done += 1
+            top -= 1
+            continue
+        n2 = n // 2
+        n2 -= n2 % 8
+        if stage[top] == 2:  # both halves summed: the last two sums made
+            sums[done - 2] = sums[done - 2] + sums[done - 1]
+            done -= 1
+            top -= 1
+            continue
+        stage[top] += 1
+        first = stage[top] == 1
+        top += 1
+        los[top], ns[top], stage[top] = (lo, n2, 0) if first else (lo + n2, n - n2, 0)
+    return sums[0]
+
+
+@njit(cache=True)
+def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray):  # pragma: no cover
+    """For each column c of ``cols``: ∫ S[:n, c]² dt and max |S[:n, c]| (n ≥ 1), to the bit
+    what :func:`integral` of its squares and :func:`peak` give: ``np.trapezoid`` forms the
+    terms d (f[1:] + f[:-1]) / 2 and sums them pairwise (:func:`_pairwise`); ``np.max`` of
+    values with a NaN is NaN."""
+    sq, peaks = np.empty(cols.size), np.empty(cols.size)
+    terms = np.empty(n - 1)
+    for j in range(cols.size):
+        c = cols[j]
+        x = S[0, c]
+        top, nan, f0 = abs(x), x != x, x * x
+        for i in range(1, n):
+            x = S[i, c]
+            top, nan = max(top, abs(x)), nan or x != x
+            f1 = x * x
+            terms[i - 1] = (t[i] - t[i - 1]) * (f1 + f0) / 2.0
+            f0 = f1
+        sq[j] = 0.0 + _pairwise(terms)
+        peaks[j] = np.nan if nan else top
+    return sq, peaks
+
+
+@njit(cache=True)
+def _inside(e_s: np.ndarray, eta: np.ndarray, width: float) -> tuple:  # pragma: no cover
+    """How many grid points have |e_s| ≤ width η, and the first that does not (−1: none)."""
+    count, first = 0, -1
+    for i in range(e_s.size):
+        if abs(e_s[i]) <= width * eta[i]:
+            count += 1
+        elif first < 0:
+            first = i
+    return count, first
+
+
 def components(have, base: str) -> list[str]:
     """The signal names ``base_1, base_2, ...`` of a vector signal (a MIMO scheme's), in order."""
     names = []
@@ -31,26 +125,60 @@ def components(have, base: str) -> list[str]:
     return names
 
 
-def _vector_metrics(loop: ClosedLoop, it: Iteration, t, have, out: dict) -> None:
+@functools.lru_cache(maxsize=16)
+def _vector_plan(signals: tuple[str, ...]) -> tuple:
+    """What :func:`_vector_metrics` reads of a loop with these signals, found once: the
+    components of each vector ∫‖·‖² column, of u, and the e_q and sv_min signals."""
+    have = set(signals)
+    sums = tuple((col, tuple(components(have, base)))
+                 for base, col in (("s", "int_s2"), ("e_s", "int_es2"), ("z1", "int_z1_sq"))
+                 if base not in have and components(have, base))  # fmt: skip
+    u = () if "u" in have else tuple(components(have, "u"))
+    eq = tuple(name for name in signals if re.fullmatch(r"e_q\d+", name))
+    sv = tuple(name for name in signals if name.startswith("sv_min_"))
+    return sums, u, eq, sv
+
+
+def _vector_metrics(loop: ClosedLoop, it: Iteration, t, out: dict) -> None:
     """Columns of MIMO schemes (chapter 6), for signals the scalar rules above do not name:
     ``int_s2`` = ∫‖s‖², ``int_es2`` = ∫‖e_s‖², ``int_z1_sq`` = ∫‖z1‖² (z1 = y − ŷ), ``max_abs_u``
     over the components u_i; ``int_e_q{i}_sq`` = ∫ e_qi² for each signal ``e_q{i}`` (joint
     tracking error q_i − q_id); ``min_sv_<X>`` = the smallest value of signal ``sv_min_<X>``
     over the iteration (e.g. the smallest singular value of the g-estimate)."""
-    for base, col in (("s", "int_s2"), ("e_s", "int_es2"), ("z1", "int_z1_sq")):
-        names = components(have, base)
-        if base not in have and names:
-            out[col] = integral(t, sum(it.signal(loop, n) ** 2 for n in names))
-    names = components(have, "u")
-    if "u" not in have and names:
-        out["max_abs_u"] = max(peak(it.signal(loop, n)) for n in names)
-    for name in loop.signals:
-        if re.fullmatch(r"e_q\d+", name):
-            out[f"int_{name}_sq"] = integral(t, it.signal(loop, name) ** 2)
-    for name in loop.signals:
-        if name.startswith("sv_min_"):
-            trace = it.signal(loop, name)
-            out[f"min_sv_{name[7:]}"] = float(np.min(trace)) if trace.size else NAN
+    sums, u, eq, sv = _vector_plan(tuple(loop.signals))
+    for col, names in sums:
+        out[col] = integral(t, sum(it.signal(loop, n) ** 2 for n in names))
+    if u:
+        out["max_abs_u"] = max(peak(it.signal(loop, n)) for n in u)
+    for name in eq:
+        out[f"int_{name}_sq"] = integral(t, it.signal(loop, name) ** 2)
+    for name in sv:
+        trace = it.signal(loop, name)
+        out[f"min_sv_{name[7:]}"] = float(np.min(trace)) if trace.size else NAN
+
+
+# the scalar signals whose ∫ f² is a column, in the order the columns come: (signal, column)
+SQUARED = (
+    ("s", "int_s2"),
+    ("e_s", "int_es2"),
+    ("e1", "int_e1_sq"),
+    ("z1", "int_z1_sq"),  # observer error z1 = y − x̂1 (chapter 5: Fig. 5.9, 5.17)
+    ("e_a", "int_e_a_sq"),  # filtered estimation error e_a of (5.90) (chapter 5.4)
+    ("y_err", "int_y_err_sq"),  # true tracking error y − y_d where e1 is an estimate's error
+)
+# the scalar signals whose peak |f| is a column (max_abs_<name>)
+PEAKED = ("e1", "v", "u")
+
+
+def _scalar_columns(loop: ClosedLoop, it: Iteration, t: np.ndarray, have: set) -> tuple:
+    """∫ f² and max |f| of the scalar signals of :data:`SQUARED` and :data:`PEAKED` that the
+    loop has, by name (NaN without a valid grid point), read from S in one pass."""
+    names = [n for n in dict.fromkeys([*(name for name, _ in SQUARED), *PEAKED]) if n in have]
+    if not t.size:
+        return dict.fromkeys(names, NAN), dict.fromkeys(names, NAN)
+    cols = np.array([loop.signals.index(n) for n in names], dtype=np.int64)
+    sq, peaks = _columns(it.S, t.size, t, cols)
+    return dict(zip(names, sq.tolist(), strict=True)), dict(zip(names, peaks.tolist(), strict=True))
 
 
 def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
@@ -68,35 +196,27 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
     t = it.t[: it.n_valid]
     out: dict[str, float] = {"k": it.k}
     have = set(loop.signals)
-    if "s" in have:
-        out["int_s2"] = integral(t, it.signal(loop, "s") ** 2)
-    if "e_s" in have:
-        out["int_es2"] = integral(t, it.signal(loop, "e_s") ** 2)
-    if "e1" in have:
-        e1 = it.signal(loop, "e1")
-        out["int_e1_sq"] = integral(t, e1**2)
-        out["max_abs_e1"] = peak(e1)
-        out["final_abs_e1"] = float(abs(e1[-1])) if e1.size else NAN
-    if "z1" in have:  # observer error z1 = y − x̂1 (chapter 5: Fig. 5.9, 5.17)
-        out["int_z1_sq"] = integral(t, it.signal(loop, "z1") ** 2)
-    if "e_a" in have:  # filtered estimation error e_a of (5.90) (chapter 5.4)
-        out["int_e_a_sq"] = integral(t, it.signal(loop, "e_a") ** 2)
-    if "y_err" in have:  # true tracking error y − y_d where e1 is an estimate's error
-        out["int_y_err_sq"] = integral(t, it.signal(loop, "y_err") ** 2)
+    sq, peaks = _scalar_columns(loop, it, t, have)
+    for name, col in SQUARED:
+        if name not in have:
+            continue
+        out[col] = sq[name]
+        if name == "e1":  # its peak and its end value follow its integral
+            e1 = it.signal(loop, "e1")
+            out["max_abs_e1"] = peaks["e1"]
+            out["final_abs_e1"] = float(abs(e1[-1])) if e1.size else NAN
     if "saturated" in have:  # 1 where the actuator saturates (|v| ≥ u_M), 0 elsewhere
         sat = it.signal(loop, "saturated")
         out["frac_saturated"] = float(np.mean(sat)) if sat.size else NAN
     for name in ("v", "u"):
         if name in have:
-            out[f"max_abs_{name}"] = peak(it.signal(loop, name))
+            out[f"max_abs_{name}"] = peaks[name]
     if {"e_s", "eta"} <= have and "b" in loop.info:
         m = m_of_b(loop.info["b"])
-        inside = np.abs(it.signal(loop, "e_s")) <= (1.0 + m) * it.signal(loop, "eta")
-        out["es_bound_fraction"] = float(np.mean(inside)) if t.size else NAN
-        out["es_bound_holds_until"] = (
-            NAN if not t.size else float(t[np.argmin(inside)] if not inside.all() else t[-1])
-        )
-    _vector_metrics(loop, it, t, have, out)
+        count, first = _inside(it.signal(loop, "e_s"), it.signal(loop, "eta"), 1.0 + m)
+        out["es_bound_fraction"] = count / t.size if t.size else NAN
+        out["es_bound_holds_until"] = NAN if not t.size else float(t[first if first >= 0 else -1])
+    _vector_metrics(loop, it, t, out)
     for name in loop.info.get("end_values", ()):  # estimates carried over, e.g. β̂_k(T), ζ_k(T)
         trace = it.signal(loop, name)
         out[f"{name}_T"] = float(trace[-1]) if trace.size else NAN

@@ -219,11 +219,9 @@ def initial_states(cfg: DictConfig, rng: np.random.Generator) -> Iterator[np.nda
     """x_k(0) for k = 1, 2, ...: fixed ``x0``, or uniform draws on ``x0_interval`` (seeded)."""
     lo = np.array([p[0] for p in cfg.x0_interval], dtype=np.float64)
     hi = np.array([p[1] for p in cfg.x0_interval], dtype=np.float64)
+    fixed = None if cfg.x0 is None else np.array(list(cfg.x0), dtype=np.float64)
     while True:
-        if cfg.x0 is not None:
-            yield np.array(list(cfg.x0), dtype=np.float64)
-        else:
-            yield rng.uniform(lo, hi)
+        yield rng.uniform(lo, hi) if fixed is None else fixed.copy()
 
 
 def iterate(cfg: DictConfig, loop: ClosedLoop, hold: int = 1) -> Iterator[tuple[Iteration, dict]]:
@@ -238,16 +236,16 @@ def iterate(cfg: DictConfig, loop: ClosedLoop, hold: int = 1) -> Iterator[tuple[
     x0_seq, noise_seq = np.random.SeedSequence(cfg.seed).spawn(2)
     x0s = initial_states(cfg, np.random.default_rng(x0_seq))
     noise_rng = np.random.default_rng(noise_seq)
-    n_steps = steps(cfg.T, cfg.dt)
+    T, dt, bound, rand = float(cfg.T), float(cfg.dt), float(cfg.diverge_bound), cfg.rand
+    n_steps = steps(T, dt)
     solver = solver_of(cfg)
     warm_up(loop, solver)  # so that wall_s of iteration 1 is simulation, not compilation
     learned = None  # what the next iteration learns from (the loop's step between iterations)
     for k in range(1, cfg.iterations + 1):
-        noise = draw_noise(noise_rng, n_steps // hold, loop.n_noise, cfg.rand)
+        noise = draw_noise(noise_rng, n_steps // hold, loop.n_noise, rand)
         if hold > 1:
             noise = np.repeat(noise, hold, axis=0)[: n_steps + 1]
-        it = run_iteration(loop, k, next(x0s), noise, learned, cfg.T, cfg.dt, cfg.diverge_bound,
-                           solver)  # fmt: skip
+        it = run_iteration(loop, k, next(x0s), noise, learned, T, dt, bound, solver)
         yield it, iteration_metrics(loop, it)
         if it.status != COMPLETE:  # diverged, or the solver failed
             return

@@ -1,0 +1,49 @@
+"""The compiled per-iteration metrics (ailc_cli/records/metrics.py) against numpy's own
+computation of the same quantities, to the bit: what a run's summary held before they were
+compiled."""
+
+import numpy as np
+import pytest
+
+from ailc_cli.records.metrics import PW_BLOCKSIZE, _columns, _inside, _pairwise
+
+LENGTHS = [0, 1, 2, 7, 8, 9, 15, 16, 17, PW_BLOCKSIZE - 1, PW_BLOCKSIZE, PW_BLOCKSIZE + 1,
+           PW_BLOCKSIZE + 7, 255, 256, 257, 1000, 1031, 8191, 8192, 8193, 10001, 65537,
+           100003]  # fmt: skip
+
+
+@pytest.mark.parametrize("n", LENGTHS)
+def test_pairwise_sums_as_numpy_to_the_bit(n):
+    rng = np.random.default_rng(n)
+    a = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)  # terms of many magnitudes
+    assert _pairwise(a) == a.sum()
+    assert _pairwise(a[::-1].copy()) == a[::-1].sum()
+
+
+@pytest.mark.parametrize("n", [1, 2, 9, 130, 1001, 10001])
+def test_columns_are_numpys_trapezoid_of_squares_and_peak(n):
+    rng = np.random.default_rng(7 + n)
+    S = rng.standard_normal((n + 5, 6)) * 10.0 ** rng.uniform(-4, 4, (n + 5, 6))
+    t = np.arange(n + 5) * 1e-3
+    cols = np.array([4, 0, 2], dtype=np.int64)
+    sq, peaks = _columns(S, n, t[:n], cols)
+    for j, c in enumerate(cols):
+        assert sq[j] == np.trapezoid(S[:n, c] ** 2, t[:n])
+        assert peaks[j] == np.max(np.abs(S[:n, c]))
+
+
+def test_a_nan_is_the_peak_as_in_numpy():
+    S = np.ones((50, 2))
+    S[20, 1] = np.nan
+    sq, peaks = _columns(S, 50, np.arange(50.0), np.array([0, 1], dtype=np.int64))
+    assert peaks[0] == 1.0 and np.isnan(peaks[1]) and np.isnan(np.max(np.abs(S[:, 1])))
+    assert np.isnan(sq[1])
+
+
+def test_inside_counts_and_first_failure_as_numpy():
+    rng = np.random.default_rng(3)
+    e_s, eta = rng.standard_normal(1000), np.abs(rng.standard_normal(1000))
+    inside = np.abs(e_s) <= 1.5 * eta
+    count, first = _inside(e_s, eta, 1.5)
+    assert count / e_s.size == float(np.mean(inside)) and first == int(np.argmin(inside))
+    assert _inside(np.zeros(5), np.ones(5), 1.0) == (5, -1)
