@@ -105,6 +105,36 @@ def test_a_single_run_composes_its_config_once(tmp_path, monkeypatch) -> None:
     assert (folder / "cli.log").exists() and (folder / "summary.csv").exists()
 
 
+def test_a_sweep_composes_its_base_once_and_hydra_its_master_once(tmp_path, monkeypatch) -> None:
+    """``ailc run -m`` composes a sweep's experiment twice: its check (once per group choice)
+    and Hydra's master config of the multirun, not a third time to read ``hydra.mode`` as
+    ``hydra.main`` does; Hydra adds ``hydra.mode=MULTIRUN`` as it would, and each job logs to
+    ``cli.log`` as a single run does."""
+    from hydra._internal.hydra import Hydra
+
+    from ailc_cli.cli.commands import main
+
+    calls = []
+    compose = Hydra.compose_config
+
+    def counted(self, *args, **kwargs):
+        calls.append(kwargs.get("run_mode"))
+        return compose(self, *args, **kwargs)
+
+    monkeypatch.setattr(Hydra, "compose_config", counted)
+    folder = tmp_path / "sweep"
+    with pytest.raises(SystemExit) as done:
+        main(["run", "-m", "chapter2", "q=1,2", "iterations=1", "dt=2e-3", "T=1",
+              f"hydra.sweep.dir={folder}"])  # fmt: skip
+    assert done.value.code == 0
+    assert calls == [RunMode.RUN, RunMode.MULTIRUN]
+    for job in ("0", "1"):
+        hydra = OmegaConf.load(folder / job / ".hydra" / "hydra.yaml").hydra
+        assert list(hydra.overrides.hydra) == [f"hydra.sweep.dir='{folder}'", "hydra.mode=MULTIRUN"]
+        assert hydra.mode == "MULTIRUN" and hydra.job.name == JOB_NAME
+        assert (folder / job / "cli.log").exists() and (folder / job / "summary.csv").exists()
+
+
 def _in_terminal(args: list[str], cwd: Path, env: dict) -> tuple[int, str]:
     """Run ``ailc ARGS`` with its stdout and stderr on a pseudo-terminal; (exit code, output)."""
     controller, terminal = pty.openpty()

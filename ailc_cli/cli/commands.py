@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 from ailc_cli.config.checks import CONF_DIR, experiment_file, experiments
 from ailc_cli.config.jobs import (
+    JOB_NAME,
     as_hydra,
     check,
     config_dir,
@@ -191,22 +192,40 @@ def _run(args: list[str]) -> int:
 
 def _sweep_main(name: str, overrides: list[str], loops: list, checked: list) -> Callable:
     """Hydra's multirun of ``name`` with ``overrides``, its jobs' configs handed over to the
-    launcher as checked, their closed loops compiled before the workers fork."""
-    import hydra
+    launcher as checked, their closed loops compiled before the workers fork. It is what
+    ``hydra.main``'s ``--multirun`` does (Hydra 1.3's ``_run_hydra``: the config search path,
+    the task's name, ``_run_app``) less its first step, a composition of the whole config to
+    read ``hydra.mode``: the check composed it already (0.08-0.13 s of a sweep's start). The
+    task is named as a single run's (:data:`JOB_NAME`): each job logs to ``cli.log``."""
+    from hydra import version
+    from hydra._internal.hydra import Hydra
+    from hydra._internal.utils import _run_app, create_automatic_config_search_path, run_and_report
+    from hydra.core.global_hydra import GlobalHydra
 
     from ailc_cli.config.jobs import hand_over
     from ailc_cli.running import app
 
-    @hydra.main(version_base="1.3", config_path=config_dir(name, overrides), config_name=name)
     def hydra_main(cfg) -> None:
         return app.run_job(cfg)
 
-    sys.argv = ["ailc", "--multirun", *overrides]
+    def multirun() -> None:
+        version.setbase("1.3")
+        path = create_automatic_config_search_path(None, None, config_dir(name, overrides))
+        hydra = run_and_report(
+            lambda: Hydra.create_main_hydra2(task_name=JOB_NAME, config_search_path=path)
+        )
+        try:
+            _run_app(run=False, multirun=True, mode=mode, hydra=hydra, config_name=name,
+                     task_function=hydra_main, overrides=list(overrides))  # fmt: skip
+        finally:
+            GlobalHydra.instance().clear()
+
+    mode = checked[0].base.hydra.mode  # None unless set: then Hydra adds hydra.mode=MULTIRUN
     os.environ["HYDRA_FULL_ERROR"] = "1"  # an error reaches this function, told in one line
     _prepare_workers(loops)
     hand_over({tuple(task_overrides(job.overrides)): (job.recipe, job.base.hydra.runtime.choices)
                for job in checked})  # fmt: skip
-    return hydra_main
+    return multirun
 
 
 def _stop_ray() -> None:
