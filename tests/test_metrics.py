@@ -26,7 +26,8 @@ def test_columns_are_numpys_trapezoid_of_squares_and_peak(n):
     S = rng.standard_normal((n + 5, 6)) * 10.0 ** rng.uniform(-4, 4, (n + 5, 6))
     t = np.arange(n + 5) * 1e-3
     cols = np.array([4, 0, 2], dtype=np.int64)
-    sq, peaks = _columns(S, n, t[:n], cols)
+    sq, peaks = np.empty(3), np.empty(3)
+    _columns(S, n, t[:n], cols, sq, peaks)
     for j, c in enumerate(cols):
         assert sq[j] == np.trapezoid(S[:n, c] ** 2, t[:n])
         assert peaks[j] == np.max(np.abs(S[:n, c]))
@@ -35,7 +36,8 @@ def test_columns_are_numpys_trapezoid_of_squares_and_peak(n):
 def test_a_nan_is_the_peak_as_in_numpy():
     S = np.ones((50, 2))
     S[20, 1] = np.nan
-    sq, peaks = _columns(S, 50, np.arange(50.0), np.array([0, 1], dtype=np.int64))
+    sq, peaks = np.empty(2), np.empty(2)
+    _columns(S, 50, np.arange(50.0), np.array([0, 1], dtype=np.int64), sq, peaks)
     assert peaks[0] == 1.0 and np.isnan(peaks[1]) and np.isnan(np.max(np.abs(S[:, 1])))
     assert np.isnan(sq[1])
 
@@ -44,6 +46,8 @@ def test_inside_counts_and_first_failure_as_numpy():
     rng = np.random.default_rng(3)
     e_s, eta = rng.standard_normal(1000), np.abs(rng.standard_normal(1000))
     inside = np.abs(e_s) <= 1.5 * eta
-    count, first = _inside(e_s, eta, 1.5)
-    assert count / e_s.size == float(np.mean(inside)) and first == int(np.argmin(inside))
-    assert _inside(np.zeros(5), np.ones(5), 1.0) == (5, -1)
+    out = np.empty(2, dtype=np.int64)
+    _inside(e_s, eta, 1.5, out)
+    assert out[0] / e_s.size == float(np.mean(inside)) and out[1] == int(np.argmin(inside))
+    _inside(np.zeros(5), np.ones(5), 1.0, out)
+    assert list(out) == [5, -1]

@@ -83,12 +83,16 @@ def _pairwise(a: np.ndarray) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray):  # pragma: no cover
-    """For each column c of ``cols``: ∫ S[:n, c]² dt and max |S[:n, c]| (n ≥ 1), to the bit
-    what :func:`integral` of its squares and :func:`peak` give: ``np.trapezoid`` forms the
-    terms d (f[1:] + f[:-1]) / 2 and sums them pairwise (:func:`_pairwise`); ``np.max`` of
-    values with a NaN is NaN."""
-    sq, peaks = np.empty(cols.size), np.empty(cols.size)
+def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray, sq: np.ndarray,
+             peaks: np.ndarray) -> None:  # pragma: no cover - compiled  # fmt: skip
+    """For each column c of ``cols`` (n ≥ 1): ``sq`` = ∫ S[:n, c]² dt and ``peaks`` = max
+    |S[:n, c]|, to the bit what :func:`integral` of its squares and :func:`peak` give
+    (``np.trapezoid`` forms the terms d (f[1:] + f[:-1]) / 2 and sums them pairwise,
+    :func:`_pairwise`; ``np.max`` of values with a NaN is NaN). It writes into arrays it is
+    handed and returns nothing: a compiled function that returns new arrays runs Python code
+    to box them, where a signal's handler may run and leave its exception set, which Python
+    then reports as a SystemError ("returned a result with an exception set") in place of
+    the interrupt (seen once in 25 SIGTERMs)."""
     terms = np.empty(n - 1)
     for j in range(cols.size):
         c = cols[j]
@@ -102,19 +106,19 @@ def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray):  # pragma:
             f0 = f1
         sq[j] = 0.0 + _pairwise(terms)
         peaks[j] = np.nan if nan else top
-    return sq, peaks
 
 
 @njit(cache=True)
-def _inside(e_s: np.ndarray, eta: np.ndarray, width: float) -> tuple:  # pragma: no cover
-    """How many grid points have |e_s| ≤ width η, and the first that does not (−1: none)."""
+def _inside(e_s: np.ndarray, eta: np.ndarray, width: float,
+            out: np.ndarray) -> None:  # pragma: no cover - compiled  # fmt: skip
+    """``out`` = (how many grid points have |e_s| ≤ width η, the first that does not or −1)."""
     count, first = 0, -1
     for i in range(e_s.size):
         if abs(e_s[i]) <= width * eta[i]:
             count += 1
         elif first < 0:
             first = i
-    return count, first
+    out[0], out[1] = count, first
 
 
 def components(have, base: str) -> list[str]:
@@ -177,7 +181,8 @@ def _scalar_columns(loop: ClosedLoop, it: Iteration, t: np.ndarray, have: set) -
     if not t.size:
         return dict.fromkeys(names, NAN), dict.fromkeys(names, NAN)
     cols = np.array([loop.signals.index(n) for n in names], dtype=np.int64)
-    sq, peaks = _columns(it.S, t.size, t, cols)
+    sq, peaks = np.empty(cols.size), np.empty(cols.size)
+    _columns(it.S, t.size, t, cols, sq, peaks)
     return dict(zip(names, sq.tolist(), strict=True)), dict(zip(names, peaks.tolist(), strict=True))
 
 
@@ -213,7 +218,9 @@ def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
             out[f"max_abs_{name}"] = peaks[name]
     if {"e_s", "eta"} <= have and "b" in loop.info:
         m = m_of_b(loop.info["b"])
-        count, first = _inside(it.signal(loop, "e_s"), it.signal(loop, "eta"), 1.0 + m)
+        inside = np.empty(2, dtype=np.int64)
+        _inside(it.signal(loop, "e_s"), it.signal(loop, "eta"), 1.0 + m, inside)
+        count, first = int(inside[0]), int(inside[1])
         out["es_bound_fraction"] = count / t.size if t.size else NAN
         out["es_bound_holds_until"] = NAN if not t.size else float(t[first if first >= 0 else -1])
     _vector_metrics(loop, it, t, out)
