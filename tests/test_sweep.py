@@ -61,7 +61,7 @@ def test_a_handed_over_job_is_the_config_hydra_composes(tmp_path) -> None:
 @pytest.mark.parametrize(("extra", "name"), [([], JOB_NAME), (["hydra.job.name=mine"], "mine")])
 def test_a_single_run_is_the_config_hydra_composes(tmp_path, extra, name) -> None:
     """A single run's config as ``ailc run`` checked it and runs it (``run_config``, Hydra node
-    included) equals what Hydra's ``run`` (``hydra.main`` in cli.py) composes for the same
+    included) equals what Hydra's ``run`` (``hydra.main``'s, task JOB_NAME) composes for the same
     overrides; a job name given keeps its place, as in Hydra."""
     os.environ.setdefault("AILC_CONF_DIR", str(CONF_DIR))
     folder = str(tmp_path / "run")

@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from hydra.core.override_parser.types import Override
     from omegaconf import DictConfig
 
-# Hydra's name of the task of ``hydra.main`` in cli.py (its file's name): the log is cli.log
+# the name of ailc's Hydra task, a single run's and a sweep's job's: the job's log is cli.log
 JOB_NAME = "cli"
 # choices that an optional extra of the package provides: what to say when it is not installed
 EXTRAS = {"hydra/launcher=ray": " (hydra/launcher=ray comes with the ray extra: "
@@ -529,8 +529,8 @@ def run_config(job: Job, overrides: list[str], folder: str) -> DictConfig:
     composition instead of two more (``hydra.main`` composes once to read the mode and once to
     run): its Hydra node records the overrides, ``override_dirname`` and the mode as Hydra's
     composition records them (``ConfigLoaderImpl._load_configuration_impl``); the job's name
-    (``JOB_NAME`` unless ``hydra.job.name`` is given) is the check's, which composes as
-    ``hydra.main`` in cli.py names its task."""
+    (``JOB_NAME`` unless ``hydra.job.name`` is given) is the check's, which names the task
+    as a sweep does (:func:`ailc_cli.cli.commands._sweep_main`)."""
     from hydra._internal.config_loader_impl import get_overrides_dirname
     from hydra.types import RunMode
     from omegaconf import open_dict
