@@ -5,41 +5,29 @@ compiled."""
 import numpy as np
 import pytest
 
-from ailc_cli.records.metrics import PW_BLOCKSIZE, _columns, _inside, _pairwise
-
-LENGTHS = [0, 1, 2, 7, 8, 9, 15, 16, 17, PW_BLOCKSIZE - 1, PW_BLOCKSIZE, PW_BLOCKSIZE + 1,
-           PW_BLOCKSIZE + 7, 255, 256, 257, 1000, 1031, 8191, 8192, 8193, 10001, 65537,
-           100003]  # fmt: skip
+from ailc_cli.records.metrics import _columns, _inside
 
 
-@pytest.mark.parametrize("n", LENGTHS)
-def test_pairwise_sums_as_numpy_to_the_bit(n):
-    rng = np.random.default_rng(n)
-    a = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)  # terms of many magnitudes
-    assert _pairwise(a) == a.sum()
-    assert _pairwise(a[::-1].copy()) == a[::-1].sum()
-
-
-@pytest.mark.parametrize("n", [1, 2, 9, 130, 1001, 10001])
+@pytest.mark.parametrize("n", [1, 2, 9, 130, 1001, 10001, 100003])
 def test_columns_are_numpys_trapezoid_of_squares_and_peak(n):
     rng = np.random.default_rng(7 + n)
     S = rng.standard_normal((n + 5, 6)) * 10.0 ** rng.uniform(-4, 4, (n + 5, 6))
     t = np.arange(n + 5) * 1e-3
     cols = np.array([4, 0, 2], dtype=np.int64)
-    sq, peaks = np.empty(3), np.empty(3)
-    _columns(S, n, t[:n], cols, sq, peaks)
+    terms, peaks = np.empty((3, n - 1)), np.empty(3)
+    _columns(S, n, t[:n], cols, terms, peaks)
     for j, c in enumerate(cols):
-        assert sq[j] == np.trapezoid(S[:n, c] ** 2, t[:n])
+        assert terms[j].sum() == np.trapezoid(S[:n, c] ** 2, t[:n])
         assert peaks[j] == np.max(np.abs(S[:n, c]))
 
 
 def test_a_nan_is_the_peak_as_in_numpy():
     S = np.ones((50, 2))
     S[20, 1] = np.nan
-    sq, peaks = np.empty(2), np.empty(2)
-    _columns(S, 50, np.arange(50.0), np.array([0, 1], dtype=np.int64), sq, peaks)
+    terms, peaks = np.empty((2, 49)), np.empty(2)
+    _columns(S, 50, np.arange(50.0), np.array([0, 1], dtype=np.int64), terms, peaks)
     assert peaks[0] == 1.0 and np.isnan(peaks[1]) and np.isnan(np.max(np.abs(S[:, 1])))
-    assert np.isnan(sq[1])
+    assert np.isnan(terms[1].sum())
 
 
 def test_inside_counts_and_first_failure_as_numpy():

@@ -12,9 +12,6 @@ from ailc_cli.components.boundary_layer import m_of_b
 from ailc_cli.engine.loop import ClosedLoop, Iteration
 
 NAN = float("nan")
-# numpy's pairwise summation (numpy/_core/src/umath/loops_utils.h.src): blocks of this many
-# terms are summed in 8 running sums, longer runs split in two
-PW_BLOCKSIZE = 128
 
 
 def integral(t: np.ndarray, f: np.ndarray) -> float:
@@ -29,71 +26,16 @@ def peak(f: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def _block(a: np.ndarray, lo: int, n: int) -> float:  # pragma: no cover - compiled
-    """a[lo:lo + n].sum() for n ≤ :data:`PW_BLOCKSIZE`, as numpy sums such a block."""
-    if n < 8:
-        res = -0.0
-        for i in range(lo, lo + n):
-            res += a[i]
-        return res
-    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-    i = lo + 8
-    end = lo + n - n % 8
-    while i < end:
-        r0, r1, r2, r3 = r0 + a[i], r1 + a[i + 1], r2 + a[i + 2], r3 + a[i + 3]
-        r4, r5, r6, r7 = r4 + a[i + 4], r5 + a[i + 5], r6 + a[i + 6], r7 + a[i + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < lo + n:
-        res += a[i]
-        i += 1
-    return res
-
-
-@njit(cache=True)
-def _pairwise(a: np.ndarray) -> float:  # pragma: no cover - compiled
-    """a.sum() as numpy sums a contiguous float64 array, to the bit: a run longer than a
-    block is split at n2 = n/2 less n/2 mod 8 and its halves' sums added. numpy recurses; a
-    recursive function loaded from numba's cache crashes (numba issue 6061), so the
-    recursion's order is kept here by a stack: (lo, n, halves pushed) and the sums made."""
-    los, ns, stage = np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64, np.int64)
-    sums = np.empty(64)
-    top, done = 0, 0
-    los[0], ns[0], stage[0] = 0, a.size, 0
-    while top >= 0:
-        lo, n = los[top], ns[top]
-        if n <= PW_BLOCKSIZE:
-            sums[done] = _block(a, lo, n)
-            done += 1
-            top -= 1
-            continue
-        n2 = n // 2
-        n2 -= n2 % 8
-        if stage[top] == 2:  # both halves summed: the last two sums made
-            sums[done - 2] = sums[done - 2] + sums[done - 1]
-            done -= 1
-            top -= 1
-            continue
-        stage[top] += 1
-        first = stage[top] == 1
-        top += 1
-        los[top], ns[top], stage[top] = (lo, n2, 0) if first else (lo + n2, n - n2, 0)
-    return sums[0]
-
-
-@njit(cache=True)
-def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray, sq: np.ndarray,
+def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray, terms: np.ndarray,
              peaks: np.ndarray) -> None:  # pragma: no cover - compiled  # fmt: skip
-    """For each column c of ``cols`` (n ≥ 1): ``sq`` = ∫ S[:n, c]² dt and ``peaks`` = max
-    |S[:n, c]|, to the bit what :func:`integral` of its squares and :func:`peak` give
-    (``np.trapezoid`` forms the terms d (f[1:] + f[:-1]) / 2 and sums them pairwise,
-    :func:`_pairwise`; ``np.max`` of values with a NaN is NaN). It writes into arrays it is
-    handed and returns nothing: a compiled function that returns new arrays runs Python code
-    to box them, where a signal's handler may run and leave its exception set, which Python
-    then reports as a SystemError ("returned a result with an exception set") in place of
-    the interrupt (seen once in 25 SIGTERMs)."""
-    terms = np.empty(n - 1)
+    """For each column c of ``cols`` (n ≥ 1), read from S in a compiled loop: ``terms[j]`` = the
+    terms d (f[1:] + f[:-1]) / 2 of ``np.trapezoid`` of f = S[:n, c]², whose sum (numpy's
+    own) is then :func:`integral` of the squares to the bit, and ``peaks[j]`` = max |f| as
+    :func:`peak` gives it (``np.max`` of values with a NaN is NaN). It writes into arrays it
+    is handed and returns nothing: a compiled function that returns new arrays boxes them
+    through Python, where a signal's handler may run and leave its exception set, which Python
+    then reports as a SystemError ("returned a result with an exception set") in place of the
+    interrupt (seen once in 25 SIGTERMs)."""
     for j in range(cols.size):
         c = cols[j]
         x = S[0, c]
@@ -102,9 +44,8 @@ def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray, sq: np.ndar
             x = S[i, c]
             top, nan = max(top, abs(x)), nan or x != x
             f1 = x * x
-            terms[i - 1] = (t[i] - t[i - 1]) * (f1 + f0) / 2.0
+            terms[j, i - 1] = (t[i] - t[i - 1]) * (f1 + f0) / 2.0
             f0 = f1
-        sq[j] = 0.0 + _pairwise(terms)
         peaks[j] = np.nan if nan else top
 
 
@@ -181,9 +122,10 @@ def _scalar_columns(loop: ClosedLoop, it: Iteration, t: np.ndarray, have: set) -
     if not t.size:
         return dict.fromkeys(names, NAN), dict.fromkeys(names, NAN)
     cols = np.array([loop.signals.index(n) for n in names], dtype=np.int64)
-    sq, peaks = np.empty(cols.size), np.empty(cols.size)
-    _columns(it.S, t.size, t, cols, sq, peaks)
-    return dict(zip(names, sq.tolist(), strict=True)), dict(zip(names, peaks.tolist(), strict=True))
+    terms, peaks = np.empty((cols.size, t.size - 1)), np.empty(cols.size)
+    _columns(it.S, t.size, t, cols, terms, peaks)
+    sq = [float(row.sum()) for row in terms]  # each row contiguous: summed as np.trapezoid sums
+    return dict(zip(names, sq, strict=True)), dict(zip(names, peaks.tolist(), strict=True))
 
 
 def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
