@@ -643,11 +643,11 @@ def no_clock(t: float, p, C: np.ndarray) -> None:  # pragma: no cover - compiled
     """The ``clock`` of a model without functions of t alone in its clock."""
 
 
-def _clock_table(p, dt, n_steps):  # pragma: no cover - compiled per model
-    """The model's ``clock`` at RK4's stage times, formed as :func:`_rk4_steps` forms them: row
-    3n at t_n = n dt, 3n + 1 at t_n + dt/2, 3n + 2 at t_n + dt (as
-    :func:`ailc_cli.engine.reference.tabulate`)."""
-    out = np.empty((3 * n_steps + 1, N_CLK))  # noqa: F821
+def _clock_table(p, dt, n_steps, out):  # pragma: no cover - compiled per model
+    """``out`` (shape (3 n_steps + 1, n_clock)) = the model's ``clock`` at RK4's stage times,
+    formed as :func:`_rk4_steps` forms them: row 3n at t_n = n dt, 3n + 1 at t_n + dt/2, 3n + 2
+    at t_n + dt (as :func:`ailc_cli.engine.reference.tabulate`, which fills an array it is
+    handed for the same reason)."""
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt
@@ -655,7 +655,6 @@ def _clock_table(p, dt, n_steps):  # pragma: no cover - compiled per model
         if n < n_steps:
             clock(t + h, p, out[3 * n + 1])  # noqa: F821
             clock(t + dt, p, out[3 * n + 2])  # noqa: F821
-    return out
 
 
 def specialise(func: Callable, name: str, **names: Callable) -> Callable:
@@ -718,8 +717,10 @@ class Loop:
         if self._table is None:
             clock = njit(inline="always")(self._clock)
             self._table = specialise(_clock_table, f"{self.name}_{self.n_clock}_clock",
-                                     N_CLK=self.n_clock, clock=clock)  # fmt: skip
-        return self._table(p, dt, n_steps)
+                                     clock=clock)  # fmt: skip
+        out = np.empty((3 * n_steps + 1, self.n_clock))
+        self._table(p, dt, n_steps, out)
+        return out
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
         """The loop of ``solver`` (:data:`RK4` or :data:`TRBDF2`) for ``shape`` (RK4's only:
@@ -870,7 +871,9 @@ class ClosedLoop:
 @functools.lru_cache(maxsize=2)  # the run's grid and warm_up's one step
 def _reference_table(reference: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarray:
     """:func:`ailc_cli.engine.reference.tabulate`, kept: the loops only read it."""
-    return tabulate(reference, dt, n_steps, outputs)
+    R = np.empty((3 * n_steps + 1, outputs, ORDERS))
+    tabulate(reference, dt, n_steps, outputs, R)
+    return R
 
 
 @dataclass

@@ -66,12 +66,14 @@ def at(ref: Reference, t: float, outputs: int = 1) -> np.ndarray:
 
 
 @njit(cache=True)
-def tabulate(ref: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarray:
-    """y_d^{(r)} of each output at the stage times of the RK4 grid: row 3n + j at t_n + (0, dt/2,
-    dt)[j] (t_n = n dt; at t_N = T only j = 0, the signals after the last step), computed as the
-    engine's loop computes its stage times, so that a value read from the table is the one
-    ``derivative`` gives at that stage, to the last bit."""
-    R = np.empty((3 * n_steps + 1, outputs, ORDERS))
+def tabulate(ref: Reference, dt: float, n_steps: int, outputs: int, R: np.ndarray) -> None:
+    """``R`` (shape (3 n_steps + 1, outputs, ORDERS)) = y_d^{(r)} of each output at the stage
+    times of the RK4 grid: row 3n + j at t_n + (0, dt/2, dt)[j] (t_n = n dt; at t_N = T only
+    j = 0, the signals after the last step), computed as the engine's loop computes its stage
+    times, so that a value read from the table is the one ``derivative`` gives at that stage,
+    to the last bit. It fills an array it is handed: a compiled function returning a new
+    array boxes it through Python, where a signal's handler can leave its exception set
+    (:func:`ailc_cli.records.metrics._columns`)."""
     h = 0.5 * dt
     for n in range(n_steps + 1):
         t = n * dt
@@ -80,4 +82,3 @@ def tabulate(ref: Reference, dt: float, n_steps: int, outputs: int) -> np.ndarra
             for c in range(outputs):
                 for r in range(ORDERS):
                     R[3 * n + j, c, r] = derivative(ref, ts, r, c)
-    return R
