@@ -117,7 +117,8 @@ PEAKED = ("e1", "v", "u")
 
 def _scalar_columns(loop: ClosedLoop, it: Iteration, t: np.ndarray, have: set) -> tuple:
     """∫ f² and max |f| of the scalar signals of :data:`SQUARED` and :data:`PEAKED` that the
-    loop has, by name (NaN without a valid grid point), read from S in one pass."""
+    loop has, by name (NaN without a valid grid point), read from S by one compiled call
+    (:func:`_columns`)."""
     names = [n for n in dict.fromkeys([*(name for name, _ in SQUARED), *PEAKED]) if n in have]
     if not t.size:
         return dict.fromkeys(names, NAN), dict.fromkeys(names, NAN)
