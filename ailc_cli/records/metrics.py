@@ -28,24 +28,26 @@ def peak(f: np.ndarray) -> float:
 @njit(cache=True)
 def _columns(S: np.ndarray, n: int, t: np.ndarray, cols: np.ndarray, terms: np.ndarray,
              peaks: np.ndarray) -> None:  # pragma: no cover - compiled  # fmt: skip
-    """For each column c of ``cols`` (n ≥ 1), read from S in a compiled loop: ``terms[j]`` = the
-    terms d (f[1:] + f[:-1]) / 2 of ``np.trapezoid`` of f = S[:n, c]², whose sum (numpy's
-    own) is then :func:`integral` of the squares to the bit, and ``peaks[j]`` = max |f| as
+    """For each column c = cols[j] (n ≥ 1), read from S in a compiled loop: for the first
+    ``len(terms)`` columns ``terms[j]`` = the terms d (f[1:] + f[:-1]) / 2 of ``np.trapezoid``
+    of f = S[:n, c]², whose sum (numpy's own) is then :func:`integral` of the squares to the
+    bit, and for every column ``peaks[j]`` = max |f| as
     :func:`peak` gives it (``np.max`` of values with a NaN is NaN). It writes into arrays it
     is handed and returns nothing: a compiled function that returns new arrays boxes them
     through Python, where a signal's handler may run and leave its exception set, which Python
     then reports as a SystemError ("returned a result with an exception set") in place of the
     interrupt (seen once in 25 SIGTERMs)."""
     for j in range(cols.size):
-        c = cols[j]
+        c, squared = cols[j], j < terms.shape[0]
         x = S[0, c]
         top, nan, f0 = abs(x), x != x, x * x
         for i in range(1, n):
             x = S[i, c]
             top, nan = max(top, abs(x)), nan or x != x
-            f1 = x * x
-            terms[j, i - 1] = (t[i] - t[i - 1]) * (f1 + f0) / 2.0
-            f0 = f1
+            if squared:
+                f1 = x * x
+                terms[j, i - 1] = (t[i] - t[i - 1]) * (f1 + f0) / 2.0
+                f0 = f1
         peaks[j] = np.nan if nan else top
 
 
@@ -119,14 +121,15 @@ def _scalar_columns(loop: ClosedLoop, it: Iteration, t: np.ndarray, have: set) -
     """∫ f² and max |f| of the scalar signals of :data:`SQUARED` and :data:`PEAKED` that the
     loop has, by name (NaN without a valid grid point), read from S by one compiled call
     (:func:`_columns`)."""
-    names = [n for n in dict.fromkeys([*(name for name, _ in SQUARED), *PEAKED]) if n in have]
+    squared = [name for name, _ in SQUARED if name in have]  # first: their terms are formed
+    names = squared + [name for name in PEAKED if name in have and name not in squared]
     if not t.size:
-        return dict.fromkeys(names, NAN), dict.fromkeys(names, NAN)
+        return dict.fromkeys(squared, NAN), dict.fromkeys(names, NAN)
     cols = np.array([loop.signals.index(n) for n in names], dtype=np.int64)
-    terms, peaks = np.empty((cols.size, t.size - 1)), np.empty(cols.size)
+    terms, peaks = np.empty((len(squared), t.size - 1)), np.empty(cols.size)
     _columns(it.S, t.size, t, cols, terms, peaks)
     sq = [float(row.sum()) for row in terms]  # each row contiguous: summed as np.trapezoid sums
-    return dict(zip(names, sq, strict=True)), dict(zip(names, peaks.tolist(), strict=True))
+    return dict(zip(squared, sq, strict=True)), dict(zip(names, peaks.tolist(), strict=True))
 
 
 def iteration_metrics(loop: ClosedLoop, it: Iteration) -> dict[str, float]:
