@@ -1,9 +1,9 @@
 """ailc: adaptive iterative learning control of nonlinear time-delay systems.
 
 Importing the package points numba's on-disk cache at a folder keyed by a hash of the
-package's compiled modules' sources (inside ``NUMBA_CACHE_DIR`` when the environment sets it):
-numba does not notice when a function that a cached function calls changes in another file,
-so a cache per source version is the only safe one.
+package's compiled modules' sources (:func:`compiled_modules`; inside ``NUMBA_CACHE_DIR`` when
+the environment sets it): numba does not notice when a function that a cached function calls
+changes in another file, so a cache per source version is the only safe one.
 Inside it the package's functions are found by their place in the package
 (:mod:`ailc_cli.engine.jitcache`), so every checkout of the same sources shares them.
 """
@@ -19,14 +19,30 @@ __version__ = "0.1.0"
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def _source_hash(package: Path = PACKAGE_DIR) -> str:
-    """sha256 (16 digits) of the package's compiled modules (those that import numba)."""
-    digest = hashlib.sha256()
+# The layers whose functions the loops compile, whether or not a module imports numba itself:
+# a scheme's rhs, a plant's accel, a clock are plain functions that the engine compiles and
+# inlines into a loop cached under engine/loop.py.
+COMPILED_LAYERS = ("engine", "components", "schemes")
+
+
+def compiled_modules(package: Path = PACKAGE_DIR) -> list[Path]:
+    """The package's compiled modules, in a fixed order: every module of
+    :data:`COMPILED_LAYERS` and any other that imports numba (records/metrics.py)."""
+    found = []
     for path in sorted(package.rglob("*.py")):
-        text = path.read_bytes()
-        if b"from numba import" in text:  # only the compiled modules matter to the cache
-            digest.update(path.relative_to(package).as_posix().encode())
-            digest.update(text)
+        layer = path.relative_to(package).parts[0]
+        if layer in COMPILED_LAYERS or b"from numba import" in path.read_bytes():
+            found.append(path)
+    return found
+
+
+def _source_hash(package: Path = PACKAGE_DIR) -> str:
+    """sha256 (16 digits) of the package's compiled modules (:func:`compiled_modules`), what
+    the cache holds."""
+    digest = hashlib.sha256()
+    for path in compiled_modules(package):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 

@@ -192,6 +192,40 @@ def test_two_checkouts_of_the_same_sources_share_the_jit_cache(tmp_path):
     assert (hits_a, misses_a) == (0, 1) and (hits_b, misses_b) == (1, 0)  # b compiled nothing
 
 
+LOOPS = [("chapter2", []), ("chapter3", []), ("chapter3", ["law=p_type"]), ("chapter4", []),
+         ("chapter5", []), ("chapter5_error", []), ("chapter6", []), ("scalar", [])]  # fmt: skip
+
+
+def test_every_function_numba_compiles_is_in_a_module_the_cache_key_covers():
+    """Each compiled function of the package (a numba dispatcher) and each plain function that
+    a loop compiles (a scheme's rhs, update and clock) is defined in one of
+    :func:`ailc_cli.compiled_modules`, whose sources key the cache: an edit to any of them
+    moves the cache, so no loop runs code compiled from older sources."""
+    import importlib
+    import pkgutil
+    from pathlib import Path
+
+    from numba.core.registry import CPUDispatcher
+
+    import ailc_cli
+    from ailc_cli.running.experiment import build_loop, compose
+
+    hashed = set(ailc_cli.compiled_modules())
+    seen = 0
+    for info in pkgutil.walk_packages(ailc_cli.__path__, "ailc_cli."):
+        module = importlib.import_module(info.name)
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher) and value.py_func.__module__ == info.name:
+                assert Path(module.__file__) in hashed, (info.name, value.py_func.__name__)
+                seen += 1
+    assert seen > 50  # the walk found the package's compiled functions
+    for config, overrides in LOOPS:
+        loop = build_loop(compose(config, overrides)).integrate
+        for func in (loop._rhs, loop._update, loop._clock):
+            func = getattr(func, "py_func", func)
+            assert Path(func.__code__.co_filename) in hashed, (config, func.__name__)
+
+
 def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tmp_path):
     """An edit to a compiled module of the package (here a helper that the loops call and
     inline) moves numba's cache to another folder: numba keys a cached function by its own
@@ -226,4 +260,17 @@ def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tm
     assert out == [str(mine / f"ailc-{key}")] * 2
     helper = copy / "components" / "boundary_layer.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
-    assert ailc_cli._source_hash(copy) != key
+    edited = ailc_cli._source_hash(copy)
+    assert edited != key
+    # a scheme's rhs is compiled into the loop (cached under engine/loop.py) though its module
+    # does not import numba: an edit to it moves the cache too
+    scheme = copy / "schemes" / "chapter2.py"
+    assert b"from numba import" not in scheme.read_bytes()
+    scheme.write_text(scheme.read_text() + "\n# an edit\n")
+    assert ailc_cli._source_hash(copy) not in (key, edited)
+    # a module outside the compiled layers that imports no numba does not
+    cli = copy / "cli" / "help.py"
+    assert b"numba" not in cli.read_bytes()
+    before = ailc_cli._source_hash(copy)
+    cli.write_text(cli.read_text() + "\n# an edit\n")
+    assert ailc_cli._source_hash(copy) == before
