@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -67,6 +68,9 @@ os.environ.setdefault("NUMBA_CACHE_LOCATOR_CLASSES", ",".join([
     "ailc_cli.engine.jitcache.PackageCacheLocator", "UserProvidedCacheLocator",
     "InTreeCacheLocator",    "UserWideCacheLocator", "IPythonCacheLocator", "ZipCacheLocator",
 ]))  # fmt: skip
+if "numba.core.config" in sys.modules:  # numba read its settings when imported before ailc:
+    # without this it would cache the package's loops beside its files, keyed per file alone
+    sys.modules["numba.core.config"].reload_config()
 
 
 def __getattr__(name: str):

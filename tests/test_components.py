@@ -226,6 +226,29 @@ def test_every_function_numba_compiles_is_in_a_module_the_cache_key_covers():
             assert Path(func.__code__.co_filename) in hashed, (config, func.__name__)
 
 
+def test_numba_imported_before_ailc_still_caches_in_the_keyed_folder(tmp_path):
+    """numba reads NUMBA_CACHE_DIR when it is imported: a script or notebook that imports numba
+    first (benchmarks/bench.py does) must still cache the package's loops in the folder keyed by
+    their sources, not beside the files, where a loop is keyed by its own file alone and an edit
+    to a function it inlines ran the old code."""
+    import os
+    import subprocess
+    import sys
+
+    import ailc_cli
+
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_CACHE_DIR", "NUMBA_CACHE_LOCATOR_CLASSES")}  # fmt: skip
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    code = ("import numba; from numba.core import config; assert not config.CACHE_DIR; "
+            "import ailc_cli; from ailc_cli.components.boundary_layer import sat; sat(0.5); "
+            "print(config.CACHE_DIR, sat.stats.cache_path)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()  # fmt: skip
+    keyed = tmp_path / "cache" / "ailc" / "numba" / f"ailc-{ailc_cli._source_hash()}"
+    assert out == [str(keyed), str(keyed / "ailc_cli_components")]
+
+
 def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tmp_path):
     """An edit to a compiled module of the package (here a helper that the loops call and
     inline) moves numba's cache to another folder: numba keys a cached function by its own
