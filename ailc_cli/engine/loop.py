@@ -191,13 +191,11 @@ def _integrate(y0, z0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y,
     ``(status, n)``: ``(COMPLETE, n_steps)``, or ``(DIVERGED, n)`` with ``n`` the first grid
     index whose state or signals are non-finite or exceed ``bound`` in magnitude; rows before
     ``n`` are valid. Compiled per model and :class:`Shape` (``NY`` states, ``N_SIG`` signals,
-    ``N_NOISE`` noise columns, ``N_OUT`` outputs, ``N_CLK`` clock values: constants, so that the
-    copies between the
-    work arrays are unrolled); this allocates the work arrays that :func:`_rk4_steps` (the
-    steps) takes unowned.
+    ``N_NOISE`` noise columns: constants, so that the copies between the work arrays are
+    unrolled); this allocates the work arrays that :func:`_rk4_steps` (the steps) takes
+    unowned.
     """
-    work = (z0.copy(), np.empty((4, NY)), np.empty(NY), np.empty(NY), np.empty(N_SIG),  # noqa: F821
-            np.empty(N_NOISE), np.empty((N_OUT, ORDERS)), np.empty(N_CLK))  # noqa: F821  # fmt: skip
+    work = (z0.copy(), np.empty((4, NY)), np.empty(NY), np.empty(N_SIG), np.empty(N_NOISE))  # noqa: F821
     return rk4_steps(y0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y, S, work)  # noqa: F821
 
 
@@ -205,9 +203,12 @@ def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y, S,
                work):  # pragma: no cover  # fmt: skip
     """The steps of :func:`_integrate`. The four stages of a step (and the signals at t = T) are
     one call site of ``rhs`` in a loop over the stages, so that the model's ``rhs`` is inlined
-    once (compiled once), not five times."""
+    once (compiled once), not five times. ``rhs`` reads y_d and the clock from the tables' rows
+    of its stage time, writes its derivative into the stage's row of ``k`` and, at the grid
+    point, its signals into the trace's row: views, not copies (measured: the copies were
+    a fifth of chapter 2's step)."""
     p, prev_Y, prev_S, noise, R, Ck, Y, S = unowned((p, prev_Y, prev_S, noise, R, Ck, Y, S))
-    z, k, ys, dy, sig, w, Yd, C = unowned(work)  # the stages' derivatives k; their state ys
+    z, k, ys, scratch, w = unowned(work)  # the stages' derivatives k; their state ys
     for i in range(NY):  # noqa: F821 - element by element: a slice assignment compiles
         Y[0, i] = y0[i]  # numba's shape-error text
     h = 0.5 * dt
@@ -225,17 +226,9 @@ def _rk4_steps(y0, p, prev_Y, prev_S, noise, R, Ck, dt, n_steps, bound, Y, S,
                 ts, row = t + step, 3 * n + (2 if stage == 3 else 1)
                 for i in range(NY):  # noqa: F821
                     ys[i] = Y[n, i] + step * k[stage - 1, i]
-            for c in range(N_OUT):  # noqa: F821
-                for r in range(ORDERS):
-                    Yd[c, r] = R[row, c, r]
-            for i in range(N_CLK):  # noqa: F821
-                C[i] = Ck[row, i]
-            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, Yd, C, dy, sig)  # noqa: F821
-            for i in range(NY):  # noqa: F821
-                k[stage, i] = dy[i]
+            sig = S[n] if stage == 0 else scratch
+            rhs(ts, ys, z, p, Y, n, prev_Y, prev_S, w, R[row], Ck[row], k[stage], sig)  # noqa: F821
             if stage == 0:
-                for j in range(N_SIG):  # noqa: F821
-                    S[n, j] = sig[j]
                 if not _healthy(sig, bound):
                     return DIVERGED, n
                 if n == n_steps:  # the signals at t = T: no step after them
@@ -681,14 +674,11 @@ def inlined(func: Callable) -> Callable:
 
 
 class Shape(NamedTuple):
-    """The sizes a loop is compiled for: its states, signals, noise columns, outputs and clock
-    values."""
+    """The sizes a loop is compiled for: its states, signals and noise columns."""
 
     states: int
     signals: int
     noise: int
-    outputs: int
-    clock: int
 
 
 class Loop:
@@ -733,8 +723,7 @@ class Loop:
     def _compile(self, solver: str, shape: Shape) -> Callable:
         update = inlined(self._update)
         if solver == RK4:
-            sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise,
-                     "N_OUT": shape.outputs, "N_CLK": shape.clock}  # fmt: skip
+            sizes = {"NY": shape.states, "N_SIG": shape.signals, "N_NOISE": shape.noise}
             name = f"{self.name}_{'_'.join(str(v) for v in shape)}"
             stage = njit(inline="always")(self._rhs)
             steps = specialise(_rk4_steps, f"{name}_steps", rhs=stage, update=update, **sizes)
@@ -925,7 +914,7 @@ def _tables(loop: ClosedLoop, solver: Solver, dt: float, n_steps: int) -> tuple:
 
 def shape_of(loop: ClosedLoop) -> Shape:
     """The sizes ``loop``'s compiled loops are made for."""
-    return Shape(len(loop.states), len(loop.signals), loop.n_noise, loop.outputs, loop.n_clock)
+    return Shape(len(loop.states), len(loop.signals), loop.n_noise)
 
 
 def _call(loop, solver: Solver, y0, z0, prev_Y, prev_S, noise, tables, dt, n_steps, bound, Y,
