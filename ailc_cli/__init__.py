@@ -69,8 +69,11 @@ os.environ.setdefault("NUMBA_CACHE_LOCATOR_CLASSES", ",".join([
     "InTreeCacheLocator",    "UserWideCacheLocator", "IPythonCacheLocator", "ZipCacheLocator",
 ]))  # fmt: skip
 if "numba.core.config" in sys.modules:  # numba read its settings when imported before ailc:
-    # without this it would cache the package's loops beside its files, keyed per file alone
-    sys.modules["numba.core.config"].reload_config()
+    # without these it would cache the package's loops beside its files, keyed per file alone
+    # (the two alone: reloading every setting would drop those a script made in code)
+    _config = sys.modules["numba.core.config"]
+    _config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
+    _config.CACHE_LOCATOR_CLASSES = os.environ["NUMBA_CACHE_LOCATOR_CLASSES"]
 
 
 def __getattr__(name: str):

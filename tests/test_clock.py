@@ -146,6 +146,23 @@ def test_a_clock_that_is_not_a_tuple_of_floats_is_refused(tmp_path, returns, tol
     assert str(source) in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
+def test_a_plant_that_writes_its_clock_values_is_refused(tmp_path):
+    """Under RK4 a module's ``c`` is a row of the run's clock table, shared by its iterations:
+    an ``accel`` that writes into it (here scaling its gain in place) would change every later
+    stage that reads the row. The table is read-only, so numba cannot compile the loop with
+    such a module, and the run is refused before anything runs, naming the module."""
+    folder = own_folder(tmp_path / "w", "plant", "chapter2", "p256_w",
+                        PLANT_256 + WITH_CLOCK.replace("    return f(c[0]",
+                                                       "    c[1] = 0.9 * c[1]\n"
+                                                       "    return f(c[0]"))  # fmt: skip
+    r = _ailc(folder, ["run", "chapter2", "user=.", "plant=mine", "iterations=1", "T=1",
+                       "solver=rk4", f"hydra.run.dir={tmp_path / 'run'}"])  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    assert "plant.module=p256_w: numba cannot compile the closed loop with it" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "run" / "traces.h5").exists()
+
+
 def test_a_clock_without_its_size_is_refused():
     """``loop_of`` refuses a clock without ``clock_size``: its ``C`` would have no columns, and
     the compiled loop writes and reads it unchecked (a red-team finding: the run went on, its

@@ -247,6 +247,14 @@ def test_numba_imported_before_ailc_still_caches_in_the_keyed_folder(tmp_path):
                          check=True).stdout.split()  # fmt: skip
     keyed = tmp_path / "cache" / "ailc" / "numba" / f"ailc-{ailc_cli._source_hash()}"
     assert out == [str(keyed), str(keyed / "ailc_cli_components")]
+    # only the cache's two settings are set: one the script made in code before stays (here
+    # numba's switch that leaves every function uncompiled)
+    code = ("import numba; numba.config.DISABLE_JIT = True; import ailc_cli; "
+            "from ailc_cli.components.boundary_layer import sat; from numba import config; "
+            "print(config.DISABLE_JIT, type(sat).__name__, config.CACHE_DIR)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()  # fmt: skip
+    assert out == ["True", "function", str(keyed)]
 
 
 def test_the_jit_cache_folder_is_keyed_by_the_sources_of_the_compiled_modules(tmp_path):

@@ -26,10 +26,12 @@ A closed loop (a *model*) is three compiled functions with fixed signatures:
     advances ``z`` from the signals at a grid point; called once per step, after the signals at
     ``t_n`` have been computed.
 
-``y``, ``noise``, ``Yd``, ``C``, ``dy`` and ``sig`` are the loop's own work arrays, never views of
-its traces: the loop copies into and out of them. A view made per stage costs two atomic
-reference-count updates of its parent; measured, the views of the stage contract and the
-reference's three sines per stage were together a fifth of chapter 2's iteration time.
+Under RK4, ``Yd`` and ``C`` are rows of the run's tables (read-only arrays: a write into them
+does not compile), ``dy`` the stage's row of the step's derivatives and ``sig``, at a grid
+point, the trace's own row: views, not copies, which cost no reference count because the loop's
+arrays are unowned (:func:`unowned`). ``y`` and ``noise`` are the loop's own work arrays; so are
+``sig`` at the other stages and TR-BDF2's ``C``, ``dy`` and ``sig``. An ``rhs`` writes every
+entry of ``dy`` at every call and reads no signal it formed at the grid points alone.
 
 :func:`bind` gives a model its loops (:class:`Loop`): the fixed-step RK4 loop
 :func:`_integrate` (``solver=rk4``) and the error-controlled TR-BDF2 loop :func:`_trbdf2`
@@ -702,14 +704,14 @@ class Loop:
     def table(self, p: tuple, dt: float, n_steps: int) -> np.ndarray:
         """The clock of params ``p`` at RK4's stage times (:func:`_clock_table`), shape
         (3 n_steps + 1, n_clock): without a clock, no columns, and nothing to compile."""
-        if self.n_clock == 0:
-            return np.empty((3 * n_steps + 1, 0))
-        if self._table is None:
-            clock = njit(inline="always")(self._clock)
-            self._table = specialise(_clock_table, f"{self.name}_{self.n_clock}_clock",
-                                     clock=clock)  # fmt: skip
         out = np.empty((3 * n_steps + 1, self.n_clock))
-        self._table(p, dt, n_steps, out)
+        if self.n_clock > 0:
+            if self._table is None:
+                clock = njit(inline="always")(self._clock)
+                self._table = specialise(_clock_table, f"{self.name}_{self.n_clock}_clock",
+                                         clock=clock)  # fmt: skip
+            self._table(p, dt, n_steps, out)
+        out.flags.writeable = False  # rhs and components read their rows: numba refuses a write
         return out
 
     def compiled(self, solver: str, shape: Shape) -> Callable:
@@ -862,6 +864,7 @@ def _reference_table(reference: Reference, dt: float, n_steps: int, outputs: int
     """:func:`ailc_cli.engine.reference.tabulate`, kept: the loops only read it."""
     R = np.empty((3 * n_steps + 1, outputs, ORDERS))
     tabulate(reference, dt, n_steps, outputs, R)
+    R.flags.writeable = False  # shared by the runs of a process; numba refuses a write into it
     return R
 
 
