@@ -477,3 +477,71 @@ def test_a_controller_of_ones_own_without_the_contract_is_refused(tmp_path):
         "ailc_cli/schemes/__init__.py)"
     ) in r.stderr, r.stderr
     assert not (folder / "outputs").exists()
+
+
+HELPER = """from numba import njit
+
+
+@njit(cache=True)
+def clip(w, w_max):
+    return min(max(w, -0.5 * w_max), 0.5 * w_max)
+"""
+LAW = """from typing import NamedTuple
+
+from myhelp import clip
+from numba import njit
+
+from ailc_cli.components.law import FORM_3_26
+from ailc_cli.engine.loop import at_time
+
+FORM = FORM_3_26
+
+
+class Clipped(NamedTuple):
+    w_max: float
+
+
+def make(node):
+    return Clipped(float(node.w_max))
+
+
+@njit(cache=True)
+def weights(prev_S, dt, t, col, q, drive, phi, sig, L):
+    out = 0.0
+    for j in range(phi.shape[0]):
+        w = clip(at_time(prev_S, dt, t, col + j) + q * drive * phi[j], L.w_max)
+        sig[col + j] = w
+        out += w * phi[j]
+    return out
+"""
+
+
+def test_an_edit_to_a_compiled_helper_in_another_file_of_ones_own_is_not_run_stale(tmp_path):
+    """numba keys a cached function by its own file alone: a law of one's own whose compiled
+    helper lives in another file of its folder loaded the helper's old code from the cache
+    after an edit to the helper (a red-team finding). The functions of one's own are cached
+    in a folder keyed by every file of their folder: after the edit a run gives what a run on
+    an empty cache gives."""
+    folder = tmp_path / "mine"
+    (folder / "law").mkdir(parents=True)
+    (folder / "myhelp.py").write_text(HELPER)
+    (folder / "mylaw.py").write_text(LAW)
+    (folder / "law" / "clipped.yaml").write_text(
+        "# @package _global_\nlaw:\n  name: clipped\n  module: mylaw\n"
+        "  mixed_module: ailc_cli.components.laws.mixed\n  w_max: 0.1\n"
+        "q1: 1.0\nq2: 1.0\nq3: 0.01\ngamma: 0.5\n"
+    )
+
+    def rows(name: str, cache: Path) -> list[dict]:
+        r = run_ailc(["run", "chapter3", "user=.", "law=clipped", "T=3", "iterations=2",
+                      f"hydra.run.dir={tmp_path / name}"], folder,
+                     env={"NUMBA_CACHE_DIR": str(cache)}, timeout=600)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        with open(tmp_path / name / "summary.csv") as f:
+            return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
+
+    before = rows("before", tmp_path / "cache")
+    (folder / "myhelp.py").write_text(HELPER.replace("0.5 * w_max", "0.25 * w_max"))
+    after = rows("after", tmp_path / "cache")
+    assert after == rows("fresh", tmp_path / "empty_cache")
+    assert after != before  # the helper's bound binds

@@ -3,9 +3,11 @@ and the key that names the code compiled with it."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib
+import importlib.util
 import inspect
 import os
 import re
@@ -26,6 +28,9 @@ def load(name: str) -> ModuleType:
     from ailc_cli.interrupt import is_signal
 
     try:
+        if is_own(name) and name not in sys.modules:
+            with _own_cache(name):
+                return importlib.import_module(name)
         return importlib.import_module(name)
     except KeyboardInterrupt as exc:
         if is_signal(exc):  # Ctrl-C or SIGTERM while it imports: the run is interrupted
@@ -101,6 +106,28 @@ def run_hook(cfg, defaults, module: ModuleType, group: str) -> None:
                 lambda: hook(cfg, defaults))  # fmt: skip
 
 
+@contextlib.contextmanager
+def _own_cache(name: str):
+    """numba's cache folder, while module ``name`` of one's own (and what it imports) is
+    imported, keyed by the ``.py`` files of its folder tree (:func:`_sources`) inside the
+    package's keyed folder: numba keys a cached function by its own file alone, so a law whose
+    compiled helper lives in another file would load its old code after an edit to the
+    helper. numba reads the folder when a function is decorated, that is, at the import."""
+    from numba.core import config
+
+    spec = importlib.util.find_spec(name)
+    if spec is None or not spec.origin or not config.CACHE_DIR:
+        yield
+        return
+    digest = _files_digest(Path(spec.origin).resolve().parent)
+    package_folder = config.CACHE_DIR
+    config.CACHE_DIR = os.path.join(package_folder, f"own-{digest.hexdigest()[:16]}")
+    try:
+        yield
+    finally:
+        config.CACHE_DIR = package_folder
+
+
 def is_own(name: str) -> bool:
     """Whether module ``name`` is one of one's own, not one the package ships."""
     return name != "ailc_cli" and not name.startswith("ailc_cli.")
@@ -119,9 +146,7 @@ def source_key(module: ModuleType) -> str:
     a long process (a sweep, a tuning study) does not give the code this process imported the
     new file's key, under which a later process would load that older code."""
     root = Path(inspect.getsourcefile(module)).resolve().parent
-    digest = hashlib.sha256()
-    for path in _sources(root):
-        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    digest = _files_digest(root)
     for mod in _reached(module, root):
         for key, value in sorted(vars(mod).items()):
             if key.startswith("__"):  # __file__ and the like: where it is, not what it computes
@@ -173,6 +198,14 @@ def _sources(root: Path) -> list[Path]:
             raise ValueError(f"{root} holds over {MAX_SOURCES} .py files: give the components "
                              "of one's own a folder of their own (user=DIR)")  # fmt: skip
     return found
+
+
+def _files_digest(root: Path):
+    """sha256 of every ``.py`` file under ``root`` (:func:`_sources`), by place and content."""
+    digest = hashlib.sha256()
+    for path in _sources(root):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return digest
 
 
 def _constant(value) -> str:
