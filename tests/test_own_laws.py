@@ -6,6 +6,7 @@ again as a module runs bit for bit as the book's, and a law that differs is the 
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 
@@ -13,6 +14,7 @@ import h5py
 import numpy as np
 import pytest
 
+from tests.conftest import run_ailc
 from tests.test_extending import _ailc, _key, own_folder
 
 # The difference law (2.24)/(3.26)/(4.31)/(5.99) written again, with the arithmetic of
@@ -205,3 +207,45 @@ def test_a_mixed_law_of_ones_own_beside_the_difference_law(tmp_path):
         .splitlines()[-1]
         .startswith("ailc: error: law.mixed_module=bad_mixed: its code raises in the first step")
     ), r.stderr
+
+
+# DIFFERENCE with its bound in a compiled helper of another file of the folder
+HELPER = """from numba import njit
+
+
+@njit(cache=True)
+def clip(w, w_max):
+    return min(max(w, -w_max), w_max)
+"""
+HELPED = DIFFERENCE.replace(
+    "from numba import njit\n", "from myhelp import clip\nfrom numba import njit\n"
+).replace("w = min(max(w, -L.w_max), L.w_max)", "w = clip(w, L.w_max)")
+
+
+def test_an_edit_to_a_compiled_helper_in_another_file_of_ones_own_is_not_run_stale(tmp_path):
+    """numba keys a cached function by its own file alone: a law of one's own whose compiled
+    helper lives in another file of its folder loaded the helper's old code from the cache
+    after an edit to the helper (a red-team finding). The functions of one's own are cached
+    in a folder keyed by every file of their folder: after the edit a run gives what a run on
+    an empty cache gives."""
+    assert HELPED.count("clip(") == 1 and "from myhelp import clip" in HELPED
+    folder = own_folder(tmp_path, "law", "aillc_ch3", "my_law", HELPED)
+    (folder / "myhelp.py").write_text(HELPER)
+    own = folder / "law" / "mine.yaml"
+    own.write_text(own.read_text().replace("  module: my_law", "  module: my_law\n  w_max: 0.05"))
+
+    def rows(name: str, cache) -> list[dict]:
+        r = run_ailc(["run", "chapter3", "user=.", "law=mine", "T=3", "iterations=2",
+                      f"hydra.run.dir={tmp_path / name}"], folder,
+                     env={"NUMBA_CACHE_DIR": str(cache)}, timeout=600)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        with open(tmp_path / name / "summary.csv") as f:
+            return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
+
+    before = rows("before", tmp_path / "cache")
+    (folder / "myhelp.py").write_text(
+        HELPER.replace("w_max), w_max)", "0.5 * w_max), 0.5 * w_max)")
+    )
+    after = rows("after", tmp_path / "cache")
+    assert after == rows("fresh", tmp_path / "empty_cache")
+    assert after != before  # the helper's bound binds
